@@ -1,0 +1,38 @@
+"""softvision: soft-computing robot vision.
+
+Fuzzy colour tracking, genetic-algorithm circle detection, geno-fuzzy visual servoing and robot
+I/O (Pioneer P3-AT over ARCOS, Sony EVI-D30 over VISCA), implemented in Rust. Images are numpy
+arrays: ``(H, W, 3)`` uint8 sRGB in, float32 out where the result is real-valued.
+
+>>> import numpy as np, pysoftvision
+>>> lab = pysoftvision.srgb_to_lab(np.full((2, 2, 3), 255, np.uint8))
+>>> round(float(lab[0, 0, 0]), 3)
+100.0
+"""
+
+from ._native import __version__
+from .errors import (
+    SoftvisionError,
+    InvalidImageError,
+    InvalidParameterError,
+    ParseError,
+    DeviceError,
+    ProtocolError,
+    DeviceTimeoutError,
+)
+from ._native import srgb_to_lab, lab_to_srgb
+
+__all__ = [
+    "__version__",
+    # errors
+    "SoftvisionError",
+    "InvalidImageError",
+    "InvalidParameterError",
+    "ParseError",
+    "DeviceError",
+    "ProtocolError",
+    "DeviceTimeoutError",
+    # colour (paper section 2)
+    "srgb_to_lab",
+    "lab_to_srgb",
+]

@@ -1,0 +1,37 @@
+//! The `softvision` command line: the paper's experiments and the library's tools.
+//!
+//! Each subcommand lives in its own module under `src/cli/`; this file only wires them up.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod cli;
+
+/// Soft-computing robot vision: fuzzy colour tracking, GA circle detection,
+/// geno-fuzzy visual servoing, and the robot I/O to run them on a Pioneer P3-AT.
+#[derive(Debug, Parser)]
+#[command(name = "softvision", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Convert an image to CIELab and print per-channel statistics.
+    Lab(cli::lab::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Lab(args) => cli::lab::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("softvision: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
