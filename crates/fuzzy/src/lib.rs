@@ -4,6 +4,7 @@
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 
 mod error;
+pub mod fit;
 pub mod membership;
 
 pub use error::Error;
