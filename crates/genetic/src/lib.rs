@@ -2,7 +2,19 @@
 #![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
+#![warn(missing_debug_implementations)]
 
+mod engine;
 mod error;
+mod genome;
+mod operators;
 
+pub use engine::{
+    evolve, evolve_with, FnProblem, GaConfig, GenerationRecord, Outcome, Problem, StopReason,
+};
 pub use error::Error;
+pub use genome::{decode_quantised, encode_quantised, Gene, GenomeLayout};
+pub use operators::{Crossover, Mutation, Selection};
+pub use rand;
+/// The generator the engine hands to [`Problem::initialize`].
+pub use rand_chacha::ChaCha8Rng;

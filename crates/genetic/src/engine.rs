@@ -1,0 +1,585 @@
+//! The generational loop: evaluate, record, stop or breed.
+
+use crate::genome::GenomeLayout;
+use crate::operators::{self, Chance, MutationPlan, Selection};
+use crate::operators::{Crossover, Mutation};
+use crate::Error;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::ops::ControlFlow;
+
+/// What the GA optimises: a genome layout and a fitness to **maximise**.
+///
+/// `fitness` must be a pure function of the genome (the engine caches it per individual and may
+/// call it from several threads). Return `f64::NEG_INFINITY` (or any very low value) for an
+/// infeasible genome; NaN is treated as `-∞`.
+pub trait Problem: Sync {
+    /// The genes of every genome.
+    fn layout(&self) -> &GenomeLayout;
+
+    /// The fitness of `genome` (higher is better).
+    fn fitness(&self, genome: &[u32]) -> f64;
+
+    /// Fill `genome` with a member of the initial population. The default draws every gene
+    /// uniformly; override it to seed the population with feasible or informed genomes (the
+    /// circle detector draws three edge points near one another).
+    fn initialize(&self, rng: &mut ChaCha8Rng, genome: &mut [u32]) {
+        self.layout().randomize(rng, genome);
+    }
+}
+
+/// A [`Problem`] from a layout and a closure.
+///
+/// ```
+/// use genetic::{evolve, FnProblem, GaConfig, GenomeLayout};
+/// // Maximise the number of ones in 32 bits.
+/// let problem = FnProblem::new(GenomeLayout::binary_fields(1, 32)?, |g: &[u32]| {
+///     f64::from(g[0].count_ones())
+/// });
+/// let outcome = evolve(&problem, &GaConfig::default().seed(7).target_fitness(32.0))?;
+/// assert_eq!(outcome.best_fitness, 32.0);
+/// # Ok::<(), genetic::Error>(())
+/// ```
+pub struct FnProblem<F> {
+    layout: GenomeLayout,
+    fitness: F,
+}
+
+impl<F: Fn(&[u32]) -> f64 + Sync> FnProblem<F> {
+    /// Wrap `fitness` over genomes of `layout`.
+    pub fn new(layout: GenomeLayout, fitness: F) -> Self {
+        Self { layout, fitness }
+    }
+}
+
+impl<F> std::fmt::Debug for FnProblem<F> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FnProblem")
+            .field("layout", &self.layout)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<F: Fn(&[u32]) -> f64 + Sync> Problem for FnProblem<F> {
+    fn layout(&self) -> &GenomeLayout {
+        &self.layout
+    }
+    fn fitness(&self, genome: &[u32]) -> f64 {
+        (self.fitness)(genome)
+    }
+}
+
+/// The GA's parameters. Build with [`GaConfig::default`] and the by-value setters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaConfig {
+    /// Individuals per generation, ≥ 2. The default is 64.
+    pub population_size: usize,
+    /// Stop after this many generations (the initial population is generation 0), ≥ 1.
+    /// The default is 100.
+    pub max_generations: usize,
+    /// The best `elitism` individuals are copied unchanged into the next generation
+    /// (0 ..= population_size). The default is 2.
+    pub elitism: usize,
+    /// Parent selection. The default is a tournament of 2.
+    pub selection: Selection,
+    /// Recombination. The default is [`Crossover::Uniform`].
+    pub crossover: Crossover,
+    /// Probability a pair of parents is recombined rather than copied, in [0, 1].
+    /// The default is 0.9.
+    pub crossover_rate: f64,
+    /// Mutation operator. The default is [`Mutation::RandomReset`].
+    pub mutation: Mutation,
+    /// Per-locus mutation probability (per bit for [`Mutation::BitFlip`] on binary fields, per
+    /// gene otherwise), in [0, 1]. The default is 0.05.
+    pub mutation_rate: f64,
+    /// Stop as soon as the best fitness is ≥ this. The default is `None`.
+    pub target_fitness: Option<f64>,
+    /// Stop when the best fitness has not improved (by more than `1e-12`) for this many
+    /// generations. The default is `None`.
+    pub stall_generations: Option<usize>,
+    /// Evaluate fitness on the rayon thread pool. Results are identical either way; sequential is
+    /// faster when one fitness call costs less than a few microseconds. The default is `true`.
+    pub parallel: bool,
+    /// Seed of every random draw. The default is 0.
+    pub seed: u64,
+}
+
+impl Default for GaConfig {
+    fn default() -> Self {
+        Self {
+            population_size: 64,
+            max_generations: 100,
+            elitism: 2,
+            selection: Selection::Tournament { size: 2 },
+            crossover: Crossover::Uniform,
+            crossover_rate: 0.9,
+            mutation: Mutation::RandomReset,
+            mutation_rate: 0.05,
+            target_fitness: None,
+            stall_generations: None,
+            parallel: true,
+            seed: 0,
+        }
+    }
+}
+
+macro_rules! setter {
+    ($(#[$doc:meta])* $name:ident: $ty:ty) => {
+        $(#[$doc])*
+        #[must_use]
+        pub fn $name(mut self, $name: $ty) -> Self {
+            self.$name = $name;
+            self
+        }
+    };
+}
+
+impl GaConfig {
+    setter!(/// Set [`GaConfig::population_size`].
+        population_size: usize);
+    setter!(/// Set [`GaConfig::max_generations`].
+        max_generations: usize);
+    setter!(/// Set [`GaConfig::elitism`].
+        elitism: usize);
+    setter!(/// Set [`GaConfig::selection`].
+        selection: Selection);
+    setter!(/// Set [`GaConfig::crossover`].
+        crossover: Crossover);
+    setter!(/// Set [`GaConfig::crossover_rate`].
+        crossover_rate: f64);
+    setter!(/// Set [`GaConfig::mutation`].
+        mutation: Mutation);
+    setter!(/// Set [`GaConfig::mutation_rate`].
+        mutation_rate: f64);
+    setter!(/// Set [`GaConfig::parallel`].
+        parallel: bool);
+    setter!(/// Set [`GaConfig::seed`].
+        seed: u64);
+
+    /// Set [`GaConfig::target_fitness`].
+    #[must_use]
+    pub fn target_fitness(mut self, target: f64) -> Self {
+        self.target_fitness = Some(target);
+        self
+    }
+
+    /// Set [`GaConfig::stall_generations`].
+    #[must_use]
+    pub fn stall_generations(mut self, generations: usize) -> Self {
+        self.stall_generations = Some(generations);
+        self
+    }
+
+    /// Check every field against its documented range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first field out of range.
+    pub fn validate(&self) -> Result<(), Error> {
+        if self.population_size < 2 {
+            return Err(Error::invalid(
+                "population_size",
+                format!("must be >= 2, got {}", self.population_size),
+            ));
+        }
+        if self.max_generations < 1 {
+            return Err(Error::invalid("max_generations", "must be >= 1, got 0"));
+        }
+        if self.elitism > self.population_size {
+            return Err(Error::invalid(
+                "elitism",
+                format!(
+                    "must be <= population_size ({}), got {}",
+                    self.population_size, self.elitism
+                ),
+            ));
+        }
+        if let Selection::Tournament { size: 0 } = self.selection {
+            return Err(Error::invalid("selection", "a tournament needs size >= 1"));
+        }
+        for (name, p) in [
+            ("crossover_rate", self.crossover_rate),
+            ("mutation_rate", self.mutation_rate),
+        ] {
+            if !(0.0..=1.0).contains(&p) {
+                return Err(Error::invalid(
+                    name,
+                    format!("must be a probability in [0, 1], got {p}"),
+                ));
+            }
+        }
+        if self.target_fitness.is_some_and(f64::is_nan) {
+            return Err(Error::invalid("target_fitness", "must not be NaN"));
+        }
+        Ok(())
+    }
+}
+
+/// Statistics of one generation, after its fitness evaluation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GenerationRecord {
+    /// Generation number; 0 is the initial population.
+    pub generation: usize,
+    /// Best fitness in this generation.
+    pub best: f64,
+    /// Mean fitness over the individuals with finite fitness (NaN if none).
+    pub mean: f64,
+    /// Standard deviation of the finite fitnesses (0 if fewer than two).
+    pub std: f64,
+    /// Genotypic diversity in [0, 1]: the mean fraction of genes in which an individual differs
+    /// from this generation's best. 0 means the population has converged to one genome. (Chosen
+    /// over pairwise distances because it costs O(population · genes), within the overhead budget.)
+    pub diversity: f64,
+    /// Fitness evaluations so far, all generations (cached individuals are not re-evaluated).
+    pub evaluations: u64,
+}
+
+/// Why a run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StopReason {
+    /// `max_generations` generations were evaluated.
+    MaxGenerations,
+    /// The best fitness reached `target_fitness`.
+    TargetFitness,
+    /// The best fitness did not improve for `stall_generations` generations.
+    Stalled,
+    /// The callback returned [`ControlFlow::Break`].
+    Callback,
+}
+
+/// The result of [`evolve`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The fittest genome seen in the whole run.
+    pub best_genome: Vec<u32>,
+    /// Its fitness.
+    pub best_fitness: f64,
+    /// Number of generations evaluated (≥ 1).
+    pub generations: usize,
+    /// Fitness evaluations in total.
+    pub evaluations: u64,
+    /// Why the run stopped.
+    pub stop_reason: StopReason,
+    /// One record per generation.
+    pub history: Vec<GenerationRecord>,
+}
+
+/// Run the GA on `problem` with `config`.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] when `config` fails [`GaConfig::validate`].
+pub fn evolve<P: Problem>(problem: &P, config: &GaConfig) -> Result<Outcome, Error> {
+    evolve_with(problem, config, |_| ControlFlow::Continue(()))
+}
+
+/// Run the GA, calling `callback` after every generation's evaluation (for progress bars and
+/// convergence plots); returning [`ControlFlow::Break`] stops the run.
+///
+/// Determinism: generation `g` draws every selection, crossover and mutation from one
+/// `ChaCha8Rng` seeded with `config.seed` on stream `g`, in individual order, and fitness is a pure
+/// function evaluated into per-individual slots. So the outcome depends on the seed only — not on
+/// the number of threads nor on rayon's scheduling. (One stream per generation rather than one per
+/// individual: seeding a ChaCha8 generator and filling its first block costs about as much as the
+/// whole per-individual budget of 50 ns, and breeding is sequential anyway.)
+///
+/// # Errors
+/// [`Error::InvalidParameter`] when `config` fails [`GaConfig::validate`].
+pub fn evolve_with<P, C>(problem: &P, config: &GaConfig, mut callback: C) -> Result<Outcome, Error>
+where
+    P: Problem,
+    C: FnMut(&GenerationRecord) -> ControlFlow<()>,
+{
+    config.validate()?;
+    let layout = problem.layout();
+    let len = layout.len();
+    let pop = config.population_size;
+    let mutation = MutationPlan::new(layout, config.mutation, config.mutation_rate);
+    let crossover_chance = Chance::new(config.crossover_rate);
+
+    let mut genes = vec![0u32; pop * len];
+    let mut fitness = vec![f64::NEG_INFINITY; pop];
+    let mut evaluated = vec![false; pop];
+    let mut next_genes = vec![0u32; pop * len];
+    let mut next_fitness = vec![f64::NEG_INFINITY; pop];
+    let mut next_evaluated = vec![false; pop];
+    let mut wheel = Vec::with_capacity(pop);
+    let mut elite_order: Vec<usize> = Vec::with_capacity(config.elitism);
+
+    let mut rng = generation_rng(config.seed, 0);
+    for genome in genes.chunks_exact_mut(len) {
+        problem.initialize(&mut rng, genome);
+    }
+
+    let mut evaluations = 0u64;
+    let mut history = Vec::new();
+    let mut best_genome = vec![0u32; len];
+    let mut best_fitness = f64::NEG_INFINITY;
+    let mut since_improvement = 0usize;
+    let mut generation = 0usize;
+    let stop_reason = loop {
+        // 1. Evaluate the individuals that are not cached.
+        evaluations += evaluate(
+            problem,
+            &genes,
+            &mut fitness,
+            &mut evaluated,
+            len,
+            config.parallel,
+        );
+
+        // 2. Record.
+        let record = statistics(generation, &genes, &fitness, len, evaluations);
+        let gen_best = record.best;
+        if gen_best > best_fitness + 1e-12 || generation == 0 {
+            best_fitness = best_fitness.max(gen_best);
+            let i = argmax(&fitness);
+            best_genome.copy_from_slice(&genes[i * len..(i + 1) * len]);
+            since_improvement = 0;
+        } else {
+            since_improvement += 1;
+        }
+        history.push(record);
+        generation += 1;
+
+        // 3. Stop?
+        if callback(&record).is_break() {
+            break StopReason::Callback;
+        }
+        if config.target_fitness.is_some_and(|t| best_fitness >= t) {
+            break StopReason::TargetFitness;
+        }
+        if config
+            .stall_generations
+            .is_some_and(|s| since_improvement >= s)
+        {
+            break StopReason::Stalled;
+        }
+        if generation >= config.max_generations {
+            break StopReason::MaxGenerations;
+        }
+
+        // 4. Breed the next generation.
+        let mut rng = generation_rng(config.seed, generation as u64);
+        if config.selection == Selection::Roulette {
+            operators::roulette_wheel(&fitness, &mut wheel);
+        }
+        let select = |rng: &mut ChaCha8Rng| match config.selection {
+            Selection::Tournament { size } => operators::tournament(&fitness, size, rng),
+            Selection::Roulette => operators::spin(&wheel, rng),
+        };
+        select_elites(&fitness, config.elitism, &mut elite_order);
+        let mut filled = 0;
+        for &e in &elite_order {
+            next_genes[filled * len..(filled + 1) * len]
+                .copy_from_slice(&genes[e * len..(e + 1) * len]);
+            next_fitness[filled] = fitness[e];
+            next_evaluated[filled] = evaluated[e];
+            filled += 1;
+        }
+        while filled < pop {
+            let pa = select(&mut rng);
+            let pb = select(&mut rng);
+            let a = &genes[pa * len..(pa + 1) * len];
+            let b = &genes[pb * len..(pb + 1) * len];
+            let two = filled + 1 < pop;
+            let (head, tail) = next_genes[filled * len..].split_at_mut(len);
+            let c1 = head;
+            let mut spare = [0u32; 64];
+            let mut spare_vec;
+            let c2: &mut [u32] = if two {
+                &mut tail[..len]
+            } else if len <= spare.len() {
+                &mut spare[..len]
+            } else {
+                spare_vec = vec![0u32; len];
+                &mut spare_vec[..]
+            };
+            if crossover_chance.hit(&mut rng) {
+                operators::crossover(layout, config.crossover, a, b, c1, c2, &mut rng);
+            } else {
+                c1.copy_from_slice(a);
+                c2.copy_from_slice(b);
+            }
+            mutation.apply(layout, c1, &mut rng);
+            inherit(
+                c1,
+                a,
+                b,
+                (pa, pb),
+                &fitness,
+                &evaluated,
+                &mut next_fitness[filled],
+                &mut next_evaluated[filled],
+            );
+            if two {
+                mutation.apply(layout, c2, &mut rng);
+                inherit(
+                    c2,
+                    a,
+                    b,
+                    (pa, pb),
+                    &fitness,
+                    &evaluated,
+                    &mut next_fitness[filled + 1],
+                    &mut next_evaluated[filled + 1],
+                );
+            }
+            filled += if two { 2 } else { 1 };
+        }
+        std::mem::swap(&mut genes, &mut next_genes);
+        std::mem::swap(&mut fitness, &mut next_fitness);
+        std::mem::swap(&mut evaluated, &mut next_evaluated);
+    };
+
+    Ok(Outcome {
+        best_genome,
+        best_fitness,
+        generations: generation,
+        evaluations,
+        stop_reason,
+        history,
+    })
+}
+
+/// The generator of generation `g`: the run's seed, stream `g`.
+fn generation_rng(seed: u64, generation: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(generation);
+    rng
+}
+
+/// The fitness cache: a child identical to one of its parents takes that parent's fitness.
+#[allow(clippy::too_many_arguments)] // a hot inner helper; a struct would only rename the fields
+#[inline]
+fn inherit(
+    child: &[u32],
+    a: &[u32],
+    b: &[u32],
+    (pa, pb): (usize, usize),
+    fitness: &[f64],
+    evaluated: &[bool],
+    slot_fitness: &mut f64,
+    slot_evaluated: &mut bool,
+) {
+    if evaluated[pa] && child == a {
+        *slot_fitness = fitness[pa];
+        *slot_evaluated = true;
+    } else if evaluated[pb] && child == b {
+        *slot_fitness = fitness[pb];
+        *slot_evaluated = true;
+    } else {
+        *slot_evaluated = false;
+    }
+}
+
+fn evaluate<P: Problem>(
+    problem: &P,
+    genes: &[u32],
+    fitness: &mut [f64],
+    evaluated: &mut [bool],
+    len: usize,
+    parallel: bool,
+) -> u64 {
+    let eval = |(genome, (f, done)): (&[u32], (&mut f64, &mut bool))| {
+        if !*done {
+            let v = problem.fitness(genome);
+            *f = if v.is_nan() { f64::NEG_INFINITY } else { v };
+            *done = true;
+            1u64
+        } else {
+            0
+        }
+    };
+    if parallel {
+        genes
+            .par_chunks_exact(len)
+            .zip(fitness.par_iter_mut().zip(evaluated.par_iter_mut()))
+            .map(eval)
+            .sum()
+    } else {
+        genes
+            .chunks_exact(len)
+            .zip(fitness.iter_mut().zip(evaluated.iter_mut()))
+            .map(eval)
+            .sum()
+    }
+}
+
+fn argmax(fitness: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &f) in fitness.iter().enumerate() {
+        if f > fitness[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// Indices of the `k` fittest, best first (ties: lower index first). O(population · k): `k` is small.
+fn select_elites(fitness: &[f64], k: usize, out: &mut Vec<usize>) {
+    out.clear();
+    for i in 0..fitness.len() {
+        let pos = out.partition_point(|&j| fitness[j] >= fitness[i]);
+        if pos < k {
+            if out.len() == k {
+                out.pop();
+            }
+            out.insert(pos, i);
+        }
+    }
+}
+
+fn statistics(
+    generation: usize,
+    genes: &[u32],
+    fitness: &[f64],
+    len: usize,
+    evaluations: u64,
+) -> GenerationRecord {
+    let best_i = argmax(fitness);
+    let (mut n, mut sum, mut sum_sq) = (0usize, 0.0, 0.0);
+    for &f in fitness {
+        if f.is_finite() {
+            n += 1;
+            sum += f;
+        }
+    }
+    let mean = if n > 0 { sum / n as f64 } else { f64::NAN };
+    for &f in fitness {
+        if f.is_finite() {
+            sum_sq += (f - mean) * (f - mean);
+        }
+    }
+    let std = if n > 1 {
+        (sum_sq / n as f64).sqrt()
+    } else {
+        0.0
+    };
+    let best = &genes[best_i * len..(best_i + 1) * len];
+    let differing: usize = genes
+        .chunks_exact(len)
+        .map(|g| g.iter().zip(best).filter(|(x, y)| x != y).count())
+        .sum();
+    GenerationRecord {
+        generation,
+        best: fitness[best_i],
+        mean,
+        std,
+        diversity: differing as f64 / genes.len() as f64,
+        evaluations,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elites_are_the_best_in_order() {
+        let mut out = Vec::new();
+        select_elites(&[1.0, 5.0, 3.0, 5.0, 0.0], 3, &mut out);
+        assert_eq!(out, vec![1, 3, 2]);
+        select_elites(&[1.0, 2.0], 0, &mut out);
+        assert!(out.is_empty());
+    }
+}

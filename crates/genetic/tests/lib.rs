@@ -1,0 +1,220 @@
+//! Integration tests of the GA engine.
+
+use genetic::{
+    evolve, evolve_with, Crossover, Error, FnProblem, GaConfig, Gene, GenomeLayout, Mutation,
+    Selection, StopReason,
+};
+use std::ops::ControlFlow;
+
+fn onemax() -> FnProblem<impl Fn(&[u32]) -> f64 + Sync> {
+    FnProblem::new(
+        GenomeLayout::binary_fields(4, 16).unwrap(),
+        |g: &[u32]| g.iter().map(|v| f64::from(v.count_ones())).sum(),
+    )
+}
+
+/// Sixteen integers in [0, 8): how many equal 5.
+fn match_five() -> FnProblem<impl Fn(&[u32]) -> f64 + Sync> {
+    FnProblem::new(
+        GenomeLayout::bounded_integers(16, 8).unwrap(),
+        |g: &[u32]| g.iter().filter(|&&v| v == 5).count() as f64,
+    )
+}
+
+fn normalized<P: genetic::Problem>(p: P, max: f64) -> impl genetic::Problem {
+    struct Scaled<P>(P, f64);
+    impl<P: genetic::Problem> genetic::Problem for Scaled<P> {
+        fn layout(&self) -> &GenomeLayout {
+            self.0.layout()
+        }
+        fn fitness(&self, g: &[u32]) -> f64 {
+            self.0.fitness(g) / self.1
+        }
+    }
+    Scaled(p, max)
+}
+
+#[test]
+fn every_operator_combination_solves_onemax() {
+    for selection in [Selection::Tournament { size: 3 }, Selection::Roulette] {
+        for crossover in [Crossover::OnePoint, Crossover::TwoPoint, Crossover::Uniform] {
+            for mutation in [Mutation::BitFlip, Mutation::RandomReset] {
+                let cfg = GaConfig::default()
+                    .population_size(60)
+                    .max_generations(400)
+                    .selection(selection)
+                    .crossover(crossover)
+                    .mutation(mutation)
+                    .mutation_rate(if mutation == Mutation::BitFlip {
+                        1.0 / 64.0
+                    } else {
+                        0.05
+                    })
+                    .target_fitness(match selection {
+                        // Roulette's selection pressure fades as fitnesses converge.
+                        Selection::Roulette => 0.875,
+                        _ => 1.0,
+                    })
+                    .parallel(false)
+                    .seed(3);
+                // Bit flips suit binary fields; random reset suits integer genes.
+                let out = if mutation == Mutation::BitFlip {
+                    evolve(&normalized(onemax(), 64.0), &cfg).unwrap()
+                } else {
+                    evolve(&normalized(match_five(), 16.0), &cfg).unwrap()
+                };
+                assert_eq!(
+                    out.stop_reason,
+                    StopReason::TargetFitness,
+                    "{selection:?} {crossover:?} {mutation:?}: best {}",
+                    out.best_fitness
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_outcome_on_one_or_four_threads() {
+    let cfg = GaConfig::default()
+        .population_size(50)
+        .max_generations(40)
+        .seed(11);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| evolve(&onemax(), &cfg).unwrap())
+    };
+    let one = run(1);
+    assert_eq!(one, run(4));
+    assert_eq!(
+        one,
+        evolve(&onemax(), &cfg.clone().parallel(false)).unwrap()
+    );
+    // And a different seed gives a different run.
+    assert_ne!(
+        one.history,
+        evolve(&onemax(), &cfg.clone().seed(12)).unwrap().history
+    );
+}
+
+#[test]
+fn fitness_is_cached_and_counted() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    let calls = AtomicU64::new(0);
+    let problem = FnProblem::new(
+        GenomeLayout::bounded_integers(2, 10).unwrap(),
+        |g: &[u32]| {
+            calls.fetch_add(1, Ordering::Relaxed);
+            f64::from(g[0] + g[1])
+        },
+    );
+    let cfg = GaConfig::default()
+        .population_size(20)
+        .max_generations(30)
+        .crossover_rate(0.5)
+        .elitism(4)
+        .parallel(false);
+    let out = evolve(&problem, &cfg).unwrap();
+    assert_eq!(out.evaluations, calls.load(Ordering::Relaxed));
+    assert!(
+        out.evaluations < 20 * 30,
+        "{} evaluations: nothing was cached",
+        out.evaluations
+    );
+    assert_eq!(out.history.last().unwrap().evaluations, out.evaluations);
+    assert_eq!(out.best_fitness, 18.0);
+}
+
+#[test]
+fn stops_on_stall_generations_and_callback() {
+    let flat = FnProblem::new(
+        GenomeLayout::bounded_integers(3, 4).unwrap(),
+        |_: &[u32]| 1.0,
+    );
+    let out = evolve(&flat, &GaConfig::default().stall_generations(5)).unwrap();
+    assert_eq!(out.stop_reason, StopReason::Stalled);
+    assert_eq!(out.generations, 6);
+
+    let out = evolve(&flat, &GaConfig::default().max_generations(7)).unwrap();
+    assert_eq!(
+        (out.stop_reason, out.generations),
+        (StopReason::MaxGenerations, 7)
+    );
+
+    let mut seen = Vec::new();
+    let out = evolve_with(&onemax(), &GaConfig::default(), |r| {
+        seen.push(r.generation);
+        if r.generation == 3 {
+            ControlFlow::Break(())
+        } else {
+            ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert_eq!(out.stop_reason, StopReason::Callback);
+    assert_eq!(seen, vec![0, 1, 2, 3]);
+}
+
+#[test]
+fn records_are_consistent() {
+    let out = evolve(&onemax(), &GaConfig::default().max_generations(50).seed(5)).unwrap();
+    let mut best = f64::NEG_INFINITY;
+    for (g, r) in out.history.iter().enumerate() {
+        assert_eq!(r.generation, g);
+        assert!(r.mean <= r.best && r.std >= 0.0);
+        assert!((0.0..=1.0).contains(&r.diversity));
+        // Elitism (2 by default) never loses the best.
+        assert!(r.best >= best);
+        best = r.best;
+    }
+    assert!(out.history[0].diversity > out.history[49].diversity);
+    assert_eq!(out.best_fitness, best);
+}
+
+#[test]
+fn genes_stay_valid_under_every_operator() {
+    let layout = GenomeLayout::new(vec![
+        Gene::Integer { count: 3 },
+        Gene::Bits { width: 5 },
+        Gene::Integer { count: 1000 },
+        Gene::Bits { width: 32 },
+    ])
+    .unwrap();
+    let check = layout.clone();
+    let problem = FnProblem::new(layout, move |g: &[u32]| {
+        assert!(check.is_valid(g), "invalid genome {g:?}");
+        f64::from(g[0])
+    });
+    for crossover in [Crossover::OnePoint, Crossover::TwoPoint, Crossover::Uniform] {
+        for mutation in [Mutation::BitFlip, Mutation::RandomReset] {
+            let cfg = GaConfig::default()
+                .max_generations(20)
+                .crossover(crossover)
+                .mutation(mutation)
+                .mutation_rate(0.3);
+            evolve(&problem, &cfg).unwrap();
+        }
+    }
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let p = onemax();
+    for cfg in [
+        GaConfig::default().population_size(1),
+        GaConfig::default().max_generations(0),
+        GaConfig::default().elitism(65),
+        GaConfig::default().mutation_rate(1.5),
+        GaConfig::default().crossover_rate(-0.1),
+        GaConfig::default().selection(Selection::Tournament { size: 0 }),
+    ] {
+        let err = evolve(&p, &cfg).unwrap_err();
+        assert!(matches!(err, Error::InvalidParameter { .. }), "{err}");
+    }
+    assert!(GenomeLayout::new(vec![]).is_err());
+    assert!(GenomeLayout::binary_fields(2, 33).is_err());
+    assert!(GenomeLayout::bounded_integers(2, 0).is_err());
+}
