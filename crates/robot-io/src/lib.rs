@@ -6,6 +6,7 @@
 
 pub mod arcos;
 mod error;
+pub mod fuzz_harness;
 pub mod sim;
 pub mod transport;
 pub mod visca;

@@ -205,9 +205,7 @@ mod serial {
                     Err(Error::Disconnected(format!("{} closed", self.name)))
                 }
                 Ok(n) => Ok(n),
-                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => {
-                    Ok(0)
-                }
+                Err(e) if matches!(e.kind(), ErrorKind::TimedOut | ErrorKind::WouldBlock) => Ok(0),
                 Err(e) if e.kind() == ErrorKind::Interrupted => Ok(0),
                 Err(e) if e.kind() == ErrorKind::BrokenPipe || e.raw_os_error() == Some(5) => {
                     Err(Error::Disconnected(format!("{}: {e}", self.name)))

@@ -313,7 +313,9 @@ impl P3at {
 
     /// Maximum translational velocity (SETV), mm/s.
     pub fn set_max_velocity(&self, mm_per_s: f64) -> Result<()> {
-        self.send(&Command::SetMaxVelocity(clamp_positive("mm_per_s", mm_per_s)?))
+        self.send(&Command::SetMaxVelocity(clamp_positive(
+            "mm_per_s", mm_per_s,
+        )?))
     }
 
     /// Translational acceleration (SETA +), mm/s².
@@ -328,17 +330,26 @@ impl P3at {
 
     /// Maximum rotational velocity (SETRV), deg/s.
     pub fn set_max_rotational_velocity(&self, deg_per_s: f64) -> Result<()> {
-        self.send(&Command::SetMaxRotVelocity(clamp_positive("deg_per_s", deg_per_s)?))
+        self.send(&Command::SetMaxRotVelocity(clamp_positive(
+            "deg_per_s",
+            deg_per_s,
+        )?))
     }
 
     /// Rotational acceleration (SETRA +), deg/s².
     pub fn set_rotational_acceleration(&self, deg_per_s2: f64) -> Result<()> {
-        self.send(&Command::SetRotAccel(clamp_positive("deg_per_s2", deg_per_s2)?))
+        self.send(&Command::SetRotAccel(clamp_positive(
+            "deg_per_s2",
+            deg_per_s2,
+        )?))
     }
 
     /// Rotational deceleration (SETRA −), deg/s² (give a positive number).
     pub fn set_rotational_deceleration(&self, deg_per_s2: f64) -> Result<()> {
-        self.send(&Command::SetRotAccel(-clamp_positive("deg_per_s2", deg_per_s2)?))
+        self.send(&Command::SetRotAccel(-clamp_positive(
+            "deg_per_s2",
+            deg_per_s2,
+        )?))
     }
 
     /// Resets odometry to (0, 0, 0) on the robot (SETO) and here.
@@ -489,14 +500,20 @@ fn motors_on(s: &Shared) -> bool {
 
 fn clamp_round(name: &'static str, v: f64, limit: f64) -> Result<i32> {
     if !v.is_finite() {
-        return Err(Error::invalid(name, format!("must be a finite number, got {v}")));
+        return Err(Error::invalid(
+            name,
+            format!("must be a finite number, got {v}"),
+        ));
     }
     Ok(v.round().clamp(-limit, limit) as i32)
 }
 
 fn clamp_positive(name: &'static str, v: f64) -> Result<i32> {
     if !v.is_finite() || v <= 0.0 {
-        return Err(Error::invalid(name, format!("must be a positive number, got {v}")));
+        return Err(Error::invalid(
+            name,
+            format!("must be a positive number, got {v}"),
+        ));
     }
     Ok(v.round().clamp(1.0, 32767.0) as i32)
 }
@@ -679,7 +696,9 @@ fn switch_baud(t: &mut dyn Transport, dec: &mut Decoder, from: u32, to: u32) -> 
     std::thread::sleep(Duration::from_millis(10));
     t.set_baud_rate(to)?;
     t.write_all(&Command::Pulse.encode()?)?;
-    let ok = read_until(t, dec, Instant::now() + Duration::from_millis(900), |_| Some(()))?;
+    let ok = read_until(t, dec, Instant::now() + Duration::from_millis(900), |_| {
+        Some(())
+    })?;
     if ok.is_none() {
         // No packet at the new rate: go back, as ARIA does.
         t.set_baud_rate(from)?;
@@ -701,7 +720,9 @@ fn absorb(s: &mut Shared, p: &Packet) {
         }
         Ok(ServerPacket::Config(c)) => s.config = Some(*c),
         Ok(ServerPacket::Reset(kind)) => {
-            s.dead = Some(format!("the robot's controller reset (packet 0x{kind:02X})"));
+            s.dead = Some(format!(
+                "the robot's controller reset (packet 0x{kind:02X})"
+            ));
         }
         Ok(_) => {}
         // A checksum-valid packet with a malformed body: counted as a bad frame, not fatal.
@@ -718,6 +739,7 @@ fn reader_loop(
     cfg: P3atConfig,
 ) {
     let mut buf = [0u8; 1024];
+    let mut last_byte = Instant::now();
     while !stop.load(Ordering::SeqCst) {
         let read = reader.read_before(&mut buf, Instant::now() + Duration::from_millis(20));
         let (m, cv) = &*shared;
@@ -730,6 +752,12 @@ fn reader_loop(
             }
         };
         dec.push(&buf[..n]);
+        if n > 0 {
+            last_byte = Instant::now();
+        } else if dec.pending() > 0 && last_byte.elapsed() > Duration::from_millis(100) {
+            // ARIA's rule: 100 ms of silence mid-packet drops the packet.
+            dec.expire_partial();
+        }
         let mut s = lock(m);
         let mut got_sip = false;
         while let Some(p) = dec.next_packet() {

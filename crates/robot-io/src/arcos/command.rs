@@ -199,9 +199,7 @@ impl Arg {
         match data {
             [] => Ok(Self::None),
             [ARG_POSITIVE, lo, hi, ..] => Ok(Self::Int(i32::from(u16::from_le_bytes([*lo, *hi])))),
-            [ARG_NEGATIVE, lo, hi, ..] => {
-                Ok(Self::Int(-i32::from(u16::from_le_bytes([*lo, *hi]))))
-            }
+            [ARG_NEGATIVE, lo, hi, ..] => Ok(Self::Int(-i32::from(u16::from_le_bytes([*lo, *hi])))),
             [ARG_STRING, len, rest @ ..] => {
                 let len = usize::from(*len);
                 rest.get(..len)
@@ -380,7 +378,13 @@ mod tests {
 
     #[test]
     fn packed_round_trip() {
-        for (hi, lo) in [(0x0A, 0xFB), (0xFB, 0x0A), (0xFF, 0x01), (0x80, 0x00), (0, 0)] {
+        for (hi, lo) in [
+            (0x0A, 0xFB),
+            (0xFB, 0x0A),
+            (0xFF, 0x01),
+            (0x80, 0x00),
+            (0, 0),
+        ] {
             let Arg::Int(v) = Arg::packed(hi, lo) else {
                 panic!()
             };
@@ -391,6 +395,8 @@ mod tests {
     #[test]
     fn oversized_arguments_are_errors() {
         assert!(CommandPacket::new(11, Arg::Int(70000)).encode().is_err());
-        assert!(CommandPacket::new(15, Arg::Str(vec![0; 200])).encode().is_err());
+        assert!(CommandPacket::new(15, Arg::Str(vec![0; 200]))
+            .encode()
+            .is_err());
     }
 }

@@ -30,7 +30,10 @@ impl Reader<'_> {
     }
     fn u16(&mut self) -> u16 {
         let b = self.take(2);
-        u16::from_le_bytes([b.first().copied().unwrap_or(0), b.get(1).copied().unwrap_or(0)])
+        u16::from_le_bytes([
+            b.first().copied().unwrap_or(0),
+            b.get(1).copied().unwrap_or(0),
+        ])
     }
     fn i16(&mut self) -> i16 {
         self.u16() as i16
@@ -48,24 +51,53 @@ impl Reader<'_> {
 }
 
 macro_rules! rd {
-    ($r:ident, str) => { $r.str() };
-    ($r:ident, u8) => { $r.u8() };
-    ($r:ident, i8) => { $r.i8() };
-    ($r:ident, u16) => { $r.u16() };
-    ($r:ident, i16) => { $r.i16() };
-    ($r:ident, u32) => { $r.u32() };
+    ($r:ident, str) => {
+        $r.str()
+    };
+    ($r:ident, u8) => {
+        $r.u8()
+    };
+    ($r:ident, i8) => {
+        $r.i8()
+    };
+    ($r:ident, u16) => {
+        $r.u16()
+    };
+    ($r:ident, i16) => {
+        $r.i16()
+    };
+    ($r:ident, u32) => {
+        $r.u32()
+    };
 }
 macro_rules! wr {
-    ($o:ident, $v:expr, str) => {{ $o.extend_from_slice($v.as_bytes()); $o.push(0); }};
-    ($o:ident, $v:expr, u8) => { $o.push($v) };
-    ($o:ident, $v:expr, i8) => { $o.push($v as u8) };
-    ($o:ident, $v:expr, u16) => { $o.extend_from_slice(&$v.to_le_bytes()) };
-    ($o:ident, $v:expr, i16) => { $o.extend_from_slice(&$v.to_le_bytes()) };
-    ($o:ident, $v:expr, u32) => { $o.extend_from_slice(&$v.to_le_bytes()) };
+    ($o:ident, $v:expr, str) => {{
+        $o.extend_from_slice($v.as_bytes());
+        $o.push(0);
+    }};
+    ($o:ident, $v:expr, u8) => {
+        $o.push($v)
+    };
+    ($o:ident, $v:expr, i8) => {
+        $o.push($v as u8)
+    };
+    ($o:ident, $v:expr, u16) => {
+        $o.extend_from_slice(&$v.to_le_bytes())
+    };
+    ($o:ident, $v:expr, i16) => {
+        $o.extend_from_slice(&$v.to_le_bytes())
+    };
+    ($o:ident, $v:expr, u32) => {
+        $o.extend_from_slice(&$v.to_le_bytes())
+    };
 }
 macro_rules! ty {
-    (str) => { String };
-    ($t:ident) => { $t };
+    (str) => {
+        String
+    };
+    ($t:ident) => {
+        $t
+    };
 }
 
 macro_rules! config_packet {

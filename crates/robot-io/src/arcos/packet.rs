@@ -116,6 +116,8 @@ pub struct DecoderStats {
     pub bad_checksums: u64,
     /// Candidate frames rejected because COUNT was below 3.
     pub bad_counts: u64,
+    /// Incomplete frames given up by [`Decoder::expire_partial`].
+    pub truncated: u64,
     /// Bytes skipped while hunting for `FA FB` (garbage, or the header of a rejected frame).
     pub discarded_bytes: u64,
 }
@@ -123,7 +125,7 @@ pub struct DecoderStats {
 impl DecoderStats {
     /// All rejected candidate frames.
     pub fn bad_frames(&self) -> u64 {
-        self.bad_checksums + self.bad_counts
+        self.bad_checksums + self.bad_counts + self.truncated
     }
 }
 
@@ -165,6 +167,23 @@ impl Decoder {
     /// Bytes buffered but not yet part of a returned packet.
     pub fn pending(&self) -> usize {
         self.buf.len() - self.start
+    }
+
+    /// Gives up on an incomplete frame at the front of the buffer (its COUNT promised bytes
+    /// that have not come) and rescans from the byte after its header; returns whether there
+    /// was one. Call it at the end of a stream, or after ARIA's 100 ms of mid-packet silence:
+    /// a corrupted COUNT byte otherwise holds back the packets behind it until COUNT bytes
+    /// have arrived (at most 258).
+    pub fn expire_partial(&mut self) -> bool {
+        let window = &self.buf[self.start..];
+        if window.len() >= 2 && window[..2] == HEADER {
+            self.stats.truncated += 1;
+            self.stats.discarded_bytes += 1;
+            self.start += 1;
+            true
+        } else {
+            false
+        }
     }
 
     /// Drops everything buffered (e.g. after a baud-rate switch).

@@ -99,7 +99,9 @@ impl ServerPacket {
             0x90 => {
                 let d = &packet.data;
                 if d.len() < 8 {
-                    return Err(Error::Protocol("encoder packet shorter than 8 bytes".into()));
+                    return Err(Error::Protocol(
+                        "encoder packet shorter than 8 bytes".into(),
+                    ));
                 }
                 Self::Encoder(EncoderPacket {
                     left: i32::from_le_bytes([d[0], d[1], d[2], d[3]]),

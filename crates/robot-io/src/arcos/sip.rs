@@ -151,7 +151,9 @@ impl Sip {
             let disc = c.u8().ok_or_else(short)?;
             let range = c.u16().ok_or_else(short)?;
             if disc >= 32 {
-                return Err(Error::Protocol(format!("sonar disc number {disc} is out of range")));
+                return Err(Error::Protocol(format!(
+                    "sonar disc number {disc} is out of range"
+                )));
             }
             sonar.push(RawSonar { disc, range });
         }
@@ -222,10 +224,7 @@ impl Sip {
             d.extend_from_slice(&t.fault_flags.unwrap_or(0).to_le_bytes());
             d.extend_from_slice(&[0, 0, 0x81, 0]);
         }
-        Packet::new(
-            if self.moving { SIP_MOVING } else { SIP_STOPPED },
-            d,
-        )
+        Packet::new(if self.moving { SIP_MOVING } else { SIP_STOPPED }, d)
     }
 
     /// Whether the left wheel is stalled.

@@ -137,7 +137,9 @@ impl CameraSim {
 
     /// Which sockets hold a running command.
     pub fn busy_sockets(&self) -> Vec<u8> {
-        (1..=2).filter(|&y| self.sockets[usize::from(y - 1)].is_some()).collect()
+        (1..=2)
+            .filter(|&y| self.sockets[usize::from(y - 1)].is_some())
+            .collect()
     }
 
     /// Frame statistics of the bytes received.
@@ -167,15 +169,13 @@ impl CameraSim {
         while let Some(event) = self.dec.next_event() {
             match event {
                 Ok(frame) => self.handle(&frame, &mut out),
-                Err(FrameError::TooLong { header }) if header & 0x07 == self.address => {
-                    self.reply(
-                        &mut out,
-                        Reply::Error {
-                            socket: 0,
-                            code: ViscaErrorCode::MessageLength,
-                        },
-                    )
-                }
+                Err(FrameError::TooLong { header }) if header & 0x07 == self.address => self.reply(
+                    &mut out,
+                    Reply::Error {
+                        socket: 0,
+                        code: ViscaErrorCode::MessageLength,
+                    },
+                ),
                 Err(_) => {}
             }
         }
@@ -200,7 +200,12 @@ impl CameraSim {
             Command::AddressSet => {
                 if let [_, n] = frame.message.as_slice() {
                     self.address = (*n).clamp(1, 7);
-                    let (wire, _) = (Reply::AddressSet { next: self.address + 1 }, ());
+                    let (wire, _) = (
+                        Reply::AddressSet {
+                            next: self.address + 1,
+                        },
+                        (),
+                    );
                     // Broadcast reply header is 88; built directly.
                     if let Ok(b) = wire.to_frame(0).encode() {
                         out.extend_from_slice(&b);
@@ -285,7 +290,13 @@ impl CameraSim {
         for y in 1..=2u8 {
             if let Some(Job::PanTilt { .. }) = self.sockets[usize::from(y - 1)] {
                 self.sockets[usize::from(y - 1)] = None;
-                self.reply(out, Reply::Completion { socket: y, data: Vec::new() });
+                self.reply(
+                    out,
+                    Reply::Completion {
+                        socket: y,
+                        data: Vec::new(),
+                    },
+                );
             }
         }
     }
@@ -308,7 +319,13 @@ impl CameraSim {
         };
         self.reply(out, Reply::Ack { socket: y });
         let done = |s: &mut Self, out: &mut Vec<u8>| {
-            s.reply(out, Reply::Completion { socket: y, data: Vec::new() })
+            s.reply(
+                out,
+                Reply::Completion {
+                    socket: y,
+                    data: Vec::new(),
+                },
+            )
         };
         if !self.power && cmd != Command::Power(true) && cmd != Command::Power(false) {
             self.reply(
@@ -447,8 +464,7 @@ impl CameraSim {
     }
 
     fn zoom_rate(&self, p: u8) -> f64 {
-        f64::from(ZOOM_MAX) / self.cfg.zoom_full_range_s.max(0.01) * f64::from(p.clamp(2, 7))
-            / 7.0
+        f64::from(ZOOM_MAX) / self.cfg.zoom_full_range_s.max(0.01) * f64::from(p.clamp(2, 7)) / 7.0
     }
 
     fn move_job(&mut self, pan: f64, tilt: f64, vv: u8, ww: u8, out: &mut Vec<u8>) -> Job {
@@ -547,7 +563,13 @@ impl CameraSim {
             };
             if finished {
                 self.sockets[idx] = None;
-                self.reply(&mut out, Reply::Completion { socket: y, data: Vec::new() });
+                self.reply(
+                    &mut out,
+                    Reply::Completion {
+                        socket: y,
+                        data: Vec::new(),
+                    },
+                );
             }
         }
         out

@@ -56,7 +56,12 @@ impl<D: Device> Server<D> {
         listener
             .set_nonblocking(true)
             .map_err(|e| Error::io(ctx(), e))?;
-        Self::spawn(Endpoint::Tcp(listener), format!("tcp://{local}"), device, name)
+        Self::spawn(
+            Endpoint::Tcp(listener),
+            format!("tcp://{local}"),
+            device,
+            name,
+        )
     }
 
     #[cfg(feature = "serial")]

@@ -29,7 +29,12 @@ impl World {
     /// A closed rectangular room `width_mm × height_mm` centred on the origin (where the robot
     /// starts, facing +x).
     pub fn room(width_mm: f64, height_mm: f64) -> Self {
-        Self::empty().with_box(-width_mm / 2.0, -height_mm / 2.0, width_mm / 2.0, height_mm / 2.0)
+        Self::empty().with_box(
+            -width_mm / 2.0,
+            -height_mm / 2.0,
+            width_mm / 2.0,
+            height_mm / 2.0,
+        )
     }
 
     /// Adds the four sides of an axis-aligned box (an obstacle, or a room's walls).

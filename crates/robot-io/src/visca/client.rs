@@ -6,8 +6,7 @@
 //! stop first cancels whatever holds a socket, so it can never be refused as "buffer full".
 
 use super::command::{
-    Command, Corner, Inquiry, PanDirection, TiltDirection, MAX_PAN_SPEED, MAX_TILT_SPEED,
-    ZOOM_MAX,
+    Command, Corner, Inquiry, PanDirection, TiltDirection, MAX_PAN_SPEED, MAX_TILT_SPEED, ZOOM_MAX,
 };
 use super::frame::{from_nibbles, FrameDecoder, FrameStats};
 use super::reply::Reply;
@@ -80,7 +79,10 @@ impl Evid30 {
     /// Opens with an explicit configuration.
     pub fn open_with(address: &str, cfg: Evid30Config) -> Result<Self> {
         if !(1..=7).contains(&cfg.camera) {
-            return Err(Error::invalid("camera", format!("a VISCA address is 1–7, got {}", cfg.camera)));
+            return Err(Error::invalid(
+                "camera",
+                format!("a VISCA address is 1–7, got {}", cfg.camera),
+            ));
         }
         let t = transport::open(address, 9600, cfg.reply_timeout.max(Duration::from_secs(2)))?;
         Self::from_transport(t, cfg)
@@ -145,7 +147,9 @@ impl Evid30 {
                     return r;
                 }
                 let filed = match reply {
-                    Reply::Completion { socket, .. } if socket != 0 => Some((socket, Outcome::Done)),
+                    Reply::Completion { socket, .. } if socket != 0 => {
+                        Some((socket, Outcome::Done))
+                    }
                     Reply::Error { socket, code } if socket != 0 => {
                         Some((socket, Outcome::Failed(code)))
                     }
@@ -266,7 +270,10 @@ impl Evid30 {
     /// the camera had nothing there (`6y 05`).
     pub fn cancel(&mut self, socket: u8) -> Result<bool> {
         if !(1..=2).contains(&socket) {
-            return Err(Error::invalid("socket", format!("sockets are 1 and 2, got {socket}")));
+            return Err(Error::invalid(
+                "socket",
+                format!("sockets are 1 and 2, got {socket}"),
+            ));
         }
         self.write(&Command::Cancel { socket })?;
         let deadline = Instant::now() + self.cfg.reply_timeout;
@@ -316,10 +323,16 @@ impl Evid30 {
 
     fn target(pan_deg: f64, tilt_deg: f64) -> Result<(i16, i16)> {
         let pan = pan_units(pan_deg).ok_or_else(|| {
-            Error::invalid("pan_deg", format!("the EVI-D30 pans −100…100°, got {pan_deg}"))
+            Error::invalid(
+                "pan_deg",
+                format!("the EVI-D30 pans −100…100°, got {pan_deg}"),
+            )
         })?;
         let tilt = tilt_units(tilt_deg).ok_or_else(|| {
-            Error::invalid("tilt_deg", format!("the EVI-D30 tilts −25…25°, got {tilt_deg}"))
+            Error::invalid(
+                "tilt_deg",
+                format!("the EVI-D30 tilts −25…25°, got {tilt_deg}"),
+            )
         })?;
         Ok((pan, tilt))
     }
@@ -366,7 +379,10 @@ impl Evid30 {
             (tilt_deg * super::units::TILT_UNITS_PER_DEG).round(),
         );
         if !(pan.abs() <= 1760.0 && tilt.abs() <= 600.0) {
-            return Err(Error::invalid("pan_deg", "a relative move spans at most ±200° / ±50°"));
+            return Err(Error::invalid(
+                "pan_deg",
+                "a relative move spans at most ±200° / ±50°",
+            ));
         }
         let (pan_speed, tilt_speed) = Self::speeds(speed_deg_s)?;
         let s = self.send(&Command::RelativePosition {
@@ -388,10 +404,16 @@ impl Evid30 {
         tilt_speed: u8,
     ) -> Result<()> {
         if !(1..=MAX_PAN_SPEED).contains(&pan_speed) {
-            return Err(Error::invalid("pan_speed", format!("1–0x18, got {pan_speed:#x}")));
+            return Err(Error::invalid(
+                "pan_speed",
+                format!("1–0x18, got {pan_speed:#x}"),
+            ));
         }
         if !(1..=MAX_TILT_SPEED).contains(&tilt_speed) {
-            return Err(Error::invalid("tilt_speed", format!("1–0x14, got {tilt_speed:#x}")));
+            return Err(Error::invalid(
+                "tilt_speed",
+                format!("1–0x14, got {tilt_speed:#x}"),
+            ));
         }
         let cmd = Command::PanTiltDrive {
             pan,
@@ -446,16 +468,24 @@ impl Evid30 {
     /// The current pan and tilt in raw units (D30 layout: 4 + 4 nibbles).
     pub fn position_units(&mut self) -> Result<(i16, i16)> {
         let d = self.inquire(Inquiry::PanTiltPosition)?;
-        match (d.get(0..4).and_then(from_nibbles), d.get(4..8).and_then(from_nibbles)) {
+        match (
+            d.get(0..4).and_then(from_nibbles),
+            d.get(4..8).and_then(from_nibbles),
+        ) {
             (Some(p), Some(t)) if d.len() == 8 => Ok((p as i16, t as i16)),
-            _ => Err(Error::Protocol(format!("pan-tilt position reply {d:02X?} is not 8 nibbles"))),
+            _ => Err(Error::Protocol(format!(
+                "pan-tilt position reply {d:02X?} is not 8 nibbles"
+            ))),
         }
     }
 
     /// Zooms to `position` (0 = wide … 0x3FF = tele) and waits.
     pub fn zoom_to(&mut self, position: u16) -> Result<()> {
         if position > ZOOM_MAX {
-            return Err(Error::invalid("position", format!("zoom is 0–0x3FF, got {position:#x}")));
+            return Err(Error::invalid(
+                "position",
+                format!("zoom is 0–0x3FF, got {position:#x}"),
+            ));
         }
         let t = self.cfg.motion_timeout;
         self.execute(&Command::ZoomDirect(position), t)
@@ -465,7 +495,10 @@ impl Evid30 {
     pub fn zoom(&mut self, tele: Option<bool>, speed: Option<u8>) -> Result<()> {
         if let Some(p) = speed {
             if !(2..=7).contains(&p) {
-                return Err(Error::invalid("speed", format!("EVI-D30 zoom speeds are 2–7, got {p}")));
+                return Err(Error::invalid(
+                    "speed",
+                    format!("EVI-D30 zoom speeds are 2–7, got {p}"),
+                ));
             }
         }
         let cmd = match tele {
@@ -497,7 +530,9 @@ impl Evid30 {
         match self.inquire(Inquiry::Power)?.as_slice() {
             [0x02] => Ok(true),
             [0x03] => Ok(false),
-            d => Err(Error::Protocol(format!("power reply {d:02X?} is neither 02 nor 03"))),
+            d => Err(Error::Protocol(format!(
+                "power reply {d:02X?} is neither 02 nor 03"
+            ))),
         }
     }
 
@@ -510,7 +545,9 @@ impl Evid30 {
                 u16::from_be_bytes([*e, *f]),
                 *g,
             )),
-            d => Err(Error::Protocol(format!("version reply {d:02X?} is not 7 bytes"))),
+            d => Err(Error::Protocol(format!(
+                "version reply {d:02X?} is not 7 bytes"
+            ))),
         }
     }
 }

@@ -213,24 +213,42 @@ impl Command {
                 tilt,
                 pan_speed,
                 tilt_speed,
-            } => vec![0x01, 0x06, 0x01, *pan_speed, *tilt_speed, dir_pan(*pan), dir_tilt(*tilt)],
+            } => vec![
+                0x01,
+                0x06,
+                0x01,
+                *pan_speed,
+                *tilt_speed,
+                dir_pan(*pan),
+                dir_tilt(*tilt),
+            ],
             Self::AbsolutePosition {
                 pan_speed,
                 tilt_speed,
                 pan,
                 tilt,
-            } => [vec![0x01, 0x06, 0x02, *pan_speed, *tilt_speed], pos(*pan, *tilt)].concat(),
+            } => [
+                vec![0x01, 0x06, 0x02, *pan_speed, *tilt_speed],
+                pos(*pan, *tilt),
+            ]
+            .concat(),
             Self::RelativePosition {
                 pan_speed,
                 tilt_speed,
                 pan,
                 tilt,
-            } => [vec![0x01, 0x06, 0x03, *pan_speed, *tilt_speed], pos(*pan, *tilt)].concat(),
+            } => [
+                vec![0x01, 0x06, 0x03, *pan_speed, *tilt_speed],
+                pos(*pan, *tilt),
+            ]
+            .concat(),
             Self::Home => vec![0x01, 0x06, 0x04],
             Self::Reset => vec![0x01, 0x06, 0x05],
-            Self::LimitSet { corner, pan, tilt } => {
-                [vec![0x01, 0x06, 0x07, 0x00, corner_byte(*corner)], pos(*pan, *tilt)].concat()
-            }
+            Self::LimitSet { corner, pan, tilt } => [
+                vec![0x01, 0x06, 0x07, 0x00, corner_byte(*corner)],
+                pos(*pan, *tilt),
+            ]
+            .concat(),
             Self::LimitClear { corner } => [
                 vec![0x01, 0x06, 0x07, 0x01, corner_byte(*corner)],
                 pos(0x7FFF, 0x7FFF),
@@ -253,7 +271,9 @@ impl Command {
     /// The frame to camera `camera` (Address Set and broadcast IF_Clear go to `88`).
     pub fn to_frame(&self, camera: u8) -> Frame {
         match self {
-            Self::AddressSet | Self::IfClear { broadcast: true } => Frame::broadcast(self.message()),
+            Self::AddressSet | Self::IfClear { broadcast: true } => {
+                Frame::broadcast(self.message())
+            }
             _ => Frame::to_camera(camera, self.message()),
         }
     }
@@ -272,7 +292,10 @@ impl Command {
     pub fn parse(frame: &Frame) -> Option<Self> {
         let m = frame.message.as_slice();
         let pos = |b: &[u8]| -> Option<(i16, i16)> {
-            Some((from_nibbles(&b[0..4])? as i16, from_nibbles(&b[4..8])? as i16))
+            Some((
+                from_nibbles(&b[0..4])? as i16,
+                from_nibbles(&b[4..8])? as i16,
+            ))
         };
         let pan_dir = |b| match b {
             1 => Some(PanDirection::Left),
@@ -333,7 +356,9 @@ impl Command {
             }
             [0x01, 0x06, 0x07, 0x01, w, rest @ ..] if rest.len() == 8 => {
                 pos(rest)?;
-                Self::LimitClear { corner: corner(*w)? }
+                Self::LimitClear {
+                    corner: corner(*w)?,
+                }
             }
             [0x01, 0x04, 0x00, 0x02] => Self::Power(true),
             [0x01, 0x04, 0x00, 0x03] => Self::Power(false),
@@ -342,14 +367,18 @@ impl Command {
             [0x01, 0x04, 0x07, 0x03] => Self::ZoomWide(None),
             [0x01, 0x04, 0x07, b] if b & 0xF0 == 0x20 => Self::ZoomTele(Some(b & 0x0F)),
             [0x01, 0x04, 0x07, b] if b & 0xF0 == 0x30 => Self::ZoomWide(Some(b & 0x0F)),
-            [0x01, 0x04, 0x47, rest @ ..] if rest.len() == 4 => Self::ZoomDirect(from_nibbles(rest)?),
+            [0x01, 0x04, 0x47, rest @ ..] if rest.len() == 4 => {
+                Self::ZoomDirect(from_nibbles(rest)?)
+            }
             [0x01, 0x04, 0x08, 0x00] => Self::FocusStop,
             // Variable-speed focus is accepted and treated like standard (VISCA.md §5.2).
             [0x01, 0x04, 0x08, b] if *b == 0x02 || b & 0xF0 == 0x20 => Self::FocusFar,
             [0x01, 0x04, 0x08, b] if *b == 0x03 || b & 0xF0 == 0x30 => Self::FocusNear,
             [0x01, 0x04, 0x38, 0x02] => Self::FocusAuto(true),
             [0x01, 0x04, 0x38, 0x03] => Self::FocusAuto(false),
-            [0x01, 0x04, 0x48, rest @ ..] if rest.len() == 4 => Self::FocusDirect(from_nibbles(rest)?),
+            [0x01, 0x04, 0x48, rest @ ..] if rest.len() == 4 => {
+                Self::FocusDirect(from_nibbles(rest)?)
+            }
             [0x09, 0x04, 0x00] => Self::Inquiry(Inquiry::Power),
             [0x09, 0x04, 0x47] => Self::Inquiry(Inquiry::ZoomPosition),
             [0x09, 0x04, 0x38] => Self::Inquiry(Inquiry::FocusMode),

@@ -266,7 +266,10 @@ mod tests {
         assert_eq!(d.next_event(), Some(Err(FrameError::NoHeader)));
         assert_eq!(d.next_event().unwrap().unwrap().message, vec![0x41]);
         assert_eq!(d.next_event(), Some(Err(FrameError::TooShort)));
-        assert_eq!(d.next_event(), Some(Err(FrameError::TooLong { header: 0x90 })));
+        assert_eq!(
+            d.next_event(),
+            Some(Err(FrameError::TooLong { header: 0x90 }))
+        );
         assert_eq!(d.next_frame().unwrap().message, vec![0x51]);
         assert_eq!(d.stats().bad_frames(), 3);
     }

@@ -64,7 +64,9 @@ impl Reply {
             return match m {
                 [0x30, n] => Ok((0, Self::AddressSet { next: *n })),
                 [0x01, 0x00, 0x01] => Ok((0, Self::IfClearBroadcast)),
-                _ => Err(Error::Protocol(format!("unexpected broadcast reply {m:02X?}"))),
+                _ => Err(Error::Protocol(format!(
+                    "unexpected broadcast reply {m:02X?}"
+                ))),
             };
         }
         if frame.header & 0x8F != 0x80 || frame.sender() == 0 {
