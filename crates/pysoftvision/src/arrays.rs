@@ -44,7 +44,7 @@ pub(crate) fn rgb_u8<'py>(
             "{what} must have shape (H, W, 3), got shape {shape:?}"
         )));
     }
-    Ok(obj.extract()?)
+    obj.extract()
 }
 
 /// An `(H, W, 3)` float32 array of any strides.
@@ -65,7 +65,7 @@ pub(crate) fn lab_f32<'py>(
             "{what} must have shape (H, W, 3), got shape {shape:?}"
         )));
     }
-    Ok(obj.extract()?)
+    obj.extract()
 }
 
 /// An `(H, W)` uint8 array of any strides.
@@ -87,7 +87,7 @@ pub(crate) fn gray_u8<'py>(
             arr.shape()
         )));
     }
-    Ok(obj.extract()?)
+    obj.extract()
 }
 
 /// The pixels of an `(H, W, C)` view as one contiguous row-major buffer (copied only when the
