@@ -2,9 +2,27 @@
 #![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
+#![warn(missing_debug_implementations)]
 
+pub mod coverage;
+mod engine;
 mod error;
+pub mod examples;
+pub mod fis;
 pub mod fit;
+pub mod fll;
+pub mod formula;
 pub mod membership;
+pub mod norm;
+pub mod rule;
+pub mod term;
+pub mod variable;
 
+pub use engine::{Activated, Engine, Evaluation, State};
 pub use error::Error;
+pub use norm::{Hedge, SNorm, TNorm};
+pub use term::Term;
+pub use variable::{
+    Activation, Comparator, Defuzzifier, InputVariable, NamedTerm, OutputVariable, RuleBlock,
+    WeightedKind,
+};

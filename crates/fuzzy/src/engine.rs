@@ -1,0 +1,1001 @@
+//! The inference engine: an immutable, `Sync` compiled rule base, evaluated into a reusable
+//! [`State`] with no allocation per evaluation.
+//!
+//! One evaluation follows fuzzylite's `Engine.process` step for step, so numbers agree with it:
+//!
+//! 1. inputs are stored (clamped if the variable has `lock_range`) and every input term's
+//!    membership is computed once (the singleton fuzzifier);
+//! 2. each enabled rule block computes, rule by rule, `weight × antecedent` (conjunction and
+//!    disjunction from the block, hedges right to left) and its activation method decides which
+//!    rules fire; a fired rule adds its (hedged) degree to each concluded output term;
+//! 3. each output is defuzzified: the integral defuzzifiers sample the aggregation of the
+//!    implied terms at `resolution` midpoints; the weighted ones combine degrees and term values.
+//!    With no fired rule the output is its `default_value`, or with `lock_previous` the last
+//!    valid value.
+//!
+//! Speed comes from doing the work fuzzylite repeats once, when the engine is built: rules are
+//! compiled to index trees (a left-nested `and` of plain propositions becomes one flat fold),
+//! and for every output term that depends only on `x` its membership at every sample point is
+//! tabulated, together with the sample range where it is non-zero, so the integral
+//! defuzzifiers aggregate a few short table rows instead of calling membership functions.
+
+use std::ops::Range;
+
+use rayon::prelude::*;
+
+use crate::formula::op_gt;
+use crate::norm::{Hedge, SNorm, TNorm};
+use crate::rule::{Expression, Rule, VariableRef};
+use crate::term::{Env, Term};
+use crate::variable::{Activation, Defuzzifier, InputVariable, OutputVariable, RuleBlock, WeightedKind};
+use crate::Error;
+
+/// Tabulate output terms only while the table stays below this many values per output.
+const MAX_TABLE: usize = 1 << 20;
+
+/// A fuzzy inference engine (Mamdani, Takagi–Sugeno, Tsukamoto or hybrid).
+///
+/// Immutable once built, `Send + Sync`: share one across threads and give each thread its own
+/// [`State`].
+#[derive(Debug, Clone)]
+pub struct Engine {
+    name: String,
+    description: String,
+    inputs: Vec<InputVariable>,
+    outputs: Vec<OutputVariable>,
+    blocks: Vec<RuleBlock>,
+    rules: Vec<Vec<Rule>>,
+    compiled: Compiled,
+}
+
+#[derive(Debug, Clone)]
+struct Compiled {
+    term_offsets: Vec<usize>,
+    n_input_terms: usize,
+    rules: Vec<CompiledRule>,
+    blocks: Vec<CompiledBlock>,
+    outputs: Vec<CompiledOutput>,
+    max_resolution: usize,
+    max_output_terms: usize,
+}
+
+#[derive(Debug, Clone)]
+struct CompiledBlock {
+    enabled: bool,
+    conjunction: TNorm,
+    disjunction: SNorm,
+    implication: Option<TNorm>,
+    activation: Activation,
+    rules: Range<usize>,
+}
+
+#[derive(Debug, Clone)]
+enum Source {
+    Membership(usize),
+    Output { output: usize, term: usize },
+    Any,
+}
+
+#[derive(Debug, Clone)]
+enum Node {
+    Membership(usize),
+    Conjunction(Vec<usize>),
+    Hedged { source: Source, hedges: Vec<Hedge> },
+    Zero,
+    And(Box<Node>, Box<Node>),
+    Or(Box<Node>, Box<Node>),
+}
+
+#[derive(Debug, Clone)]
+struct CompiledConclusion {
+    output: usize,
+    term: usize,
+    hedges: Vec<Hedge>,
+}
+
+#[derive(Debug, Clone)]
+struct CompiledRule {
+    node: Node,
+    weight: f64,
+    conclusions: Vec<CompiledConclusion>,
+}
+
+#[derive(Debug, Clone)]
+struct CompiledOutput {
+    resolution: usize,
+    samples: Vec<f64>,
+    /// `terms × resolution` memberships at the samples, for terms with `tabulated[t]`.
+    table: Vec<f64>,
+    tabulated: Vec<bool>,
+    /// Non-zero sample range of each tabulated term.
+    support: Vec<Range<usize>>,
+    /// Aggregation is Maximum and one implication: entries of one term merge by max degree.
+    merge_max: bool,
+    /// `S(a, 0) = a` holds exactly for the aggregation, so zero samples can be skipped.
+    skip_zeros: bool,
+    capacity: usize,
+}
+
+/// One fired rule's contribution to an output: which term, how much, shaped by which t-norm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Activated {
+    /// Index of the output term.
+    pub term: usize,
+    /// Activation degree (after the consequent's hedges).
+    pub degree: f64,
+    /// The block's implication.
+    pub implication: Option<TNorm>,
+}
+
+/// Everything an evaluation writes: variable values, memberships, rule activations, and the
+/// previous outputs `lock_previous` needs. Make one per thread with [`Engine::state`].
+#[derive(Debug, Clone)]
+pub struct State {
+    values: Vec<f64>,
+    previous: Vec<f64>,
+    memberships: Vec<f64>,
+    degrees: Vec<f64>,
+    triggered: Vec<bool>,
+    activated: Vec<Vec<Activated>>,
+    order: Vec<(f64, usize)>,
+    buffer: Vec<f64>,
+    term_degree: Vec<f64>,
+    n_inputs: usize,
+}
+
+impl State {
+    /// Forgets previous outputs (fuzzylite's `restart`): every value becomes NaN.
+    pub fn reset(&mut self) {
+        self.values.fill(f64::NAN);
+        self.previous.fill(f64::NAN);
+        self.degrees.fill(0.0);
+        self.triggered.fill(false);
+        for a in &mut self.activated {
+            a.clear();
+        }
+    }
+    /// The crisp outputs of the last evaluation.
+    pub fn outputs(&self) -> &[f64] {
+        &self.values[self.n_inputs..]
+    }
+    /// The (clamped) inputs of the last evaluation.
+    pub fn inputs(&self) -> &[f64] {
+        &self.values[..self.n_inputs]
+    }
+    /// Each rule's activation degree (`weight × antecedent`), all blocks in order.
+    pub fn rule_activations(&self) -> &[f64] {
+        &self.degrees
+    }
+    /// Whether each rule fired.
+    pub fn triggered(&self) -> &[bool] {
+        &self.triggered
+    }
+    /// The activated terms of output `output` (empty if no rule concluding it fired).
+    pub fn activated(&self, output: usize) -> &[Activated] {
+        self.activated.get(output).map_or(&[], Vec::as_slice)
+    }
+    /// Membership of every input term, inputs in order, terms in order.
+    pub fn memberships(&self) -> &[f64] {
+        &self.memberships
+    }
+}
+
+/// What [`Engine::evaluate`] returns: views into the [`State`].
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation<'s> {
+    /// One crisp value per output, in order.
+    pub outputs: &'s [f64],
+    /// Each rule's activation degree, all blocks in order.
+    pub rule_activations: &'s [f64],
+    /// Whether each rule fired.
+    pub triggered: &'s [bool],
+}
+
+fn check_name(kind: &str, name: &str) -> Result<(), Error> {
+    const RESERVED: [&str; 7] = ["if", "is", "then", "and", "or", "with", "any"];
+    if name.is_empty()
+        || name.chars().any(|c| c.is_whitespace() || c == '(' || c == ')' || c == '#')
+        || RESERVED.contains(&name)
+        || Hedge::from_name(name).is_some()
+    {
+        return Err(Error::invalid_engine(format!(
+            "{kind} name '{name}' must be a non-empty word without spaces, parentheses or '#', and not a keyword or hedge"
+        )));
+    }
+    Ok(())
+}
+
+fn check_terms(
+    variable: &str,
+    minimum: f64,
+    maximum: f64,
+    terms: &[crate::variable::NamedTerm],
+) -> Result<(), Error> {
+    if minimum.is_nan() || maximum.is_nan() || minimum > maximum {
+        return Err(Error::invalid_engine(format!(
+            "variable '{variable}' needs a range with minimum <= maximum, got [{minimum}, {maximum}]"
+        )));
+    }
+    for (k, t) in terms.iter().enumerate() {
+        check_name("term", &t.name)?;
+        if terms[..k].iter().any(|o| o.name == t.name) {
+            return Err(Error::Duplicate { kind: "term", name: format!("{variable}.{}", t.name) });
+        }
+        t.term.validate().map_err(|reason| Error::invalid_engine(format!("term '{variable}.{}': {reason}", t.name)))?;
+        if let Some((lo, hi)) = t.term.support() {
+            if hi < minimum || lo > maximum {
+                return Err(Error::TermOutsideRange {
+                    variable: variable.to_string(),
+                    term: t.name.clone(),
+                    minimum,
+                    maximum,
+                    support_low: lo,
+                    support_high: hi,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl Engine {
+    /// Builds and validates an engine: names unique and well formed, terms valid and not outside
+    /// their variable's range, rules parsed, formulas resolved, and every output that a rule
+    /// concludes has what its defuzzifier needs.
+    pub fn new(
+        name: impl Into<String>,
+        inputs: Vec<InputVariable>,
+        outputs: Vec<OutputVariable>,
+        blocks: Vec<RuleBlock>,
+    ) -> Result<Self, Error> {
+        let name = name.into();
+        let mut names: Vec<String> = Vec::new();
+        for v in inputs.iter().map(|v| (&v.name, v.minimum, v.maximum, &v.terms)).chain(
+            outputs.iter().map(|v| (&v.name, v.minimum, v.maximum, &v.terms)),
+        ) {
+            check_name("variable", v.0)?;
+            if names.contains(v.0) {
+                return Err(Error::Duplicate { kind: "variable", name: v.0.clone() });
+            }
+            names.push(v.0.clone());
+            check_terms(v.0, v.1, v.2, v.3)?;
+        }
+        for (k, b) in blocks.iter().enumerate() {
+            if !b.name.is_empty() && blocks[..k].iter().any(|o| o.name == b.name) {
+                return Err(Error::Duplicate { kind: "rule block", name: b.name.clone() });
+            }
+        }
+        // resolve formulas against inputs then outputs
+        let mut inputs = inputs;
+        let mut outputs = outputs;
+        let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+        for t in inputs.iter_mut().flat_map(|v| v.terms.iter_mut()).chain(outputs.iter_mut().flat_map(|v| v.terms.iter_mut())) {
+            if let Term::Function(f) = &mut t.term {
+                f.resolve(&refs)?;
+            }
+        }
+        // parse rules
+        let mut rules = Vec::with_capacity(blocks.len());
+        let mut blocks = blocks;
+        for b in &mut blocks {
+            let mut parsed = Vec::with_capacity(b.rules.len());
+            for text in &b.rules {
+                let r = Rule::parse(text, &inputs, &outputs)?;
+                let (and, or) = r.uses_and_or();
+                if and && b.conjunction.is_none() {
+                    return Err(Error::invalid_engine(format!(
+                        "rule '{text}' uses 'and' but rule block '{}' has no conjunction",
+                        b.name
+                    )));
+                }
+                if or && b.disjunction.is_none() {
+                    return Err(Error::invalid_engine(format!(
+                        "rule '{text}' uses 'or' but rule block '{}' has no disjunction",
+                        b.name
+                    )));
+                }
+                parsed.push(r);
+            }
+            b.rules = parsed.iter().map(|r| r.to_text(&inputs, &outputs)).collect();
+            rules.push(parsed);
+        }
+        let compiled = compile(&inputs, &outputs, &blocks, &rules)?;
+        Ok(Self { name, description: String::new(), inputs, outputs, blocks, rules, compiled })
+    }
+
+    /// Sets the description (FLL's `description:`).
+    pub fn with_description(mut self, description: impl Into<String>) -> Self {
+        self.description = description.into();
+        self
+    }
+
+    /// The engine's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// The engine's description.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+    /// The input variables.
+    pub fn inputs(&self) -> &[InputVariable] {
+        &self.inputs
+    }
+    /// The output variables.
+    pub fn outputs(&self) -> &[OutputVariable] {
+        &self.outputs
+    }
+    /// The rule blocks (rules as canonical text).
+    pub fn rule_blocks(&self) -> &[RuleBlock] {
+        &self.blocks
+    }
+    /// The parsed rules of block `block`.
+    pub fn rules(&self, block: usize) -> &[Rule] {
+        self.rules.get(block).map_or(&[], Vec::as_slice)
+    }
+    /// Total number of rules over all blocks.
+    pub fn rule_count(&self) -> usize {
+        self.compiled.rules.len()
+    }
+    /// Input names, in order.
+    pub fn input_names(&self) -> Vec<&str> {
+        self.inputs.iter().map(|v| v.name.as_str()).collect()
+    }
+    /// Output names, in order.
+    pub fn output_names(&self) -> Vec<&str> {
+        self.outputs.iter().map(|v| v.name.as_str()).collect()
+    }
+    /// Index of the input called `name`.
+    pub fn input_index(&self, name: &str) -> Option<usize> {
+        self.inputs.iter().position(|v| v.name == name)
+    }
+    /// Index of the output called `name`.
+    pub fn output_index(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|v| v.name == name)
+    }
+
+    /// A fresh evaluation state for this engine (all values NaN). Allocates; reuse it.
+    pub fn state(&self) -> State {
+        let c = &self.compiled;
+        let ni = self.inputs.len();
+        let no = self.outputs.len();
+        State {
+            values: vec![f64::NAN; ni + no],
+            previous: vec![f64::NAN; no],
+            memberships: vec![0.0; c.n_input_terms],
+            degrees: vec![0.0; c.rules.len()],
+            triggered: vec![false; c.rules.len()],
+            activated: c.outputs.iter().map(|o| Vec::with_capacity(o.capacity)).collect(),
+            order: Vec::with_capacity(c.rules.len()),
+            buffer: vec![0.0; c.max_resolution],
+            term_degree: vec![0.0; c.max_output_terms],
+            n_inputs: ni,
+        }
+    }
+
+    fn check_state(&self, state: &State) -> Result<(), Error> {
+        if state.values.len() != self.inputs.len() + self.outputs.len()
+            || state.degrees.len() != self.compiled.rules.len()
+            || state.memberships.len() != self.compiled.n_input_terms
+        {
+            return Err(Error::invalid_engine("the state was made by a different engine; use Engine::state()"));
+        }
+        Ok(())
+    }
+
+    /// Evaluates one input vector (one value per input, in order) into `state`, returning the
+    /// outputs and the rule activations. Does not allocate.
+    ///
+    /// The state carries the previous outputs, so `lock_previous` and formulas reading outputs
+    /// behave as in fuzzylite when one state is used for a sequence of evaluations.
+    ///
+    /// # Errors
+    /// [`Error::WrongWidth`] if `inputs` has the wrong length, [`Error::NanInput`] for a NaN.
+    pub fn evaluate<'s>(&self, inputs: &[f64], state: &'s mut State) -> Result<Evaluation<'s>, Error> {
+        self.check_state(state)?;
+        if inputs.len() != self.inputs.len() {
+            return Err(Error::WrongWidth { what: "input values", expected: self.inputs.len(), got: inputs.len() });
+        }
+        if let Some(i) = inputs.iter().position(|v| v.is_nan()) {
+            return Err(Error::NanInput { variable: self.inputs[i].name.clone() });
+        }
+        self.process(inputs, state);
+        Ok(Evaluation {
+            outputs: &state.values[self.inputs.len()..],
+            rule_activations: &state.degrees,
+            triggered: &state.triggered,
+        })
+    }
+
+    /// Evaluates the rows of a row-major `(N × inputs)` slice into `(N × outputs)` in parallel
+    /// (rayon). Rows are independent: each starts from a fresh state, so `lock_previous` has no
+    /// previous value and results do not depend on scheduling. Use [`Engine::evaluate_sequence`]
+    /// for a time series that should carry state.
+    ///
+    /// # Errors
+    /// [`Error::WrongWidth`] if the slices do not hold whole rows of matching count,
+    /// [`Error::NanInput`] for a NaN (the first offending row's).
+    pub fn evaluate_many(&self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
+        let (ni, no) = self.check_rows(inputs, outputs)?;
+        if ni == 0 {
+            return self.evaluate_rows_fresh(inputs, outputs, ni, no, &mut self.state());
+        }
+        const CHUNK: usize = 512;
+        inputs
+            .par_chunks(ni * CHUNK)
+            .zip(outputs.par_chunks_mut(no.max(1) * CHUNK))
+            .try_for_each_init(|| self.state(), |state, (i, o)| self.evaluate_rows_fresh(i, o, ni, no, state))
+    }
+
+    fn evaluate_rows_fresh(&self, inputs: &[f64], outputs: &mut [f64], ni: usize, no: usize, state: &mut State) -> Result<(), Error> {
+        let rows = if ni == 0 { outputs.len() / no.max(1) } else { inputs.len() / ni };
+        for r in 0..rows {
+            let row = &inputs[r * ni..(r + 1) * ni];
+            state.values[ni..].fill(f64::NAN);
+            state.previous.fill(f64::NAN);
+            let e = self.evaluate(row, state)?;
+            outputs[r * no..(r + 1) * no].copy_from_slice(e.outputs);
+        }
+        Ok(())
+    }
+
+    /// Evaluates the rows in order with one state carried from row to row (a time series;
+    /// `lock_previous` sees the previous row). Single-threaded.
+    pub fn evaluate_sequence(&self, inputs: &[f64], outputs: &mut [f64], state: &mut State) -> Result<(), Error> {
+        let (ni, no) = self.check_rows(inputs, outputs)?;
+        let rows = if ni == 0 { 0 } else { inputs.len() / ni };
+        for r in 0..rows {
+            let e = self.evaluate(&inputs[r * ni..(r + 1) * ni], state)?;
+            outputs[r * no..(r + 1) * no].copy_from_slice(e.outputs);
+        }
+        Ok(())
+    }
+
+    fn check_rows(&self, inputs: &[f64], outputs: &[f64]) -> Result<(usize, usize), Error> {
+        let ni = self.inputs.len();
+        let no = self.outputs.len();
+        if ni > 0 && inputs.len() % ni != 0 {
+            return Err(Error::WrongWidth { what: "input values (a multiple of the input count)", expected: ni, got: inputs.len() });
+        }
+        let rows = if ni == 0 { 0 } else { inputs.len() / ni };
+        if outputs.len() != rows * no {
+            return Err(Error::WrongWidth { what: "output values (rows × outputs)", expected: rows * no, got: outputs.len() });
+        }
+        Ok((ni, no))
+    }
+
+    fn process(&self, inputs: &[f64], state: &mut State) {
+        let c = &self.compiled;
+        let ni = self.inputs.len();
+        for (k, (v, &x)) in self.inputs.iter().zip(inputs).enumerate() {
+            state.values[k] = if v.lock_range { bound(x, v.minimum, v.maximum) } else { x };
+        }
+        {
+            let State { values, memberships, .. } = state;
+            let env = Env { inputs: &values[..ni], values };
+            for (k, v) in self.inputs.iter().enumerate() {
+                let x = values[k];
+                let base = c.term_offsets[k];
+                for (t, term) in v.terms.iter().enumerate() {
+                    memberships[base + t] = term.term.membership(x, &env);
+                }
+            }
+        }
+        for a in &mut state.activated {
+            a.clear();
+        }
+        for block in &c.blocks {
+            if block.enabled {
+                self.activate(block, state);
+            }
+        }
+        for o in 0..self.outputs.len() {
+            self.defuzzify(o, state);
+        }
+    }
+
+    fn node_value(&self, node: &Node, block: &CompiledBlock, state: &State) -> f64 {
+        match node {
+            Node::Membership(k) => state.memberships[*k],
+            Node::Conjunction(ks) => {
+                let mut r = state.memberships[ks[0]];
+                for &k in &ks[1..] {
+                    r = block.conjunction.compute(r, state.memberships[k]);
+                }
+                r
+            }
+            Node::Hedged { source, hedges } => {
+                let mut r = match *source {
+                    Source::Membership(k) => state.memberships[k],
+                    Source::Output { output, term } => {
+                        let agg = self.outputs[output].aggregation;
+                        let mut r = 0.0;
+                        for a in &state.activated[output] {
+                            if a.term == term {
+                                r = match agg {
+                                    Some(s) => s.compute(r, a.degree),
+                                    None => r + a.degree,
+                                };
+                            }
+                        }
+                        r
+                    }
+                    Source::Any => f64::NAN,
+                };
+                for h in hedges.iter().rev() {
+                    r = h.apply(r);
+                }
+                r
+            }
+            Node::Zero => 0.0,
+            Node::And(a, b) => block.conjunction.compute(self.node_value(a, block, state), self.node_value(b, block, state)),
+            Node::Or(a, b) => block.disjunction.compute(self.node_value(a, block, state), self.node_value(b, block, state)),
+        }
+    }
+
+    fn rule_degree(&self, r: usize, block: &CompiledBlock, state: &mut State) -> f64 {
+        let rule = &self.compiled.rules[r];
+        let d = rule.weight * self.node_value(&rule.node, block, state);
+        state.degrees[r] = d;
+        state.triggered[r] = false;
+        d
+    }
+
+    fn trigger(&self, r: usize, block: &CompiledBlock, state: &mut State) {
+        let degree = state.degrees[r];
+        if !op_gt(degree, 0.0) {
+            return;
+        }
+        state.triggered[r] = true;
+        // fuzzylite carries the hedged degree on to the next conclusion; so do we
+        let mut d = degree;
+        for c in &self.compiled.rules[r].conclusions {
+            if !self.outputs[c.output].enabled {
+                continue;
+            }
+            for h in c.hedges.iter().rev() {
+                d = h.apply(d);
+            }
+            state.activated[c.output].push(Activated { term: c.term, degree: d, implication: block.implication });
+        }
+    }
+
+    fn activate(&self, block: &CompiledBlock, state: &mut State) {
+        let rules = block.rules.clone();
+        match block.activation {
+            Activation::General => {
+                for r in rules {
+                    self.rule_degree(r, block, state);
+                    self.trigger(r, block, state);
+                }
+            }
+            Activation::First { rules: n, threshold } | Activation::Last { rules: n, threshold } => {
+                let mut fired = 0;
+                let order: Box<dyn Iterator<Item = usize>> = if matches!(block.activation, Activation::First { .. }) {
+                    Box::new(rules)
+                } else {
+                    Box::new(rules.rev())
+                };
+                for r in order {
+                    let d = self.rule_degree(r, block, state);
+                    if fired < n && op_gt(d, 0.0) && d >= threshold {
+                        self.trigger(r, block, state);
+                        fired += 1;
+                    }
+                }
+            }
+            Activation::Highest { rules: n } | Activation::Lowest { rules: n } => {
+                let highest = matches!(block.activation, Activation::Highest { .. });
+                let mut order = std::mem::take(&mut state.order);
+                order.clear();
+                for r in rules {
+                    let d = self.rule_degree(r, block, state);
+                    if op_gt(d, 0.0) {
+                        order.push((if highest { -d } else { d }, r));
+                    }
+                }
+                order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                for &(_, r) in order.iter().take(n) {
+                    self.trigger(r, block, state);
+                }
+                state.order = order;
+            }
+            Activation::Proportional => {
+                let mut sum = 0.0;
+                for r in rules.clone() {
+                    let d = self.rule_degree(r, block, state);
+                    if op_gt(d, 0.0) {
+                        sum += d;
+                    }
+                }
+                for r in rules {
+                    if op_gt(state.degrees[r], 0.0) {
+                        state.degrees[r] /= sum;
+                        self.trigger(r, block, state);
+                    }
+                }
+            }
+            Activation::Threshold { comparator, threshold } => {
+                for r in rules {
+                    let d = self.rule_degree(r, block, state);
+                    if comparator.compare(d, threshold) {
+                        self.trigger(r, block, state);
+                    }
+                }
+            }
+        }
+    }
+
+    fn defuzzify(&self, o: usize, state: &mut State) {
+        let var = &self.outputs[o];
+        if !var.enabled {
+            return;
+        }
+        let ni = self.inputs.len();
+        let slot = ni + o;
+        if state.values[slot].is_finite() {
+            state.previous[o] = state.values[slot];
+        }
+        let result = if state.activated[o].is_empty() {
+            if var.lock_previous && !state.previous[o].is_nan() {
+                state.previous[o]
+            } else {
+                var.default_value
+            }
+        } else {
+            match var.defuzzifier {
+                Some(d @ Defuzzifier::WeightedAverage(kind)) | Some(d @ Defuzzifier::WeightedSum(kind)) => {
+                    self.weighted(o, kind, matches!(d, Defuzzifier::WeightedAverage(_)), state)
+                }
+                Some(d) => self.integral(o, d, state),
+                None => var.default_value, // unreachable: build() requires a defuzzifier
+            }
+        };
+        state.values[slot] = if var.lock_range { bound(result, var.minimum, var.maximum) } else { result };
+    }
+
+    fn weighted(&self, o: usize, kind: WeightedKind, average: bool, state: &State) -> f64 {
+        let var = &self.outputs[o];
+        let activated = &state.activated[o];
+        let ni = self.inputs.len();
+        let env = Env { inputs: &state.values[..ni], values: &state.values };
+        let ts = match kind {
+            WeightedKind::TakagiSugeno => true,
+            WeightedKind::Tsukamoto => false,
+            WeightedKind::Automatic => var.terms[activated[0].term].term.is_takagi_sugeno(),
+        };
+        let mut sum = 0.0;
+        let mut weights = 0.0;
+        for a in activated {
+            let term = &var.terms[a.term].term;
+            let w = a.degree;
+            let z = if ts { term.membership(w, &env) } else { term.tsukamoto(w, &env) };
+            sum += w * z;
+            weights += w;
+        }
+        if average {
+            sum / weights
+        } else {
+            sum
+        }
+    }
+
+    fn integral(&self, o: usize, defuzzifier: Defuzzifier, state: &mut State) -> f64 {
+        let var = &self.outputs[o];
+        let out = &self.compiled.outputs[o];
+        let res = out.resolution;
+        let ni = self.inputs.len();
+        let agg = var.aggregation.unwrap_or(SNorm::Maximum);
+        let State { values, activated, buffer, term_degree, .. } = state;
+        let env = Env { inputs: &values[..ni], values };
+        let buf = &mut buffer[..res];
+        buf.fill(0.0);
+        let activated = &activated[o];
+        let mut accumulate = |a: &Activated| {
+            let imp = a.implication.unwrap_or(TNorm::Minimum);
+            let term = &var.terms[a.term].term;
+            if out.tabulated[a.term] {
+                let range = if out.skip_zeros { out.support[a.term].clone() } else { 0..res };
+                let row = &out.table[a.term * res..(a.term + 1) * res];
+                accumulate_row(&mut buf[range.clone()], &row[range], a.degree, imp, agg);
+            } else {
+                for (b, &x) in buf.iter_mut().zip(&out.samples) {
+                    *b = agg.compute(*b, imp.compute(term.membership(x, &env), a.degree));
+                }
+            }
+        };
+        if out.merge_max {
+            let degrees = &mut term_degree[..var.terms.len()];
+            degrees.fill(f64::NEG_INFINITY);
+            for a in activated {
+                if a.degree > degrees[a.term] || degrees[a.term] == f64::NEG_INFINITY {
+                    degrees[a.term] = if degrees[a.term] == f64::NEG_INFINITY { a.degree } else { a.degree.max(degrees[a.term]) };
+                }
+            }
+            let implication = activated[0].implication;
+            for (t, &d) in degrees.iter().enumerate() {
+                if d != f64::NEG_INFINITY {
+                    accumulate(&Activated { term: t, degree: d, implication });
+                }
+            }
+        } else {
+            for a in activated {
+                accumulate(a);
+            }
+        }
+        defuzzify_samples(defuzzifier, buf, &out.samples, var.minimum, var.maximum)
+    }
+
+    /// fuzzylite's `restart` is [`State::reset`]; this is a shortcut for a fresh state's
+    /// single evaluation, allocating a state (for scripts and tests, not hot loops).
+    pub fn evaluate_once(&self, inputs: &[f64]) -> Result<Vec<f64>, Error> {
+        let mut s = self.state();
+        Ok(self.evaluate(inputs, &mut s)?.outputs.to_vec())
+    }
+}
+
+#[inline]
+fn bound(x: f64, minimum: f64, maximum: f64) -> f64 {
+    if x > maximum {
+        maximum
+    } else if x < minimum {
+        minimum
+    } else {
+        x
+    }
+}
+
+#[inline]
+fn accumulate_row(buf: &mut [f64], row: &[f64], degree: f64, imp: TNorm, agg: SNorm) {
+    match (agg, imp) {
+        // the common Mamdani case, written so it vectorises
+        (SNorm::Maximum, TNorm::Minimum) => {
+            for (b, &m) in buf.iter_mut().zip(row) {
+                let v = if degree < m { degree } else { m };
+                *b = if v > *b { v } else { *b };
+            }
+        }
+        (SNorm::Maximum, TNorm::AlgebraicProduct) => {
+            for (b, &m) in buf.iter_mut().zip(row) {
+                let v = m * degree;
+                *b = if v > *b { v } else { *b };
+            }
+        }
+        _ => {
+            for (b, &m) in buf.iter_mut().zip(row) {
+                *b = agg.compute(*b, imp.compute(m, degree));
+            }
+        }
+    }
+}
+
+fn defuzzify_samples(d: Defuzzifier, y: &[f64], x: &[f64], minimum: f64, maximum: f64) -> f64 {
+    use crate::formula::{op_eq, op_ge, op_lt};
+    let n = y.len();
+    match d {
+        Defuzzifier::Centroid { .. } => {
+            let mut area = 0.0;
+            let mut xc = 0.0;
+            for (&yi, &xi) in y.iter().zip(x) {
+                xc += yi * xi;
+                area += yi;
+            }
+            xc / area
+        }
+        Defuzzifier::Bisector { .. } => {
+            let dx = (maximum - minimum) / n as f64;
+            let (mut left, mut right) = (0usize, 0usize);
+            let (mut x_left, mut x_right) = (minimum, maximum);
+            let (mut left_area, mut right_area) = (0.0, 0.0);
+            for _ in 0..n {
+                if left_area <= right_area {
+                    x_left = minimum + (left as f64 + 0.5) * dx;
+                    left_area += y[left];
+                    left += 1;
+                } else {
+                    x_right = maximum - (right as f64 + 0.5) * dx;
+                    right_area += y[n - 1 - right];
+                    right += 1;
+                }
+            }
+            (left_area * x_right + right_area * x_left) / (left_area + right_area)
+        }
+        Defuzzifier::SmallestOfMaximum { .. } => {
+            let mut y_max = f64::NEG_INFINITY;
+            let mut best = minimum;
+            for (&yi, &xi) in y.iter().zip(x) {
+                if op_gt_strict(yi, y_max) {
+                    y_max = yi;
+                    best = xi;
+                }
+            }
+            best
+        }
+        Defuzzifier::LargestOfMaximum { .. } => {
+            let mut y_max = f64::NEG_INFINITY;
+            let mut best = maximum;
+            for (&yi, &xi) in y.iter().zip(x) {
+                if op_ge(yi, y_max) {
+                    y_max = yi;
+                    best = xi;
+                }
+            }
+            best
+        }
+        Defuzzifier::MeanOfMaximum { .. } => {
+            let mut y_max = f64::NEG_INFINITY;
+            let (mut smallest, mut largest) = (minimum, maximum);
+            let mut find_largest = false;
+            for (&yi, &xi) in y.iter().zip(x) {
+                if op_gt_strict(yi, y_max) {
+                    y_max = yi;
+                    smallest = xi;
+                    largest = xi;
+                    find_largest = true;
+                } else if find_largest && op_eq(yi, y_max) {
+                    largest = xi;
+                } else if op_lt(yi, y_max) {
+                    find_largest = false;
+                }
+            }
+            (largest + smallest) / 2.0
+        }
+        Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_) => f64::NAN,
+    }
+}
+
+#[inline]
+fn op_gt_strict(a: f64, b: f64) -> bool {
+    op_gt(a, b)
+}
+
+fn compile(
+    inputs: &[InputVariable],
+    outputs: &[OutputVariable],
+    blocks: &[RuleBlock],
+    rules: &[Vec<Rule>],
+) -> Result<Compiled, Error> {
+    let mut term_offsets = Vec::with_capacity(inputs.len());
+    let mut n_input_terms = 0;
+    for v in inputs {
+        term_offsets.push(n_input_terms);
+        n_input_terms += v.terms.len();
+    }
+    let mut capacity = vec![0usize; outputs.len()];
+    let mut implications: Vec<Vec<Option<TNorm>>> = vec![Vec::new(); outputs.len()];
+    let mut compiled_rules = Vec::new();
+    let mut compiled_blocks = Vec::new();
+    for (b, parsed) in blocks.iter().zip(rules) {
+        let start = compiled_rules.len();
+        for r in parsed {
+            let node = compile_node(&r.antecedent, inputs, outputs, &term_offsets);
+            let conclusions = r
+                .consequent
+                .iter()
+                .map(|c| {
+                    capacity[c.output] += 1;
+                    if !implications[c.output].contains(&b.implication) {
+                        implications[c.output].push(b.implication);
+                    }
+                    CompiledConclusion { output: c.output, term: c.term, hedges: c.hedges.clone() }
+                })
+                .collect();
+            compiled_rules.push(CompiledRule { node, weight: r.weight, conclusions });
+        }
+        compiled_blocks.push(CompiledBlock {
+            enabled: b.enabled,
+            conjunction: b.conjunction.unwrap_or(TNorm::Minimum),
+            disjunction: b.disjunction.unwrap_or(SNorm::Maximum),
+            implication: b.implication,
+            activation: b.activation,
+            rules: start..compiled_rules.len(),
+        });
+    }
+    let mut compiled_outputs = Vec::with_capacity(outputs.len());
+    let mut max_resolution = 0;
+    for (o, v) in outputs.iter().enumerate() {
+        let concluded = capacity[o] > 0;
+        if concluded && v.defuzzifier.is_none() {
+            return Err(Error::invalid_engine(format!("output '{}' is concluded by rules but has no defuzzifier", v.name)));
+        }
+        let resolution = v.defuzzifier.and_then(|d| d.resolution()).unwrap_or(0);
+        if concluded && resolution > 0 {
+            if v.aggregation.is_none() {
+                return Err(Error::invalid_engine(format!(
+                    "output '{}' uses the {} defuzzifier, which needs an aggregation (e.g. Maximum)",
+                    v.name,
+                    v.defuzzifier.map_or("", |d| d.name())
+                )));
+            }
+            if implications[o].contains(&None) {
+                return Err(Error::invalid_engine(format!(
+                    "output '{}' uses an integral defuzzifier, so the rule blocks concluding it need an implication",
+                    v.name
+                )));
+            }
+            if !(v.minimum.is_finite() && v.maximum.is_finite()) {
+                return Err(Error::invalid_engine(format!(
+                    "output '{}' uses an integral defuzzifier, which needs a finite range",
+                    v.name
+                )));
+            }
+        }
+        let mut out = CompiledOutput {
+            resolution,
+            samples: Vec::new(),
+            table: Vec::new(),
+            tabulated: vec![false; v.terms.len()],
+            support: vec![0..0; v.terms.len()],
+            merge_max: v.aggregation == Some(SNorm::Maximum) && implications[o].len() == 1,
+            skip_zeros: matches!(v.aggregation, Some(SNorm::Maximum | SNorm::AlgebraicSum | SNorm::UnboundedSum | SNorm::EinsteinSum)),
+            capacity: capacity[o],
+        };
+        if resolution > 0 {
+            let dx = (v.maximum - v.minimum) / resolution as f64;
+            out.samples = (0..resolution).map(|i| v.minimum + (i as f64 + 0.5) * dx).collect();
+            if v.terms.len() * resolution <= MAX_TABLE {
+                out.table = vec![0.0; v.terms.len() * resolution];
+                for (t, term) in v.terms.iter().enumerate() {
+                    if !term.term.is_static() {
+                        continue;
+                    }
+                    out.tabulated[t] = true;
+                    let row = &mut out.table[t * resolution..(t + 1) * resolution];
+                    for (r, &x) in row.iter_mut().zip(&out.samples) {
+                        *r = term.term.membership_at(x);
+                    }
+                    let lo = row.iter().position(|&m| m != 0.0).unwrap_or(0);
+                    let hi = row.iter().rposition(|&m| m != 0.0).map_or(0, |i| i + 1);
+                    out.support[t] = lo..hi.max(lo);
+                }
+            }
+            max_resolution = max_resolution.max(resolution);
+        }
+        compiled_outputs.push(out);
+    }
+    Ok(Compiled {
+        term_offsets,
+        n_input_terms,
+        rules: compiled_rules,
+        blocks: compiled_blocks,
+        outputs: compiled_outputs,
+        max_resolution,
+        max_output_terms: outputs.iter().map(|v| v.terms.len()).max().unwrap_or(0),
+    })
+}
+
+fn compile_node(e: &Expression, inputs: &[InputVariable], outputs: &[OutputVariable], offsets: &[usize]) -> Node {
+    match e {
+        Expression::Proposition(p) => {
+            let (enabled, source) = match (p.variable, p.term) {
+                (VariableRef::Input(i), Some(t)) => (inputs[i].enabled, Source::Membership(offsets[i] + t)),
+                (VariableRef::Output(o), Some(t)) => (outputs[o].enabled, Source::Output { output: o, term: t }),
+                (VariableRef::Input(i), None) => (inputs[i].enabled, Source::Any),
+                (VariableRef::Output(o), None) => (outputs[o].enabled, Source::Any),
+            };
+            if !enabled {
+                return Node::Zero;
+            }
+            match source {
+                Source::Membership(k) if p.hedges.is_empty() => Node::Membership(k),
+                source => Node::Hedged { source, hedges: p.hedges.clone() },
+            }
+        }
+        Expression::And(a, b) => {
+            let left = compile_node(a, inputs, outputs, offsets);
+            let right = compile_node(b, inputs, outputs, offsets);
+            match (left, right) {
+                (Node::Membership(x), Node::Membership(y)) => Node::Conjunction(vec![x, y]),
+                (Node::Conjunction(mut xs), Node::Membership(y)) => {
+                    xs.push(y);
+                    Node::Conjunction(xs)
+                }
+                (l, r) => Node::And(Box::new(l), Box::new(r)),
+            }
+        }
+        Expression::Or(a, b) => Node::Or(
+            Box::new(compile_node(a, inputs, outputs, offsets)),
+            Box::new(compile_node(b, inputs, outputs, offsets)),
+        ),
+    }
+}
