@@ -1,0 +1,266 @@
+//! Reliability figures for TESTING.md / BENCHMARKS.md.
+//!
+//! ```text
+//! cargo run -p robot-io --release --example reliability -- [corruption|watchdog|timeout|all] [--sips N]
+//! ```
+//! * `corruption`: a SIP stream recorded from the emulator, 1 % of its bytes replaced by random
+//!   other bytes, decoded: how many corrupt packets pass the checksum, how many of those the
+//!   SIP layout check rejects, how many intact packets are still decoded.
+//! * `watchdog`: a client *process* drives the emulated robot and is killed with SIGKILL; how
+//!   long until the robot stands still (TCP and pty).
+//! * `timeout`: an emulator *process* is frozen (SIGSTOP: the link stays up, nothing arrives)
+//!   and then killed; how long until the client reports the timeout / disconnection, and how
+//!   long reconnecting to a restarted emulator takes.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use robot_io::arcos::{sip::Sip, Command, Decoder, P3at, P3atConfig, Packet};
+use robot_io::sim::{EmulatorConfig, P3atEmulator, P3atSim, World};
+use std::collections::HashSet;
+use std::process::{Child, Command as Proc};
+use std::time::{Duration, Instant};
+
+fn arg(name: &str) -> Option<String> {
+    let args: Vec<String> = std::env::args().collect();
+    args.iter()
+        .position(|a| a == name)
+        .and_then(|i| args.get(i + 1).cloned())
+}
+
+/// SIPs of a robot driving a slow spiral in an empty world: every SIP differs from the others.
+fn recorded_sips(n: usize) -> Vec<Vec<u8>> {
+    let mut sim = P3atSim::new(EmulatorConfig {
+        world: World::empty(),
+        ..EmulatorConfig::default()
+    });
+    for c in [Command::Sync0, Command::Sync1, Command::Sync2, Command::Open, Command::Enable(true)] {
+        sim.receive(&c.encode().expect("command"), 0.0);
+    }
+    let mut out = Vec::with_capacity(n);
+    let mut dec = Decoder::new();
+    let mut i = 0u64;
+    while out.len() < n {
+        let t = i as f64 * 0.1;
+        let v = 200 + (i / 50 % 5) as i32 * 50;
+        sim.receive(&Command::Vel(v).encode().expect("command"), t);
+        sim.receive(&Command::RVel(7).encode().expect("command"), t);
+        dec.push(&sim.advance(t));
+        while let Some(p) = dec.next_packet() {
+            out.push(p.encode().expect("SIP fits"));
+        }
+        i += 1;
+    }
+    out
+}
+
+fn corruption(n: usize, seed: u64) {
+    let sips = recorded_sips(n);
+    let originals: HashSet<&[u8]> = sips.iter().map(|s| &s[..]).collect();
+    let unique = originals.len();
+    let mut stream = Vec::new();
+    let mut spans = Vec::new();
+    for s in &sips {
+        spans.push((stream.len(), s.len()));
+        stream.extend_from_slice(s);
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut touched = vec![false; stream.len()];
+    let mut corrupted_bytes = 0usize;
+    for (b, t) in stream.iter_mut().zip(touched.iter_mut()) {
+        if rng.random_bool(0.01) {
+            *b ^= rng.random_range(1..=255u8);
+            *t = true;
+            corrupted_bytes += 1;
+        }
+    }
+    let intact: Vec<&[u8]> = spans
+        .iter()
+        .filter(|(at, len)| !touched[*at..at + len].iter().any(|&t| t))
+        .map(|(at, len)| &stream[*at..at + len])
+        .collect();
+    let started = Instant::now();
+    let mut dec = Decoder::new();
+    let mut decoded: Vec<Packet> = Vec::new();
+    for chunk in stream.chunks(64) {
+        dec.push(chunk);
+        while let Some(p) = dec.next_packet() {
+            decoded.push(p);
+        }
+    }
+    loop {
+        while let Some(p) = dec.next_packet() {
+            decoded.push(p);
+        }
+        if !dec.expire_partial() {
+            break;
+        }
+    }
+    let elapsed = started.elapsed();
+    let mut corrupt_passed_checksum = 0;
+    let mut corrupt_rejected_by_layout = 0;
+    let mut corrupt_accepted = Vec::new();
+    let mut seen: HashSet<Vec<u8>> = HashSet::new();
+    for p in &decoded {
+        let bytes = p.encode().expect("decoded packets re-encode");
+        if originals.contains(&bytes[..]) {
+            seen.insert(bytes);
+        } else {
+            corrupt_passed_checksum += 1;
+            if Sip::parse(p).is_err() {
+                corrupt_rejected_by_layout += 1;
+            } else {
+                corrupt_accepted.push(bytes);
+            }
+        }
+    }
+    let intact_decoded = intact.iter().filter(|s| seen.contains(**s)).count();
+    let s = dec.stats();
+    println!("corruption: seed {seed}, {n} SIPs ({unique} distinct), {} bytes, {corrupted_bytes} corrupted ({:.3} %)",
+        stream.len(), 100.0 * corrupted_bytes as f64 / stream.len() as f64);
+    println!("  intact packets: {} ({:.1} % of all), decoded {} = {:.3} %",
+        intact.len(), 100.0 * intact.len() as f64 / n as f64, intact_decoded,
+        100.0 * intact_decoded as f64 / intact.len().max(1) as f64);
+    println!("  corrupt packets that passed the checksum: {corrupt_passed_checksum}; rejected by the SIP layout check: {corrupt_rejected_by_layout}; accepted: {}",
+        corrupt_accepted.len());
+    println!("  decoder stats: {s:?}; decode time {:.1} ms ({:.0} MB/s)",
+        elapsed.as_secs_f64() * 1e3, stream.len() as f64 / elapsed.as_secs_f64() / 1e6);
+    for b in corrupt_accepted.iter().take(3) {
+        println!("  accepted corrupt packet: {b:02X?}");
+    }
+}
+
+fn me() -> std::path::PathBuf {
+    std::env::current_exe().expect("own path")
+}
+
+fn child_client(addr: &str) {
+    let cfg = P3atConfig { command_watchdog: None, ..P3atConfig::default() };
+    let robot = P3at::connect_with(addr, cfg).expect("child connects");
+    robot.enable_motors().expect("enable");
+    loop {
+        robot.set_velocity(300.0).expect("command");
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+fn child_emulator(port: &str) {
+    let _emu = P3atEmulator::serve_tcp(&format!("127.0.0.1:{port}"), EmulatorConfig::default())
+        .expect("child emulator binds");
+    println!("ready");
+    loop {
+        std::thread::sleep(Duration::from_secs(1));
+    }
+}
+
+fn wait(timeout: Duration, mut f: impl FnMut() -> bool) -> Option<Duration> {
+    let t0 = Instant::now();
+    while t0.elapsed() < timeout {
+        if f() {
+            return Some(t0.elapsed());
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    None
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[v.len() / 2]
+}
+
+fn watchdog(runs: usize) {
+    for pty in [false, true] {
+        let mut stops = Vec::new();
+        for _ in 0..runs {
+            let emu = if pty {
+                P3atEmulator::serve_pty(EmulatorConfig::default()).expect("pty")
+            } else {
+                P3atEmulator::serve_tcp("127.0.0.1:0", EmulatorConfig::default()).expect("tcp")
+            };
+            let mut child: Child = Proc::new(me()).args(["--child-client", &emu.address()]).spawn().expect("spawn");
+            wait(Duration::from_secs(20), || emu.truth().velocity_mm_s > 250.0).expect("child drives");
+            std::thread::sleep(Duration::from_millis(500));
+            child.kill().expect("SIGKILL the client");
+            let killed = Instant::now();
+            let _ = child.wait();
+            wait(Duration::from_secs(10), || emu.truth().velocity_mm_s == 0.0).expect("robot stops");
+            let t = killed.elapsed().as_secs_f64();
+            let truth = emu.truth();
+            assert_eq!(truth.watchdog_trips, 1);
+            stops.push(t);
+        }
+        println!("watchdog ({}): client killed → robot still after median {:.3} s, max {:.3} s over {runs} runs (watchdog 2.000 s, last command ≤ 0.1 s before the kill)",
+            if pty { "pty" } else { "tcp" }, median(stops.clone()), stops.iter().cloned().fold(0.0, f64::max));
+    }
+}
+
+fn spawn_emulator(port: u16) -> Child {
+    let mut c = Proc::new(me())
+        .args(["--child-emulator", &port.to_string()])
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn emulator");
+    let mut line = String::new();
+    use std::io::BufRead;
+    let out = c.stdout.take().expect("piped");
+    std::io::BufReader::new(out).read_line(&mut line).expect("ready line");
+    c
+}
+
+fn timeout(runs: usize) {
+    let silence = Duration::from_millis(1000);
+    let (mut frozen, mut killed, mut reconnect) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..runs {
+        let port = std::net::TcpListener::bind("127.0.0.1:0").expect("free port").local_addr().expect("addr").port();
+        let mut emu = spawn_emulator(port);
+        let addr = format!("tcp://127.0.0.1:{port}");
+        let cfg = P3atConfig { silence_timeout: silence, ..P3atConfig::default() };
+        let mut robot = P3at::connect_with(&addr, cfg).expect("connect");
+        robot.wait_for_sip(Duration::from_secs(2)).expect("sip");
+        Proc::new("kill").args(["-STOP", &emu.id().to_string()]).status().expect("kill -STOP");
+        let t0 = Instant::now();
+        wait(Duration::from_secs(10), || matches!(robot.state(), Err(e) if e.is_timeout())).expect("timeout reported");
+        frozen.push(t0.elapsed().as_secs_f64());
+        emu.kill().expect("SIGKILL");
+        let t1 = Instant::now();
+        let _ = emu.wait();
+        wait(Duration::from_secs(10), || matches!(robot.state(), Err(robot_io::Error::Disconnected(_)))).expect("disconnect seen");
+        killed.push(t1.elapsed().as_secs_f64());
+        let mut emu2 = spawn_emulator(port);
+        let t2 = Instant::now();
+        robot.reconnect().expect("reconnects");
+        robot.wait_for_sip(Duration::from_secs(2)).expect("sip after reconnect");
+        reconnect.push(t2.elapsed().as_secs_f64());
+        drop(robot);
+        let _ = emu2.kill();
+        let _ = emu2.wait();
+    }
+    println!("timeout: emulator frozen (SIGSTOP) → client Timeout after median {:.3} s, max {:.3} s (silence_timeout {:.3} s)",
+        median(frozen.clone()), frozen.iter().cloned().fold(0.0, f64::max), silence.as_secs_f64());
+    println!("timeout: emulator killed (SIGKILL) → client Disconnected after median {:.3} s, max {:.3} s",
+        median(killed.clone()), killed.iter().cloned().fold(0.0, f64::max));
+    println!("timeout: restarted emulator → reconnect + first SIP in median {:.3} s, max {:.3} s over {runs} runs",
+        median(reconnect.clone()), reconnect.iter().cloned().fold(0.0, f64::max));
+}
+
+fn main() {
+    if let Some(addr) = arg("--child-client") {
+        return child_client(&addr);
+    }
+    if let Some(port) = arg("--child-emulator") {
+        return child_emulator(&port);
+    }
+    let what = std::env::args().nth(1).unwrap_or_else(|| "all".into());
+    let sips: usize = arg("--sips").and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let runs: usize = arg("--runs").and_then(|s| s.parse().ok()).unwrap_or(5);
+    let seed: u64 = arg("--seed").and_then(|s| s.parse().ok()).unwrap_or(1);
+    if what == "corruption" || what == "all" {
+        corruption(sips, seed);
+    }
+    if what == "watchdog" || what == "all" {
+        watchdog(runs);
+    }
+    if what == "timeout" || what == "all" {
+        timeout(runs);
+    }
+}
