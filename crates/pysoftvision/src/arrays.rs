@@ -7,8 +7,23 @@ use numpy::{
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
+/// A shape as Python prints it: `(4, 4)`, `(3,)`.
+pub(crate) fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
 fn describe(arr: &Bound<'_, PyUntypedArray>) -> String {
-    format!("dtype {} and shape {:?}", arr.dtype(), arr.shape())
+    format!("dtype {} and shape {}", arr.dtype(), shape_str(arr.shape()))
 }
 
 fn as_array<'a, 'py>(
@@ -41,7 +56,8 @@ pub(crate) fn rgb_u8<'py>(
     let shape = arr.shape();
     if shape.len() != 3 || shape[2] != 3 {
         return Err(PyValueError::new_err(format!(
-            "{what} must have shape (H, W, 3), got shape {shape:?}"
+            "{what} must have shape (H, W, 3), got shape {}",
+            shape_str(shape)
         )));
     }
     obj.extract()
@@ -62,7 +78,8 @@ pub(crate) fn lab_f32<'py>(
     let shape = arr.shape();
     if shape.len() != 3 || shape[2] != 3 {
         return Err(PyValueError::new_err(format!(
-            "{what} must have shape (H, W, 3), got shape {shape:?}"
+            "{what} must have shape (H, W, 3), got shape {}",
+            shape_str(shape)
         )));
     }
     obj.extract()
@@ -83,8 +100,8 @@ pub(crate) fn gray_u8<'py>(
     }
     if arr.shape().len() != 2 {
         return Err(PyValueError::new_err(format!(
-            "{what} must have shape (H, W), got shape {:?}",
-            arr.shape()
+            "{what} must have shape (H, W), got shape {}",
+            shape_str(arr.shape())
         )));
     }
     obj.extract()
