@@ -34,7 +34,9 @@ use crate::formula::Formula;
 use crate::norm::{SNorm, TNorm};
 use crate::rule::Rule;
 use crate::term::Term;
-use crate::variable::{Activation, Comparator, Defuzzifier, InputVariable, NamedTerm, OutputVariable, RuleBlock};
+use crate::variable::{
+    Activation, Comparator, Defuzzifier, InputVariable, NamedTerm, OutputVariable, RuleBlock,
+};
 use crate::Error;
 
 /// A number as FLL writes it: shortest round-trip decimal, `nan`, `inf`, `-inf`.
@@ -83,13 +85,22 @@ fn lines(text: &str) -> Result<Vec<Line<'_>>, Error> {
         }
         let Some(colon) = content.find(':') else {
             let col = content.len() - content.trim_start().len() + 1;
-            return Err(Error::parse(number, col, format!("expected 'key: value', found '{}'", content.trim())));
+            return Err(Error::parse(
+                number,
+                col,
+                format!("expected 'key: value', found '{}'", content.trim()),
+            ));
         };
         let key = content[..colon].trim();
         let after = &content[colon + 1..];
         let value = after.trim();
         let lead = after.len() - after.trim_start().len();
-        out.push(Line { number, key, value, value_column: colon + 2 + lead });
+        out.push(Line {
+            number,
+            key,
+            value,
+            value_column: colon + 2 + lead,
+        });
     }
     Ok(out)
 }
@@ -98,7 +109,11 @@ fn boolean(l: &Line<'_>) -> Result<bool, Error> {
     match l.value {
         "true" => Ok(true),
         "false" => Ok(false),
-        v => Err(Error::parse(l.number, l.value_column, format!("'{}' must be true or false, found '{v}'", l.key))),
+        v => Err(Error::parse(
+            l.number,
+            l.value_column,
+            format!("'{}' must be true or false, found '{v}'", l.key),
+        )),
     }
 }
 
@@ -122,13 +137,18 @@ fn words(value: &str, column: usize) -> Vec<(&str, usize)> {
 }
 
 fn number(l: &Line<'_>, word: (&str, usize)) -> Result<f64, Error> {
-    parse_number(word.0).ok_or_else(|| Error::parse(l.number, word.1, format!("'{}' is not a number", word.0)))
+    parse_number(word.0)
+        .ok_or_else(|| Error::parse(l.number, word.1, format!("'{}' is not a number", word.0)))
 }
 
 fn range(l: &Line<'_>) -> Result<(f64, f64), Error> {
     let w = words(l.value, l.value_column);
     if w.len() != 2 {
-        return Err(Error::parse(l.number, l.value_column, format!("range needs two numbers, found '{}'", l.value)));
+        return Err(Error::parse(
+            l.number,
+            l.value_column,
+            format!("range needs two numbers, found '{}'", l.value),
+        ));
     }
     Ok((number(l, w[0])?, number(l, w[1])?))
 }
@@ -139,7 +159,15 @@ fn tnorm(l: &Line<'_>) -> Result<Option<TNorm>, Error> {
     }
     TNorm::from_name(l.value).map(Some).ok_or_else(|| {
         let known: Vec<_> = TNorm::ALL.iter().map(|t| t.name()).collect();
-        Error::parse(l.number, l.value_column, format!("unknown t-norm '{}'; use one of {} or none", l.value, known.join(", ")))
+        Error::parse(
+            l.number,
+            l.value_column,
+            format!(
+                "unknown t-norm '{}'; use one of {} or none",
+                l.value,
+                known.join(", ")
+            ),
+        )
     })
 }
 
@@ -149,7 +177,15 @@ fn snorm(l: &Line<'_>) -> Result<Option<SNorm>, Error> {
     }
     SNorm::from_name(l.value).map(Some).ok_or_else(|| {
         let known: Vec<_> = SNorm::ALL.iter().map(|t| t.name()).collect();
-        Error::parse(l.number, l.value_column, format!("unknown s-norm '{}'; use one of {} or none", l.value, known.join(", ")))
+        Error::parse(
+            l.number,
+            l.value_column,
+            format!(
+                "unknown s-norm '{}'; use one of {} or none",
+                l.value,
+                known.join(", ")
+            ),
+        )
     })
 }
 
@@ -168,23 +204,40 @@ fn activation(l: &Line<'_>) -> Result<Activation, Error> {
     let w = words(l.value, l.value_column);
     let err = |m: String| Error::parse(l.number, l.value_column, m);
     let int = |s: &(&str, usize)| {
-        s.0.parse::<usize>().map_err(|_| Error::parse(l.number, s.1, format!("'{}' is not a rule count", s.0)))
+        s.0.parse::<usize>()
+            .map_err(|_| Error::parse(l.number, s.1, format!("'{}' is not a rule count", s.0)))
     };
     Ok(match w.as_slice() {
         [] | [("General", _)] => Activation::General,
         [("Proportional", _)] => Activation::Proportional,
-        [("First", _)] => Activation::First { rules: 1, threshold: 0.0 },
-        [("Last", _)] => Activation::Last { rules: 1, threshold: 0.0 },
-        [("First", _), n, t] => Activation::First { rules: int(n)?, threshold: number(l, *t)? },
-        [("Last", _), n, t] => Activation::Last { rules: int(n)?, threshold: number(l, *t)? },
+        [("First", _)] => Activation::First {
+            rules: 1,
+            threshold: 0.0,
+        },
+        [("Last", _)] => Activation::Last {
+            rules: 1,
+            threshold: 0.0,
+        },
+        [("First", _), n, t] => Activation::First {
+            rules: int(n)?,
+            threshold: number(l, *t)?,
+        },
+        [("Last", _), n, t] => Activation::Last {
+            rules: int(n)?,
+            threshold: number(l, *t)?,
+        },
         [("Highest", _)] => Activation::Highest { rules: 1 },
         [("Lowest", _)] => Activation::Lowest { rules: 1 },
         [("Highest", _), n] => Activation::Highest { rules: int(n)? },
         [("Lowest", _), n] => Activation::Lowest { rules: int(n)? },
-        [("Threshold", _)] => Activation::Threshold { comparator: Comparator::GreaterThanOrEqualTo, threshold: 0.0 },
+        [("Threshold", _)] => Activation::Threshold {
+            comparator: Comparator::GreaterThanOrEqualTo,
+            threshold: 0.0,
+        },
         [("Threshold", _), c, t] => Activation::Threshold {
-            comparator: Comparator::from_symbol(c.0)
-                .ok_or_else(|| Error::parse(l.number, c.1, format!("unknown comparator '{}'", c.0)))?,
+            comparator: Comparator::from_symbol(c.0).ok_or_else(|| {
+                Error::parse(l.number, c.1, format!("unknown comparator '{}'", c.0))
+            })?,
             threshold: number(l, *t)?,
         },
         _ => return Err(err(format!("unknown activation '{}'", l.value))),
@@ -194,23 +247,37 @@ fn activation(l: &Line<'_>) -> Result<Activation, Error> {
 fn term(l: &Line<'_>) -> Result<NamedTerm, Error> {
     let w = words(l.value, l.value_column);
     if w.len() < 2 {
-        return Err(Error::parse(l.number, l.value_column, "expected 'term: NAME Type parameters…'"));
+        return Err(Error::parse(
+            l.number,
+            l.value_column,
+            "expected 'term: NAME Type parameters…'",
+        ));
     }
     let (name, type_name) = (w[0].0.to_string(), w[1]);
     if type_name.0 == "Function" {
         let start = w.get(2).map_or(l.value.len(), |p| p.1 - l.value_column);
-        let formula = Formula::parse(&l.value[start..]).map_err(|e| shift(e, l.number, l.value_column + start))?;
-        return Ok(NamedTerm { name, term: Term::Function(formula) });
+        let formula = Formula::parse(&l.value[start..])
+            .map_err(|e| shift(e, l.number, l.value_column + start))?;
+        return Ok(NamedTerm {
+            name,
+            term: Term::Function(formula),
+        });
     }
-    let params = w[2..].iter().map(|p| number(l, *p)).collect::<Result<Vec<_>, _>>()?;
-    let term = Term::from_parameters(type_name.0, &params).map_err(|m| Error::parse(l.number, type_name.1, format!("term '{name}': {m}")))?;
+    let params = w[2..]
+        .iter()
+        .map(|p| number(l, *p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let term = Term::from_parameters(type_name.0, &params)
+        .map_err(|m| Error::parse(l.number, type_name.1, format!("term '{name}': {m}")))?;
     Ok(NamedTerm { name, term })
 }
 
 /// Moves a line-1 parse error of a sub-text to its place in the file.
 fn shift(e: Error, line: usize, column: usize) -> Error {
     match e {
-        Error::Parse { column: c, message, .. } => Error::parse(line, column + c - 1, message),
+        Error::Parse {
+            column: c, message, ..
+        } => Error::parse(line, column + c - 1, message),
         other => Error::parse(line, column, other.to_string()),
     }
 }
@@ -228,13 +295,29 @@ impl Engine {
     /// [`Error::Parse`] with line and column for anything wrong, including unknown variables
     /// or terms in rules, duplicate names and terms outside their range.
     pub fn from_fll(text: &str) -> Result<Engine, Error> {
+        Self::from_fll_with(text, false)
+    }
+
+    /// Reads FLL as fuzzylite does where the two differ: fuzzylite accepts a variable with two
+    /// terms of the same name and its rules then refer to the *last* one (one of its own
+    /// examples, `takagi_sugeno/matlab/juggler.fll`, relies on this). Here the earlier,
+    /// unreachable terms are renamed `NAME_1`, `NAME_2`, … so the engine stays unambiguous and
+    /// evaluates as fuzzylite does. Everything else is as strict as [`Engine::from_fll`].
+    pub fn from_fll_fuzzylite(text: &str) -> Result<Engine, Error> {
+        Self::from_fll_with(text, true)
+    }
+
+    fn from_fll_with(text: &str, rename_shadowed: bool) -> Result<Engine, Error> {
         let all = lines(text)?;
         let mut name = String::new();
         let mut description = String::new();
         let mut inputs: Vec<InputVariable> = Vec::new();
         let mut outputs: Vec<OutputVariable> = Vec::new();
         let mut blocks: Vec<RuleBlock> = Vec::new();
-        let mut located = Located { declarations: Vec::new(), rules: Vec::new() };
+        let mut located = Located {
+            declarations: Vec::new(),
+            rules: Vec::new(),
+        };
         #[derive(PartialEq)]
         enum Section {
             None,
@@ -245,7 +328,8 @@ impl Engine {
         }
         let mut section = Section::None;
         for l in &all {
-            let unexpected = || Error::parse(l.number, 1, format!("'{}' is not a valid key here", l.key));
+            let unexpected =
+                || Error::parse(l.number, 1, format!("'{}' is not a valid key here", l.key));
             match l.key {
                 "Engine" => {
                     section = Section::Engine;
@@ -254,8 +338,17 @@ impl Engine {
                 }
                 "InputVariable" => {
                     section = Section::Input;
-                    inputs.push(InputVariable::new(l.value, f64::NEG_INFINITY, f64::INFINITY));
-                    located.declarations.push(("variable", l.value.to_string(), String::new(), l.number));
+                    inputs.push(InputVariable::new(
+                        l.value,
+                        f64::NEG_INFINITY,
+                        f64::INFINITY,
+                    ));
+                    located.declarations.push((
+                        "variable",
+                        l.value.to_string(),
+                        String::new(),
+                        l.number,
+                    ));
                     continue;
                 }
                 "OutputVariable" => {
@@ -264,7 +357,12 @@ impl Engine {
                     o.aggregation = None;
                     o.defuzzifier = None;
                     outputs.push(o);
-                    located.declarations.push(("variable", l.value.to_string(), String::new(), l.number));
+                    located.declarations.push((
+                        "variable",
+                        l.value.to_string(),
+                        String::new(),
+                        l.number,
+                    ));
                     continue;
                 }
                 "RuleBlock" => {
@@ -293,7 +391,12 @@ impl Engine {
                         "lock-range" => v.lock_range = boolean(l)?,
                         "term" => {
                             let t = term(l)?;
-                            located.declarations.push(("term", v.name.clone(), t.name.clone(), l.number));
+                            located.declarations.push((
+                                "term",
+                                v.name.clone(),
+                                t.name.clone(),
+                                l.number,
+                            ));
                             v.terms.push(t);
                         }
                         _ => return Err(unexpected()),
@@ -310,13 +413,22 @@ impl Engine {
                         "defuzzifier" => v.defuzzifier = defuzzifier(l)?,
                         "default" => {
                             v.default_value = parse_number(l.value).ok_or_else(|| {
-                                Error::parse(l.number, l.value_column, format!("default '{}' is not a number", l.value))
+                                Error::parse(
+                                    l.number,
+                                    l.value_column,
+                                    format!("default '{}' is not a number", l.value),
+                                )
                             })?
                         }
                         "lock-previous" => v.lock_previous = boolean(l)?,
                         "term" => {
                             let t = term(l)?;
-                            located.declarations.push(("term", v.name.clone(), t.name.clone(), l.number));
+                            located.declarations.push((
+                                "term",
+                                v.name.clone(),
+                                t.name.clone(),
+                                l.number,
+                            ));
                             v.terms.push(t);
                         }
                         _ => return Err(unexpected()),
@@ -340,23 +452,46 @@ impl Engine {
                 }
             }
         }
+        if rename_shadowed {
+            for terms in inputs
+                .iter_mut()
+                .map(|v| &mut v.terms)
+                .chain(outputs.iter_mut().map(|v| &mut v.terms))
+            {
+                rename_shadowed_terms(terms);
+            }
+            located.declarations.retain(|d| d.0 == "variable");
+        }
         // duplicate names at their second declaration
         for (k, d) in located.declarations.iter().enumerate() {
             let earlier = &located.declarations[..k];
             let dup = match d.0 {
                 "variable" => earlier.iter().any(|e| e.0 == "variable" && e.1 == d.1),
-                _ => earlier.iter().any(|e| e.0 == "term" && e.1 == d.1 && e.2 == d.2),
+                _ => earlier
+                    .iter()
+                    .any(|e| e.0 == "term" && e.1 == d.1 && e.2 == d.2),
             };
             if dup {
-                let (kind, name) = if d.0 == "variable" { ("variable", d.1.clone()) } else { ("term", format!("{}.{}", d.1, d.2)) };
-                return Err(Error::parse(d.3, 1, Error::Duplicate { kind, name }.to_string()));
+                let (kind, name) = if d.0 == "variable" {
+                    ("variable", d.1.clone())
+                } else {
+                    ("term", format!("{}.{}", d.1, d.2))
+                };
+                return Err(Error::parse(
+                    d.3,
+                    1,
+                    Error::Duplicate { kind, name }.to_string(),
+                ));
             }
         }
         // rule errors with their place in the file
         for (text, l) in &located.rules {
             if let Err(e) = Rule::parse(text, &inputs, &outputs) {
                 let word_column = |w: &str| {
-                    words(text, l.value_column).into_iter().find(|(t, _)| *t == w).map_or(l.value_column, |(_, c)| c)
+                    words(text, l.value_column)
+                        .into_iter()
+                        .find(|(t, _)| *t == w)
+                        .map_or(l.value_column, |(_, c)| c)
                 };
                 let col = match &e {
                     Error::Parse { column, .. } => l.value_column + column - 1,
@@ -388,7 +523,12 @@ impl Engine {
             for t in terms {
                 let params = match &t.term {
                     Term::Function(f) => f.text().to_string(),
-                    other => other.parameters().into_iter().map(num).collect::<Vec<_>>().join(" "),
+                    other => other
+                        .parameters()
+                        .into_iter()
+                        .map(num)
+                        .collect::<Vec<_>>()
+                        .join(" "),
                 };
                 let _ = writeln!(s, "  term: {} {} {}", t.name, t.term.type_name(), params);
             }
@@ -411,10 +551,16 @@ impl Engine {
             let _ = writeln!(s, "  enabled: {}", v.enabled);
             let _ = writeln!(s, "  range: {} {}", num(v.minimum), num(v.maximum));
             let _ = writeln!(s, "  lock-range: {}", v.lock_range);
-            let _ = writeln!(s, "  aggregation: {}", v.aggregation.map_or("none", |a| a.name()));
+            let _ = writeln!(
+                s,
+                "  aggregation: {}",
+                v.aggregation.map_or("none", |a| a.name())
+            );
             let d = match v.defuzzifier {
                 None => "none".to_string(),
-                Some(d @ (Defuzzifier::WeightedAverage(k) | Defuzzifier::WeightedSum(k))) => format!("{} {}", d.name(), k.name()),
+                Some(d @ (Defuzzifier::WeightedAverage(k) | Defuzzifier::WeightedSum(k))) => {
+                    format!("{} {}", d.name(), k.name())
+                }
                 Some(d) => format!("{} {}", d.name(), d.resolution().unwrap_or(100)),
             };
             let _ = writeln!(s, "  defuzzifier: {d}");
@@ -428,15 +574,32 @@ impl Engine {
                 let _ = writeln!(s, "  description: {}", b.description);
             }
             let _ = writeln!(s, "  enabled: {}", b.enabled);
-            let _ = writeln!(s, "  conjunction: {}", b.conjunction.map_or("none", |t| t.name()));
-            let _ = writeln!(s, "  disjunction: {}", b.disjunction.map_or("none", |t| t.name()));
-            let _ = writeln!(s, "  implication: {}", b.implication.map_or("none", |t| t.name()));
+            let _ = writeln!(
+                s,
+                "  conjunction: {}",
+                b.conjunction.map_or("none", |t| t.name())
+            );
+            let _ = writeln!(
+                s,
+                "  disjunction: {}",
+                b.disjunction.map_or("none", |t| t.name())
+            );
+            let _ = writeln!(
+                s,
+                "  implication: {}",
+                b.implication.map_or("none", |t| t.name())
+            );
             let a = match b.activation {
                 Activation::First { rules, threshold } | Activation::Last { rules, threshold } => {
                     format!("{} {rules} {}", b.activation.name(), num(threshold))
                 }
-                Activation::Highest { rules } | Activation::Lowest { rules } => format!("{} {rules}", b.activation.name()),
-                Activation::Threshold { comparator, threshold } => {
+                Activation::Highest { rules } | Activation::Lowest { rules } => {
+                    format!("{} {rules}", b.activation.name())
+                }
+                Activation::Threshold {
+                    comparator,
+                    threshold,
+                } => {
                     format!("Threshold {} {}", comparator.symbol(), num(threshold))
                 }
                 other => other.name().to_string(),
@@ -450,21 +613,48 @@ impl Engine {
     }
 }
 
+/// Renames every term shadowed by a later one of the same name to `NAME_k` (k = 1, 2, …,
+/// skipping names in use).
+fn rename_shadowed_terms(terms: &mut [NamedTerm]) {
+    for i in 0..terms.len() {
+        if terms[i + 1..].iter().any(|t| t.name == terms[i].name) {
+            let base = terms[i].name.clone();
+            let mut k = 1;
+            let name = loop {
+                let candidate = format!("{base}_{k}");
+                if !terms.iter().any(|t| t.name == candidate) {
+                    break candidate;
+                }
+                k += 1;
+            };
+            terms[i].name = name;
+        }
+    }
+}
+
 /// Gives an engine-building error the line of the declaration it is about.
 fn blame(e: Error, located: &Located<'_>) -> Error {
     let line = match &e {
-        Error::Duplicate { kind: "variable", name } => {
-            located.declarations.iter().filter(|d| d.0 == "variable" && &d.1 == name).nth(1).map(|d| d.3)
-        }
+        Error::Duplicate {
+            kind: "variable",
+            name,
+        } => located
+            .declarations
+            .iter()
+            .filter(|d| d.0 == "variable" && &d.1 == name)
+            .nth(1)
+            .map(|d| d.3),
         Error::Duplicate { kind: "term", name } => located
             .declarations
             .iter()
             .filter(|d| d.0 == "term" && format!("{}.{}", d.1, d.2) == *name)
             .nth(1)
             .map(|d| d.3),
-        Error::TermOutsideRange { variable, term, .. } => {
-            located.declarations.iter().find(|d| d.0 == "term" && &d.1 == variable && &d.2 == term).map(|d| d.3)
-        }
+        Error::TermOutsideRange { variable, term, .. } => located
+            .declarations
+            .iter()
+            .find(|d| d.0 == "term" && &d.1 == variable && &d.2 == term)
+            .map(|d| d.3),
         Error::InvalidEngine { reason } => located
             .declarations
             .iter()
@@ -522,15 +712,30 @@ RuleBlock: mamdani
         let twice = Engine::from_fll(&once).unwrap().to_fll();
         assert_eq!(once, twice);
         let a = e.evaluate_once(&[3.0, 8.0]).unwrap();
-        let b = Engine::from_fll(&once).unwrap().evaluate_once(&[3.0, 8.0]).unwrap();
+        let b = Engine::from_fll(&once)
+            .unwrap()
+            .evaluate_once(&[3.0, 8.0])
+            .unwrap();
         assert_eq!(a, b);
         assert!(a[0] > 10.0 && a[0] < 25.0);
     }
 
+    fn bad_dup() -> String {
+        TIPPER
+            .replace("term: average", "term: cheap")
+            .replace("then tip is average", "then tip is cheap")
+    }
+
     #[test]
     fn errors_carry_line_and_column() {
-        let bad = TIPPER.replace("term: good Gaussian 5.000 1.500", "term: good Gaussian 5.000 x");
-        assert_eq!(Engine::from_fll(&bad).unwrap_err().position(), Some((7, 29)));
+        let bad = TIPPER.replace(
+            "term: good Gaussian 5.000 1.500",
+            "term: good Gaussian 5.000 x",
+        );
+        assert_eq!(
+            Engine::from_fll(&bad).unwrap_err().position(),
+            Some((7, 29))
+        );
         let bad = TIPPER.replace("service is good then", "service is great then");
         let e = Engine::from_fll(&bad).unwrap_err();
         assert_eq!(e.position().map(|p| p.0), Some(33));
@@ -542,6 +747,18 @@ RuleBlock: mamdani
         let e = Engine::from_fll(&bad).unwrap_err();
         assert!(e.to_string().contains("outside"), "{e}");
         assert!(Engine::from_fll("Engine: x\n  bogus line\n").is_err());
-        assert!(Engine::from_fll("InputVariable: a\n  enabled: maybe\n").unwrap_err().position() == Some((2, 12)));
+        let renamed = Engine::from_fll_fuzzylite(&bad_dup()).unwrap();
+        let names: Vec<_> = renamed.outputs()[0]
+            .terms
+            .iter()
+            .map(|t| t.name.as_str())
+            .collect();
+        assert_eq!(names, ["cheap_1", "cheap", "generous"]);
+        assert!(
+            Engine::from_fll("InputVariable: a\n  enabled: maybe\n")
+                .unwrap_err()
+                .position()
+                == Some((2, 12))
+        );
     }
 }

@@ -9,11 +9,15 @@ use pyo3::prelude::*;
 mod arrays;
 mod color;
 mod errors;
+mod fuzzy;
+mod robot;
 
 /// The private native module; the public API is the `pysoftvision` package that re-exports it.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     color::register(m)?;
+    fuzzy::register(m)?;
+    robot::register(m)?;
     Ok(())
 }

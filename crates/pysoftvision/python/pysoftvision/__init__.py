@@ -22,6 +22,12 @@ from .errors import (
 )
 from ._native import srgb_to_lab, lab_to_srgb
 
+# fuzzy inference engine (paper section 4)
+from ._native import FuzzyEngine
+
+# robot I/O (P3-AT over ARCOS, EVI-D30 over VISCA): the `pysoftvision.robot` namespace
+from . import robot
+
 __all__ = [
     "__version__",
     # errors
@@ -35,4 +41,8 @@ __all__ = [
     # colour (paper section 2)
     "srgb_to_lab",
     "lab_to_srgb",
+    # fuzzy inference engine (paper section 4)
+    "FuzzyEngine",
+    # robot I/O
+    "robot",
 ]

@@ -1,0 +1,116 @@
+"""pysoftvision.FuzzyEngine against pyfuzzylite 7.1.1 on every example FLL file it ships.
+
+The files are read from the installed ``fuzzylite`` package at test time (they are not copied
+into this repository). Each engine is evaluated on a grid over its input ranges by both
+libraries, in the same order and with one state each (so ``lock-previous`` and formulas that read
+output values see the same history), and every output must agree to 1e-6 (relative for values
+above 1 in magnitude). Grid points where pyfuzzylite itself raises (e.g. Python's
+``ZeroDivisionError`` for ``sin(x)/x`` at 0, or a centroid over an empty area) are skipped and
+counted; the summary test prints the tally.
+
+The files are read with ``strict=False``: one of them (``takagi_sugeno/matlab/juggler.fll``)
+repeats a term name, which pyfuzzylite accepts (its rules then mean the last such term) and the
+strict reader refuses as a duplicate.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+fl = pytest.importorskip("fuzzylite", minversion="7.1.1")
+
+import pysoftvision  # noqa: E402
+
+EXAMPLES = Path(fl.__file__).parent / "examples"
+FILES = sorted(EXAMPLES.rglob("*.fll"))
+# points per file: enough to cross every term, few enough that pyfuzzylite (≈ 100 evaluations/s
+# for the centroid files) keeps the suite fast
+POINTS = 60
+
+
+def grid(engine) -> list[list[float]]:
+    ranges = []
+    for v in engine.input_variables:
+        lo, hi = v.minimum, v.maximum
+        if not (math.isfinite(lo) and math.isfinite(hi)):
+            lo, hi = -1.0, 1.0
+        ranges.append((lo, hi))
+    n = len(ranges)
+    per = max(2, int(round(POINTS ** (1.0 / n)))) if n else 1
+    axes = [np.linspace(lo, hi, per) for lo, hi in ranges]
+    return [list(p) for p in itertools.product(*axes)]
+
+
+def agree(a: float, b: float) -> bool:
+    if math.isnan(a) and math.isnan(b):
+        return True
+    if math.isinf(a) or math.isinf(b):
+        return a == b
+    return abs(a - b) <= 1e-6 * max(1.0, abs(b))
+
+
+def compare(path: Path) -> tuple[int, int, list[str]]:
+    """(points compared, points pyfuzzylite raised on, mismatch descriptions)."""
+    text = path.read_text()
+    ref = fl.FllImporter().from_string(text)
+    ours = pysoftvision.FuzzyEngine.from_fll(text, strict=False)
+    names = [v.name for v in ref.input_variables]
+    assert ours.input_names == names
+    assert ours.output_names == [v.name for v in ref.output_variables]
+    compared = raised = 0
+    mismatches: list[str] = []
+    for point in grid(ref):
+        for v, x in zip(ref.input_variables, point):
+            v.value = float(x)
+        try:
+            ref.process()
+        except (ZeroDivisionError, ValueError, OverflowError, NotImplementedError):
+            raised += 1
+            # pyfuzzylite's state is now half-updated; evaluate ours too to keep histories equal
+            ours.evaluate(dict(zip(names, map(float, point))))
+            continue
+        expected = {v.name: v.value for v in ref.output_variables}
+        got = ours.evaluate(dict(zip(names, map(float, point))))
+        compared += 1
+        for k, e in expected.items():
+            if not agree(got[k], e):
+                mismatches.append(f"{dict(zip(names, point))}: {k} = {got[k]!r}, pyfuzzylite {e!r}")
+    return compared, raised, mismatches
+
+
+@pytest.mark.parametrize("path", FILES, ids=[str(p.relative_to(EXAMPLES)) for p in FILES])
+def test_agrees_with_pyfuzzylite(path: Path) -> None:
+    compared, _raised, mismatches = compare(path)
+    assert compared > 0, "pyfuzzylite raised on every grid point"
+    assert not mismatches, f"{len(mismatches)} mismatches, first: {mismatches[:3]}"
+
+
+def test_every_example_file_is_found() -> None:
+    # pyfuzzylite 7.1.1 ships 59 example engines; a packaging change must not shrink the suite
+    assert len(FILES) == 59
+
+
+def test_strict_reading_refuses_only_the_repeated_term_names() -> None:
+    refused = []
+    for path in FILES:
+        try:
+            pysoftvision.FuzzyEngine.from_fll(path.read_text())
+        except pysoftvision.ParseError as e:
+            refused.append((path.name, str(e)))
+    assert [name for name, _ in refused] == ["juggler.fll"], refused
+    assert "duplicate term" in refused[0][1]
+
+
+def test_round_trip_of_every_example_is_stable() -> None:
+    for path in FILES:
+        e = pysoftvision.FuzzyEngine.from_fll(path.read_text(), strict=False)
+        once = e.to_fll()
+        again = pysoftvision.FuzzyEngine.from_fll(once)
+        assert again.to_fll() == once, path
+        # and pyfuzzylite reads what we write
+        fl.FllImporter().from_string(once)
