@@ -6,11 +6,22 @@
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 
 mod error;
+pub mod fused;
+mod geometry;
 pub mod lab;
+pub mod model;
+pub mod synthetic;
+pub mod tracker;
 
 pub use error::Error;
+pub use fused::srgb_pixel_to_lab_fused;
+pub use fuzzy::fit::{FitOptions, ShapeKind};
+pub use geometry::Rect;
 pub use lab::{
     lab_pixel_to_srgb, lab_to_srgb, lab_to_srgb_slice, srgb_pixel_to_lab, srgb_to_lab,
     srgb_to_lab_parallel, srgb_to_lab_slice, srgb_to_lab_slice_parallel, InstructionSet, LabImage,
     LabKernel,
 };
+pub use model::{Blob, FuzzyColor, FuzzyColorModel, ModelOptions, Region, Selection, MAX_COLORS};
+pub use synthetic::{ball_sequence, BallScene, BallSceneConfig, GroundTruth};
+pub use tracker::{ColorTracker, Track, TrackerConfig};

@@ -44,6 +44,8 @@ pub struct Histogram {
     bin_width: f32,
     /// Probability mass per bin; sums to 1.
     mass: Vec<f64>,
+    /// The exact sample mean when built from samples (binning would shift it by up to half a bin).
+    sample_mean: Option<f64>,
 }
 
 fn invalid(reason: String) -> Error {
@@ -62,14 +64,19 @@ impl Histogram {
         Self::check_range(min, max, bins)?;
         let mut counts = vec![0f64; bins];
         let scale = bins as f32 / (max - min);
+        let (mut sum, mut n) = (0f64, 0usize);
         for &s in samples {
             if s.is_nan() {
                 continue;
             }
             let i = ((s - min) * scale).floor().clamp(0.0, (bins - 1) as f32) as usize;
             counts[i] += 1.0;
+            sum += f64::from(s.clamp(min, max));
+            n += 1;
         }
-        Self::from_counts(min, max, &counts)
+        let mut h = Self::from_counts(min, max, &counts)?;
+        h.sample_mean = Some(sum / n.max(1) as f64);
+        Ok(h)
     }
 
     /// A histogram from raw (unnormalised, non-negative) bin counts over `[min, max]`.
@@ -88,14 +95,13 @@ impl Histogram {
             min,
             bin_width: (max - min) / counts.len() as f32,
             mass: counts.iter().map(|c| c / total).collect(),
+            sample_mean: None,
         })
     }
 
     fn check_range(min: f32, max: f32, bins: usize) -> Result<(), Error> {
         if !(min.is_finite() && max.is_finite() && min < max) {
-            return Err(invalid(format!(
-                "need finite min < max, got {min}, {max}"
-            )));
+            return Err(invalid(format!("need finite min < max, got {min}, {max}")));
         }
         if bins == 0 {
             return Err(invalid("need at least one bin".into()));
@@ -118,8 +124,12 @@ impl Histogram {
         self.min + (i as f32 + 0.5) * self.bin_width
     }
 
-    /// The mean, taking each bin's mass at its centre.
+    /// The mean: the exact sample mean for [`Histogram::from_samples`] (clamped samples), else
+    /// each bin's mass taken at its centre.
     pub fn mean(&self) -> f32 {
+        if let Some(m) = self.sample_mean {
+            return m as f32;
+        }
         let m: f64 = self
             .mass
             .iter()
@@ -142,7 +152,12 @@ impl Histogram {
 
     /// The standard deviation, taking each bin's mass at its centre.
     pub fn std_dev(&self) -> f32 {
-        let mean = f64::from(self.mean());
+        let mean: f64 = self
+            .mass
+            .iter()
+            .enumerate()
+            .map(|(i, p)| p * f64::from(self.bin_center(i)))
+            .sum();
         let var: f64 = self
             .mass
             .iter()
@@ -194,7 +209,10 @@ impl Default for FitOptions {
 impl FitOptions {
     fn validate(&self) -> Result<(), Error> {
         if !(0.0..0.5).contains(&self.tail) {
-            return Err(invalid(format!("tail must be in [0, 0.5), got {}", self.tail)));
+            return Err(invalid(format!(
+                "tail must be in [0, 0.5), got {}",
+                self.tail
+            )));
         }
         if !(self.edge_membership > 0.0 && self.edge_membership < 1.0) {
             return Err(invalid(format!(

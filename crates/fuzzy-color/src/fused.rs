@@ -1,0 +1,562 @@
+//! The fused fast path: sRGB → Lab, membership, α-cut and moments in one pass over a window.
+//!
+//! Three observations make a pass cheap enough for 640×480 in well under a millisecond:
+//!
+//! 1. **The α-cut of a min is a box.** Every membership shape here is unimodal, so
+//!    `min(μ_L, μ_a, μ_b) ≥ λ` holds exactly when each channel lies in its own λ-level interval:
+//!    the cut of one colour is a box in Lab, of a model the union of its colours' boxes. The level
+//!    λ on `C_p` is where the region set `μ_R` reaches α.
+//! 2. **Most pixels can be rejected from their RGB bits.** RGB space is split into 16³ cells of
+//!    16 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's Lab values lie
+//!    between bounds computed once from its two extreme corners. A per-cell flag says whether the
+//!    cell can touch any box; a pixel in an unflagged cell costs one table load. The flags are
+//!    built for the boxes widened by [`CELL_MARGIN`] and rebuilt only when adaptation has moved a
+//!    box out of what they were built for.
+//! 3. **Lab without `cbrt`.** For the pixels that remain, X/Xn, Y/Yn, Z/Zn are sums of three rows
+//!    of per-channel tables, and `f(t)` (the CIE cube root with its linear toe) is read from a
+//!    2048-segment piecewise-linear table: within 2·10⁻⁵ of `f`, i.e. about 0.01 in a or b.
+//!    The per-channel tables are derived from the public reference conversion
+//!    [`crate::lab::srgb_pixel_to_lab_f64`] (a pixel with two channels at 0 *is* the third
+//!    channel's contribution), so this path and the reference share one definition of Lab.
+//!
+//! Only pixels that pass the exact test touch the accumulators, which are plain sums on the
+//! stack ([`Moments`]); nothing here allocates.
+
+use crate::lab::srgb_pixel_to_lab_f64;
+use crate::model::{Blob, FuzzyColorModel, MAX_COLORS};
+use crate::Rect;
+use fuzzy::membership::{Membership, Shape, Triangular};
+use std::sync::OnceLock;
+
+/// Lab units by which the cell flags' boxes exceed the boxes they were built for.
+pub(crate) const CELL_MARGIN: f32 = 3.0;
+/// Segments of the piecewise-linear `f(t)` table over t in [0, 1].
+const F_SEGMENTS: usize = 2048;
+/// Side, in pixels, of the coarse grid of α-cut counts used to re-acquire a lost target.
+pub(crate) const GRID_CELL: u32 = 16;
+
+const EPSILON: f64 = 216.0 / 24389.0;
+const LINEAR_SLOPE: f64 = 841.0 / 108.0;
+
+fn lab_f(t: f64) -> f64 {
+    if t > EPSILON {
+        t.cbrt()
+    } else {
+        LINEAR_SLOPE * t + 4.0 / 29.0
+    }
+}
+
+fn lab_f_inverse(f: f64) -> f64 {
+    if f > 6.0 / 29.0 {
+        f * f * f
+    } else {
+        (f - 4.0 / 29.0) / LINEAR_SLOPE
+    }
+}
+
+/// The tables of the fused conversion, built once per process.
+struct Tables {
+    /// `xyz[c][v]`: channel `c` at value `v`'s contribution to (X/Xn, Y/Yn, Z/Zn).
+    xyz: [[[f32; 3]; 256]; 3],
+    /// `f[i] = (f(tᵢ), f(tᵢ₊₁) − f(tᵢ))` at `tᵢ = i / F_SEGMENTS`.
+    f: Vec<[f32; 2]>,
+    /// Conservative Lab bounds `(lo, hi)` of each RGB cell (see the module docs).
+    cells: Vec<([f32; 3], [f32; 3])>,
+}
+
+/// Channel `c` at value `v`'s contribution to (X/Xn, Y/Yn, Z/Zn), from the reference conversion.
+fn contribution(c: usize, v: u8) -> [f64; 3] {
+    let mut px = [0u8; 3];
+    px[c] = v;
+    let [l, a, b] = srgb_pixel_to_lab_f64(px);
+    let fy = (l + 16.0) / 116.0;
+    [
+        lab_f_inverse(fy + a / 500.0),
+        lab_f_inverse(fy),
+        lab_f_inverse(fy - b / 200.0),
+    ]
+}
+
+fn tables() -> &'static Tables {
+    static TABLES: OnceLock<Tables> = OnceLock::new();
+    TABLES.get_or_init(|| {
+        let mut exact = [[[0f64; 3]; 256]; 3];
+        let mut xyz = [[[0f32; 3]; 256]; 3];
+        for c in 0..3 {
+            for v in 0..256 {
+                exact[c][v] = contribution(c, v as u8);
+                xyz[c][v] = exact[c][v].map(|t| t as f32);
+            }
+        }
+        let f = (0..F_SEGMENTS)
+            .map(|i| {
+                let t0 = i as f64 / F_SEGMENTS as f64;
+                let t1 = (i + 1) as f64 / F_SEGMENTS as f64;
+                [lab_f(t0) as f32, (lab_f(t1) - lab_f(t0)) as f32]
+            })
+            .collect();
+        let mut cells = Vec::with_capacity(4096);
+        for ri in 0..16usize {
+            for gi in 0..16usize {
+                for bi in 0..16usize {
+                    let lo_idx = [ri * 16, gi * 16, bi * 16];
+                    let hi_idx = lo_idx.map(|i| i + 15);
+                    let sum = |idx: [usize; 3]| {
+                        let mut t = [0f64; 3];
+                        for (c, &i) in idx.iter().enumerate() {
+                            for (k, tk) in t.iter_mut().enumerate() {
+                                *tk += exact[c][i][k];
+                            }
+                        }
+                        t
+                    };
+                    let (tlo, thi) = (sum(lo_idx), sum(hi_idx));
+                    let (flo, fhi) = (tlo.map(lab_f), thi.map(lab_f));
+                    // L grows with Y; a = 500 (fX − fY) and b = 200 (fY − fZ) are bounded by
+                    // pairing each term's extremes. The 0.05 margin covers the f32 tables.
+                    let m = 0.05;
+                    let lo = [
+                        116.0 * flo[1] - 16.0 - m,
+                        500.0 * (flo[0] - fhi[1]) - m,
+                        200.0 * (flo[1] - fhi[2]) - m,
+                    ];
+                    let hi = [
+                        116.0 * fhi[1] - 16.0 + m,
+                        500.0 * (fhi[0] - flo[1]) + m,
+                        200.0 * (fhi[1] - flo[2]) + m,
+                    ];
+                    cells.push((lo.map(|v| v as f32), hi.map(|v| v as f32)));
+                }
+            }
+        }
+        Tables { xyz, f, cells }
+    })
+}
+
+#[inline(always)]
+fn f_table(f: &[[f32; 2]], t: f32) -> f32 {
+    let s = t * F_SEGMENTS as f32;
+    // `as usize` saturates (negative → 0); t ≤ 1 up to rounding, so the clamp only guards the
+    // last segment, which then extrapolates linearly.
+    let i = (s as usize).min(F_SEGMENTS - 1);
+    let [v, d] = f[i];
+    v + d * (s - i as f32)
+}
+
+#[inline(always)]
+fn lab_fast(t: &Tables, r: u8, g: u8, b: u8) -> [f32; 3] {
+    let (tr, tg, tb) = (
+        &t.xyz[0][r as usize],
+        &t.xyz[1][g as usize],
+        &t.xyz[2][b as usize],
+    );
+    let fx = f_table(&t.f, tr[0] + tg[0] + tb[0]);
+    let fy = f_table(&t.f, tr[1] + tg[1] + tb[1]);
+    let fz = f_table(&t.f, tr[2] + tg[2] + tb[2]);
+    [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
+}
+
+/// The fused conversion of one pixel (what the tracker sees); exposed for tests and benches.
+pub fn srgb_pixel_to_lab_fused(rgb: [u8; 3]) -> [f32; 3] {
+    lab_fast(tables(), rgb[0], rgb[1], rgb[2])
+}
+
+/// The interval of `x` where `shape`'s membership is at least `level` (> 0), widened by a hair
+/// so the box never rejects what the exact test would accept.
+fn level_interval(shape: &Shape, level: f32) -> [f32; 2] {
+    let level = level.clamp(1e-6, 1.0);
+    let [lo, hi] = match shape {
+        Shape::Triangular(t) => [
+            t.left() + level * (t.peak() - t.left()),
+            t.right() - level * (t.right() - t.peak()),
+        ],
+        Shape::Trapezoidal(z) => {
+            let (a, b, c, d) = z.corners();
+            [a + level * (b - a), d - level * (d - c)]
+        }
+        Shape::Gaussian(g) => {
+            let w = g.sigma() * (-2.0 * level.ln()).max(0.0).sqrt();
+            [g.mean() - w, g.mean() + w]
+        }
+    };
+    let pad = 1e-3 * (1.0 + lo.abs().max(hi.abs()));
+    [lo - pad, hi + pad]
+}
+
+/// One colour as the kernel uses it: its shapes and its box at the cut level.
+#[derive(Debug, Clone, Copy)]
+struct ColorKernel {
+    shapes: [Shape; 3],
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+/// A model prepared for one α: per-colour boxes, the region set and the level. Built per frame
+/// on the stack.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Prepared {
+    colors: [ColorKernel; MAX_COLORS],
+    n: usize,
+    region: Triangular,
+    alpha: f32,
+}
+
+impl Prepared {
+    pub(crate) fn new(model: &FuzzyColorModel, alpha: f32) -> Self {
+        let region = model.region();
+        // The smallest C_p with μ_R(C_p) ≥ α on the rising side of the region triangle.
+        let level = region.left() + alpha * (region.peak() - region.left());
+        let kernel = |c: &crate::FuzzyColor| {
+            let shapes = c.channels();
+            let mut lo = [0f32; 3];
+            let mut hi = [0f32; 3];
+            for k in 0..3 {
+                [lo[k], hi[k]] = level_interval(&shapes[k], level);
+            }
+            ColorKernel { shapes, lo, hi }
+        };
+        let colors = model.colors();
+        let first = kernel(&colors[0]);
+        let mut out = [first; MAX_COLORS];
+        for (o, c) in out.iter_mut().zip(colors).skip(1) {
+            *o = kernel(c);
+        }
+        Self {
+            colors: out,
+            n: colors.len().min(MAX_COLORS),
+            region,
+            alpha,
+        }
+    }
+}
+
+/// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
+#[derive(Debug, Clone)]
+pub(crate) struct CellFilter {
+    flags: Box<[bool; 4096]>,
+    built: [([f32; 3], [f32; 3]); MAX_COLORS],
+    n: usize,
+}
+
+impl CellFilter {
+    pub(crate) fn new(p: &Prepared) -> Self {
+        let mut f = Self {
+            flags: Box::new([false; 4096]),
+            built: [([0.0; 3], [0.0; 3]); MAX_COLORS],
+            n: 0,
+        };
+        f.rebuild(p);
+        f
+    }
+
+    /// Rebuilds the flags if some box of `p` is no longer inside the boxes they were built for.
+    /// Allocation-free.
+    pub(crate) fn refresh(&mut self, p: &Prepared) {
+        let inside = self.n == p.n
+            && p.colors[..p.n]
+                .iter()
+                .zip(&self.built[..p.n])
+                .all(|(c, (lo, hi))| (0..3).all(|k| c.lo[k] >= lo[k] && c.hi[k] <= hi[k]));
+        if !inside {
+            self.rebuild(p);
+        }
+    }
+
+    fn rebuild(&mut self, p: &Prepared) {
+        self.n = p.n;
+        for (b, c) in self.built.iter_mut().zip(&p.colors[..p.n]) {
+            *b = (c.lo.map(|v| v - CELL_MARGIN), c.hi.map(|v| v + CELL_MARGIN));
+        }
+        let cells = &tables().cells;
+        for (flag, (clo, chi)) in self.flags.iter_mut().zip(cells) {
+            *flag = self.built[..self.n]
+                .iter()
+                .any(|(lo, hi)| (0..3).all(|k| chi[k] >= lo[k] && clo[k] <= hi[k]));
+        }
+    }
+
+    /// Fraction of RGB cells flagged (for diagnostics).
+    #[cfg(test)]
+    pub(crate) fn flagged_fraction(&self) -> f32 {
+        self.flags.iter().filter(|f| **f).count() as f32 / 4096.0
+    }
+}
+
+/// Plain sums over the pixels of an α-cut: enough for the blob and for adaptation.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Moments {
+    pub(crate) count: u32,
+    sum_w: f64,
+    sum_wx: f64,
+    sum_wy: f64,
+    sum_wxx: f64,
+    sum_wyy: f64,
+    min_x: u32,
+    min_y: u32,
+    max_x: u32,
+    max_y: u32,
+    /// Per colour: pixels won, then Σ L, Σ a, Σ b of those pixels.
+    pub(crate) per_color: [[f64; 4]; MAX_COLORS],
+}
+
+impl Default for Moments {
+    fn default() -> Self {
+        Self {
+            count: 0,
+            sum_w: 0.0,
+            sum_wx: 0.0,
+            sum_wy: 0.0,
+            sum_wxx: 0.0,
+            sum_wyy: 0.0,
+            min_x: u32::MAX,
+            min_y: u32::MAX,
+            max_x: 0,
+            max_y: 0,
+            per_color: [[0.0; 4]; MAX_COLORS],
+        }
+    }
+}
+
+impl Moments {
+    /// The blob of these sums, `None` when empty.
+    pub(crate) fn blob(&self) -> Option<Blob> {
+        if self.count == 0 || self.sum_w <= 0.0 {
+            return None;
+        }
+        let cx = self.sum_wx / self.sum_w;
+        let cy = self.sum_wy / self.sum_w;
+        let vx = (self.sum_wxx / self.sum_w - cx * cx).max(0.0);
+        let vy = (self.sum_wyy / self.sum_w - cy * cy).max(0.0);
+        let mut lab = [0f64; 3];
+        for pc in &self.per_color {
+            for k in 0..3 {
+                lab[k] += pc[k + 1];
+            }
+        }
+        let n = f64::from(self.count);
+        Some(Blob {
+            pixels: self.count as usize,
+            center_x: cx as f32,
+            center_y: cy as f32,
+            sigma_x: vx.sqrt() as f32,
+            sigma_y: vy.sqrt() as f32,
+            bbox: Rect::new(
+                self.min_x,
+                self.min_y,
+                self.max_x - self.min_x + 1,
+                self.max_y - self.min_y + 1,
+            ),
+            confidence: (self.sum_w / n) as f32,
+            mean_lab: lab.map(|v| (v / n) as f32),
+        })
+    }
+}
+
+/// A coarse grid of α-cut pixel counts, [`GRID_CELL`] pixels a side.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Grid {
+    pub(crate) cols: usize,
+    pub(crate) rows: usize,
+    pub(crate) counts: Vec<u32>,
+}
+
+impl Grid {
+    pub(crate) fn for_frame(width: u32, height: u32) -> Self {
+        let cols = width.div_ceil(GRID_CELL) as usize;
+        let rows = height.div_ceil(GRID_CELL) as usize;
+        Self {
+            cols,
+            rows,
+            counts: vec![0; cols * rows],
+        }
+    }
+
+    /// Centre (in pixels) of the `k × k` block of cells with the most counts, if any count.
+    pub(crate) fn densest(&self, k: usize) -> Option<(f32, f32)> {
+        let k = k.clamp(1, self.cols.min(self.rows).max(1));
+        let mut best = (0u64, 0usize, 0usize);
+        for r in 0..=self.rows.saturating_sub(k) {
+            for c in 0..=self.cols.saturating_sub(k) {
+                let mut s = 0u64;
+                for rr in r..(r + k).min(self.rows) {
+                    for cc in c..(c + k).min(self.cols) {
+                        s += u64::from(self.counts[rr * self.cols + cc]);
+                    }
+                }
+                if s > best.0 {
+                    best = (s, r, c);
+                }
+            }
+        }
+        (best.0 > 0).then(|| {
+            let g = GRID_CELL as f32;
+            (
+                (best.2 as f32 + k as f32 / 2.0) * g,
+                (best.1 as f32 + k as f32 / 2.0) * g,
+            )
+        })
+    }
+}
+
+/// One pass over `window` of the interleaved RGB frame `rgb` (`width` pixels a row): adds every
+/// pixel with `μ_R(C_p) ≥ α` to `moments`, sets it to 255 in `mask` (a full-frame buffer whose
+/// window part is cleared first) and counts it in `grid`.
+///
+/// The caller guarantees `window` lies inside the frame and `rgb` holds the whole frame.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn scan(
+    rgb: &[u8],
+    width: u32,
+    window: Rect,
+    p: &Prepared,
+    cells: &CellFilter,
+    moments: &mut Moments,
+    mut mask: Option<&mut [u8]>,
+    mut grid: Option<&mut Grid>,
+) {
+    let t = tables();
+    let w = width as usize;
+    let (x0, x1) = (window.x as usize, window.right() as usize);
+    if let Some(m) = mask.as_deref_mut() {
+        for y in window.y as usize..window.bottom() as usize {
+            if let Some(row) = m.get_mut(y * w + x0..y * w + x1) {
+                row.fill(0);
+            }
+        }
+    }
+    let flags: &[bool; 4096] = &cells.flags;
+    let colors = &p.colors[..p.n];
+    for y in window.y..window.bottom() as u32 {
+        let start = (y as usize * w + x0) * 3;
+        let Some(row) = rgb.get(start..start + (x1 - x0) * 3) else {
+            return;
+        };
+        for (i, px) in row.chunks_exact(3).enumerate() {
+            let (r, g, b) = (px[0], px[1], px[2]);
+            let cell =
+                (usize::from(r >> 4) << 8) | (usize::from(g >> 4) << 4) | usize::from(b >> 4);
+            if !flags[cell] {
+                continue;
+            }
+            let lab = lab_fast(t, r, g, b);
+            let mut best = 0f32;
+            let mut best_k = 0usize;
+            for (k, c) in colors.iter().enumerate() {
+                if (0..3).all(|j| lab[j] >= c.lo[j] && lab[j] <= c.hi[j]) {
+                    let cp = c.shapes[0]
+                        .membership(lab[0])
+                        .min(c.shapes[1].membership(lab[1]))
+                        .min(c.shapes[2].membership(lab[2]));
+                    if cp > best {
+                        best = cp;
+                        best_k = k;
+                    }
+                }
+            }
+            if best <= 0.0 {
+                continue;
+            }
+            let mu = p.region.membership(best);
+            if mu < p.alpha {
+                continue;
+            }
+            let x = x0 as u32 + i as u32;
+            let (fx, fy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+            let wgt = f64::from(mu);
+            moments.count += 1;
+            moments.sum_w += wgt;
+            moments.sum_wx += wgt * fx;
+            moments.sum_wy += wgt * fy;
+            moments.sum_wxx += wgt * fx * fx;
+            moments.sum_wyy += wgt * fy * fy;
+            moments.min_x = moments.min_x.min(x);
+            moments.max_x = moments.max_x.max(x);
+            moments.min_y = moments.min_y.min(y);
+            moments.max_y = moments.max_y.max(y);
+            let pc = &mut moments.per_color[best_k];
+            pc[0] += 1.0;
+            pc[1] += f64::from(lab[0]);
+            pc[2] += f64::from(lab[1]);
+            pc[3] += f64::from(lab[2]);
+            if let Some(m) = mask.as_deref_mut() {
+                if let Some(v) = m.get_mut(y as usize * w + x as usize) {
+                    *v = 255;
+                }
+            }
+            if let Some(g) = grid.as_deref_mut() {
+                let gi = (y / GRID_CELL) as usize * g.cols + (x / GRID_CELL) as usize;
+                if let Some(c) = g.counts.get_mut(gi) {
+                    *c += 1;
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{FuzzyColorModel, ModelOptions, Selection};
+
+    #[test]
+    fn fused_lab_matches_the_reference() {
+        let mut worst = [0f64; 3];
+        for r in (0..256).step_by(5) {
+            for g in (0..256).step_by(7) {
+                for b in (0..256).step_by(3) {
+                    let px = [r as u8, g as u8, b as u8];
+                    let fast = srgb_pixel_to_lab_fused(px);
+                    let exact = srgb_pixel_to_lab_f64(px);
+                    for k in 0..3 {
+                        worst[k] = worst[k].max((f64::from(fast[k]) - exact[k]).abs());
+                    }
+                }
+            }
+        }
+        assert!(worst.iter().all(|w| *w < 0.015), "{worst:?}");
+    }
+
+    #[test]
+    fn cell_bounds_contain_every_pixel_of_the_cell() {
+        let t = tables();
+        for r in (0..256).step_by(3) {
+            for g in (0..256).step_by(5) {
+                for b in (0..256).step_by(7) {
+                    let (r, g, b) = (r as u8, g as u8, b as u8);
+                    let cell = (usize::from(r >> 4) << 8)
+                        | (usize::from(g >> 4) << 4)
+                        | usize::from(b >> 4);
+                    let (lo, hi) = t.cells[cell];
+                    let lab = lab_fast(t, r, g, b);
+                    for k in 0..3 {
+                        assert!(
+                            lab[k] >= lo[k] && lab[k] <= hi[k],
+                            "{r} {g} {b} ch {k}: {lab:?} vs {lo:?}..{hi:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_box_prefilter_never_changes_the_cut() {
+        // Every pixel colour of a sweep: the fused cut equals the exact test on fused Lab.
+        let img = image::RgbImage::from_fn(256, 64, |x, y| {
+            image::Rgb([x as u8, (y * 4) as u8, ((x + 3 * y) % 256) as u8])
+        });
+        let sel = Selection::Roi(crate::Rect::new(100, 10, 30, 30));
+        let model = FuzzyColorModel::fit(&img, sel, &ModelOptions::default()).unwrap();
+        let cut = model.alpha_cut(&img, 0.3).unwrap();
+        let mut expected = 0;
+        for (x, y, px) in img.enumerate_pixels() {
+            let lab = srgb_pixel_to_lab_fused(px.0);
+            let inside = model.region_membership(lab) >= 0.3;
+            expected += usize::from(inside);
+            assert_eq!(cut.mask.get_pixel(x, y).0[0] == 255, inside, "{x},{y}");
+        }
+        assert!(expected > 100);
+        let p = Prepared::new(&model, 0.3);
+        assert!(CellFilter::new(&p).flagged_fraction() < 0.2);
+    }
+}

@@ -1,0 +1,716 @@
+//! The adaptive fuzzy colour tracker (paper §2.2.2 and Fig. 2).
+//!
+//! Each [`ColorTracker::update`]:
+//!
+//! 1. **predicts** the search window: the last centre plus the last frame-to-frame motion
+//!    (constant velocity), sized from the blob's spread (`window_scale · 2σ + window_pad` each
+//!    side — 2σ is the radius of a uniform disc);
+//! 2. **classifies only inside it** with the fused kernel (Lab, membership, α-cut and moments in
+//!    one pass; see [`crate::fused`]);
+//! 3. takes the blob's membership-weighted centroid, pixel count, bounding box and confidence;
+//! 4. **re-acquires** when the window holds fewer than `min_pixels` cut pixels: the whole frame is
+//!    classified at once, the densest block of a 16-pixel grid of cut counts picked, and the blob
+//!    measured in a window around it (twice, the second window sized from the first blob). Only if
+//!    that fails too is the frame reported lost (`found = false`), and the next frame again starts
+//!    from the whole frame;
+//! 5. **adapts** the model (eqs. 6–11).
+//!
+//! # Adaptation: the convergent form of eqs. 9–11
+//!
+//! Eqs. 6–8 take the mean Lab `Ī` of the α-cut pixels; eqs. 9–11 as printed add
+//! `Δp₁ = γ (p₁ − Ī)` to each membership centre `p₁`. That moves the centre *away* from the
+//! mean: the error `p₁ − Ī` grows by a factor `1 + γ` every frame and the model runs off the
+//! target's colour. The text's intent — "update the membership functions" to follow gradual
+//! illumination change — needs the opposite sign, so this tracker adds
+//! `Δp₁ = γ (Ī − p₁)`: an exponential moving average with smoothing `γ` that converges to the
+//! target's current colour. Widths stay as fitted (the paper keeps `p₁ − p₀` and `p₂ − p₁`
+//! constant). `γ = 0` is the fixed, non-adaptive model.
+//!
+//! The update is bounded so it cannot collapse or be hijacked:
+//! - no update from fewer than `min_adapt_pixels` pixels (a tiny or empty region says nothing
+//!   reliable about the colour), nor from a region more than 3× its running typical size (it has
+//!   swallowed background);
+//! - in a multi-colour model each colour moves toward the mean of the pixels it won, and only if
+//!   it won `min_adapt_pixels` of them;
+//! - each centre moves at most `max_step` Lab units per frame.
+
+use crate::fused::{self, CellFilter, Grid, Moments, Prepared};
+use crate::model::{check_alpha, Blob, FuzzyColorModel, ModelOptions, Selection};
+use crate::{Error, Rect};
+use image::RgbImage;
+use serde::{Deserialize, Serialize};
+
+/// The tracker's knobs. Every field is documented with its default ([`TrackerConfig::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TrackerConfig {
+    /// α of the region cut: a pixel is the target when `μ_R(C_p) ≥ alpha`; in (0, 1], sensible
+    /// 0.1–0.6. The default is 0.2: with memberships at ½ on the fitted robust range, the cut
+    /// reaches 1.6× beyond it, which keeps a shaded ball's dark rim in the region.
+    pub alpha: f32,
+    /// Smoothing constant γ of the adaptation, in [0, 1]; 0 keeps the model fixed. The default
+    /// is 0.5 (on the generated sequence 0.3 lags the light by ~1 px of centroid error, 0.7
+    /// follows it as well as 0.5 but passes more noise into the model).
+    pub gamma: f32,
+    /// Largest move of a membership centre per frame, in Lab units (> 0). The default is 4.
+    pub max_step: f32,
+    /// Fewer cut pixels than this in the window means the target is not there (≥ 1). The
+    /// default is 12.
+    pub min_pixels: usize,
+    /// Fewer cut pixels than this (per colour) means no adaptation this frame (≥ 1). The default
+    /// is 40.
+    pub min_adapt_pixels: usize,
+    /// A centre step larger than this (Lab units) means the light changed suddenly: the frame
+    /// is classified again with the just-updated model, up to `max_refinements` times (≥ 0).
+    /// The default is 1.
+    pub refine_step: f32,
+    /// Extra classifications of one frame after a sudden change. The default is 2; 0 disables.
+    pub max_refinements: u32,
+    /// Search-window half-size in units of the blob's radius 2σ (≥ 1). The default is 1.6.
+    pub window_scale: f32,
+    /// Pixels added to each side of the search window (also covers prediction error). The
+    /// default is 8.
+    pub window_pad: u32,
+}
+
+impl Default for TrackerConfig {
+    fn default() -> Self {
+        Self {
+            alpha: 0.2,
+            gamma: 0.5,
+            max_step: 4.0,
+            min_pixels: 12,
+            min_adapt_pixels: 40,
+            refine_step: 1.0,
+            max_refinements: 2,
+            window_scale: 1.6,
+            window_pad: 8,
+        }
+    }
+}
+
+impl TrackerConfig {
+    fn validate(&self) -> Result<(), Error> {
+        check_alpha(self.alpha)?;
+        let bad =
+            |name: &'static str, reason: String| Err(Error::InvalidParameter { name, reason });
+        if !(0.0..=1.0).contains(&self.gamma) {
+            return bad("gamma", format!("must be in [0, 1], got {}", self.gamma));
+        }
+        if !(self.max_step.is_finite() && self.max_step > 0.0) {
+            return bad(
+                "max_step",
+                format!("must be > 0 Lab units, got {}", self.max_step),
+            );
+        }
+        if self.min_pixels == 0 || self.min_adapt_pixels == 0 {
+            return bad(
+                "min_pixels",
+                "min_pixels and min_adapt_pixels must be >= 1".into(),
+            );
+        }
+        if !(self.refine_step.is_finite() && self.refine_step >= 0.0) {
+            return bad(
+                "refine_step",
+                format!("must be >= 0 Lab units, got {}", self.refine_step),
+            );
+        }
+        if !(self.window_scale.is_finite() && self.window_scale >= 1.0) {
+            return bad(
+                "window_scale",
+                format!("must be >= 1, got {}", self.window_scale),
+            );
+        }
+        Ok(())
+    }
+}
+
+/// The tracker's answer for one frame.
+///
+/// Geometry is never NaN: when `found` is false, `center_x`/`center_y` are the last known
+/// position (the search window's centre if the target was never found), `bbox` is empty there,
+/// `pixels` is 0 and `confidence` is 0.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Track {
+    /// 0-based index of the frame in the sequence.
+    pub frame: u64,
+    /// Whether the target was found in this frame.
+    pub found: bool,
+    /// Sub-pixel centre x (pixel centres at integer + 0.5).
+    pub center_x: f32,
+    /// Sub-pixel centre y.
+    pub center_y: f32,
+    /// Pixels in the α-cut.
+    pub pixels: usize,
+    /// Bounding box of the α-cut pixels.
+    pub bbox: Rect,
+    /// Mean region membership of the cut pixels, in [α, 1] (0 when lost).
+    pub confidence: f32,
+    /// The window that was classified (the whole frame after a re-acquisition).
+    pub search_window: Rect,
+    /// Whether the whole frame had to be searched this frame.
+    pub reacquired: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Last {
+    center: (f32, f32),
+    sigma: f32,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct State {
+    frame: u64,
+    /// Where the target was in the previous frame, if it was found there.
+    last: Option<Last>,
+    velocity: (f32, f32),
+    /// The last spread seen (kept while lost, to size the re-acquisition window).
+    sigma: Option<f32>,
+    /// Last known centre (kept while lost, for the report).
+    known: Option<(f32, f32)>,
+    /// Running typical pixel count, for the contamination guard.
+    typical_pixels: f32,
+}
+
+/// A fuzzy colour tracker: a [`FuzzyColorModel`] that follows a target from frame to frame and
+/// adapts to its changing colour.
+///
+/// ```
+/// use fuzzy_color::{ColorTracker, ModelOptions, Rect, Selection, TrackerConfig};
+/// use image::{Rgb, RgbImage};
+///
+/// let frame = |cx: u32| RgbImage::from_fn(80, 60, |x, y| {
+///     let (dx, dy) = (x as i32 - cx as i32, y as i32 - 30);
+///     if dx * dx + dy * dy <= 100 { Rgb([200, 30, 40]) } else { Rgb([40, 120, 60]) }
+/// });
+/// let mut tracker = ColorTracker::from_selection(
+///     &frame(20), Selection::Roi(Rect::new(10, 20, 21, 21)),
+///     &ModelOptions::default(), TrackerConfig::default())?;
+/// for cx in [22, 24, 26] {
+///     let t = tracker.update(&frame(cx))?;
+///     assert!(t.found && (t.center_x - (cx as f32 + 0.5)).abs() < 0.5);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct ColorTracker {
+    model: FuzzyColorModel,
+    config: TrackerConfig,
+    size: Option<(u32, u32)>,
+    state: State,
+    cells: CellFilter,
+    grid: Grid,
+}
+
+impl ColorTracker {
+    /// A tracker for `model` that will look for the target in the whole first frame (use
+    /// [`Self::from_selection`] or [`Self::with_start`] to start from a known region).
+    pub fn new(model: FuzzyColorModel, config: TrackerConfig) -> Result<Self, Error> {
+        config.validate()?;
+        let cells = CellFilter::new(&Prepared::new(&model, config.alpha));
+        Ok(Self {
+            model,
+            config,
+            size: None,
+            state: State::default(),
+            cells,
+            grid: Grid::default(),
+        })
+    }
+
+    /// Fits a one-colour model to the selected pixels of `frame` and starts the search there.
+    pub fn from_selection(
+        frame: &RgbImage,
+        selection: Selection<'_>,
+        options: &ModelOptions,
+        config: TrackerConfig,
+    ) -> Result<Self, Error> {
+        let model = FuzzyColorModel::fit(frame, selection, options)?;
+        let start = match selection {
+            Selection::Roi(r) => r,
+            Selection::Mask(m) => mask_bbox(m).ok_or(Error::NoPixels { what: "the mask" })?,
+        };
+        Self::new(model, config)?.with_start(start)
+    }
+
+    /// Starts the search of the next frame around `region` (e.g. the ROI the model was fitted
+    /// on) instead of the whole frame.
+    pub fn with_start(mut self, region: Rect) -> Result<Self, Error> {
+        if region.is_empty() {
+            return Err(Error::EmptyRoi { roi: region });
+        }
+        let center = (
+            region.x as f32 + region.width as f32 / 2.0,
+            region.y as f32 + region.height as f32 / 2.0,
+        );
+        // A uniform disc of radius r has σ = r/2; take r from the rectangle's smaller side.
+        let sigma = region.width.min(region.height) as f32 / 4.0;
+        self.state.last = Some(Last { center, sigma });
+        self.state.sigma = Some(sigma);
+        self.state.known = Some(center);
+        Ok(self)
+    }
+
+    /// The current (adapted) model.
+    pub fn model(&self) -> &FuzzyColorModel {
+        &self.model
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrackerConfig {
+        &self.config
+    }
+
+    /// Forgets the target's position and velocity (the model stays); the next frame is searched
+    /// whole, and any frame size is accepted again.
+    pub fn reset(&mut self) {
+        self.state = State::default();
+        self.size = None;
+    }
+
+    /// Processes the next frame.
+    ///
+    /// Errors (the frame is empty, or its size differs from the first frame's) leave the
+    /// tracker exactly as it was.
+    pub fn update(&mut self, frame: &RgbImage) -> Result<Track, Error> {
+        self.update_raw(frame.as_raw(), frame.width(), frame.height(), 3)
+    }
+
+    /// [`Self::update`] on interleaved 8-bit pixels with `channels` per pixel (must be 3: RGB).
+    pub fn update_raw(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        channels: usize,
+    ) -> Result<Track, Error> {
+        // --- every check first: an error must leave the state untouched
+        if channels != 3 {
+            return Err(Error::NotRgb { channels });
+        }
+        if width == 0 || height == 0 {
+            return Err(Error::EmptyFrame { width, height });
+        }
+        let expected = width as usize * height as usize * 3;
+        if data.len() != expected {
+            return Err(Error::BufferSize {
+                what: "frame pixels",
+                expected,
+                got: data.len(),
+            });
+        }
+        if let Some((w, h)) = self.size {
+            if (w, h) != (width, height) {
+                return Err(Error::FrameSizeChanged {
+                    width: w,
+                    height: h,
+                    got_width: width,
+                    got_height: height,
+                });
+            }
+        } else {
+            // The only allocation of the tracker's life after construction.
+            self.grid = Grid::for_frame(width, height);
+            self.size = Some((width, height));
+        }
+
+        // --- detect
+        let prepared = Prepared::new(&self.model, self.config.alpha);
+        self.cells.refresh(&prepared);
+        let mut result = None;
+        let mut window = Rect::frame(width, height);
+        let mut reacquired = false;
+        if let Some(last) = self.state.last {
+            let pred = (
+                last.center.0 + self.state.velocity.0,
+                last.center.1 + self.state.velocity.1,
+            );
+            let half = self.half_size(last.sigma);
+            window = Rect::around(pred.0, pred.1, half, half, width, height);
+            let m = self.scan(data, width, window, &prepared, false);
+            if m.count as usize >= self.config.min_pixels {
+                result = Some(m);
+            }
+        }
+        if result.is_none() {
+            reacquired = true;
+            let (m, w) = self.acquire(data, width, height, &prepared);
+            window = w;
+            result = m;
+        }
+
+        // --- report and adapt
+        let frame_index = self.state.frame;
+        self.state.frame += 1;
+        let blob = result.as_ref().and_then(Moments::blob);
+        match (result, blob) {
+            (Some(mut m), Some(mut b)) => {
+                // Adapt; after a sudden change, classify the same frame again with the moved
+                // model (the window stays: the target has not moved, its colour has).
+                let mut step = self.adapt(&m);
+                let mut passes = 0;
+                while step > self.config.refine_step && passes < self.config.max_refinements {
+                    passes += 1;
+                    let prepared = Prepared::new(&self.model, self.config.alpha);
+                    self.cells.refresh(&prepared);
+                    let again = self.scan(
+                        data,
+                        width,
+                        window_for_refine(&b, self, width, height),
+                        &prepared,
+                        false,
+                    );
+                    match again.blob() {
+                        Some(nb) if again.count as usize >= self.config.min_pixels => {
+                            m = again;
+                            b = nb;
+                            step = self.adapt(&m);
+                        }
+                        _ => break,
+                    }
+                }
+                let center = (b.center_x, b.center_y);
+                self.state.velocity = match (reacquired, self.state.last) {
+                    (false, Some(l)) => (center.0 - l.center.0, center.1 - l.center.1),
+                    _ => (0.0, 0.0),
+                };
+                let sigma = blob_sigma(&b);
+                self.state.last = Some(Last { center, sigma });
+                self.state.sigma = Some(sigma);
+                self.state.known = Some(center);
+                Ok(Track {
+                    frame: frame_index,
+                    found: true,
+                    center_x: b.center_x,
+                    center_y: b.center_y,
+                    pixels: b.pixels,
+                    bbox: b.bbox,
+                    confidence: b.confidence,
+                    search_window: window,
+                    reacquired,
+                })
+            }
+            _ => {
+                let (cx, cy) = self.state.known.unwrap_or((
+                    window.x as f32 + window.width as f32 / 2.0,
+                    window.y as f32 + window.height as f32 / 2.0,
+                ));
+                self.state.last = None;
+                self.state.velocity = (0.0, 0.0);
+                Ok(Track {
+                    frame: frame_index,
+                    found: false,
+                    center_x: cx,
+                    center_y: cy,
+                    pixels: 0,
+                    bbox: Rect::new(cx.max(0.0) as u32, cy.max(0.0) as u32, 0, 0),
+                    confidence: 0.0,
+                    search_window: window,
+                    reacquired,
+                })
+            }
+        }
+    }
+
+    fn half_size(&self, sigma: f32) -> f32 {
+        self.config.window_scale * 2.0 * sigma.max(1.0) + self.config.window_pad as f32
+    }
+
+    fn scan(&mut self, data: &[u8], width: u32, window: Rect, p: &Prepared, grid: bool) -> Moments {
+        let mut m = Moments::default();
+        let grid = if grid {
+            self.grid.counts.fill(0);
+            Some(&mut self.grid)
+        } else {
+            None
+        };
+        fused::scan(data, width, window, p, &self.cells, &mut m, None, grid);
+        m
+    }
+
+    /// Whole-frame search: the densest grid block, then the blob around it, twice.
+    fn acquire(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        p: &Prepared,
+    ) -> (Option<Moments>, Rect) {
+        let whole = Rect::frame(width, height);
+        let all = self.scan(data, width, whole, p, true);
+        if (all.count as usize) < self.config.min_pixels {
+            return (None, whole);
+        }
+        // Block side ≈ the target's diameter 4σ (3 cells ≈ 48 px when the size is unknown).
+        let k = self
+            .state
+            .sigma
+            .map(|s| ((4.0 * s) / fused::GRID_CELL as f32).ceil() as usize)
+            .unwrap_or(3)
+            .max(1);
+        let Some((cx, cy)) = self.grid.densest(k) else {
+            return (None, whole);
+        };
+        let mut sigma = self
+            .state
+            .sigma
+            .unwrap_or(k as f32 * fused::GRID_CELL as f32 / 4.0);
+        let mut center = (cx, cy);
+        let mut best = None;
+        for _ in 0..2 {
+            let half = self.half_size(sigma);
+            let w = Rect::around(center.0, center.1, half, half, width, height);
+            let m = self.scan(data, width, w, p, false);
+            match m.blob() {
+                Some(b) if m.count as usize >= self.config.min_pixels => {
+                    center = (b.center_x, b.center_y);
+                    sigma = blob_sigma(&b);
+                    best = Some(m);
+                }
+                _ => break,
+            }
+        }
+        (best, whole)
+    }
+
+    /// Eqs. 6–11 in their convergent form, bounded (see the module docs).
+    /// Returns the largest centre move made, in Lab units (0 when nothing moved).
+    fn adapt(&mut self, m: &Moments) -> f32 {
+        let count = m.count as f32;
+        let typical = self.state.typical_pixels;
+        let swollen = typical > 0.0 && count > 3.0 * typical;
+        self.state.typical_pixels = if typical > 0.0 {
+            0.9 * typical + 0.1 * count.min(3.0 * typical)
+        } else {
+            count
+        };
+        if self.config.gamma <= 0.0 || swollen {
+            return 0.0;
+        }
+        let mut largest = 0f32;
+        let gamma = f64::from(self.config.gamma);
+        let max_step = f64::from(self.config.max_step);
+        for k in 0..self.model.colors().len() {
+            let pc = m.per_color[k];
+            if pc[0] < self.config.min_adapt_pixels as f64 {
+                continue;
+            }
+            let centers = self.model.colors()[k].centers();
+            let mut next = centers;
+            for c in 0..3 {
+                let mean = pc[c + 1] / pc[0]; // eqs. 6–8
+                let delta = (gamma * (mean - f64::from(centers[c]))).clamp(-max_step, max_step);
+                next[c] = (f64::from(centers[c]) + delta) as f32;
+                largest = largest.max(delta.abs() as f32);
+            }
+            self.model.set_centers(k, next);
+        }
+        largest
+    }
+}
+
+/// The window for re-classifying a frame: around the blob just measured.
+fn window_for_refine(b: &Blob, t: &ColorTracker, width: u32, height: u32) -> Rect {
+    let half = t.half_size(blob_sigma(b));
+    Rect::around(b.center_x, b.center_y, half, half, width, height)
+}
+
+fn blob_sigma(b: &Blob) -> f32 {
+    b.sigma_x.max(b.sigma_y).max(1.0)
+}
+
+fn mask_bbox(mask: &image::GrayImage) -> Option<Rect> {
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for (x, y, p) in mask.enumerate_pixels() {
+        if p.0[0] != 0 {
+            x0 = x0.min(x);
+            y0 = y0.min(y);
+            x1 = x1.max(x);
+            y1 = y1.max(y);
+        }
+    }
+    (x0 != u32::MAX).then(|| Rect::new(x0, y0, x1 - x0 + 1, y1 - y0 + 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synthetic::{BallScene, BallSceneConfig};
+    use image::Rgb;
+
+    fn disc_frame(cx: u32, cy: u32) -> RgbImage {
+        RgbImage::from_fn(80, 60, |x, y| {
+            let (dx, dy) = (x as i32 - cx as i32, y as i32 - cy as i32);
+            if dx * dx + dy * dy <= 100 {
+                Rgb([200, 30, 40])
+            } else {
+                Rgb([40, 120, 60])
+            }
+        })
+    }
+
+    fn disc_tracker() -> ColorTracker {
+        ColorTracker::from_selection(
+            &disc_frame(20, 30),
+            Selection::Roi(Rect::new(10, 20, 21, 21)),
+            &ModelOptions::default(),
+            TrackerConfig::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn follows_a_moving_disc() {
+        let mut t = disc_tracker();
+        for cx in [22, 24, 26, 28, 30] {
+            let r = t.update(&disc_frame(cx, 30)).unwrap();
+            assert!(r.found, "{r:?}");
+            assert!((r.center_x - (cx as f32 + 0.5)).abs() < 1e-3, "{r:?}");
+            assert!((r.center_y - 30.5).abs() < 1e-3, "{r:?}");
+            assert_eq!(r.pixels, 317);
+            assert_eq!(r.bbox, Rect::new(cx - 10, 20, 21, 21));
+        }
+    }
+
+    #[test]
+    fn lost_is_reported_plainly_and_reacquired_anywhere() {
+        let mut t = disc_tracker();
+        t.update(&disc_frame(20, 30)).unwrap();
+        let empty = RgbImage::from_pixel(80, 60, Rgb([40, 120, 60]));
+        let lost = t.update(&empty).unwrap();
+        assert!(!lost.found && lost.pixels == 0 && lost.confidence == 0.0);
+        assert!(lost.center_x.is_finite() && lost.center_y.is_finite());
+        assert_eq!(lost.search_window, Rect::frame(80, 60));
+        // It comes back far from where it was lost.
+        let back = t.update(&disc_frame(65, 45)).unwrap();
+        assert!(back.found && back.reacquired, "{back:?}");
+        assert!((back.center_x - 65.5).abs() < 1e-3 && (back.center_y - 45.5).abs() < 1e-3);
+    }
+
+    #[test]
+    fn errors_leave_the_state_unchanged() {
+        let mut t = disc_tracker();
+        t.update(&disc_frame(20, 30)).unwrap();
+        let before = format!("{:?}", t.state);
+        let model = t.model().clone();
+        assert!(matches!(
+            t.update(&RgbImage::new(81, 60)),
+            Err(Error::FrameSizeChanged { .. })
+        ));
+        assert!(matches!(
+            t.update_raw(&[0; 80 * 60], 80, 60, 1),
+            Err(Error::NotRgb { channels: 1 })
+        ));
+        assert!(matches!(
+            t.update_raw(&[0; 10], 80, 60, 3),
+            Err(Error::BufferSize { .. })
+        ));
+        assert!(t.update_raw(&[], 0, 0, 3).is_err());
+        assert_eq!(format!("{:?}", t.state), before);
+        assert_eq!(t.model(), &model);
+        assert!(t.update(&disc_frame(22, 30)).unwrap().found);
+    }
+
+    #[test]
+    fn bad_configs_are_errors() {
+        let m = disc_tracker().model().clone();
+        for c in [
+            TrackerConfig {
+                alpha: 0.0,
+                ..TrackerConfig::default()
+            },
+            TrackerConfig {
+                gamma: 1.5,
+                ..TrackerConfig::default()
+            },
+            TrackerConfig {
+                max_step: 0.0,
+                ..TrackerConfig::default()
+            },
+            TrackerConfig {
+                window_scale: 0.5,
+                ..TrackerConfig::default()
+            },
+        ] {
+            assert!(ColorTracker::new(m.clone(), c).is_err(), "{c:?}");
+        }
+        assert!(ColorTracker::new(m, TrackerConfig::default())
+            .unwrap()
+            .with_start(Rect::new(3, 3, 0, 2))
+            .is_err());
+    }
+
+    #[test]
+    fn adaptation_converges_to_the_new_colour_and_ignores_tiny_regions() {
+        let mut t = disc_tracker();
+        let start = t.model().colors()[0].centers();
+        // The disc darkens a little: the centres move toward it, never past it.
+        let dark = |cx| {
+            let mut f = disc_frame(cx, 30);
+            for p in f.pixels_mut() {
+                if p.0 == [200, 30, 40] {
+                    p.0 = [192, 29, 38];
+                }
+            }
+            f
+        };
+        let target = crate::srgb_pixel_to_lab([192, 29, 38]);
+        let mut gap = (start[0] - target[0]).abs();
+        for i in 0..30 {
+            t.update(&dark(20 + i % 2)).unwrap();
+            let c = t.model().colors()[0].centers();
+            let g = (c[0] - target[0]).abs();
+            assert!(g <= gap + 1e-3, "diverged: {g} > {gap}");
+            gap = g;
+        }
+        assert!(gap < 0.1, "{gap}");
+        // A 3-pixel region is found (min_pixels 2) but does not move the model.
+        let mut t = ColorTracker::new(
+            t.model().clone(),
+            TrackerConfig {
+                min_pixels: 2,
+                ..TrackerConfig::default()
+            },
+        )
+        .unwrap();
+        let mut f = RgbImage::from_pixel(80, 60, Rgb([40, 120, 60]));
+        for x in 10..13 {
+            f.put_pixel(x, 10, Rgb([192, 29, 38]));
+        }
+        let before = t.model().clone();
+        assert!(t.update(&f).unwrap().found);
+        assert_eq!(t.model(), &before);
+    }
+
+    /// The paper's experiment on a short, small, seeded sequence: every frame within 4 px.
+    #[test]
+    fn short_synthetic_sequence_is_tracked_within_the_papers_error() {
+        let cfg = BallSceneConfig {
+            frames: 24,
+            ..BallSceneConfig::scaled(320, 240)
+        };
+        let scene = BallScene::new(cfg).unwrap();
+        let (f0, t0) = scene.render(0);
+        let mut tracker = ColorTracker::from_selection(
+            &f0,
+            Selection::Roi(t0.roi(320, 240)),
+            &ModelOptions::default(),
+            TrackerConfig::default(),
+        )
+        .unwrap();
+        let mut frame = f0;
+        let mut sum = 0.0;
+        for i in 0..scene.len() {
+            let truth = scene.render_into(i, &mut frame);
+            let t = tracker.update(&frame).unwrap();
+            let err = (t.center_x - truth.center_x).hypot(t.center_y - truth.center_y);
+            assert!(t.found && err <= 4.0, "frame {i}: {t:?} vs {truth:?}");
+            sum += err;
+        }
+        assert!(
+            sum / scene.len() as f32 <= 1.0,
+            "mean error {}",
+            sum / scene.len() as f32
+        );
+    }
+}
