@@ -33,7 +33,13 @@ fn recorded_sips(n: usize) -> Vec<Vec<u8>> {
         world: World::empty(),
         ..EmulatorConfig::default()
     });
-    for c in [Command::Sync0, Command::Sync1, Command::Sync2, Command::Open, Command::Enable(true)] {
+    for c in [
+        Command::Sync0,
+        Command::Sync1,
+        Command::Sync2,
+        Command::Open,
+        Command::Enable(true),
+    ] {
         sim.receive(&c.encode().expect("command"), 0.0);
     }
     let mut out = Vec::with_capacity(n);
@@ -117,13 +123,20 @@ fn corruption(n: usize, seed: u64) {
     let s = dec.stats();
     println!("corruption: seed {seed}, {n} SIPs ({unique} distinct), {} bytes, {corrupted_bytes} corrupted ({:.3} %)",
         stream.len(), 100.0 * corrupted_bytes as f64 / stream.len() as f64);
-    println!("  intact packets: {} ({:.1} % of all), decoded {} = {:.3} %",
-        intact.len(), 100.0 * intact.len() as f64 / n as f64, intact_decoded,
-        100.0 * intact_decoded as f64 / intact.len().max(1) as f64);
+    println!(
+        "  intact packets: {} ({:.1} % of all), decoded {} = {:.3} %",
+        intact.len(),
+        100.0 * intact.len() as f64 / n as f64,
+        intact_decoded,
+        100.0 * intact_decoded as f64 / intact.len().max(1) as f64
+    );
     println!("  corrupt packets that passed the checksum: {corrupt_passed_checksum}; rejected by the SIP layout check: {corrupt_rejected_by_layout}; accepted: {}",
         corrupt_accepted.len());
-    println!("  decoder stats: {s:?}; decode time {:.1} ms ({:.0} MB/s)",
-        elapsed.as_secs_f64() * 1e3, stream.len() as f64 / elapsed.as_secs_f64() / 1e6);
+    println!(
+        "  decoder stats: {s:?}; decode time {:.1} ms ({:.0} MB/s)",
+        elapsed.as_secs_f64() * 1e3,
+        stream.len() as f64 / elapsed.as_secs_f64() / 1e6
+    );
     for b in corrupt_accepted.iter().take(3) {
         println!("  accepted corrupt packet: {b:02X?}");
     }
@@ -134,7 +147,10 @@ fn me() -> std::path::PathBuf {
 }
 
 fn child_client(addr: &str) {
-    let cfg = P3atConfig { command_watchdog: None, ..P3atConfig::default() };
+    let cfg = P3atConfig {
+        command_watchdog: None,
+        ..P3atConfig::default()
+    };
     let robot = P3at::connect_with(addr, cfg).expect("child connects");
     robot.enable_motors().expect("enable");
     loop {
@@ -177,13 +193,20 @@ fn watchdog(runs: usize) {
             } else {
                 P3atEmulator::serve_tcp("127.0.0.1:0", EmulatorConfig::default()).expect("tcp")
             };
-            let mut child: Child = Proc::new(me()).args(["--child-client", &emu.address()]).spawn().expect("spawn");
-            wait(Duration::from_secs(20), || emu.truth().velocity_mm_s > 250.0).expect("child drives");
+            let mut child: Child = Proc::new(me())
+                .args(["--child-client", &emu.address()])
+                .spawn()
+                .expect("spawn");
+            wait(Duration::from_secs(20), || {
+                emu.truth().velocity_mm_s > 250.0
+            })
+            .expect("child drives");
             std::thread::sleep(Duration::from_millis(500));
             child.kill().expect("SIGKILL the client");
             let killed = Instant::now();
             let _ = child.wait();
-            wait(Duration::from_secs(10), || emu.truth().velocity_mm_s == 0.0).expect("robot stops");
+            wait(Duration::from_secs(10), || emu.truth().velocity_mm_s == 0.0)
+                .expect("robot stops");
             let t = killed.elapsed().as_secs_f64();
             let truth = emu.truth();
             assert_eq!(truth.watchdog_trips, 1);
@@ -203,7 +226,9 @@ fn spawn_emulator(port: u16) -> Child {
     let mut line = String::new();
     use std::io::BufRead;
     let out = c.stdout.take().expect("piped");
-    std::io::BufReader::new(out).read_line(&mut line).expect("ready line");
+    std::io::BufReader::new(out)
+        .read_line(&mut line)
+        .expect("ready line");
     c
 }
 
@@ -211,25 +236,44 @@ fn timeout(runs: usize) {
     let silence = Duration::from_millis(1000);
     let (mut frozen, mut killed, mut reconnect) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..runs {
-        let port = std::net::TcpListener::bind("127.0.0.1:0").expect("free port").local_addr().expect("addr").port();
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .expect("free port")
+            .local_addr()
+            .expect("addr")
+            .port();
         let mut emu = spawn_emulator(port);
         let addr = format!("tcp://127.0.0.1:{port}");
-        let cfg = P3atConfig { silence_timeout: silence, ..P3atConfig::default() };
+        let cfg = P3atConfig {
+            silence_timeout: silence,
+            ..P3atConfig::default()
+        };
         let mut robot = P3at::connect_with(&addr, cfg).expect("connect");
         robot.wait_for_sip(Duration::from_secs(2)).expect("sip");
-        Proc::new("kill").args(["-STOP", &emu.id().to_string()]).status().expect("kill -STOP");
+        Proc::new("kill")
+            .args(["-STOP", &emu.id().to_string()])
+            .status()
+            .expect("kill -STOP");
         let t0 = Instant::now();
-        wait(Duration::from_secs(10), || matches!(robot.state(), Err(e) if e.is_timeout())).expect("timeout reported");
+        wait(
+            Duration::from_secs(10),
+            || matches!(robot.state(), Err(e) if e.is_timeout()),
+        )
+        .expect("timeout reported");
         frozen.push(t0.elapsed().as_secs_f64());
         emu.kill().expect("SIGKILL");
         let t1 = Instant::now();
         let _ = emu.wait();
-        wait(Duration::from_secs(10), || matches!(robot.state(), Err(robot_io::Error::Disconnected(_)))).expect("disconnect seen");
+        wait(Duration::from_secs(10), || {
+            matches!(robot.state(), Err(robot_io::Error::Disconnected(_)))
+        })
+        .expect("disconnect seen");
         killed.push(t1.elapsed().as_secs_f64());
         let mut emu2 = spawn_emulator(port);
         let t2 = Instant::now();
         robot.reconnect().expect("reconnects");
-        robot.wait_for_sip(Duration::from_secs(2)).expect("sip after reconnect");
+        robot
+            .wait_for_sip(Duration::from_secs(2))
+            .expect("sip after reconnect");
         reconnect.push(t2.elapsed().as_secs_f64());
         drop(robot);
         let _ = emu2.kill();
@@ -251,7 +295,9 @@ fn main() {
         return child_emulator(&port);
     }
     let what = std::env::args().nth(1).unwrap_or_else(|| "all".into());
-    let sips: usize = arg("--sips").and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let sips: usize = arg("--sips")
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
     let runs: usize = arg("--runs").and_then(|s| s.parse().ok()).unwrap_or(5);
     let seed: u64 = arg("--seed").and_then(|s| s.parse().ok()).unwrap_or(1);
     if what == "corruption" || what == "all" {

@@ -36,7 +36,10 @@ fn corpus() -> Vec<Vec<u8>> {
         Command::Vel(300),
         Command::Vel(-300),
         Command::RVel(20),
-        Command::Vel2 { left: -5, right: 10 },
+        Command::Vel2 {
+            left: -5,
+            right: 10,
+        },
         Command::Head(90),
         Command::Move(1000),
         Command::Config,
@@ -52,20 +55,41 @@ fn corpus() -> Vec<Vec<u8>> {
         c.push(sim.receive(&[0xFA, 0xFB, 3, k, 0, k], 0.0));
     }
     c.push(sim.advance(0.1));
-    c.push(ConfigPacket::mobilesim_like("MobileSim", "p3at").to_packet().encode().expect("fits"));
+    c.push(
+        ConfigPacket::mobilesim_like("MobileSim", "p3at")
+            .to_packet()
+            .encode()
+            .expect("fits"),
+    );
     for v in [
         V::AddressSet,
         V::IfClear { broadcast: true },
         V::Home,
-        V::AbsolutePosition { pan_speed: 0x18, tilt_speed: 0x14, pan: -396, tilt: 120 },
+        V::AbsolutePosition {
+            pan_speed: 0x18,
+            tilt_speed: 0x14,
+            pan: -396,
+            tilt: 120,
+        },
         V::Inquiry(Inquiry::PanTiltPosition),
         V::ZoomDirect(0x200),
         V::Cancel { socket: 1 },
     ] {
         c.push(v.to_frame(1).encode().expect("valid frame"));
     }
-    for r in ["9041FF", "9051FF", "90500F0C090000010202FF", "906002FF", "883002FF"] {
-        c.push((0..r.len()).step_by(2).map(|i| u8::from_str_radix(&r[i..i + 2], 16).unwrap_or(0)).collect());
+    for r in [
+        "9041FF",
+        "9051FF",
+        "90500F0C090000010202FF",
+        "906002FF",
+        "883002FF",
+    ] {
+        c.push(
+            (0..r.len())
+                .step_by(2)
+                .map(|i| u8::from_str_radix(&r[i..i + 2], 16).unwrap_or(0))
+                .collect(),
+        );
     }
     c
 }

@@ -97,6 +97,8 @@ struct Shared {
     stats: DecoderStats,
     motion: Motion,
     enable_sent: bool,
+    /// SIP count when ENABLE was last sent.
+    enable_mark: u64,
     watchdog_stops: u64,
     config: Option<ConfigPacket>,
     malformed: u64,
@@ -220,14 +222,18 @@ impl P3at {
     /// Turns the motors on. Motors are off until this is called (ARCOS's power-on state).
     pub fn enable_motors(&self) -> Result<()> {
         self.send(&Command::Enable(true))?;
-        lock(&self.link()?.shared.0).enable_sent = true;
+        let mut s = lock(&self.link()?.shared.0);
+        s.enable_sent = true;
+        s.enable_mark = s.state.sip_count;
         Ok(())
     }
 
     /// Turns the motors off.
     pub fn disable_motors(&self) -> Result<()> {
         self.send(&Command::Enable(false))?;
-        lock(&self.link()?.shared.0).enable_sent = false;
+        let mut s = lock(&self.link()?.shared.0);
+        s.enable_sent = false;
+        s.enable_mark = s.state.sip_count;
         Ok(())
     }
 
@@ -491,7 +497,9 @@ impl Drop for P3at {
 }
 
 fn motors_on(s: &Shared) -> bool {
-    if s.state.sip_count > 0 {
+    // Trust a SIP only once one has arrived after our last ENABLE (the robot may not have
+    // processed it yet).
+    if s.state.sip_count > s.enable_mark + 1 {
         s.state.motors_enabled
     } else {
         s.enable_sent
@@ -650,6 +658,7 @@ fn handshake(mut t: Box<dyn Transport>, cfg: &P3atConfig) -> Result<Link> {
         stats: DecoderStats::default(),
         motion: Motion::default(),
         enable_sent: false,
+        enable_mark: 0,
         watchdog_stops: 0,
         config,
         malformed: 0,

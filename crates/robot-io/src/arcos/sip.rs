@@ -106,7 +106,7 @@ impl Sip {
     /// Parses a SIP out of a packet of type 0x32/0x33.
     ///
     /// Rejects (as [`Error::Protocol`]) a wrong type, a packet too short for its fixed fields or
-    /// for the sonar count it announces, and a sonar disc number ≥ 32 — checks that catch most
+    /// for the sonar count it announces, a sonar disc number ≥ 32 or reported twice — checks that catch most
     /// corruption the checksum lets through.
     pub fn parse(packet: &Packet) -> Result<Self> {
         let moving = match packet.kind {
