@@ -19,9 +19,18 @@ fn srgb_to_lab_py<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray
     let view = arr.as_array();
     let (h, w, _) = view.dim();
     let out = py.detach(|| {
-        let rgb = arrays::contiguous3(view);
+        // A C-contiguous array is converted in place; only strided views are copied first
+        // (the copy would cost half as much as the ~1 ns/pixel conversion itself).
+        let copied;
+        let rgb = match view.as_slice() {
+            Some(s) => s,
+            None => {
+                copied = arrays::contiguous3(view);
+                &copied[..]
+            }
+        };
         let mut lab = vec![0f32; rgb.len()];
-        fuzzy_color::srgb_to_lab_slice_parallel(&rgb, &mut lab).map(|_| lab)
+        fuzzy_color::srgb_to_lab_slice_parallel(rgb, &mut lab).map(|_| lab)
     });
     let lab = out.map_err(|e| raise(py, Kind::InvalidImage, e.to_string()))?;
     let lab =

@@ -1,4 +1,8 @@
-"""The sRGB -> CIELab kernel from Python, checked against scikit-image."""
+"""The sRGB -> CIELab kernel from Python, checked against scikit-image and an exact f64 reference."""
+
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -6,6 +10,27 @@ import skimage.color
 import skimage.data
 
 import pysoftvision as sv
+
+# IEC 61966-2-1 sRGB -> XYZ (D65) and the D65 white, 2-degree observer: the definitions the Rust
+# kernel is specified against (scikit-image uses a slightly different matrix, hence its 0.02).
+SRGB_TO_XYZ = np.array(
+    [
+        [0.4124564, 0.3575761, 0.1804375],
+        [0.2126729, 0.7151522, 0.0721750],
+        [0.0193339, 0.1191920, 0.9503041],
+    ]
+)
+WHITE_D65 = np.array([0.95047, 1.0, 1.08883])
+
+
+def exact_lab(image):
+    """The f64 definition, straight from the formulas (mirrors `srgb_pixel_to_lab_f64`)."""
+    v = image.astype(np.float64) / 255.0
+    lin = np.where(v <= 0.04045, v / 12.92, ((v + 0.055) / 1.055) ** 2.4)
+    t = lin @ SRGB_TO_XYZ.T / WHITE_D65
+    eps = 216.0 / 24389.0
+    f = np.where(t > eps, np.cbrt(t), 841.0 / 108.0 * t + 4.0 / 29.0)
+    return np.stack([116 * f[..., 1] - 16, 500 * (f[..., 0] - f[..., 1]), 200 * (f[..., 1] - f[..., 2])], -1)
 
 
 def reference(image):
@@ -24,6 +49,45 @@ def test_random_image_matches_scikit_image(rng):
 def test_natural_images_match_scikit_image(name):
     img = getattr(skimage.data, name)()
     np.testing.assert_allclose(sv.srgb_to_lab(img), reference(img), atol=0.02)
+
+
+@pytest.mark.parametrize("name", ["random", "astronaut", "coffee", "chelsea"])
+def test_within_1e_3_of_the_exact_f64_definition(name, rng):
+    img = rng.integers(0, 256, size=(200, 300, 3), dtype=np.uint8) if name == "random" else getattr(skimage.data, name)()
+    lab = sv.srgb_to_lab(img)
+    assert np.abs(lab - exact_lab(img)).max() <= 1e-3
+    assert lab[..., 0].min() >= 0.0 and lab[..., 0].max() <= 100.0
+
+
+def test_dark_colours_use_the_linear_segment():
+    # Below epsilon = (6/29)^3 CIE's f(t) is linear; values near black exercise that branch.
+    img = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 3, 3], [10, 12, 9], [255, 255, 255]]], np.uint8)
+    lab = sv.srgb_to_lab(img)
+    np.testing.assert_allclose(lab, exact_lab(img), atol=1e-3)
+    assert lab[0, 0].tolist() == [0.0, 0.0, 0.0]
+    assert abs(lab[0, -1, 0] - 100.0) < 1e-3
+
+
+def test_result_does_not_depend_on_how_the_frame_is_split(rng):
+    # A frame big enough for several parallel chunks, against its rows converted one at a time:
+    # the parallel kernel is bit-identical to the sequential one.
+    img = rng.integers(0, 256, size=(240, 321, 3), dtype=np.uint8)
+    whole = sv.srgb_to_lab(img)
+    rows = np.stack([sv.srgb_to_lab(img[i : i + 1])[0] for i in range(img.shape[0])])
+    np.testing.assert_array_equal(whole.view(np.uint32), rows.view(np.uint32))
+
+
+def test_single_thread_gives_the_same_bits(rng, tmp_path):
+    img = rng.integers(0, 256, size=(200, 300, 3), dtype=np.uint8)
+    np.save(tmp_path / "in.npy", img)
+    code = (
+        "import numpy as np, pysoftvision as sv, sys; "
+        "np.save(sys.argv[2], sv.srgb_to_lab(np.load(sys.argv[1])))"
+    )
+    env = dict(os.environ, RAYON_NUM_THREADS="1")
+    subprocess.run([sys.executable, "-c", code, tmp_path / "in.npy", tmp_path / "out.npy"], check=True, env=env)
+    single = np.load(tmp_path / "out.npy")
+    np.testing.assert_array_equal(single.view(np.uint32), sv.srgb_to_lab(img).view(np.uint32))
 
 
 def test_any_strides(rng):

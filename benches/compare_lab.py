@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""sRGB -> CIELab side by side: pysoftvision, OpenCV (u8 and float32) and scikit-image.
+
+All libraries convert the same 640x480 frames in one process, in interleaved rounds (every
+round times each library once, so machine noise hits all of them alike); the script prints the
+median ns/pixel of each and its ratio to pysoftvision.
+
+    python benches/compare_lab.py                # single thread (the issue's comparison)
+    python benches/compare_lab.py --threads 2    # let every library use 2 threads
+
+Thread count: OpenCV via cv2.setNumThreads; pysoftvision's rayon pool via RAYON_NUM_THREADS,
+which must be set before pysoftvision is first used (this script sets it before importing);
+scikit-image is numpy code and single-threaded either way.
+
+What is timed is the Python call, input array in, new output array out: for pysoftvision that
+includes copying the input to a contiguous buffer and allocating the float32 result, which the
+Rust criterion bench (`cargo bench --bench lab`) leaves out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+
+
+def parse_args() -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--threads", type=int, default=1, help="threads for every library (default 1)")
+    p.add_argument("--rounds", type=int, default=41, help="timed rounds (default 41)")
+    p.add_argument(
+        "--skimage-every",
+        type=int,
+        default=8,
+        help="time scikit-image only every Nth round (it is ~100x slower; default 8)",
+    )
+    return p.parse_args()
+
+
+args = parse_args()
+os.environ["RAYON_NUM_THREADS"] = str(args.threads)
+
+import cv2  # noqa: E402
+import numpy as np  # noqa: E402
+import skimage  # noqa: E402
+import skimage.color  # noqa: E402
+import skimage.data  # noqa: E402
+
+import pysoftvision as sv  # noqa: E402
+
+WIDTH, HEIGHT = 640, 480
+
+
+def frames() -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(7)
+    natural = cv2.resize(skimage.data.astronaut(), (WIDTH, HEIGHT), interpolation=cv2.INTER_AREA)
+    return {
+        "noise": rng.integers(0, 256, size=(HEIGHT, WIDTH, 3), dtype=np.uint8),
+        "astronaut": np.ascontiguousarray(natural),
+    }
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def cpu_flags() -> set[str]:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    return set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    return set()
+
+
+def main() -> int:
+    cv2.setNumThreads(args.threads)
+    flags = cpu_flags()
+    print(f"CPU: {cpu_model()}; AVX2 {'avx2' in flags}, AVX-512F {'avx512f' in flags}, "
+          f"AVX-512BW {'avx512bw' in flags}")
+    print(f"python {platform.python_version()}, numpy {np.__version__}, opencv {cv2.__version__}, "
+          f"scikit-image {skimage.__version__}, threads {args.threads}, rounds {args.rounds}")
+
+    imgs = frames()
+    pixels = WIDTH * HEIGHT
+    for name, img in imgs.items():
+        img_f32 = img.astype(np.float32) / 255.0  # OpenCV's float path wants RGB in [0, 1]
+        contenders = {
+            "pysoftvision (f32 out)": lambda: sv.srgb_to_lab(img),
+            "OpenCV u8 (u8 out)": lambda: cv2.cvtColor(img, cv2.COLOR_RGB2Lab),
+            "OpenCV float32": lambda: cv2.cvtColor(img_f32, cv2.COLOR_RGB2Lab),
+            "scikit-image rgb2lab (f64)": lambda: skimage.color.rgb2lab(img),
+        }
+        # Agreement with scikit-image (float64), to show what each result is worth.
+        ref = skimage.color.rgb2lab(img)
+        ours = sv.srgb_to_lab(img)
+        cv_f = cv2.cvtColor(img_f32, cv2.COLOR_RGB2Lab)
+        cv_u = cv2.cvtColor(img, cv2.COLOR_RGB2Lab).astype(np.float64)
+        cv_u = np.stack([cv_u[..., 0] * 100 / 255, cv_u[..., 1] - 128, cv_u[..., 2] - 128], axis=-1)
+
+        for f in contenders.values():  # warm up: pools, caches, lazy tables
+            f()
+        times: dict[str, list[float]] = {k: [] for k in contenders}
+        for r in range(args.rounds):
+            for label, f in contenders.items():
+                if label.startswith("scikit") and r % args.skimage_every:
+                    continue
+                t0 = time.perf_counter_ns()
+                f()
+                times[label].append((time.perf_counter_ns() - t0) / pixels)
+
+        base = statistics.median(times["pysoftvision (f32 out)"])
+        print(f"\n{name} {WIDTH}x{HEIGHT}: median ns/pixel (ms/frame), ratio to pysoftvision")
+        for label, ts in times.items():
+            med = statistics.median(ts)
+            print(f"  {label:<28} {med:8.2f} ns/px ({med * pixels / 1e6:7.3f} ms)  x{med / base:6.2f}"
+                  f"   [{len(ts)} runs]")
+        print("  max |d| vs scikit-image (L, a, b):")
+        for label, arr in (("pysoftvision", ours), ("OpenCV float32", cv_f), ("OpenCV u8", cv_u)):
+            d = np.abs(arr.astype(np.float64) - ref).reshape(-1, 3).max(axis=0)
+            print(f"    {label:<15} {d[0]:.2e} {d[1]:.2e} {d[2]:.2e}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
