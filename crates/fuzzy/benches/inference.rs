@@ -16,7 +16,11 @@ fn inputs(engine: &Engine, n: usize) -> Vec<f64> {
     for i in 0..n {
         for (k, v) in engine.inputs().iter().enumerate() {
             // additive recurrence with a different irrational per input
-            let alpha = [0.618_033_988_749_895, 0.414_213_562_373_095, 0.732_050_807_568_877][k % 3];
+            let alpha = [
+                0.618_033_988_749_895,
+                0.414_213_562_373_095,
+                0.732_050_807_568_877,
+            ][k % 3];
             let u = ((i as f64 + 0.5) * alpha).fract();
             out.push(v.minimum + u * (v.maximum - v.minimum));
         }
@@ -36,13 +40,18 @@ fn bench_engine(c: &mut Criterion, group_name: &str, engine: &Engine) {
         b.iter(|| {
             let mut acc = 0.0;
             for row in xs.chunks_exact(d) {
-                acc += engine.evaluate(black_box(row), &mut state).map_or(0.0, |e| e.outputs[0]);
+                acc += engine
+                    .evaluate(black_box(row), &mut state)
+                    .map_or(0.0, |e| e.outputs[0]);
             }
             black_box(acc)
         })
     });
     group.bench_function("batch_1_thread", |b| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a one-thread pool");
         let mut out = vec![0.0; N * no];
         b.iter(|| pool.install(|| engine.evaluate_many(black_box(&xs), &mut out)))
     });

@@ -54,7 +54,12 @@ impl fmt::Display for Coverage {
                 .zip(&r.bounds)
                 .map(|(n, (lo, hi))| format!("{n} in [{lo}, {hi}]"))
                 .collect();
-            writeln!(f, "  {} (outputs: {})", cell.join(", "), r.outputs.join(", "))?;
+            writeln!(
+                f,
+                "  {} (outputs: {})",
+                cell.join(", "),
+                r.outputs.join(", ")
+            )?;
         }
         Ok(())
     }
@@ -74,16 +79,31 @@ impl Engine {
         let inputs = self.inputs();
         let d = inputs.len();
         if samples < 2 {
-            return Err(Error::invalid_engine("coverage needs at least 2 samples per input"));
+            return Err(Error::invalid_engine(
+                "coverage needs at least 2 samples per input",
+            ));
         }
-        if let Some(v) = inputs.iter().find(|v| !(v.minimum.is_finite() && v.maximum.is_finite())) {
-            return Err(Error::invalid_engine(format!("coverage needs finite input ranges; '{}' is infinite", v.name)));
+        if let Some(v) = inputs
+            .iter()
+            .find(|v| !(v.minimum.is_finite() && v.maximum.is_finite()))
+        {
+            return Err(Error::invalid_engine(format!(
+                "coverage needs finite input ranges; '{}' is infinite",
+                v.name
+            )));
         }
-        let points = (0..d).try_fold(1usize, |acc, _| acc.checked_mul(samples)).filter(|&p| p <= MAX_POINTS);
+        let points = (0..d)
+            .try_fold(1usize, |acc, _| acc.checked_mul(samples))
+            .filter(|&p| p <= MAX_POINTS);
         let Some(points) = points else {
-            return Err(Error::invalid_engine(format!("a {samples}^{d} grid is too large; use fewer samples")));
+            return Err(Error::invalid_engine(format!(
+                "a {samples}^{d} grid is too large; use fewer samples"
+            )));
         };
-        let steps: Vec<f64> = inputs.iter().map(|v| (v.maximum - v.minimum) / (samples - 1) as f64).collect();
+        let steps: Vec<f64> = inputs
+            .iter()
+            .map(|v| (v.maximum - v.minimum) / (samples - 1) as f64)
+            .collect();
         let mut state = self.state();
         let mut x = vec![0.0; d];
         let mut index = vec![0usize; d];
@@ -108,21 +128,28 @@ impl Engine {
                 let bounds: Vec<(f64, f64)> = (0..d)
                     .map(|k| {
                         let v = &inputs[k];
-                        ((x[k] - steps[k] / 2.0).max(v.minimum), (x[k] + steps[k] / 2.0).min(v.maximum))
+                        (
+                            (x[k] - steps[k] / 2.0).max(v.minimum),
+                            (x[k] + steps[k] / 2.0).min(v.maximum),
+                        )
                     })
                     .collect();
                 let merged = uncovered.last_mut().is_some_and(|last| {
                     let mergeable = last.outputs == missing
                         && d > 0
                         && last.bounds[..d - 1] == bounds[..d - 1]
-                        && (last.bounds[d - 1].1 - bounds[d - 1].0).abs() <= 1e-9 * steps[d - 1].abs().max(1.0);
+                        && (last.bounds[d - 1].1 - bounds[d - 1].0).abs()
+                            <= 1e-9 * steps[d - 1].abs().max(1.0);
                     if mergeable {
                         last.bounds[d - 1].1 = bounds[d - 1].1;
                     }
                     mergeable
                 });
                 if !merged {
-                    uncovered.push(UncoveredRegion { bounds, outputs: missing });
+                    uncovered.push(UncoveredRegion {
+                        bounds,
+                        outputs: missing,
+                    });
                 }
             }
             // odometer over the grid, last input fastest
@@ -156,7 +183,9 @@ mod tests {
         let y = OutputVariable::new("y", 0.0, 1.0)
             .term("a", Term::triangle(0.0, 0.0, 1.0))
             .term("b", Term::triangle(0.0, 1.0, 1.0));
-        let rules = RuleBlock::new("r").rule("if x is low then y is a").rule("if x is high then y is b");
+        let rules = RuleBlock::new("r")
+            .rule("if x is low then y is a")
+            .rule("if x is high then y is b");
         let e = Engine::new("gap", vec![x], vec![y], vec![rules]).unwrap();
         let c = e.coverage(11).unwrap();
         // x = 4, 5, 6 have no rule (the triangles are 0 at their feet)
@@ -164,7 +193,10 @@ mod tests {
         assert_eq!(c.uncovered[0].bounds, vec![(3.5, 6.5)]);
         assert!((c.covered_fraction - 8.0 / 11.0).abs() < 1e-12);
         assert!(c.to_string().contains("x in [3.5, 6.5]"));
-        let full = crate::examples::paper_servo_controller().unwrap().coverage(21).unwrap();
+        let full = crate::examples::paper_servo_controller()
+            .unwrap()
+            .coverage(21)
+            .unwrap();
         assert!(full.uncovered.is_empty() && full.covered_fraction == 1.0);
     }
 }

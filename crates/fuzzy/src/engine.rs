@@ -27,7 +27,9 @@ use crate::formula::op_gt;
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{Expression, Rule, VariableRef};
 use crate::term::{Env, Term};
-use crate::variable::{Activation, Defuzzifier, InputVariable, OutputVariable, RuleBlock, WeightedKind};
+use crate::variable::{
+    Activation, Defuzzifier, InputVariable, OutputVariable, RuleBlock, WeightedKind,
+};
 use crate::Error;
 
 /// Tabulate output terms only while the table stays below this many values per output.
@@ -57,6 +59,9 @@ struct Compiled {
     outputs: Vec<CompiledOutput>,
     max_resolution: usize,
     max_output_terms: usize,
+    max_input_terms: usize,
+    /// Per output: every term is a Constant (its value), for the weighted defuzzifiers.
+    constants: Vec<Option<Vec<f64>>>,
 }
 
 #[derive(Debug, Clone)]
@@ -67,6 +72,25 @@ struct CompiledBlock {
     implication: Option<TNorm>,
     activation: Activation,
     rules: Range<usize>,
+    sparse: Option<SparseIndex>,
+}
+
+/// Rules of a block bucketed by the terms of one or two "pivot" inputs that every rule tests.
+///
+/// Every rule of the block is a plain conjunction (no `or`, hedges or outputs) under a t-norm
+/// with `T(0, x) = 0`, so a rule whose pivot term has membership 0 has activation 0 and cannot
+/// fire. Evaluation then visits only the buckets of the pivots' non-zero terms — for the
+/// paper's 7×4 BIOFAM with triangle partitions, 4 of 28 rules — and triggers the fired rules in
+/// rule order, exactly as the full scan would.
+#[derive(Debug, Clone)]
+struct SparseIndex {
+    /// `(membership offset, term count)` of each pivot input (one or two).
+    pivots: Vec<(usize, usize)>,
+    /// Per rule of the block: `(first, rest)` membership indices of its conjunction.
+    members: Vec<Vec<usize>>,
+    /// Bucket `k` holds `rules[starts[k]..starts[k + 1]]`.
+    starts: Vec<u32>,
+    rules: Vec<u32>,
 }
 
 #[derive(Debug, Clone)]
@@ -140,6 +164,8 @@ pub struct State {
     order: Vec<(f64, usize)>,
     buffer: Vec<f64>,
     term_degree: Vec<f64>,
+    fired: Vec<(usize, f64)>,
+    nonzero: [Vec<usize>; 2],
     n_inputs: usize,
 }
 
@@ -194,7 +220,9 @@ pub struct Evaluation<'s> {
 fn check_name(kind: &str, name: &str) -> Result<(), Error> {
     const RESERVED: [&str; 7] = ["if", "is", "then", "and", "or", "with", "any"];
     if name.is_empty()
-        || name.chars().any(|c| c.is_whitespace() || c == '(' || c == ')' || c == '#')
+        || name
+            .chars()
+            .any(|c| c.is_whitespace() || c == '(' || c == ')' || c == '#')
         || RESERVED.contains(&name)
         || Hedge::from_name(name).is_some()
     {
@@ -219,9 +247,14 @@ fn check_terms(
     for (k, t) in terms.iter().enumerate() {
         check_name("term", &t.name)?;
         if terms[..k].iter().any(|o| o.name == t.name) {
-            return Err(Error::Duplicate { kind: "term", name: format!("{variable}.{}", t.name) });
+            return Err(Error::Duplicate {
+                kind: "term",
+                name: format!("{variable}.{}", t.name),
+            });
         }
-        t.term.validate().map_err(|reason| Error::invalid_engine(format!("term '{variable}.{}': {reason}", t.name)))?;
+        t.term.validate().map_err(|reason| {
+            Error::invalid_engine(format!("term '{variable}.{}': {reason}", t.name))
+        })?;
         if let Some((lo, hi)) = t.term.support() {
             if hi < minimum || lo > maximum {
                 return Err(Error::TermOutsideRange {
@@ -250,26 +283,42 @@ impl Engine {
     ) -> Result<Self, Error> {
         let name = name.into();
         let mut names: Vec<String> = Vec::new();
-        for v in inputs.iter().map(|v| (&v.name, v.minimum, v.maximum, &v.terms)).chain(
-            outputs.iter().map(|v| (&v.name, v.minimum, v.maximum, &v.terms)),
-        ) {
+        for v in inputs
+            .iter()
+            .map(|v| (&v.name, v.minimum, v.maximum, &v.terms))
+            .chain(
+                outputs
+                    .iter()
+                    .map(|v| (&v.name, v.minimum, v.maximum, &v.terms)),
+            )
+        {
             check_name("variable", v.0)?;
             if names.contains(v.0) {
-                return Err(Error::Duplicate { kind: "variable", name: v.0.clone() });
+                return Err(Error::Duplicate {
+                    kind: "variable",
+                    name: v.0.clone(),
+                });
             }
             names.push(v.0.clone());
             check_terms(v.0, v.1, v.2, v.3)?;
         }
         for (k, b) in blocks.iter().enumerate() {
             if !b.name.is_empty() && blocks[..k].iter().any(|o| o.name == b.name) {
-                return Err(Error::Duplicate { kind: "rule block", name: b.name.clone() });
+                return Err(Error::Duplicate {
+                    kind: "rule block",
+                    name: b.name.clone(),
+                });
             }
         }
         // resolve formulas against inputs then outputs
         let mut inputs = inputs;
         let mut outputs = outputs;
         let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-        for t in inputs.iter_mut().flat_map(|v| v.terms.iter_mut()).chain(outputs.iter_mut().flat_map(|v| v.terms.iter_mut())) {
+        for t in inputs
+            .iter_mut()
+            .flat_map(|v| v.terms.iter_mut())
+            .chain(outputs.iter_mut().flat_map(|v| v.terms.iter_mut()))
+        {
             if let Term::Function(f) = &mut t.term {
                 f.resolve(&refs)?;
             }
@@ -296,11 +345,22 @@ impl Engine {
                 }
                 parsed.push(r);
             }
-            b.rules = parsed.iter().map(|r| r.to_text(&inputs, &outputs)).collect();
+            b.rules = parsed
+                .iter()
+                .map(|r| r.to_text(&inputs, &outputs))
+                .collect();
             rules.push(parsed);
         }
         let compiled = compile(&inputs, &outputs, &blocks, &rules)?;
-        Ok(Self { name, description: String::new(), inputs, outputs, blocks, rules, compiled })
+        Ok(Self {
+            name,
+            description: String::new(),
+            inputs,
+            outputs,
+            blocks,
+            rules,
+            compiled,
+        })
     }
 
     /// Sets the description (FLL's `description:`).
@@ -365,10 +425,19 @@ impl Engine {
             memberships: vec![0.0; c.n_input_terms],
             degrees: vec![0.0; c.rules.len()],
             triggered: vec![false; c.rules.len()],
-            activated: c.outputs.iter().map(|o| Vec::with_capacity(o.capacity)).collect(),
+            activated: c
+                .outputs
+                .iter()
+                .map(|o| Vec::with_capacity(o.capacity))
+                .collect(),
             order: Vec::with_capacity(c.rules.len()),
             buffer: vec![0.0; c.max_resolution],
             term_degree: vec![0.0; c.max_output_terms],
+            fired: Vec::with_capacity(c.rules.len()),
+            nonzero: [
+                Vec::with_capacity(c.max_input_terms),
+                Vec::with_capacity(c.max_input_terms),
+            ],
             n_inputs: ni,
         }
     }
@@ -378,7 +447,9 @@ impl Engine {
             || state.degrees.len() != self.compiled.rules.len()
             || state.memberships.len() != self.compiled.n_input_terms
         {
-            return Err(Error::invalid_engine("the state was made by a different engine; use Engine::state()"));
+            return Err(Error::invalid_engine(
+                "the state was made by a different engine; use Engine::state()",
+            ));
         }
         Ok(())
     }
@@ -391,13 +462,23 @@ impl Engine {
     ///
     /// # Errors
     /// [`Error::WrongWidth`] if `inputs` has the wrong length, [`Error::NanInput`] for a NaN.
-    pub fn evaluate<'s>(&self, inputs: &[f64], state: &'s mut State) -> Result<Evaluation<'s>, Error> {
+    pub fn evaluate<'s>(
+        &self,
+        inputs: &[f64],
+        state: &'s mut State,
+    ) -> Result<Evaluation<'s>, Error> {
         self.check_state(state)?;
         if inputs.len() != self.inputs.len() {
-            return Err(Error::WrongWidth { what: "input values", expected: self.inputs.len(), got: inputs.len() });
+            return Err(Error::WrongWidth {
+                what: "input values",
+                expected: self.inputs.len(),
+                got: inputs.len(),
+            });
         }
         if let Some(i) = inputs.iter().position(|v| v.is_nan()) {
-            return Err(Error::NanInput { variable: self.inputs[i].name.clone() });
+            return Err(Error::NanInput {
+                variable: self.inputs[i].name.clone(),
+            });
         }
         self.process(inputs, state);
         Ok(Evaluation {
@@ -424,11 +505,24 @@ impl Engine {
         inputs
             .par_chunks(ni * CHUNK)
             .zip(outputs.par_chunks_mut(no.max(1) * CHUNK))
-            .try_for_each_init(|| self.state(), |state, (i, o)| self.evaluate_rows_fresh(i, o, ni, no, state))
+            .try_for_each_init(
+                || self.state(),
+                |state, (i, o)| self.evaluate_rows_fresh(i, o, ni, no, state),
+            )
     }
 
-    fn evaluate_rows_fresh(&self, inputs: &[f64], outputs: &mut [f64], ni: usize, no: usize, state: &mut State) -> Result<(), Error> {
-        let rows = if ni == 0 { outputs.len() / no.max(1) } else { inputs.len() / ni };
+    fn evaluate_rows_fresh(
+        &self,
+        inputs: &[f64],
+        outputs: &mut [f64],
+        ni: usize,
+        no: usize,
+        state: &mut State,
+    ) -> Result<(), Error> {
+        let rows = inputs
+            .len()
+            .checked_div(ni)
+            .unwrap_or(outputs.len() / no.max(1));
         for r in 0..rows {
             let row = &inputs[r * ni..(r + 1) * ni];
             state.values[ni..].fill(f64::NAN);
@@ -441,9 +535,14 @@ impl Engine {
 
     /// Evaluates the rows in order with one state carried from row to row (a time series;
     /// `lock_previous` sees the previous row). Single-threaded.
-    pub fn evaluate_sequence(&self, inputs: &[f64], outputs: &mut [f64], state: &mut State) -> Result<(), Error> {
+    pub fn evaluate_sequence(
+        &self,
+        inputs: &[f64],
+        outputs: &mut [f64],
+        state: &mut State,
+    ) -> Result<(), Error> {
         let (ni, no) = self.check_rows(inputs, outputs)?;
-        let rows = if ni == 0 { 0 } else { inputs.len() / ni };
+        let rows = inputs.len().checked_div(ni).unwrap_or(0);
         for r in 0..rows {
             let e = self.evaluate(&inputs[r * ni..(r + 1) * ni], state)?;
             outputs[r * no..(r + 1) * no].copy_from_slice(e.outputs);
@@ -454,12 +553,20 @@ impl Engine {
     fn check_rows(&self, inputs: &[f64], outputs: &[f64]) -> Result<(usize, usize), Error> {
         let ni = self.inputs.len();
         let no = self.outputs.len();
-        if ni > 0 && inputs.len() % ni != 0 {
-            return Err(Error::WrongWidth { what: "input values (a multiple of the input count)", expected: ni, got: inputs.len() });
+        if ni > 0 && !inputs.len().is_multiple_of(ni) {
+            return Err(Error::WrongWidth {
+                what: "input values (a multiple of the input count)",
+                expected: ni,
+                got: inputs.len(),
+            });
         }
-        let rows = if ni == 0 { 0 } else { inputs.len() / ni };
+        let rows = inputs.len().checked_div(ni).unwrap_or(0);
         if outputs.len() != rows * no {
-            return Err(Error::WrongWidth { what: "output values (rows × outputs)", expected: rows * no, got: outputs.len() });
+            return Err(Error::WrongWidth {
+                what: "output values (rows × outputs)",
+                expected: rows * no,
+                got: outputs.len(),
+            });
         }
         Ok((ni, no))
     }
@@ -468,16 +575,46 @@ impl Engine {
         let c = &self.compiled;
         let ni = self.inputs.len();
         for (k, (v, &x)) in self.inputs.iter().zip(inputs).enumerate() {
-            state.values[k] = if v.lock_range { bound(x, v.minimum, v.maximum) } else { x };
+            state.values[k] = if v.lock_range {
+                bound(x, v.minimum, v.maximum)
+            } else {
+                x
+            };
         }
         {
-            let State { values, memberships, .. } = state;
-            let env = Env { inputs: &values[..ni], values };
+            let State {
+                values,
+                memberships,
+                ..
+            } = state;
+            let env = Env {
+                inputs: &values[..ni],
+                values,
+            };
             for (k, v) in self.inputs.iter().enumerate() {
                 let x = values[k];
                 let base = c.term_offsets[k];
                 for (t, term) in v.terms.iter().enumerate() {
-                    memberships[base + t] = term.term.membership(x, &env);
+                    // the triangle (by far the most common input term) inline; the rest dispatch
+                    memberships[base + t] = match term.term {
+                        Term::Triangle {
+                            left,
+                            top,
+                            right,
+                            height,
+                        } if left.is_finite() && right.is_finite() && left < top && top < right => {
+                            if x <= left || x >= right {
+                                0.0
+                            } else if x < top {
+                                height * (x - left) / (top - left)
+                            } else if x == top {
+                                height
+                            } else {
+                                height * (right - x) / (right - top)
+                            }
+                        }
+                        ref other => other.membership(x, &env),
+                    };
                 }
             }
         }
@@ -528,8 +665,14 @@ impl Engine {
                 r
             }
             Node::Zero => 0.0,
-            Node::And(a, b) => block.conjunction.compute(self.node_value(a, block, state), self.node_value(b, block, state)),
-            Node::Or(a, b) => block.disjunction.compute(self.node_value(a, block, state), self.node_value(b, block, state)),
+            Node::And(a, b) => block.conjunction.compute(
+                self.node_value(a, block, state),
+                self.node_value(b, block, state),
+            ),
+            Node::Or(a, b) => block.disjunction.compute(
+                self.node_value(a, block, state),
+                self.node_value(b, block, state),
+            ),
         }
     }
 
@@ -547,6 +690,19 @@ impl Engine {
             return;
         }
         state.triggered[r] = true;
+        let rule = &self.compiled.rules[r];
+        if let [c] = rule.conclusions.as_slice() {
+            if c.hedges.is_empty() {
+                if self.outputs[c.output].enabled {
+                    state.activated[c.output].push(Activated {
+                        term: c.term,
+                        degree,
+                        implication: block.implication,
+                    });
+                }
+                return;
+            }
+        }
         // fuzzylite carries the hedged degree on to the next conclusion; so do we
         let mut d = degree;
         for c in &self.compiled.rules[r].conclusions {
@@ -556,11 +712,60 @@ impl Engine {
             for h in c.hedges.iter().rev() {
                 d = h.apply(d);
             }
-            state.activated[c.output].push(Activated { term: c.term, degree: d, implication: block.implication });
+            state.activated[c.output].push(Activated {
+                term: c.term,
+                degree: d,
+                implication: block.implication,
+            });
         }
     }
 
+    fn activate_sparse(&self, block: &CompiledBlock, index: &SparseIndex, state: &mut State) {
+        state.degrees[block.rules.clone()].fill(0.0);
+        state.triggered[block.rules.clone()].fill(false);
+        let mut fired = std::mem::take(&mut state.fired);
+        fired.clear();
+        for (p, &(offset, n)) in index.pivots.iter().enumerate() {
+            let nz = &mut state.nonzero[p];
+            nz.clear();
+            nz.extend((0..n).filter(|&t| state.memberships[offset + t] != 0.0));
+        }
+        let one = [0usize];
+        let (first, second): (&[usize], &[usize]) = match index.pivots.len() {
+            1 => (&state.nonzero[0], &one),
+            _ => (&state.nonzero[0], &state.nonzero[1]),
+        };
+        let n2 = index.pivots.get(1).map_or(1, |p| p.1);
+        for &a in first {
+            for &b in second {
+                let key = a * n2 + b;
+                let bucket =
+                    &index.rules[index.starts[key] as usize..index.starts[key + 1] as usize];
+                for &r in bucket {
+                    let r = r as usize;
+                    let ks = &index.members[r - block.rules.start];
+                    let m = &state.memberships;
+                    let mut v = m[ks[0]];
+                    for &k in &ks[1..] {
+                        v = block.conjunction.compute(v, m[k]);
+                    }
+                    fired.push((r, self.compiled.rules[r].weight * v));
+                }
+            }
+        }
+        // trigger in rule order, as the full scan does
+        fired.sort_unstable_by_key(|f| f.0);
+        for &(r, d) in &fired {
+            state.degrees[r] = d;
+            self.trigger(r, block, state);
+        }
+        state.fired = fired;
+    }
+
     fn activate(&self, block: &CompiledBlock, state: &mut State) {
+        if let Some(index) = &block.sparse {
+            return self.activate_sparse(block, index, state);
+        }
         let rules = block.rules.clone();
         match block.activation {
             Activation::General => {
@@ -569,13 +774,21 @@ impl Engine {
                     self.trigger(r, block, state);
                 }
             }
-            Activation::First { rules: n, threshold } | Activation::Last { rules: n, threshold } => {
+            Activation::First {
+                rules: n,
+                threshold,
+            }
+            | Activation::Last {
+                rules: n,
+                threshold,
+            } => {
                 let mut fired = 0;
-                let order: Box<dyn Iterator<Item = usize>> = if matches!(block.activation, Activation::First { .. }) {
-                    Box::new(rules)
-                } else {
-                    Box::new(rules.rev())
-                };
+                let order: Box<dyn Iterator<Item = usize>> =
+                    if matches!(block.activation, Activation::First { .. }) {
+                        Box::new(rules)
+                    } else {
+                        Box::new(rules.rev())
+                    };
                 for r in order {
                     let d = self.rule_degree(r, block, state);
                     if fired < n && op_gt(d, 0.0) && d >= threshold {
@@ -615,7 +828,10 @@ impl Engine {
                     }
                 }
             }
-            Activation::Threshold { comparator, threshold } => {
+            Activation::Threshold {
+                comparator,
+                threshold,
+            } => {
                 for r in rules {
                     let d = self.rule_degree(r, block, state);
                     if comparator.compare(d, threshold) {
@@ -644,21 +860,29 @@ impl Engine {
             }
         } else {
             match var.defuzzifier {
-                Some(d @ Defuzzifier::WeightedAverage(kind)) | Some(d @ Defuzzifier::WeightedSum(kind)) => {
+                Some(d @ Defuzzifier::WeightedAverage(kind))
+                | Some(d @ Defuzzifier::WeightedSum(kind)) => {
                     self.weighted(o, kind, matches!(d, Defuzzifier::WeightedAverage(_)), state)
                 }
                 Some(d) => self.integral(o, d, state),
                 None => var.default_value, // unreachable: build() requires a defuzzifier
             }
         };
-        state.values[slot] = if var.lock_range { bound(result, var.minimum, var.maximum) } else { result };
+        state.values[slot] = if var.lock_range {
+            bound(result, var.minimum, var.maximum)
+        } else {
+            result
+        };
     }
 
     fn weighted(&self, o: usize, kind: WeightedKind, average: bool, state: &State) -> f64 {
         let var = &self.outputs[o];
         let activated = &state.activated[o];
         let ni = self.inputs.len();
-        let env = Env { inputs: &state.values[..ni], values: &state.values };
+        let env = Env {
+            inputs: &state.values[..ni],
+            values: &state.values,
+        };
         let ts = match kind {
             WeightedKind::TakagiSugeno => true,
             WeightedKind::Tsukamoto => false,
@@ -666,10 +890,21 @@ impl Engine {
         };
         let mut sum = 0.0;
         let mut weights = 0.0;
+        if let (true, Some(values)) = (ts, &self.compiled.constants[o]) {
+            for a in activated {
+                sum += a.degree * values[a.term];
+                weights += a.degree;
+            }
+            return if average { sum / weights } else { sum };
+        }
         for a in activated {
             let term = &var.terms[a.term].term;
             let w = a.degree;
-            let z = if ts { term.membership(w, &env) } else { term.tsukamoto(w, &env) };
+            let z = if ts {
+                term.membership(w, &env)
+            } else {
+                term.tsukamoto(w, &env)
+            };
             sum += w * z;
             weights += w;
         }
@@ -686,8 +921,17 @@ impl Engine {
         let res = out.resolution;
         let ni = self.inputs.len();
         let agg = var.aggregation.unwrap_or(SNorm::Maximum);
-        let State { values, activated, buffer, term_degree, .. } = state;
-        let env = Env { inputs: &values[..ni], values };
+        let State {
+            values,
+            activated,
+            buffer,
+            term_degree,
+            ..
+        } = state;
+        let env = Env {
+            inputs: &values[..ni],
+            values,
+        };
         let buf = &mut buffer[..res];
         buf.fill(0.0);
         let activated = &activated[o];
@@ -695,7 +939,11 @@ impl Engine {
             let imp = a.implication.unwrap_or(TNorm::Minimum);
             let term = &var.terms[a.term].term;
             if out.tabulated[a.term] {
-                let range = if out.skip_zeros { out.support[a.term].clone() } else { 0..res };
+                let range = if out.skip_zeros {
+                    out.support[a.term].clone()
+                } else {
+                    0..res
+                };
                 let row = &out.table[a.term * res..(a.term + 1) * res];
                 accumulate_row(&mut buf[range.clone()], &row[range], a.degree, imp, agg);
             } else {
@@ -709,13 +957,21 @@ impl Engine {
             degrees.fill(f64::NEG_INFINITY);
             for a in activated {
                 if a.degree > degrees[a.term] || degrees[a.term] == f64::NEG_INFINITY {
-                    degrees[a.term] = if degrees[a.term] == f64::NEG_INFINITY { a.degree } else { a.degree.max(degrees[a.term]) };
+                    degrees[a.term] = if degrees[a.term] == f64::NEG_INFINITY {
+                        a.degree
+                    } else {
+                        a.degree.max(degrees[a.term])
+                    };
                 }
             }
             let implication = activated[0].implication;
             for (t, &d) in degrees.iter().enumerate() {
                 if d != f64::NEG_INFINITY {
-                    accumulate(&Activated { term: t, degree: d, implication });
+                    accumulate(&Activated {
+                        term: t,
+                        degree: d,
+                        implication,
+                    });
                 }
             }
         } else {
@@ -877,18 +1133,36 @@ fn compile(
                     if !implications[c.output].contains(&b.implication) {
                         implications[c.output].push(b.implication);
                     }
-                    CompiledConclusion { output: c.output, term: c.term, hedges: c.hedges.clone() }
+                    CompiledConclusion {
+                        output: c.output,
+                        term: c.term,
+                        hedges: c.hedges.clone(),
+                    }
                 })
                 .collect();
-            compiled_rules.push(CompiledRule { node, weight: r.weight, conclusions });
+            compiled_rules.push(CompiledRule {
+                node,
+                weight: r.weight,
+                conclusions,
+            });
         }
+        let conjunction = b.conjunction.unwrap_or(TNorm::Minimum);
+        let sparse = sparse_index(
+            &compiled_rules[start..],
+            start,
+            b.activation,
+            conjunction,
+            inputs,
+            &term_offsets,
+        );
         compiled_blocks.push(CompiledBlock {
             enabled: b.enabled,
-            conjunction: b.conjunction.unwrap_or(TNorm::Minimum),
+            conjunction,
             disjunction: b.disjunction.unwrap_or(SNorm::Maximum),
             implication: b.implication,
             activation: b.activation,
             rules: start..compiled_rules.len(),
+            sparse,
         });
     }
     let mut compiled_outputs = Vec::with_capacity(outputs.len());
@@ -896,7 +1170,10 @@ fn compile(
     for (o, v) in outputs.iter().enumerate() {
         let concluded = capacity[o] > 0;
         if concluded && v.defuzzifier.is_none() {
-            return Err(Error::invalid_engine(format!("output '{}' is concluded by rules but has no defuzzifier", v.name)));
+            return Err(Error::invalid_engine(format!(
+                "output '{}' is concluded by rules but has no defuzzifier",
+                v.name
+            )));
         }
         let resolution = v.defuzzifier.and_then(|d| d.resolution()).unwrap_or(0);
         if concluded && resolution > 0 {
@@ -927,12 +1204,19 @@ fn compile(
             tabulated: vec![false; v.terms.len()],
             support: vec![0..0; v.terms.len()],
             merge_max: v.aggregation == Some(SNorm::Maximum) && implications[o].len() == 1,
-            skip_zeros: matches!(v.aggregation, Some(SNorm::Maximum | SNorm::AlgebraicSum | SNorm::UnboundedSum | SNorm::EinsteinSum)),
+            skip_zeros: matches!(
+                v.aggregation,
+                Some(
+                    SNorm::Maximum | SNorm::AlgebraicSum | SNorm::UnboundedSum | SNorm::EinsteinSum
+                )
+            ),
             capacity: capacity[o],
         };
         if resolution > 0 {
             let dx = (v.maximum - v.minimum) / resolution as f64;
-            out.samples = (0..resolution).map(|i| v.minimum + (i as f64 + 0.5) * dx).collect();
+            out.samples = (0..resolution)
+                .map(|i| v.minimum + (i as f64 + 0.5) * dx)
+                .collect();
             if v.terms.len() * resolution <= MAX_TABLE {
                 out.table = vec![0.0; v.terms.len() * resolution];
                 for (t, term) in v.terms.iter().enumerate() {
@@ -961,15 +1245,107 @@ fn compile(
         outputs: compiled_outputs,
         max_resolution,
         max_output_terms: outputs.iter().map(|v| v.terms.len()).max().unwrap_or(0),
+        max_input_terms: inputs.iter().map(|v| v.terms.len()).max().unwrap_or(0),
+        constants: outputs
+            .iter()
+            .map(|v| {
+                v.terms
+                    .iter()
+                    .map(|t| match t.term {
+                        Term::Constant { value } => Some(value),
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .collect(),
     })
 }
 
-fn compile_node(e: &Expression, inputs: &[InputVariable], outputs: &[OutputVariable], offsets: &[usize]) -> Node {
+/// The membership indices a rule's antecedent folds, if it is a plain conjunction.
+fn conjunction_members(node: &Node) -> Option<&[usize]> {
+    match node {
+        Node::Membership(k) => Some(std::slice::from_ref(k)),
+        Node::Conjunction(ks) => Some(ks),
+        _ => None,
+    }
+}
+
+fn sparse_index(
+    rules: &[CompiledRule],
+    first: usize,
+    activation: Activation,
+    conjunction: TNorm,
+    inputs: &[InputVariable],
+    offsets: &[usize],
+) -> Option<SparseIndex> {
+    // BoundedDifference has T(0, x) = x - 1 > 0 for heights above 1: no skipping there
+    if activation != Activation::General
+        || conjunction == TNorm::BoundedDifference
+        || rules.is_empty()
+    {
+        return None;
+    }
+    let members: Vec<&[usize]> = rules
+        .iter()
+        .map(|r| conjunction_members(&r.node))
+        .collect::<Option<_>>()?;
+    let var_of = |k: usize| offsets.iter().rposition(|&o| o <= k).unwrap_or(0);
+    // inputs every rule tests, most terms first (the most selective pivots)
+    let mut common: Vec<usize> = (0..inputs.len())
+        .filter(|&v| {
+            !inputs[v].terms.is_empty() && members.iter().all(|m| m.iter().any(|&k| var_of(k) == v))
+        })
+        .collect();
+    if common.is_empty() {
+        return None;
+    }
+    common.sort_by_key(|&v| std::cmp::Reverse(inputs[v].terms.len()));
+    common.truncate(2);
+    let pivots: Vec<(usize, usize)> = common
+        .iter()
+        .map(|&v| (offsets[v], inputs[v].terms.len()))
+        .collect();
+    let buckets = pivots.iter().map(|p| p.1).product::<usize>();
+    let mut lists: Vec<Vec<u32>> = vec![Vec::new(); buckets];
+    for (r, m) in members.iter().enumerate() {
+        let mut key = 0;
+        for &(offset, n) in &pivots {
+            let k = *m.iter().find(|&&k| k >= offset && k < offset + n)?;
+            key = key * n + (k - offset);
+        }
+        lists[key].push(u32::try_from(first + r).ok()?);
+    }
+    let mut starts = Vec::with_capacity(buckets + 1);
+    let mut flat = Vec::with_capacity(rules.len());
+    for l in lists {
+        starts.push(u32::try_from(flat.len()).ok()?);
+        flat.extend(l);
+    }
+    starts.push(u32::try_from(flat.len()).ok()?);
+    let members = members.iter().map(|m| m.to_vec()).collect();
+    Some(SparseIndex {
+        pivots,
+        members,
+        starts,
+        rules: flat,
+    })
+}
+
+fn compile_node(
+    e: &Expression,
+    inputs: &[InputVariable],
+    outputs: &[OutputVariable],
+    offsets: &[usize],
+) -> Node {
     match e {
         Expression::Proposition(p) => {
             let (enabled, source) = match (p.variable, p.term) {
-                (VariableRef::Input(i), Some(t)) => (inputs[i].enabled, Source::Membership(offsets[i] + t)),
-                (VariableRef::Output(o), Some(t)) => (outputs[o].enabled, Source::Output { output: o, term: t }),
+                (VariableRef::Input(i), Some(t)) => {
+                    (inputs[i].enabled, Source::Membership(offsets[i] + t))
+                }
+                (VariableRef::Output(o), Some(t)) => {
+                    (outputs[o].enabled, Source::Output { output: o, term: t })
+                }
                 (VariableRef::Input(i), None) => (inputs[i].enabled, Source::Any),
                 (VariableRef::Output(o), None) => (outputs[o].enabled, Source::Any),
             };
@@ -978,7 +1354,10 @@ fn compile_node(e: &Expression, inputs: &[InputVariable], outputs: &[OutputVaria
             }
             match source {
                 Source::Membership(k) if p.hedges.is_empty() => Node::Membership(k),
-                source => Node::Hedged { source, hedges: p.hedges.clone() },
+                source => Node::Hedged {
+                    source,
+                    hedges: p.hedges.clone(),
+                },
             }
         }
         Expression::And(a, b) => {
@@ -997,5 +1376,70 @@ fn compile_node(e: &Expression, inputs: &[InputVariable], outputs: &[OutputVaria
             Box::new(compile_node(a, inputs, outputs, offsets)),
             Box::new(compile_node(b, inputs, outputs, offsets)),
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::examples::{mamdani_5x5x5, paper_servo_controller};
+
+    fn without_index(e: &Engine) -> Engine {
+        let mut plain = e.clone();
+        for b in &mut plain.compiled.blocks {
+            b.sparse = None;
+        }
+        plain
+    }
+
+    #[test]
+    fn sparse_rule_index_matches_the_full_scan() {
+        for e in [
+            paper_servo_controller().unwrap(),
+            mamdani_5x5x5(100).unwrap(),
+        ] {
+            assert!(e.compiled.blocks[0].sparse.is_some());
+            let plain = without_index(&e);
+            let (mut s1, mut s2) = (e.state(), plain.state());
+            let d = e.inputs().len();
+            for i in 0..500 {
+                let x: Vec<f64> = (0..d)
+                    .map(|k| {
+                        let v = &e.inputs()[k];
+                        let u = ((i as f64 + 0.5) * [0.618_034, 0.414_214, 0.732_051][k]).fract();
+                        v.minimum + u * (v.maximum - v.minimum)
+                    })
+                    .collect();
+                let a = e.evaluate(&x, &mut s1).unwrap();
+                let b = plain.evaluate(&x, &mut s2).unwrap();
+                assert_eq!(a.outputs, b.outputs, "{x:?}");
+                assert_eq!(a.rule_activations, b.rule_activations);
+                assert_eq!(a.triggered, b.triggered);
+            }
+        }
+    }
+
+    #[test]
+    fn engine_is_sync_and_batches_agree_with_single_calls() {
+        fn assert_sync<T: Send + Sync>() {}
+        assert_sync::<Engine>();
+        let e = mamdani_5x5x5(100).unwrap();
+        let xs: Vec<f64> = (0..3000)
+            .map(|i| ((i as f64) * 0.618_034).fract() * 2.0 - 1.0)
+            .collect();
+        let mut out = vec![0.0; 1000];
+        e.evaluate_many(&xs, &mut out).unwrap();
+        for (row, o) in xs.chunks(3).zip(&out) {
+            assert_eq!(e.evaluate_once(row).unwrap()[0], *o);
+        }
+        assert!(matches!(
+            e.evaluate_many(&xs[..4], &mut out),
+            Err(Error::WrongWidth { .. })
+        ));
+        let mut bad = xs.clone();
+        bad[7] = f64::NAN;
+        assert!(
+            matches!(e.evaluate_many(&bad, &mut out), Err(Error::NanInput { ref variable }) if variable == "b")
+        );
     }
 }

@@ -36,7 +36,9 @@ pub enum Error {
         known: String,
     },
     /// A rule names a term its variable does not have.
-    #[error("unknown term '{term}' of variable '{variable}' in {context}; '{variable}' has: {known}")]
+    #[error(
+        "unknown term '{term}' of variable '{variable}' in {context}; '{variable}' has: {known}"
+    )]
     UnknownTerm {
         /// The variable whose term was asked for.
         variable: String,

@@ -140,8 +140,17 @@ pub fn paper_servo_controller() -> Result<Engine, Error> {
     for (k, l) in labels.iter().enumerate() {
         correction = correction.term(*l, Term::constant(-40.0 + k as f64 * 80.0 / 6.0));
     }
-    let engine = biofam("paper_servo", error, velocity, correction, &PAPER_TABLE_2, TNorm::Minimum)?;
-    Ok(engine.with_description("Perez-Garcia et al. servo controller: BIOFAM of Table 2, centre-of-average"))
+    let engine = biofam(
+        "paper_servo",
+        error,
+        velocity,
+        correction,
+        &PAPER_TABLE_2,
+        TNorm::Minimum,
+    )?;
+    Ok(engine.with_description(
+        "Perez-Garcia et al. servo controller: BIOFAM of Table 2, centre-of-average",
+    ))
 }
 
 /// A 5×5×5 Mamdani engine (three inputs of five triangles, 125 rules, centroid at `resolution`):
@@ -156,7 +165,8 @@ pub fn mamdani_5x5x5(resolution: usize) -> Result<Engine, Error> {
         }
         v
     };
-    let mut out = OutputVariable::new("y", -1.0, 1.0).defuzzifier(crate::Defuzzifier::Centroid { resolution });
+    let mut out = OutputVariable::new("y", -1.0, 1.0)
+        .defuzzifier(crate::Defuzzifier::Centroid { resolution });
     for (k, l) in labels.iter().enumerate() {
         let c = -1.0 + k as f64 * 0.5;
         out = out.term(*l, Term::triangle(c - 0.5, c, c + 0.5));
@@ -168,12 +178,20 @@ pub fn mamdani_5x5x5(resolution: usize) -> Result<Engine, Error> {
                 let k = ((a + b + c) as f64 / 3.0).round() as usize;
                 block.rules.push(format!(
                     "if a is {} and b is {} and c is {} then y is {}",
-                    labels[a], labels[b], labels[c], labels[k.min(4)]
+                    labels[a],
+                    labels[b],
+                    labels[c],
+                    labels[k.min(4)]
                 ));
             }
         }
     }
-    Engine::new("mamdani_5x5x5", vec![var("a"), var("b"), var("c")], vec![out], vec![block])
+    Engine::new(
+        "mamdani_5x5x5",
+        vec![var("a"), var("b"), var("c")],
+        vec![out],
+        vec![block],
+    )
 }
 
 #[cfg(test)]
@@ -185,12 +203,31 @@ mod tests {
         let c = paper_servo_controller().unwrap();
         assert_eq!(c.rule_count(), 28);
         // at term centres exactly one rule fires and the output is that cell's singleton
-        let centres = [-160.0, -320.0 / 3.0, -160.0 / 3.0, 0.0, 160.0 / 3.0, 320.0 / 3.0, 160.0];
-        let singleton = |l: &str| -40.0 + ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"].iter().position(|x| *x == l).unwrap() as f64 * 80.0 / 6.0;
+        let centres = [
+            -160.0,
+            -320.0 / 3.0,
+            -160.0 / 3.0,
+            0.0,
+            160.0 / 3.0,
+            320.0 / 3.0,
+            160.0,
+        ];
+        let singleton = |l: &str| {
+            -40.0
+                + ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"]
+                    .iter()
+                    .position(|x| *x == l)
+                    .unwrap() as f64
+                    * 80.0
+                    / 6.0
+        };
         for (i, e) in centres.iter().enumerate() {
             for (j, v) in [0.0, 10.0, 20.0, 30.0].iter().enumerate() {
                 let u = c.evaluate_once(&[*e, *v]).unwrap()[0];
-                assert!((u - singleton(PAPER_TABLE_2[i][j])).abs() < 1e-9, "{e} {v} -> {u}");
+                assert!(
+                    (u - singleton(PAPER_TABLE_2[i][j])).abs() < 1e-9,
+                    "{e} {v} -> {u}"
+                );
             }
         }
         // odd symmetry of the table
@@ -198,7 +235,10 @@ mod tests {
         let b = c.evaluate_once(&[37.0, 13.0]).unwrap()[0];
         assert!((a + b).abs() < 1e-9);
         // saturation beyond the range
-        assert_eq!(c.evaluate_once(&[-500.0, 100.0]).unwrap(), c.evaluate_once(&[-160.0, 30.0]).unwrap());
+        assert_eq!(
+            c.evaluate_once(&[-500.0, 100.0]).unwrap(),
+            c.evaluate_once(&[-160.0, 30.0]).unwrap()
+        );
     }
 
     #[test]
@@ -206,7 +246,15 @@ mod tests {
         let r = InputVariable::new("r", 0.0, 1.0).term("A", Term::triangle(0.0, 0.0, 1.0));
         let c = InputVariable::new("c", 0.0, 1.0).term("B", Term::triangle(0.0, 0.0, 1.0));
         let o = OutputVariable::new("o", 0.0, 1.0).term("X", Term::triangle(0.0, 0.5, 1.0));
-        let e = biofam("t", r.clone(), c.clone(), o.clone(), &[["X", "X"]], TNorm::Minimum).unwrap_err();
+        let e = biofam(
+            "t",
+            r.clone(),
+            c.clone(),
+            o.clone(),
+            &[["X", "X"]],
+            TNorm::Minimum,
+        )
+        .unwrap_err();
         assert!(matches!(e, Error::WrongWidth { .. }));
         let e = biofam("t", r, c, o, &[["Y"]], TNorm::Minimum).unwrap_err();
         assert!(matches!(e, Error::UnknownTerm { .. }), "{e}");

@@ -22,7 +22,9 @@ use crate::formula::Formula;
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{Expression, VariableRef};
 use crate::term::Term;
-use crate::variable::{Activation, Defuzzifier, InputVariable, OutputVariable, RuleBlock, WeightedKind};
+use crate::variable::{
+    Activation, Defuzzifier, InputVariable, OutputVariable, RuleBlock, WeightedKind,
+};
 use crate::Error;
 
 fn tnorm_name(t: Option<TNorm>) -> String {
@@ -65,7 +67,12 @@ fn parse_snorm(s: &str) -> Option<Option<SNorm>> {
 
 /// `(MATLAB name, parameters in MATLAB order)` of a term.
 fn term_to_fis(t: &Term) -> (&'static str, String) {
-    let nums = |v: &[f64]| v.iter().map(|x| format_number(*x)).collect::<Vec<_>>().join(" ");
+    let nums = |v: &[f64]| {
+        v.iter()
+            .map(|x| format_number(*x))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     let h = |height: f64, mut v: Vec<f64>| {
         if height != 1.0 {
             v.push(height);
@@ -73,32 +80,82 @@ fn term_to_fis(t: &Term) -> (&'static str, String) {
         nums(&v)
     };
     match t {
-        Term::Triangle { left, top, right, height } => ("trimf", h(*height, vec![*left, *top, *right])),
+        Term::Triangle {
+            left,
+            top,
+            right,
+            height,
+        } => ("trimf", h(*height, vec![*left, *top, *right])),
         Term::Trapezoid { a, b, c, d, height } => ("trapmf", h(*height, vec![*a, *b, *c, *d])),
         Term::PiShape { a, b, c, d, height } => ("pimf", h(*height, vec![*a, *b, *c, *d])),
-        Term::Gaussian { mean, sigma, height } => ("gaussmf", h(*height, vec![*sigma, *mean])),
-        Term::GaussianProduct { mean_a, sigma_a, mean_b, sigma_b, height } => {
-            ("gauss2mf", h(*height, vec![*sigma_a, *mean_a, *sigma_b, *mean_b]))
-        }
-        Term::Bell { center, width, slope, height } => ("gbellmf", h(*height, vec![*width, *slope, *center])),
-        Term::Sigmoid { inflection, slope, height } => ("sigmf", h(*height, vec![*slope, *inflection])),
-        Term::SigmoidDifference { left, rising, falling, right, height } => {
-            ("dsigmf", h(*height, vec![*rising, *left, *falling, *right]))
-        }
-        Term::SigmoidProduct { left, rising, falling, right, height } => {
-            ("psigmf", h(*height, vec![*rising, *left, *falling, *right]))
-        }
+        Term::Gaussian {
+            mean,
+            sigma,
+            height,
+        } => ("gaussmf", h(*height, vec![*sigma, *mean])),
+        Term::GaussianProduct {
+            mean_a,
+            sigma_a,
+            mean_b,
+            sigma_b,
+            height,
+        } => (
+            "gauss2mf",
+            h(*height, vec![*sigma_a, *mean_a, *sigma_b, *mean_b]),
+        ),
+        Term::Bell {
+            center,
+            width,
+            slope,
+            height,
+        } => ("gbellmf", h(*height, vec![*width, *slope, *center])),
+        Term::Sigmoid {
+            inflection,
+            slope,
+            height,
+        } => ("sigmf", h(*height, vec![*slope, *inflection])),
+        Term::SigmoidDifference {
+            left,
+            rising,
+            falling,
+            right,
+            height,
+        } => ("dsigmf", h(*height, vec![*rising, *left, *falling, *right])),
+        Term::SigmoidProduct {
+            left,
+            rising,
+            falling,
+            right,
+            height,
+        } => ("psigmf", h(*height, vec![*rising, *left, *falling, *right])),
         Term::SShape { start, end, height } => ("smf", h(*height, vec![*start, *end])),
         Term::ZShape { start, end, height } => ("zmf", h(*height, vec![*start, *end])),
         Term::Rectangle { start, end, height } => ("rectmf", h(*height, vec![*start, *end])),
-        Term::Cosine { center, width, height } => ("cosinemf", h(*height, vec![*center, *width])),
-        Term::Spike { center, width, height } => ("spikemf", h(*height, vec![*center, *width])),
-        Term::Concave { inflection, end, height } => ("concavemf", h(*height, vec![*inflection, *end])),
+        Term::Cosine {
+            center,
+            width,
+            height,
+        } => ("cosinemf", h(*height, vec![*center, *width])),
+        Term::Spike {
+            center,
+            width,
+            height,
+        } => ("spikemf", h(*height, vec![*center, *width])),
+        Term::Concave {
+            inflection,
+            end,
+            height,
+        } => ("concavemf", h(*height, vec![*inflection, *end])),
         Term::Ramp { start, end, height } => ("rampmf", h(*height, vec![*start, *end])),
-        Term::Binary { start, direction, height } => ("binarymf", h(*height, vec![*start, *direction])),
-        Term::Discrete { points, height } => {
-            ("discretemf", h(*height, points.iter().flat_map(|&(x, y)| [x, y]).collect()))
-        }
+        Term::Binary {
+            start,
+            direction,
+            height,
+        } => ("binarymf", h(*height, vec![*start, *direction])),
+        Term::Discrete { points, height } => (
+            "discretemf",
+            h(*height, points.iter().flat_map(|&(x, y)| [x, y]).collect()),
+        ),
         Term::Constant { value } => ("constant", nums(&[*value])),
         Term::Linear { coefficients } => ("linear", nums(coefficients)),
         Term::Function(f) => ("function", f.text().to_string()),
@@ -109,7 +166,10 @@ fn term_to_fis(t: &Term) -> (&'static str, String) {
 fn term_from_fis(kind: &str, p: &[f64]) -> Result<Term, String> {
     let reorder = |order: &[usize], n: usize| -> Result<Vec<f64>, String> {
         if p.len() != n && p.len() != n + 1 {
-            return Err(format!("{kind} takes {n} parameters (plus an optional height), got {}", p.len()));
+            return Err(format!(
+                "{kind} takes {n} parameters (plus an optional height), got {}",
+                p.len()
+            ));
         }
         let mut v: Vec<f64> = order.iter().map(|&i| p[i]).collect();
         if p.len() == n + 1 {
@@ -168,12 +228,18 @@ impl Engine {
         use std::fmt::Write;
         let blocks = self.rule_blocks();
         if blocks.len() > 1 {
-            return Err(not_fis(format!("the engine has {} rule blocks; .fis holds one", blocks.len())));
+            return Err(not_fis(format!(
+                "the engine has {} rule blocks; .fis holds one",
+                blocks.len()
+            )));
         }
         let empty = RuleBlock::new("");
         let block = blocks.first().unwrap_or(&empty);
         if block.activation != Activation::General {
-            return Err(not_fis(format!("activation {} (only General)", block.activation.name())));
+            return Err(not_fis(format!(
+                "activation {} (only General)",
+                block.activation.name()
+            )));
         }
         let outputs = self.outputs();
         let first = outputs.first();
@@ -181,16 +247,27 @@ impl Engine {
         let aggregation = first.and_then(|o| o.aggregation);
         for o in outputs {
             if o.defuzzifier != defuzzifier {
-                return Err(not_fis(format!("output '{}' has a different defuzzifier than the first output", o.name)));
+                return Err(not_fis(format!(
+                    "output '{}' has a different defuzzifier than the first output",
+                    o.name
+                )));
             }
             if o.aggregation != aggregation {
-                return Err(not_fis(format!("output '{}' has a different aggregation than the first output", o.name)));
+                return Err(not_fis(format!(
+                    "output '{}' has a different aggregation than the first output",
+                    o.name
+                )));
             }
         }
-        let sugeno = matches!(defuzzifier, Some(Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_)));
+        let sugeno = matches!(
+            defuzzifier,
+            Some(Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_))
+        );
         if let Some(Defuzzifier::WeightedAverage(k) | Defuzzifier::WeightedSum(k)) = defuzzifier {
             if k == WeightedKind::Tsukamoto {
-                return Err(not_fis("a Tsukamoto weighted defuzzifier (use Automatic or TakagiSugeno)"));
+                return Err(not_fis(
+                    "a Tsukamoto weighted defuzzifier (use Automatic or TakagiSugeno)",
+                ));
             }
         }
         let mut s = String::new();
@@ -205,7 +282,11 @@ impl Engine {
         let _ = writeln!(s, "OrMethod='{}'", snorm_name(block.disjunction));
         let _ = writeln!(s, "ImpMethod='{}'", tnorm_name(block.implication));
         let _ = writeln!(s, "AggMethod='{}'", snorm_name(aggregation));
-        let _ = writeln!(s, "DefuzzMethod='{}'", defuzzifier.as_ref().map_or("none", defuzzifier_name));
+        let _ = writeln!(
+            s,
+            "DefuzzMethod='{}'",
+            defuzzifier.as_ref().map_or("none", defuzzifier_name)
+        );
         if let Some(r) = defuzzifier.and_then(|d| d.resolution()) {
             if r != 100 {
                 let _ = writeln!(s, "Resolution={r}");
@@ -214,7 +295,12 @@ impl Engine {
         for (k, v) in self.inputs().iter().enumerate() {
             let _ = writeln!(s, "\n[Input{}]", k + 1);
             let _ = writeln!(s, "Name='{}'", v.name);
-            let _ = writeln!(s, "Range=[{} {}]", format_number(v.minimum), format_number(v.maximum));
+            let _ = writeln!(
+                s,
+                "Range=[{} {}]",
+                format_number(v.minimum),
+                format_number(v.maximum)
+            );
             if v.lock_range {
                 let _ = writeln!(s, "LockRange=1");
             }
@@ -230,7 +316,12 @@ impl Engine {
         for (k, v) in outputs.iter().enumerate() {
             let _ = writeln!(s, "\n[Output{}]", k + 1);
             let _ = writeln!(s, "Name='{}'", v.name);
-            let _ = writeln!(s, "Range=[{} {}]", format_number(v.minimum), format_number(v.maximum));
+            let _ = writeln!(
+                s,
+                "Range=[{} {}]",
+                format_number(v.minimum),
+                format_number(v.maximum)
+            );
             if v.lock_range {
                 let _ = writeln!(s, "LockRange=1");
             }
@@ -254,7 +345,11 @@ impl Engine {
             let mut ins = vec![0i64; self.inputs().len()];
             let mut connective = 1;
             let mut props = Vec::new();
-            fn flatten<'a>(e: &'a Expression, op: &mut Option<bool>, out: &mut Vec<&'a crate::rule::Proposition>) -> bool {
+            fn flatten<'a>(
+                e: &'a Expression,
+                op: &mut Option<bool>,
+                out: &mut Vec<&'a crate::rule::Proposition>,
+            ) -> bool {
                 match e {
                     Expression::Proposition(p) => {
                         out.push(p);
@@ -262,7 +357,9 @@ impl Engine {
                     }
                     Expression::And(a, b) | Expression::Or(a, b) => {
                         let is_and = matches!(e, Expression::And(..));
-                        if op.is_some_and(|o| o != is_and) || matches!(**b, Expression::And(..) | Expression::Or(..)) {
+                        if op.is_some_and(|o| o != is_and)
+                            || matches!(**b, Expression::And(..) | Expression::Or(..))
+                        {
                             return false;
                         }
                         *op = Some(is_and);
@@ -272,7 +369,9 @@ impl Engine {
             }
             let mut op = None;
             if !flatten(&rule.antecedent, &mut op, &mut props) {
-                return Err(not_fis(format!("rule '{text}' mixes 'and' and 'or' or uses parentheses")));
+                return Err(not_fis(format!(
+                    "rule '{text}' mixes 'and' and 'or' or uses parentheses"
+                )));
             }
             if op == Some(false) {
                 connective = 2;
@@ -285,25 +384,49 @@ impl Engine {
                     ([], Some(t)) => (false, t as i64 + 1),
                     ([Hedge::Not], Some(t)) => (true, t as i64 + 1),
                     ([Hedge::Any], None) => (false, 0),
-                    _ => return Err(not_fis(format!("rule '{text}' uses a hedge other than 'not'"))),
+                    _ => {
+                        return Err(not_fis(format!(
+                            "rule '{text}' uses a hedge other than 'not'"
+                        )))
+                    }
                 };
                 if ins[i] != 0 {
-                    return Err(not_fis(format!("rule '{text}' mentions input '{}' twice", self.inputs()[i].name)));
+                    return Err(not_fis(format!(
+                        "rule '{text}' mentions input '{}' twice",
+                        self.inputs()[i].name
+                    )));
                 }
                 ins[i] = if negated { -index } else { index };
             }
             let mut outs = vec![0i64; outputs.len()];
             for c in &rule.consequent {
                 if !c.hedges.is_empty() {
-                    return Err(not_fis(format!("rule '{text}' has a hedge in its consequent")));
+                    return Err(not_fis(format!(
+                        "rule '{text}' has a hedge in its consequent"
+                    )));
                 }
                 if outs[c.output] != 0 {
-                    return Err(not_fis(format!("rule '{text}' concludes output '{}' twice", outputs[c.output].name)));
+                    return Err(not_fis(format!(
+                        "rule '{text}' concludes output '{}' twice",
+                        outputs[c.output].name
+                    )));
                 }
                 outs[c.output] = c.term as i64 + 1;
             }
-            let join = |v: &[i64]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(" ");
-            let _ = writeln!(s, "{}, {} ({}) : {}", join(&ins), join(&outs), format_number(rule.weight), connective);
+            let join = |v: &[i64]| {
+                v.iter()
+                    .map(|x| x.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            };
+            let _ = writeln!(
+                s,
+                "{}, {} ({}) : {}",
+                join(&ins),
+                join(&outs),
+                format_number(rule.weight),
+                connective
+            );
         }
         Ok(s)
     }
@@ -362,17 +485,27 @@ impl Engine {
                     "[System]" => Section::System,
                     "[Rules]" => Section::Rules,
                     s if s.starts_with("[Input") && s.ends_with(']') => {
-                        let k: usize = s[6..s.len() - 1].parse().map_err(|_| err(1, format!("bad section '{s}'")))?;
+                        let k: usize = s[6..s.len() - 1]
+                            .parse()
+                            .map_err(|_| err(1, format!("bad section '{s}'")))?;
                         if k != inputs.len() + 1 {
-                            return Err(err(1, format!("expected [Input{}], found {s}", inputs.len() + 1)));
+                            return Err(err(
+                                1,
+                                format!("expected [Input{}], found {s}", inputs.len() + 1),
+                            ));
                         }
                         inputs.push(InputVariable::new(format!("input{k}"), 0.0, 1.0));
                         Section::Input(k - 1)
                     }
                     s if s.starts_with("[Output") && s.ends_with(']') => {
-                        let k: usize = s[7..s.len() - 1].parse().map_err(|_| err(1, format!("bad section '{s}'")))?;
+                        let k: usize = s[7..s.len() - 1]
+                            .parse()
+                            .map_err(|_| err(1, format!("bad section '{s}'")))?;
                         if k != outputs.len() + 1 {
-                            return Err(err(1, format!("expected [Output{}], found {s}", outputs.len() + 1)));
+                            return Err(err(
+                                1,
+                                format!("expected [Output{}], found {s}", outputs.len() + 1),
+                            ));
                         }
                         outputs.push(OutputVariable::new(format!("output{k}"), 0.0, 1.0));
                         Section::Output(k - 1)
@@ -392,14 +525,19 @@ impl Engine {
             let raw_value = line[eq + 1..].trim();
             let vcol = eq + 2 + (line[eq + 1..].len() - line[eq + 1..].trim_start().len());
             let value = raw_value.trim_matches('\'');
-            let int = |v: &str| v.parse::<i64>().map_err(|_| err(vcol, format!("{key} must be an integer, got '{v}'")));
+            let int = |v: &str| {
+                v.parse::<i64>()
+                    .map_err(|_| err(vcol, format!("{key} must be an integer, got '{v}'")))
+            };
             let flag = |v: &str| -> Result<bool, Error> { Ok(int(v)? != 0) };
             let numbers = |v: &str| -> Result<Vec<f64>, Error> {
                 let inner = v.trim().trim_start_matches('[').trim_end_matches(']');
                 inner
                     .split(|c: char| c.is_whitespace() || c == ',')
                     .filter(|w| !w.is_empty())
-                    .map(|w| parse_number(w).ok_or_else(|| err(vcol, format!("'{w}' is not a number"))))
+                    .map(|w| {
+                        parse_number(w).ok_or_else(|| err(vcol, format!("'{w}' is not a number")))
+                    })
                     .collect()
             };
             match section {
@@ -409,10 +547,22 @@ impl Engine {
                     "Name" => sys.name = value.to_string(),
                     "Type" => sys.kind = value.to_ascii_lowercase(),
                     "Version" | "NumInputs" | "NumOutputs" | "NumRules" => {}
-                    "AndMethod" => sys.and = parse_tnorm(value).ok_or_else(|| err(vcol, format!("unknown AndMethod '{value}'")))?,
-                    "OrMethod" => sys.or = parse_snorm(value).ok_or_else(|| err(vcol, format!("unknown OrMethod '{value}'")))?,
-                    "ImpMethod" => sys.imp = parse_tnorm(value).ok_or_else(|| err(vcol, format!("unknown ImpMethod '{value}'")))?,
-                    "AggMethod" => sys.agg = parse_snorm(value).ok_or_else(|| err(vcol, format!("unknown AggMethod '{value}'")))?,
+                    "AndMethod" => {
+                        sys.and = parse_tnorm(value)
+                            .ok_or_else(|| err(vcol, format!("unknown AndMethod '{value}'")))?
+                    }
+                    "OrMethod" => {
+                        sys.or = parse_snorm(value)
+                            .ok_or_else(|| err(vcol, format!("unknown OrMethod '{value}'")))?
+                    }
+                    "ImpMethod" => {
+                        sys.imp = parse_tnorm(value)
+                            .ok_or_else(|| err(vcol, format!("unknown ImpMethod '{value}'")))?
+                    }
+                    "AggMethod" => {
+                        sys.agg = parse_snorm(value)
+                            .ok_or_else(|| err(vcol, format!("unknown AggMethod '{value}'")))?
+                    }
                     "DefuzzMethod" => sys.defuzz = value.to_string(),
                     "Resolution" => {
                         sys.resolution = usize::try_from(int(value)?)
@@ -432,17 +582,32 @@ impl Engine {
                     }
                     let (name, range, lock, enabled, terms) = if is_input {
                         let v = &mut inputs[k];
-                        (&mut v.name, (&mut v.minimum, &mut v.maximum), &mut v.lock_range, &mut v.enabled, &mut v.terms)
+                        (
+                            &mut v.name,
+                            (&mut v.minimum, &mut v.maximum),
+                            &mut v.lock_range,
+                            &mut v.enabled,
+                            &mut v.terms,
+                        )
                     } else {
                         let v = &mut outputs[k];
-                        (&mut v.name, (&mut v.minimum, &mut v.maximum), &mut v.lock_range, &mut v.enabled, &mut v.terms)
+                        (
+                            &mut v.name,
+                            (&mut v.minimum, &mut v.maximum),
+                            &mut v.lock_range,
+                            &mut v.enabled,
+                            &mut v.terms,
+                        )
                     };
                     match key {
                         "Name" => *name = value.to_string(),
                         "Range" => {
                             let r = numbers(raw_value)?;
                             if r.len() != 2 {
-                                return Err(err(vcol, format!("Range needs two numbers, got {}", r.len())));
+                                return Err(err(
+                                    vcol,
+                                    format!("Range needs two numbers, got {}", r.len()),
+                                ));
                             }
                             (*range.0, *range.1) = (r[0], r[1]);
                         }
@@ -450,26 +615,35 @@ impl Engine {
                         "Enabled" => *enabled = flag(value)?,
                         "NumMFs" => {}
                         "Default" => {
-                            outputs[k].default_value =
-                                parse_number(value).ok_or_else(|| err(vcol, format!("'{value}' is not a number")))?
+                            outputs[k].default_value = parse_number(value)
+                                .ok_or_else(|| err(vcol, format!("'{value}' is not a number")))?
                         }
                         "LockPrevious" => outputs[k].lock_previous = flag(value)?,
                         _ => {
                             // MFk='name':'type',[params]
                             let parts: Vec<&str> = raw_value.splitn(2, ':').collect();
-                            let rest = parts.get(1).ok_or_else(|| err(vcol, "expected 'name':'type',[parameters]".into()))?;
-                            let (kind, params) = rest
-                                .split_once(',')
-                                .ok_or_else(|| err(vcol, "expected 'name':'type',[parameters]".into()))?;
+                            let rest = parts.get(1).ok_or_else(|| {
+                                err(vcol, "expected 'name':'type',[parameters]".into())
+                            })?;
+                            let (kind, params) = rest.split_once(',').ok_or_else(|| {
+                                err(vcol, "expected 'name':'type',[parameters]".into())
+                            })?;
                             let term_name = parts[0].trim().trim_matches('\'').to_string();
                             let kind = kind.trim().trim_matches('\'');
                             let term = if kind == "function" {
-                                let inner = params.trim().trim_start_matches('[').trim_end_matches(']');
-                                Term::Function(Formula::parse(inner).map_err(|e| err(vcol, e.to_string()))?)
+                                let inner =
+                                    params.trim().trim_start_matches('[').trim_end_matches(']');
+                                Term::Function(
+                                    Formula::parse(inner).map_err(|e| err(vcol, e.to_string()))?,
+                                )
                             } else {
-                                term_from_fis(kind, &numbers(params)?).map_err(|m| err(vcol, format!("term '{term_name}': {m}")))?
+                                term_from_fis(kind, &numbers(params)?)
+                                    .map_err(|m| err(vcol, format!("term '{term_name}': {m}")))?
                             };
-                            terms.push(crate::variable::NamedTerm { name: term_name, term });
+                            terms.push(crate::variable::NamedTerm {
+                                name: term_name,
+                                term,
+                            });
                         }
                     }
                 }
@@ -480,15 +654,38 @@ impl Engine {
             _ => Defuzzifier::WeightedAverage(k),
         };
         let defuzzifier = match sys.defuzz.as_str() {
-            "centroid" => Defuzzifier::Centroid { resolution: sys.resolution },
-            "bisector" => Defuzzifier::Bisector { resolution: sys.resolution },
-            "mom" => Defuzzifier::MeanOfMaximum { resolution: sys.resolution },
-            "lom" => Defuzzifier::LargestOfMaximum { resolution: sys.resolution },
-            "som" => Defuzzifier::SmallestOfMaximum { resolution: sys.resolution },
-            "wtaver" | "wtsum" => weighted(if sys.kind == "sugeno" { WeightedKind::TakagiSugeno } else { WeightedKind::Automatic }),
-            other => return Err(Error::parse(1, 1, format!("unknown DefuzzMethod '{other}'"))),
+            "centroid" => Defuzzifier::Centroid {
+                resolution: sys.resolution,
+            },
+            "bisector" => Defuzzifier::Bisector {
+                resolution: sys.resolution,
+            },
+            "mom" => Defuzzifier::MeanOfMaximum {
+                resolution: sys.resolution,
+            },
+            "lom" => Defuzzifier::LargestOfMaximum {
+                resolution: sys.resolution,
+            },
+            "som" => Defuzzifier::SmallestOfMaximum {
+                resolution: sys.resolution,
+            },
+            "wtaver" | "wtsum" => weighted(if sys.kind == "sugeno" {
+                WeightedKind::TakagiSugeno
+            } else {
+                WeightedKind::Automatic
+            }),
+            other => {
+                return Err(Error::parse(
+                    1,
+                    1,
+                    format!("unknown DefuzzMethod '{other}'"),
+                ))
+            }
         };
-        let sugeno = matches!(defuzzifier, Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_));
+        let sugeno = matches!(
+            defuzzifier,
+            Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_)
+        );
         for o in &mut outputs {
             o.defuzzifier = Some(defuzzifier);
             o.aggregation = if sugeno { None } else { sys.agg };
@@ -508,16 +705,30 @@ impl Engine {
 }
 
 /// `1 -2 0, 3 (0.5) : 1` -> rule text.
-fn fis_rule(n: usize, line: &str, inputs: &[InputVariable], outputs: &[OutputVariable]) -> Result<String, Error> {
+fn fis_rule(
+    n: usize,
+    line: &str,
+    inputs: &[InputVariable],
+    outputs: &[OutputVariable],
+) -> Result<String, Error> {
     let err = |m: String| Error::parse(n, 1, m);
-    let (lhs, rest) = line.split_once(',').ok_or_else(|| err("expected 'inputs, outputs (weight) : connective'".into()))?;
-    let (mid, conn) = rest.split_once(':').ok_or_else(|| err("expected ': 1' (and) or ': 2' (or) at the end".into()))?;
+    let (lhs, rest) = line
+        .split_once(',')
+        .ok_or_else(|| err("expected 'inputs, outputs (weight) : connective'".into()))?;
+    let (mid, conn) = rest
+        .split_once(':')
+        .ok_or_else(|| err("expected ': 1' (and) or ': 2' (or) at the end".into()))?;
     let (outs, weight) = match mid.split_once('(') {
         Some((o, w)) => (o, w.trim().trim_end_matches(')').trim()),
         None => (mid, "1"),
     };
     let ints = |s: &str| -> Result<Vec<i64>, Error> {
-        s.split_whitespace().map(|w| w.parse::<i64>().map_err(|_| err(format!("'{w}' is not a term index")))).collect()
+        s.split_whitespace()
+            .map(|w| {
+                w.parse::<i64>()
+                    .map_err(|_| err(format!("'{w}' is not a term index")))
+            })
+            .collect()
     };
     let ins = ints(lhs)?;
     let outs = ints(outs)?;
@@ -533,11 +744,18 @@ fn fis_rule(n: usize, line: &str, inputs: &[InputVariable], outputs: &[OutputVar
     let connective = match conn.trim() {
         "1" => "and",
         "2" => "or",
-        c => return Err(err(format!("connective must be 1 (and) or 2 (or), got '{c}'"))),
+        c => {
+            return Err(err(format!(
+                "connective must be 1 (and) or 2 (or), got '{c}'"
+            )))
+        }
     };
     let term = |terms: &[crate::variable::NamedTerm], var: &str, k: i64| -> Result<String, Error> {
         let idx = k.unsigned_abs() as usize;
-        terms.get(idx - 1).map(|t| t.name.clone()).ok_or_else(|| err(format!("'{var}' has no term {idx}")))
+        terms
+            .get(idx - 1)
+            .map(|t| t.name.clone())
+            .ok_or_else(|| err(format!("'{var}' has no term {idx}")))
     };
     let mut props = Vec::new();
     for (v, &k) in inputs.iter().zip(&ins) {
@@ -545,10 +763,17 @@ fn fis_rule(n: usize, line: &str, inputs: &[InputVariable], outputs: &[OutputVar
             continue;
         }
         let t = term(&v.terms, &v.name, k)?;
-        props.push(format!("{} is {}{}", v.name, if k < 0 { "not " } else { "" }, t));
+        props.push(format!(
+            "{} is {}{}",
+            v.name,
+            if k < 0 { "not " } else { "" },
+            t
+        ));
     }
     if props.is_empty() {
-        let v = inputs.first().ok_or_else(|| err("a rule needs an input".into()))?;
+        let v = inputs
+            .first()
+            .ok_or_else(|| err("a rule needs an input".into()))?;
         props.push(format!("{} is any", v.name));
     }
     let mut concl = Vec::new();
@@ -557,13 +782,23 @@ fn fis_rule(n: usize, line: &str, inputs: &[InputVariable], outputs: &[OutputVar
             continue;
         }
         let t = term(&v.terms, &v.name, k)?;
-        concl.push(format!("{} is {}{}", v.name, if k < 0 { "not " } else { "" }, t));
+        concl.push(format!(
+            "{} is {}{}",
+            v.name,
+            if k < 0 { "not " } else { "" },
+            t
+        ));
     }
     if concl.is_empty() {
         return Err(err("a rule needs at least one output".into()));
     }
-    let w = parse_number(weight).ok_or_else(|| err(format!("weight '{weight}' is not a number")))?;
-    let mut text = format!("if {} then {}", props.join(&format!(" {connective} ")), concl.join(" and "));
+    let w =
+        parse_number(weight).ok_or_else(|| err(format!("weight '{weight}' is not a number")))?;
+    let mut text = format!(
+        "if {} then {}",
+        props.join(&format!(" {connective} ")),
+        concl.join(" and ")
+    );
     if w != 1.0 {
         text.push_str(&format!(" with {}", format_number(w)));
     }
@@ -581,26 +816,41 @@ mod tests {
         let back = Engine::from_fis(&fis).unwrap();
         assert_eq!(back.to_fis().unwrap(), fis);
         for x in [[-150.0, 2.0], [-12.0, 3.0], [40.0, 25.0]] {
-            assert_eq!(e.evaluate_once(&x).unwrap(), back.evaluate_once(&x).unwrap());
+            assert_eq!(
+                e.evaluate_once(&x).unwrap(),
+                back.evaluate_once(&x).unwrap()
+            );
         }
         let m = crate::examples::mamdani_5x5x5(200).unwrap();
         let fis = m.to_fis().unwrap();
         assert!(fis.contains("Resolution=200"));
         let back = Engine::from_fis(&fis).unwrap();
         assert_eq!(back.to_fis().unwrap(), fis);
-        assert_eq!(m.evaluate_once(&[0.3, -0.2, 0.7]).unwrap(), back.evaluate_once(&[0.3, -0.2, 0.7]).unwrap());
+        assert_eq!(
+            m.evaluate_once(&[0.3, -0.2, 0.7]).unwrap(),
+            back.evaluate_once(&[0.3, -0.2, 0.7]).unwrap()
+        );
     }
 
     #[test]
     fn reads_matlab_tipper() {
         let text = "[System]\nName='tipper'\nType='mamdani'\nVersion=2.0\nNumInputs=2\nNumOutputs=1\nNumRules=3\nAndMethod='min'\nOrMethod='max'\nImpMethod='min'\nAggMethod='max'\nDefuzzMethod='centroid'\n\n[Input1]\nName='service'\nRange=[0 10]\nNumMFs=3\nMF1='poor':'gaussmf',[1.5 0]\nMF2='good':'gaussmf',[1.5 5]\nMF3='excellent':'gaussmf',[1.5 10]\n\n[Input2]\nName='food'\nRange=[0 10]\nNumMFs=2\nMF1='rancid':'trapmf',[0 0 1 3]\nMF2='delicious':'trapmf',[7 9 10 10]\n\n[Output1]\nName='tip'\nRange=[0 30]\nNumMFs=3\nMF1='cheap':'trimf',[0 5 10]\nMF2='average':'trimf',[10 15 20]\nMF3='generous':'trimf',[20 25 30]\n\n[Rules]\n1 1, 1 (1) : 2\n2 0, 2 (1) : 1\n3 2, 3 (1) : 2\n";
         let e = Engine::from_fis(text).unwrap();
-        assert_eq!(e.rule_blocks()[0].rules[0], "if service is poor or food is rancid then tip is cheap");
+        assert_eq!(
+            e.rule_blocks()[0].rules[0],
+            "if service is poor or food is rancid then tip is cheap"
+        );
         assert_eq!(e.inputs()[0].terms[1].term, Term::gaussian(5.0, 1.5));
         let bad = text.replace("[1.5 5]", "[1.5 x]");
-        assert_eq!(Engine::from_fis(&bad).unwrap_err().position().map(|p| p.0), Some(19));
+        assert_eq!(
+            Engine::from_fis(&bad).unwrap_err().position().map(|p| p.0),
+            Some(19)
+        );
         let bad = text.replace("2 0, 2 (1) : 1", "2 0, 7 (1) : 1");
-        assert_eq!(Engine::from_fis(&bad).unwrap_err().position().map(|p| p.0), Some(39));
+        assert_eq!(
+            Engine::from_fis(&bad).unwrap_err().position().map(|p| p.0),
+            Some(39)
+        );
     }
 
     #[test]

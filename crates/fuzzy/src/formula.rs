@@ -119,7 +119,9 @@ fn binary_function(name: &str) -> Option<fn(f64, f64) -> f64> {
     })
 }
 
-fn binary_operator(token: &str) -> Option<(u8, bool, fn(f64, f64) -> f64)> {
+type BinaryFn = fn(f64, f64) -> f64;
+
+fn binary_operator(token: &str) -> Option<(u8, bool, BinaryFn)> {
     // (precedence, right-associative, function)
     Some(match token {
         "^" | "**" => (90, true, f64::powf as fn(f64, f64) -> f64),

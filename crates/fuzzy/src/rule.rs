@@ -81,17 +81,26 @@ fn tokenize(text: &str) -> Vec<Token<'_>> {
         let boundary = c.is_whitespace() || c == '(' || c == ')';
         if boundary {
             if let Some(s) = start.take() {
-                out.push(Token { text: &text[s..i], column: s + 1 });
+                out.push(Token {
+                    text: &text[s..i],
+                    column: s + 1,
+                });
             }
             if c == '(' || c == ')' {
-                out.push(Token { text: &text[i..i + 1], column: i + 1 });
+                out.push(Token {
+                    text: &text[i..i + 1],
+                    column: i + 1,
+                });
             }
         } else if start.is_none() {
             start = Some(i);
         }
     }
     if let Some(s) = start {
-        out.push(Token { text: &text[s..], column: s + 1 });
+        out.push(Token {
+            text: &text[s..],
+            column: s + 1,
+        });
     }
     out
 }
@@ -110,10 +119,16 @@ impl<'a> Parser<'a, '_> {
         self.tokens.get(self.pos).map(|t| t.text)
     }
     fn column(&self) -> usize {
-        self.tokens.get(self.pos).map_or(self.end_column, |t| t.column)
+        self.tokens
+            .get(self.pos)
+            .map_or(self.end_column, |t| t.column)
     }
     fn error(&self, message: impl Into<String>) -> Error {
-        Error::parse(1, self.column(), format!("{} in rule '{}'", message.into(), self.text.trim()))
+        Error::parse(
+            1,
+            self.column(),
+            format!("{} in rule '{}'", message.into(), self.text.trim()),
+        )
     }
     fn next(&mut self) -> Option<&'a str> {
         let t = self.peek();
@@ -184,21 +199,37 @@ impl<'a> Parser<'a, '_> {
             self.pos += 1;
             hedges.push(h);
             if h == Hedge::Any {
-                return Ok(Expression::Proposition(Proposition { variable, hedges, term: None }));
+                return Ok(Expression::Proposition(Proposition {
+                    variable,
+                    hedges,
+                    term: None,
+                }));
             }
         }
         let (var_name, names): (&str, Vec<&str>) = match variable {
             VariableRef::Input(i) => (
                 &self.inputs[i].name,
-                self.inputs[i].terms.iter().map(|t| t.name.as_str()).collect(),
+                self.inputs[i]
+                    .terms
+                    .iter()
+                    .map(|t| t.name.as_str())
+                    .collect(),
             ),
             VariableRef::Output(i) => (
                 &self.outputs[i].name,
-                self.outputs[i].terms.iter().map(|t| t.name.as_str()).collect(),
+                self.outputs[i]
+                    .terms
+                    .iter()
+                    .map(|t| t.name.as_str())
+                    .collect(),
             ),
         };
         let term = self.term(var_name, &names)?;
-        Ok(Expression::Proposition(Proposition { variable, hedges, term: Some(term) }))
+        Ok(Expression::Proposition(Proposition {
+            variable,
+            hedges,
+            term: Some(term),
+        }))
     }
 
     fn expect_is(&mut self) -> Result<(), Error> {
@@ -237,7 +268,11 @@ impl<'a> Parser<'a, '_> {
                 return Err(self.error("expected an output variable"));
             };
             let Some(output) = self.outputs.iter().position(|v| v.name == name) else {
-                let known = self.outputs.iter().map(|v| v.name.as_str()).collect::<Vec<_>>();
+                let known = self
+                    .outputs
+                    .iter()
+                    .map(|v| v.name.as_str())
+                    .collect::<Vec<_>>();
                 return Err(Error::UnknownVariable {
                     name: name.to_string(),
                     context: format!(
@@ -254,9 +289,17 @@ impl<'a> Parser<'a, '_> {
                 self.pos += 1;
                 hedges.push(h);
             }
-            let names: Vec<&str> = self.outputs[output].terms.iter().map(|t| t.name.as_str()).collect();
+            let names: Vec<&str> = self.outputs[output]
+                .terms
+                .iter()
+                .map(|t| t.name.as_str())
+                .collect();
             let term = self.term(&self.outputs[output].name.clone(), &names)?;
-            out.push(Conclusion { output, hedges, term });
+            out.push(Conclusion {
+                output,
+                hedges,
+                term,
+            });
             if self.peek() == Some("and") {
                 self.pos += 1;
                 continue;
@@ -269,10 +312,21 @@ impl<'a> Parser<'a, '_> {
 impl Rule {
     /// Parses `text` against the engine's variables. Errors are [`Error::Parse`] (column within
     /// the rule, line 1), [`Error::UnknownVariable`] or [`Error::UnknownTerm`].
-    pub fn parse(text: &str, inputs: &[InputVariable], outputs: &[OutputVariable]) -> Result<Self, Error> {
+    pub fn parse(
+        text: &str,
+        inputs: &[InputVariable],
+        outputs: &[OutputVariable],
+    ) -> Result<Self, Error> {
         let tokens = tokenize(text);
         let end_column = text.find('#').unwrap_or(text.len()) + 1;
-        let mut p = Parser { tokens, pos: 0, end_column, text, inputs, outputs };
+        let mut p = Parser {
+            tokens,
+            pos: 0,
+            end_column,
+            text,
+            inputs,
+            outputs,
+        };
         if p.next() != Some("if") {
             p.pos = 0;
             return Err(p.error("a rule starts with 'if'"));
@@ -289,7 +343,9 @@ impl Rule {
         let mut weight = 1.0;
         if p.peek() == Some("with") {
             p.pos += 1;
-            let w = p.next().ok_or_else(|| p.error("expected the weight after 'with'"))?;
+            let w = p
+                .next()
+                .ok_or_else(|| p.error("expected the weight after 'with'"))?;
             weight = w.parse::<f64>().map_err(|_| {
                 p.pos -= 1;
                 p.error(format!("the weight '{w}' is not a number"))
@@ -302,7 +358,11 @@ impl Rule {
         if let Some(t) = p.peek() {
             return Err(p.error(format!("unexpected '{t}' after the rule")));
         }
-        Ok(Rule { antecedent, consequent, weight })
+        Ok(Rule {
+            antecedent,
+            consequent,
+            weight,
+        })
     }
 
     /// The rule as canonical text (parentheses only where needed), which parses back to `self`.
@@ -349,8 +409,15 @@ impl Rule {
             }
         }
         // an operand of `and` needs parentheses if it is an `or`, or a right-hand `and`
-        fn operand(e: &Expression, right: bool, i: &[InputVariable], o: &[OutputVariable], out: &mut String) {
-            let paren = matches!(e, Expression::Or(..)) || (right && matches!(e, Expression::And(..)));
+        fn operand(
+            e: &Expression,
+            right: bool,
+            i: &[InputVariable],
+            o: &[OutputVariable],
+            out: &mut String,
+        ) {
+            let paren =
+                matches!(e, Expression::Or(..)) || (right && matches!(e, Expression::And(..)));
             if paren {
                 out.push('(');
             }
@@ -429,17 +496,31 @@ mod tests {
             let back = r.to_text(&i, &o);
             assert_eq!(Rule::parse(&back, &i, &o).unwrap(), r, "{text} -> {back}");
         }
-        let r = Rule::parse("if Error is N or Error is Z and Velocity is ZE then Correction is NS", &i, &o).unwrap();
-        assert!(matches!(r.antecedent, Expression::Or(..)), "and binds tighter than or");
+        let r = Rule::parse(
+            "if Error is N or Error is Z and Velocity is ZE then Correction is NS",
+            &i,
+            &o,
+        )
+        .unwrap();
+        assert!(
+            matches!(r.antecedent, Expression::Or(..)),
+            "and binds tighter than or"
+        );
     }
 
     #[test]
     fn errors_name_the_culprit() {
         let (i, o) = vars();
         let e = Rule::parse("if Eror is N then Correction is NS", &i, &o).unwrap_err();
-        assert!(matches!(e, Error::UnknownVariable { ref name, .. } if name == "Eror"), "{e}");
+        assert!(
+            matches!(e, Error::UnknownVariable { ref name, .. } if name == "Eror"),
+            "{e}"
+        );
         let e = Rule::parse("if Error is Q then Correction is NS", &i, &o).unwrap_err();
-        assert!(matches!(e, Error::UnknownTerm { ref term, .. } if term == "Q"), "{e}");
+        assert!(
+            matches!(e, Error::UnknownTerm { ref term, .. } if term == "Q"),
+            "{e}"
+        );
         let e = Rule::parse("if Error N then Correction is NS", &i, &o).unwrap_err();
         assert_eq!(e.position(), Some((1, 10)));
         assert!(Rule::parse("Error is N then Correction is NS", &i, &o).is_err());

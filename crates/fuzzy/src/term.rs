@@ -301,7 +301,9 @@ impl Term {
     /// The term of one of the colour tracker's `f32` shapes.
     pub fn from_shape(shape: &Shape) -> Self {
         match shape {
-            Shape::Triangular(t) => Term::triangle(t.left().into(), t.peak().into(), t.right().into()),
+            Shape::Triangular(t) => {
+                Term::triangle(t.left().into(), t.peak().into(), t.right().into())
+            }
             Shape::Trapezoidal(t) => {
                 let (a, b, c, d) = t.corners();
                 Term::trapezoid(a.into(), b.into(), c.into(), d.into())
@@ -319,7 +321,12 @@ impl Term {
             v
         };
         match self {
-            Term::Triangle { left, top, right, height } => with_height(vec![*left, *top, *right], *height),
+            Term::Triangle {
+                left,
+                top,
+                right,
+                height,
+            } => with_height(vec![*left, *top, *right], *height),
             Term::Trapezoid { a, b, c, d, height } | Term::PiShape { a, b, c, d, height } => {
                 with_height(vec![*a, *b, *c, *d], *height)
             }
@@ -330,25 +337,63 @@ impl Term {
             Term::Discrete { points, height } => {
                 with_height(points.iter().flat_map(|&(x, y)| [x, y]).collect(), *height)
             }
-            Term::Bell { center, width, slope, height } => {
-                with_height(vec![*center, *width, *slope], *height)
+            Term::Bell {
+                center,
+                width,
+                slope,
+                height,
+            } => with_height(vec![*center, *width, *slope], *height),
+            Term::Cosine {
+                center,
+                width,
+                height,
             }
-            Term::Cosine { center, width, height } | Term::Spike { center, width, height } => {
-                with_height(vec![*center, *width], *height)
+            | Term::Spike {
+                center,
+                width,
+                height,
+            } => with_height(vec![*center, *width], *height),
+            Term::Gaussian {
+                mean,
+                sigma,
+                height,
+            } => with_height(vec![*mean, *sigma], *height),
+            Term::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+                height,
+            } => with_height(vec![*mean_a, *sigma_a, *mean_b, *sigma_b], *height),
+            Term::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+                height,
             }
-            Term::Gaussian { mean, sigma, height } => with_height(vec![*mean, *sigma], *height),
-            Term::GaussianProduct { mean_a, sigma_a, mean_b, sigma_b, height } => {
-                with_height(vec![*mean_a, *sigma_a, *mean_b, *sigma_b], *height)
-            }
-            Term::SigmoidDifference { left, rising, falling, right, height }
-            | Term::SigmoidProduct { left, rising, falling, right, height } => {
-                with_height(vec![*left, *rising, *falling, *right], *height)
-            }
-            Term::Binary { start, direction, height } => with_height(vec![*start, *direction], *height),
-            Term::Concave { inflection, end, height } => with_height(vec![*inflection, *end], *height),
-            Term::Sigmoid { inflection, slope, height } => {
-                with_height(vec![*inflection, *slope], *height)
-            }
+            | Term::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+                height,
+            } => with_height(vec![*left, *rising, *falling, *right], *height),
+            Term::Binary {
+                start,
+                direction,
+                height,
+            } => with_height(vec![*start, *direction], *height),
+            Term::Concave {
+                inflection,
+                end,
+                height,
+            } => with_height(vec![*inflection, *end], *height),
+            Term::Sigmoid {
+                inflection,
+                slope,
+                height,
+            } => with_height(vec![*inflection, *slope], *height),
             Term::Constant { value } => vec![*value],
             Term::Linear { coefficients } => coefficients.clone(),
             Term::Function(_) => Vec::new(),
@@ -367,11 +412,26 @@ impl Term {
             }
         };
         let t = match type_name {
-            "Triangle" => Term::Triangle { height: n(3)?, left: p[0], top: p[1], right: p[2] },
-            "Trapezoid" => Term::Trapezoid { height: n(4)?, a: p[0], b: p[1], c: p[2], d: p[3] },
-            "Rectangle" => Term::Rectangle { height: n(2)?, start: p[0], end: p[1] },
+            "Triangle" => Term::Triangle {
+                height: n(3)?,
+                left: p[0],
+                top: p[1],
+                right: p[2],
+            },
+            "Trapezoid" => Term::Trapezoid {
+                height: n(4)?,
+                a: p[0],
+                b: p[1],
+                c: p[2],
+                d: p[3],
+            },
+            "Rectangle" => Term::Rectangle {
+                height: n(2)?,
+                start: p[0],
+                end: p[1],
+            },
             "Discrete" => {
-                let (pairs, height) = if p.len() % 2 == 0 {
+                let (pairs, height) = if p.len().is_multiple_of(2) {
                     (p, 1.0)
                 } else {
                     (&p[..p.len() - 1], p[p.len() - 1])
@@ -385,9 +445,22 @@ impl Term {
                 }
                 Term::Discrete { points, height }
             }
-            "Bell" => Term::Bell { height: n(3)?, center: p[0], width: p[1], slope: p[2] },
-            "Cosine" => Term::Cosine { height: n(2)?, center: p[0], width: p[1] },
-            "Gaussian" => Term::Gaussian { height: n(2)?, mean: p[0], sigma: p[1] },
+            "Bell" => Term::Bell {
+                height: n(3)?,
+                center: p[0],
+                width: p[1],
+                slope: p[2],
+            },
+            "Cosine" => Term::Cosine {
+                height: n(2)?,
+                center: p[0],
+                width: p[1],
+            },
+            "Gaussian" => Term::Gaussian {
+                height: n(2)?,
+                mean: p[0],
+                sigma: p[1],
+            },
             "GaussianProduct" => Term::GaussianProduct {
                 height: n(4)?,
                 mean_a: p[0],
@@ -395,7 +468,13 @@ impl Term {
                 mean_b: p[2],
                 sigma_b: p[3],
             },
-            "PiShape" => Term::PiShape { height: n(4)?, a: p[0], b: p[1], c: p[2], d: p[3] },
+            "PiShape" => Term::PiShape {
+                height: n(4)?,
+                a: p[0],
+                b: p[1],
+                c: p[2],
+                d: p[3],
+            },
             "SigmoidDifference" => Term::SigmoidDifference {
                 height: n(4)?,
                 left: p[0],
@@ -410,20 +489,50 @@ impl Term {
                 falling: p[2],
                 right: p[3],
             },
-            "Spike" => Term::Spike { height: n(2)?, center: p[0], width: p[1] },
-            "Binary" => Term::Binary { height: n(2)?, start: p[0], direction: p[1] },
-            "Concave" => Term::Concave { height: n(2)?, inflection: p[0], end: p[1] },
-            "Ramp" => Term::Ramp { height: n(2)?, start: p[0], end: p[1] },
-            "Sigmoid" => Term::Sigmoid { height: n(2)?, inflection: p[0], slope: p[1] },
-            "SShape" => Term::SShape { height: n(2)?, start: p[0], end: p[1] },
-            "ZShape" => Term::ZShape { height: n(2)?, start: p[0], end: p[1] },
+            "Spike" => Term::Spike {
+                height: n(2)?,
+                center: p[0],
+                width: p[1],
+            },
+            "Binary" => Term::Binary {
+                height: n(2)?,
+                start: p[0],
+                direction: p[1],
+            },
+            "Concave" => Term::Concave {
+                height: n(2)?,
+                inflection: p[0],
+                end: p[1],
+            },
+            "Ramp" => Term::Ramp {
+                height: n(2)?,
+                start: p[0],
+                end: p[1],
+            },
+            "Sigmoid" => Term::Sigmoid {
+                height: n(2)?,
+                inflection: p[0],
+                slope: p[1],
+            },
+            "SShape" => Term::SShape {
+                height: n(2)?,
+                start: p[0],
+                end: p[1],
+            },
+            "ZShape" => Term::ZShape {
+                height: n(2)?,
+                start: p[0],
+                end: p[1],
+            },
             "Constant" => {
                 if p.len() != 1 {
                     return Err(format!("Constant takes 1 parameter, got {}", p.len()));
                 }
                 Term::Constant { value: p[0] }
             }
-            "Linear" => Term::Linear { coefficients: p.to_vec() },
+            "Linear" => Term::Linear {
+                coefficients: p.to_vec(),
+            },
             other => return Err(format!("unknown term type '{other}'")),
         };
         t.validate()?;
@@ -442,13 +551,18 @@ impl Term {
         };
         finite(self.type_name(), &self.parameters())?;
         match self {
-            Term::Triangle { left, top, right, .. } if !(left <= top && top <= right) => {
-                Err(format!("Triangle needs left <= top <= right, got {left} {top} {right}"))
-            }
+            Term::Triangle {
+                left, top, right, ..
+            } if !(left <= top && top <= right) => Err(format!(
+                "Triangle needs left <= top <= right, got {left} {top} {right}"
+            )),
             Term::Trapezoid { a, b, c, d, .. } | Term::PiShape { a, b, c, d, .. }
                 if !(a <= b && b <= c && c <= d) =>
             {
-                Err(format!("{} needs a <= b <= c <= d, got {a} {b} {c} {d}", self.type_name()))
+                Err(format!(
+                    "{} needs a <= b <= c <= d, got {a} {b} {c} {d}",
+                    self.type_name()
+                ))
             }
             Term::Gaussian { sigma, .. } if *sigma == 0.0 => {
                 Err("Gaussian needs a non-zero standard deviation".into())
@@ -465,7 +579,10 @@ impl Term {
     /// True for the terms whose value depends on the engine (Constant, Linear, Function): the
     /// Takagi–Sugeno outputs of fuzzylite's weighted defuzzifiers.
     pub fn is_takagi_sugeno(&self) -> bool {
-        matches!(self, Term::Constant { .. } | Term::Linear { .. } | Term::Function(_))
+        matches!(
+            self,
+            Term::Constant { .. } | Term::Linear { .. } | Term::Function(_)
+        )
     }
 
     /// True if the membership depends only on `x` (so it can be tabulated once).
@@ -483,7 +600,12 @@ impl Term {
     #[inline]
     pub fn membership(&self, x: f64, env: &Env<'_>) -> f64 {
         match *self {
-            Term::Triangle { left, top, right, height } => {
+            Term::Triangle {
+                left,
+                top,
+                right,
+                height,
+            } => {
                 if x.is_nan() {
                     f64::NAN
                 } else if x < left || x > right {
@@ -494,9 +616,7 @@ impl Term {
                     } else {
                         height * (x - left) / (top - left)
                     }
-                } else if x == top {
-                    height
-                } else if right == f64::INFINITY {
+                } else if x == top || right == f64::INFINITY {
                     height
                 } else {
                     height * (right - x) / (right - top)
@@ -513,9 +633,7 @@ impl Term {
                     } else {
                         height * (x - a) / (b - a)
                     }
-                } else if x <= c {
-                    height
-                } else if d == f64::INFINITY {
+                } else if x <= c || d == f64::INFINITY {
                     height
                 } else {
                     height * (d - x) / (d - c)
@@ -531,10 +649,17 @@ impl Term {
                 }
             }
             Term::Discrete { ref points, height } => discrete(points, height, x),
-            Term::Bell { center, width, slope, height } => {
-                height * (1.0 / (1.0 + ((x - center) / width).abs().powf(2.0 * slope)))
-            }
-            Term::Cosine { center, width, height } => {
+            Term::Bell {
+                center,
+                width,
+                slope,
+                height,
+            } => height * (1.0 / (1.0 + ((x - center) / width).abs().powf(2.0 * slope))),
+            Term::Cosine {
+                center,
+                width,
+                height,
+            } => {
                 if x.is_nan() {
                     f64::NAN
                 } else if x < center - 0.5 * width || x > center + 0.5 * width {
@@ -543,10 +668,18 @@ impl Term {
                     height * 0.5 * (1.0 + (2.0 / width * std::f64::consts::PI * (x - center)).cos())
                 }
             }
-            Term::Gaussian { mean, sigma, height } => {
-                height * ((-(x - mean) * (x - mean)) / (2.0 * sigma * sigma)).exp()
-            }
-            Term::GaussianProduct { mean_a, sigma_a, mean_b, sigma_b, height } => {
+            Term::Gaussian {
+                mean,
+                sigma,
+                height,
+            } => height * ((-(x - mean) * (x - mean)) / (2.0 * sigma * sigma)).exp(),
+            Term::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+                height,
+            } => {
                 if x.is_nan() {
                     return f64::NAN;
                 }
@@ -586,20 +719,38 @@ impl Term {
                 };
                 height * s * z
             }
-            Term::SigmoidDifference { left, rising, falling, right, height } => {
+            Term::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+                height,
+            } => {
                 let a = 1.0 / (1.0 + (-rising * (x - left)).exp());
                 let b = 1.0 / (1.0 + (-falling * (x - right)).exp());
                 height * (a - b).abs()
             }
-            Term::SigmoidProduct { left, rising, falling, right, height } => {
+            Term::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+                height,
+            } => {
                 let a = 1.0 + (-rising * (x - left)).exp();
                 let b = 1.0 + (-falling * (x - right)).exp();
                 height * 1.0 / (a * b)
             }
-            Term::Spike { center, width, height } => {
-                height * (-(10.0 / width * (x - center)).abs()).exp()
-            }
-            Term::Binary { start, direction, height } => {
+            Term::Spike {
+                center,
+                width,
+                height,
+            } => height * (-(10.0 / width * (x - center)).abs()).exp(),
+            Term::Binary {
+                start,
+                direction,
+                height,
+            } => {
                 if x.is_nan() {
                     f64::NAN
                 } else if (direction > start && x >= start) || (direction < start && x <= start) {
@@ -608,7 +759,11 @@ impl Term {
                     0.0
                 }
             }
-            Term::Concave { inflection, end, height } => {
+            Term::Concave {
+                inflection,
+                end,
+                height,
+            } => {
                 if x.is_nan() {
                     f64::NAN
                 } else if inflection <= end {
@@ -644,9 +799,11 @@ impl Term {
                     height * (start - x) / (start - end)
                 }
             }
-            Term::Sigmoid { inflection, slope, height } => {
-                height * 1.0 / (1.0 + (-slope * (x - inflection)).exp())
-            }
+            Term::Sigmoid {
+                inflection,
+                slope,
+                height,
+            } => height * 1.0 / (1.0 + (-slope * (x - inflection)).exp()),
             Term::SShape { start, end, height } => {
                 if x.is_nan() {
                     f64::NAN
@@ -703,9 +860,9 @@ impl Term {
                     scale(degree, 0.0, height, start, end)
                 }
             }
-            Term::Concave { inflection, end, .. } => {
-                (inflection - end) / self.membership(degree, env) + 2.0 * end - inflection
-            }
+            Term::Concave {
+                inflection, end, ..
+            } => (inflection - end) / self.membership(degree, env) + 2.0 * end - inflection,
             Term::Discrete { .. } => f64::NAN,
             _ => self.membership(degree, env),
         }
@@ -743,26 +900,29 @@ impl Term {
             Term::Triangle { top, .. } => top,
             Term::Trapezoid { b, c, .. } | Term::PiShape { b, c, .. } => 0.5 * (b + c),
             Term::Rectangle { start, end, .. } => 0.5 * (start + end),
-            Term::Bell { center, .. } | Term::Cosine { center, .. } | Term::Spike { center, .. } => center,
+            Term::Bell { center, .. }
+            | Term::Cosine { center, .. }
+            | Term::Spike { center, .. } => center,
             Term::Gaussian { mean, .. } => mean,
             Term::GaussianProduct { mean_a, mean_b, .. } => 0.5 * (mean_a + mean_b),
-            Term::SigmoidDifference { left, right, .. } | Term::SigmoidProduct { left, right, .. } => {
-                0.5 * (left + right)
-            }
+            Term::SigmoidDifference { left, right, .. }
+            | Term::SigmoidProduct { left, right, .. } => 0.5 * (left + right),
             Term::Binary { start, .. } => start,
             Term::Concave { end, .. } | Term::Ramp { end, .. } | Term::SShape { end, .. } => end,
             Term::ZShape { start, .. } => start,
             Term::Sigmoid { inflection, .. } => inflection,
-            Term::Discrete { ref points, .. } => points
-                .iter()
-                .fold((f64::NAN, f64::NEG_INFINITY), |(bx, by), &(x, y)| {
-                    if y > by {
-                        (x, y)
-                    } else {
-                        (bx, by)
-                    }
-                })
-                .0,
+            Term::Discrete { ref points, .. } => {
+                points
+                    .iter()
+                    .fold((f64::NAN, f64::NEG_INFINITY), |(bx, by), &(x, y)| {
+                        if y > by {
+                            (x, y)
+                        } else {
+                            (bx, by)
+                        }
+                    })
+                    .0
+            }
             Term::Constant { value } => value,
             Term::Linear { .. } | Term::Function(_) => f64::NAN,
         }

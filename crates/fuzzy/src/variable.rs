@@ -137,7 +137,8 @@ pub enum Defuzzifier {
 impl Defuzzifier {
     /// The paper's centre-of-average: a weighted average of the fired rules' output centres
     /// (use it with [`Term::Constant`] output terms).
-    pub const CENTER_OF_AVERAGE: Defuzzifier = Defuzzifier::WeightedAverage(WeightedKind::TakagiSugeno);
+    pub const CENTER_OF_AVERAGE: Defuzzifier =
+        Defuzzifier::WeightedAverage(WeightedKind::TakagiSugeno);
 
     /// fuzzylite's class name.
     pub fn name(&self) -> &'static str {
@@ -187,11 +188,21 @@ impl Defuzzifier {
             }
         };
         Ok(match name {
-            "Centroid" => Defuzzifier::Centroid { resolution: resolution()? },
-            "Bisector" => Defuzzifier::Bisector { resolution: resolution()? },
-            "SmallestOfMaximum" => Defuzzifier::SmallestOfMaximum { resolution: resolution()? },
-            "MeanOfMaximum" => Defuzzifier::MeanOfMaximum { resolution: resolution()? },
-            "LargestOfMaximum" => Defuzzifier::LargestOfMaximum { resolution: resolution()? },
+            "Centroid" => Defuzzifier::Centroid {
+                resolution: resolution()?,
+            },
+            "Bisector" => Defuzzifier::Bisector {
+                resolution: resolution()?,
+            },
+            "SmallestOfMaximum" => Defuzzifier::SmallestOfMaximum {
+                resolution: resolution()?,
+            },
+            "MeanOfMaximum" => Defuzzifier::MeanOfMaximum {
+                resolution: resolution()?,
+            },
+            "LargestOfMaximum" => Defuzzifier::LargestOfMaximum {
+                resolution: resolution()?,
+            },
             "WeightedAverage" => Defuzzifier::WeightedAverage(kind()?),
             "WeightedSum" => Defuzzifier::WeightedSum(kind()?),
             other => return Err(format!("unknown defuzzifier '{other}'")),
@@ -357,9 +368,16 @@ impl Comparator {
     /// The comparator written `symbol`.
     pub fn from_symbol(symbol: &str) -> Option<Self> {
         use Comparator::*;
-        [LessThan, LessThanOrEqualTo, EqualTo, NotEqualTo, GreaterThanOrEqualTo, GreaterThan]
-            .into_iter()
-            .find(|c| c.symbol() == symbol)
+        [
+            LessThan,
+            LessThanOrEqualTo,
+            EqualTo,
+            NotEqualTo,
+            GreaterThanOrEqualTo,
+            GreaterThan,
+        ]
+        .into_iter()
+        .find(|c| c.symbol() == symbol)
     }
     pub(crate) fn compare(self, a: f64, b: f64) -> bool {
         use crate::formula::{op_eq, op_ge, op_gt, op_le, op_lt};

@@ -170,6 +170,7 @@ impl PyFuzzyEngine {
     /// otherwise Mamdani with centroid at `resolution`.
     #[staticmethod]
     #[pyo3(signature = (row, column, output, table, *, name = "biofam", conjunction = "Minimum", resolution = 100))]
+    #[allow(clippy::too_many_arguments)] // the Python signature: three variables, a table, three options
     fn biofam(
         py: Python<'_>,
         row: &Bound<'_, PyAny>,
@@ -381,7 +382,8 @@ impl PyFuzzyEngine {
         let d = PyDict::new(py);
         d.set_item("samples", c.samples)?;
         d.set_item("covered_fraction", c.covered_fraction)?;
-        let regions: Vec<(Vec<(f64, f64)>, Vec<String>)> = c
+        type Region = (Vec<(f64, f64)>, Vec<String>);
+        let regions: Vec<Region> = c
             .uncovered
             .iter()
             .map(|r| (r.bounds.clone(), r.outputs.clone()))
