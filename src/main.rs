@@ -20,12 +20,18 @@ struct Cli {
 enum Command {
     /// Convert an image to CIELab and print per-channel statistics.
     Lab(cli::lab::Args),
+    /// Detect circles in an image with the genetic algorithm (paper section 3).
+    Circles(cli::circles::Args),
+    /// Run the paper's circle experiments (Table 1, Fig. 9, harder sets) into an output directory.
+    CirclesExperiment(cli::circles::ExperimentArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Lab(args) => cli::lab::run(args),
+        Command::Circles(args) => cli::circles::run(args),
+        Command::CirclesExperiment(args) => cli::circles::run_experiment(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -12,4 +12,35 @@ pub enum Error {
         /// What is wrong and what would be accepted.
         reason: String,
     },
+    /// The image has no pixels.
+    #[error("the image is empty ({width}x{height}); circle detection needs at least one pixel")]
+    EmptyImage {
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+    },
+}
+
+impl Error {
+    pub(crate) fn invalid(name: &'static str, reason: impl Into<String>) -> Self {
+        Error::InvalidParameter {
+            name,
+            reason: reason.into(),
+        }
+    }
+}
+
+impl From<genetic::Error> for Error {
+    fn from(e: genetic::Error) -> Self {
+        match e {
+            genetic::Error::InvalidParameter { name, reason } => {
+                Error::InvalidParameter { name, reason }
+            }
+            other => Error::InvalidParameter {
+                name: "ga",
+                reason: other.to_string(),
+            },
+        }
+    }
 }

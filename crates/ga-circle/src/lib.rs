@@ -2,7 +2,22 @@
 #![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
+#![warn(missing_debug_implementations)]
 
+mod detector;
+mod edges;
 mod error;
+mod geometry;
+pub mod synthetic;
 
+pub use detector::{
+    detect_circles, detect_circles_dynamic, detect_in_edges, Circle, CircleOptions,
+};
+pub use edges::{
+    binomial_blur, orientation_bin, sobel_edges, EdgeMap, Gradients, ORIENTATION_BINS,
+};
 pub use error::Error;
+pub use geometry::{
+    circle_through, circumference_fitness, refine, sample_count, MAX_SECTORS, ORIENTATION_TOLERANCE,
+};
+pub use image;

@@ -95,9 +95,12 @@ pub struct GaConfig {
     pub mutation_rate: f64,
     /// Stop as soon as the best fitness is ≥ this. The default is `None`.
     pub target_fitness: Option<f64>,
-    /// Stop when the best fitness has not improved (by more than `1e-12`) for this many
+    /// Stop when the best fitness has not improved (by more than `stall_tolerance`) for this many
     /// generations. The default is `None`.
     pub stall_generations: Option<usize>,
+    /// An improvement of the best fitness by at most this much counts as no improvement for
+    /// `stall_generations` (≥ 0). The default is `1e-12`.
+    pub stall_tolerance: f64,
     /// Evaluate fitness on the rayon thread pool. Results are identical either way; sequential is
     /// faster when one fitness call costs less than a few microseconds. The default is `true`.
     pub parallel: bool,
@@ -118,6 +121,7 @@ impl Default for GaConfig {
             mutation_rate: 0.05,
             target_fitness: None,
             stall_generations: None,
+            stall_tolerance: 1e-12,
             parallel: true,
             seed: 0,
         }
@@ -152,6 +156,8 @@ impl GaConfig {
         mutation: Mutation);
     setter!(/// Set [`GaConfig::mutation_rate`].
         mutation_rate: f64);
+    setter!(/// Set [`GaConfig::stall_tolerance`].
+        stall_tolerance: f64);
     setter!(/// Set [`GaConfig::parallel`].
         parallel: bool);
     setter!(/// Set [`GaConfig::seed`].
@@ -207,6 +213,12 @@ impl GaConfig {
                     format!("must be a probability in [0, 1], got {p}"),
                 ));
             }
+        }
+        if self.stall_tolerance.is_nan() || self.stall_tolerance < 0.0 {
+            return Err(Error::invalid(
+                "stall_tolerance",
+                format!("must be >= 0, got {}", self.stall_tolerance),
+            ));
         }
         if self.target_fitness.is_some_and(f64::is_nan) {
             return Err(Error::invalid("target_fitness", "must not be NaN"));
@@ -315,6 +327,8 @@ where
     let mut best_genome = vec![0u32; len];
     let mut best_fitness = f64::NEG_INFINITY;
     let mut since_improvement = 0usize;
+    // The best fitness when the stall counter last restarted.
+    let mut stall_reference = f64::NEG_INFINITY;
     let mut generation = 0usize;
     let stop_reason = loop {
         // 1. Evaluate the individuals that are not cached.
@@ -330,11 +344,16 @@ where
         // 2. Record.
         let record = statistics(generation, &genes, &fitness, len, evaluations);
         let gen_best = record.best;
-        if gen_best > best_fitness + 1e-12 || generation == 0 {
-            best_fitness = best_fitness.max(gen_best);
+        if generation == 0 || gen_best > best_fitness {
+            if gen_best > stall_reference + config.stall_tolerance || generation == 0 {
+                stall_reference = gen_best;
+                since_improvement = 0;
+            } else {
+                since_improvement += 1;
+            }
+            best_fitness = gen_best;
             let i = argmax(&fitness);
             best_genome.copy_from_slice(&genes[i * len..(i + 1) * len]);
-            since_improvement = 0;
         } else {
             since_improvement += 1;
         }

@@ -1,0 +1,261 @@
+//! Circles from three points (eqs. 12–15), circumference sampling (eqs. 17–19) and the
+//! least-squares refinement.
+
+use crate::edges::{EdgeMap, Gradients, ORIENTATION_BINS};
+
+/// The circle through three points (eqs. 12–15), or `None` when they are (nearly) collinear.
+///
+/// "Nearly": the triangle's doubled area is below `1e-3` of the squared longest side, i.e. the
+/// points are within a thousandth of a side length of one line — such a circle would be huge and
+/// numerically meaningless.
+///
+/// ```
+/// let (x0, y0, r) = ga_circle::circle_through((0.0, 0.0), (2.0, 0.0), (1.0, 1.0)).unwrap();
+/// assert!((x0 - 1.0).abs() < 1e-6 && y0.abs() < 1e-6 && (r - 1.0).abs() < 1e-6);
+/// assert!(ga_circle::circle_through((0.0, 0.0), (1.0, 1.0), (2.0, 2.0)).is_none());
+/// ```
+pub fn circle_through(
+    (xi, yi): (f32, f32),
+    (xj, yj): (f32, f32),
+    (xk, yk): (f32, f32),
+) -> Option<(f32, f32, f32)> {
+    // Work relative to point i: it keeps the determinants small and exact for pixel coordinates.
+    let (ax, ay) = (xj - xi, yj - yi);
+    let (bx, by) = (xk - xi, yk - yi);
+    // The denominator of eqs. 13–14 over 4: twice the signed triangle area.
+    let det = ax * by - bx * ay;
+    let longest = (ax * ax + ay * ay)
+        .max(bx * bx + by * by)
+        .max((bx - ax).powi(2) + (by - ay).powi(2));
+    if det.abs() <= 1e-3 * longest || longest == 0.0 {
+        return None;
+    }
+    let a2 = ax * ax + ay * ay;
+    let b2 = bx * bx + by * by;
+    let ux = (a2 * by - b2 * ay) / (2.0 * det);
+    let uy = (ax * b2 - bx * a2) / (2.0 * det);
+    Some((xi + ux, yi + uy, (ux * ux + uy * uy).sqrt()))
+}
+
+/// N_s, the number of circumference samples for radius `r`: one per pixel of arc length
+/// (`⌈2πr⌉`), at least 16, so the fitness resolution is the same at every size.
+#[inline]
+pub fn sample_count(r: f32) -> usize {
+    ((std::f32::consts::TAU * r).ceil() as usize).max(16)
+}
+
+/// Eq. 19: the fraction of the N_s circumference samples (eqs. 17–18) that fall on edge pixels,
+/// and, when `sectors` is non-zero, the fraction of `sectors` equal arcs in which at least half
+/// the samples do (the circumference's completeness). With `oriented`, a sample counts only if
+/// its edge pixel's gradient is roughly radial (see [`EdgeMap::is_edge_oriented`]).
+pub fn circumference_fitness(
+    edges: &EdgeMap,
+    x0: f32,
+    y0: f32,
+    r: f32,
+    sectors: usize,
+    oriented: bool,
+) -> (f32, f32) {
+    let n = sample_count(r);
+    let sectors = sectors.min(MAX_SECTORS).min(n);
+    // Rotate (cos, sin) by 2π/N_s per sample instead of calling sin/cos N_s times; the f64
+    // recurrence drifts by < 1e-12 over a few thousand steps.
+    let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
+    let (mut c, mut s) = (1.0f64, 0.0f64);
+    let (r64, x64, y64) = (f64::from(r), f64::from(x0), f64::from(y0));
+    // The radial direction of sample i has angle 2πi/N_s, i.e. orientation bin
+    // ⌊2 · BINS · i / N_s⌋ mod BINS; tracked in 16.16 fixed point to avoid a division per sample.
+    let bin_step = ((2 * ORIENTATION_BINS as u64) << 16) / n as u64;
+    let mut bin_acc = 0u64;
+    let mut hits = 0usize;
+    let mut per_sector = [[0u32; 2]; MAX_SECTORS];
+    for i in 0..n {
+        let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
+        let hit = if oriented {
+            let bin = ((bin_acc >> 16) % u64::from(ORIENTATION_BINS)) as u8;
+            edges.is_edge_oriented(x, y, bin, ORIENTATION_TOLERANCE)
+        } else {
+            edges.is_edge(x, y)
+        };
+        bin_acc += bin_step;
+        hits += usize::from(hit);
+        if sectors > 0 {
+            let k = i * sectors / n;
+            per_sector[k][0] += u32::from(hit);
+            per_sector[k][1] += 1;
+        }
+        (c, s) = (c * dc - s * ds, s * dc + c * ds);
+    }
+    let completeness = if sectors > 0 {
+        let full = per_sector[..sectors]
+            .iter()
+            .filter(|[h, t]| 2 * h >= *t)
+            .count();
+        full as f32 / sectors as f32
+    } else {
+        1.0
+    };
+    (hits as f32 / n as f32, completeness)
+}
+
+/// Orientation tolerance of an oriented hit, in bins of 180°/16: 3 bins, i.e. the edge's
+/// gradient is within about 34–45° of the radial direction.
+pub const ORIENTATION_TOLERANCE: u8 = 3;
+
+/// Most arcs [`circumference_fitness`] splits a circle into for its completeness.
+pub const MAX_SECTORS: usize = 64;
+
+/// A sub-pixel edge point: the Sobel magnitude peak along the pixel's dominant gradient axis,
+/// located by a parabola through three magnitudes (Devernay's along-axis variant of Canny's
+/// non-maximum suppression). `None` when the pixel is not a local maximum along that axis.
+#[inline]
+fn subpixel_edge(g: &Gradients, x: i32, y: i32) -> Option<(f32, f32)> {
+    let i = y as usize * g.width() as usize + x as usize;
+    let (gx, gy) = (g.gx()[i], g.gy()[i]);
+    let (dx, dy) = if gx.unsigned_abs() >= gy.unsigned_abs() {
+        (1, 0)
+    } else {
+        (0, 1)
+    };
+    let m0 = g.magnitude(x, y);
+    let mm = g.magnitude(x - dx, y - dy);
+    let mp = g.magnitude(x + dx, y + dy);
+    if !(m0 > mm && m0 >= mp) {
+        return None;
+    }
+    let denom = mm - 2.0 * m0 + mp;
+    let t = if denom < 0.0 {
+        0.5 * (mm - mp) / denom
+    } else {
+        0.0
+    };
+    let t = t.clamp(-0.5, 0.5);
+    Some((x as f32 + t * dx as f32, y as f32 + t * dy as f32))
+}
+
+/// Least-squares refinement of a circle (beyond the paper): the sub-pixel edge points of V within
+/// `band` px of the circle, fitted by Gauss–Newton on the geometric distance, twice — the second
+/// time with a 1 px band around the first fit to shed outliers. `None` when fewer than 8 points
+/// support the circle or the fit does not converge.
+pub fn refine(
+    edges: &EdgeMap,
+    gradients: &Gradients,
+    (x0, y0, r): (f32, f32, f32),
+    band: f32,
+) -> Option<(f32, f32, f32)> {
+    let mut circle = (f64::from(x0), f64::from(y0), f64::from(r));
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    for pass_band in [f64::from(band), 1.0] {
+        points.clear();
+        let (cx, cy, cr) = circle;
+        for (&x, &y) in edges.xs().iter().zip(edges.ys()) {
+            let d = ((f64::from(x) - cx).powi(2) + (f64::from(y) - cy).powi(2)).sqrt();
+            if (d - cr).abs() > pass_band + 1.0 {
+                continue;
+            }
+            if let Some((sx, sy)) = subpixel_edge(gradients, x as i32, y as i32) {
+                let (sx, sy) = (f64::from(sx), f64::from(sy));
+                // Only edges running along the circle: gradient within ~26° of the radius
+                // (this sheds the straight sides of occluders and clutter touching the circle).
+                let i = y as usize * gradients.width() as usize + x as usize;
+                let (gx, gy) = (f64::from(gradients.gx()[i]), f64::from(gradients.gy()[i]));
+                let (rx, ry) = (sx - cx, sy - cy);
+                let dot = gx * rx + gy * ry;
+                if dot * dot < 0.8 * (gx * gx + gy * gy) * (rx * rx + ry * ry) {
+                    continue;
+                }
+                let d = ((sx - cx).powi(2) + (sy - cy).powi(2)).sqrt();
+                if (d - cr).abs() <= pass_band {
+                    points.push((sx, sy));
+                }
+            }
+        }
+        if points.len() < 8 {
+            return None;
+        }
+        circle = fit_circle(&points, circle)?;
+    }
+    let (a, b, rr) = circle;
+    Some((a as f32, b as f32, rr as f32))
+}
+
+/// Gauss–Newton on Σ (|p_i − c| − r)², from `start`.
+fn fit_circle(points: &[(f64, f64)], start: (f64, f64, f64)) -> Option<(f64, f64, f64)> {
+    let (mut a, mut b, mut r) = start;
+    for _ in 0..20 {
+        // Normal equations JᵀJ δ = −Jᵀres with J rows (−(x−a)/d, −(y−b)/d, −1).
+        let mut jtj = [[0.0f64; 3]; 3];
+        let mut jtr = [0.0f64; 3];
+        for &(x, y) in points {
+            let (dx, dy) = (x - a, y - b);
+            let d = (dx * dx + dy * dy).sqrt().max(1e-12);
+            let j = [-dx / d, -dy / d, -1.0];
+            let res = d - r;
+            for p in 0..3 {
+                jtr[p] += j[p] * res;
+                for q in 0..3 {
+                    jtj[p][q] += j[p] * j[q];
+                }
+            }
+        }
+        let delta = solve3(jtj, [-jtr[0], -jtr[1], -jtr[2]])?;
+        a += delta[0];
+        b += delta[1];
+        r += delta[2];
+        if !(a.is_finite() && b.is_finite() && r.is_finite()) || r <= 0.0 {
+            return None;
+        }
+        if delta.iter().map(|d| d.abs()).fold(0.0, f64::max) < 1e-7 {
+            break;
+        }
+    }
+    Some((a, b, r))
+}
+
+/// Solve a 3×3 system by Cramer's rule; `None` when it is singular.
+fn solve3(m: [[f64; 3]; 3], v: [f64; 3]) -> Option<[f64; 3]> {
+    let det3 = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det3(&m);
+    if d.abs() < 1e-12 {
+        return None;
+    }
+    let mut out = [0.0; 3];
+    for (c, o) in out.iter_mut().enumerate() {
+        let mut mc = m;
+        for r in 0..3 {
+            mc[r][c] = v[r];
+        }
+        *o = det3(&mc) / d;
+    }
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn circle_through_matches_eqs_12_to_15() {
+        let (x0, y0, r) = (37.25f32, -12.5f32, 9.75f32);
+        let p = |t: f32| (x0 + r * t.cos(), y0 + r * t.sin());
+        let (a, b, rr) = circle_through(p(0.3), p(2.0), p(4.4)).unwrap();
+        assert!((a - x0).abs() < 1e-3 && (b - y0).abs() < 1e-3 && (rr - r).abs() < 1e-3);
+        assert!(circle_through((1.0, 1.0), (1.0, 1.0), (5.0, 2.0)).is_none());
+    }
+
+    #[test]
+    fn gauss_newton_recovers_a_circle() {
+        let pts: Vec<_> = (0..50)
+            .map(|i| {
+                let t = i as f64 * 0.1;
+                (3.0 + 20.0 * t.cos(), -4.0 + 20.0 * t.sin())
+            })
+            .collect();
+        let (a, b, r) = fit_circle(&pts, (5.0, -3.0, 18.0)).unwrap();
+        assert!((a - 3.0).abs() < 1e-6 && (b + 4.0).abs() < 1e-6 && (r - 20.0).abs() < 1e-6);
+    }
+}

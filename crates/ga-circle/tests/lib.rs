@@ -1,0 +1,250 @@
+//! Integration tests: accuracy targets on small seeded subsets, bad input, determinism.
+
+use ga_circle::synthetic::{experiment_case, ExperimentSet, Scene, TABLE1};
+use ga_circle::{detect_circles, sobel_edges, CircleOptions, Error};
+use image::GrayImage;
+
+/// The options the CLI experiments use (kept in step with `src/cli/circles.rs`).
+fn options(set: ExperimentSet) -> CircleOptions {
+    let base = CircleOptions::default();
+    match set {
+        ExperimentSet::Table1 | ExperimentSet::Occlusion(_) => {
+            base.min_radius(8.0).max_radius(80.0)
+        }
+        ExperimentSet::Noise(_) => base.min_radius(8.0).max_radius(80.0).presmooth(true),
+        ExperimentSet::Subpixel => base.min_radius(8.0).max_radius(70.0),
+        ExperimentSet::Multi(n) => base.min_radius(8.0).max_radius(48.0).max_circles(n),
+        ExperimentSet::Clutter(_) => base.min_radius(8.0).max_radius(60.0).population_size(128),
+    }
+}
+
+/// Mean and max of |e_x|, |e_y|, |e_r| over `cases` (each its own seed), and the number detected
+/// within `tolerance` px.
+fn run(
+    set: ExperimentSet,
+    cases: std::ops::Range<usize>,
+    tolerance: f32,
+) -> ([f32; 3], [f32; 3], usize, usize) {
+    let (mut sum, mut max, mut ok, mut n) = ([0f32; 3], [0f32; 3], 0, 0);
+    for i in cases {
+        let case = experiment_case(set, i);
+        let found = detect_circles(&case.image, &options(set).seed(i as u64)).unwrap();
+        for &(x, y, r) in &case.truth {
+            n += 1;
+            let best = found
+                .iter()
+                .map(|c| {
+                    [
+                        (c.center_x - x).abs(),
+                        (c.center_y - y).abs(),
+                        (c.radius - r).abs(),
+                    ]
+                })
+                .min_by(|a, b| (a[0] + a[1]).total_cmp(&(b[0] + b[1])));
+            if let Some(e) = best.filter(|e| e.iter().all(|&v| v <= tolerance)) {
+                ok += 1;
+                for k in 0..3 {
+                    sum[k] += e[k];
+                    max[k] = max[k].max(e[k]);
+                }
+            }
+        }
+    }
+    let mean = sum.map(|s| s / ok.max(1) as f32);
+    (mean, max, ok, n)
+}
+
+#[test]
+fn table1_subset_meets_the_accuracy_targets() {
+    // Each of the ten images with two seeds.
+    let (mut sum, mut max, mut ok, mut n) = ([0f32; 3], [0f32; 3], 0, 0);
+    for seed in 0..2 {
+        for i in 0..TABLE1.len() {
+            let case = experiment_case(ExperimentSet::Table1, i);
+            let found =
+                detect_circles(&case.image, &options(ExperimentSet::Table1).seed(seed)).unwrap();
+            let (x, y, r) = case.truth[0];
+            let c = found[0];
+            let e = [
+                (c.center_x - x).abs(),
+                (c.center_y - y).abs(),
+                (c.radius - r).abs(),
+            ];
+            n += 1;
+            ok += usize::from(e.iter().all(|&v| v <= 0.2));
+            for k in 0..3 {
+                sum[k] += e[k] / 20.0;
+                max[k] = max[k].max(e[k]);
+            }
+        }
+    }
+    assert_eq!(ok, n, "every Table 1 circle within 0.2 px");
+    assert!(sum.iter().all(|&m| m <= 0.05), "mean errors {sum:?}");
+    assert!(max.iter().all(|&m| m <= 0.2), "max errors {max:?}");
+}
+
+#[test]
+fn subpixel_subset_mean_error_below_a_tenth_of_a_pixel() {
+    let (mean, max, ok, n) = run(ExperimentSet::Subpixel, 0..12, 1.0);
+    assert_eq!(ok, n);
+    assert!(mean.iter().all(|&m| m <= 0.1), "mean {mean:?} max {max:?}");
+}
+
+#[test]
+fn noise_sigma_40_subset_within_one_pixel() {
+    let (_, _, ok, n) = run(ExperimentSet::Noise(40.0), 0..10, 1.0);
+    assert_eq!(ok, n);
+}
+
+#[test]
+fn occlusion_40_percent_subset_within_one_pixel() {
+    let (_, _, ok, n) = run(ExperimentSet::Occlusion(0.4), 0..10, 1.0);
+    assert_eq!(ok, n);
+}
+
+#[test]
+fn several_circles_are_all_found_sorted_and_in_range() {
+    let set = ExperimentSet::Multi(5);
+    let (_, _, ok, n) = run(set, 0..3, 1.0);
+    assert_eq!(ok, n);
+    let case = experiment_case(set, 0);
+    let found = detect_circles(&case.image, &options(set)).unwrap();
+    assert_eq!(found.len(), 5);
+    assert!(found.windows(2).all(|w| w[0].score >= w[1].score));
+    assert!(found.iter().all(|c| (8.0..=48.0).contains(&c.radius)));
+}
+
+#[test]
+fn refinement_is_what_makes_the_circles_sub_pixel() {
+    // The paper's plain three-point circle is within a pixel or so; the refinement is better.
+    let set = ExperimentSet::Subpixel;
+    let err = |refine: bool| {
+        (0..6)
+            .map(|i| {
+                let case = experiment_case(set, i);
+                let c = detect_circles(&case.image, &options(set).refine(refine).seed(i as u64))
+                    .unwrap()[0];
+                let (x, y, r) = case.truth[0];
+                (c.center_x - x).abs() + (c.center_y - y).abs() + (c.radius - r).abs()
+            })
+            .sum::<f32>()
+            / 6.0
+    };
+    let (plain, refined) = (err(false), err(true));
+    assert!(
+        plain < 3.0,
+        "three-point circles: mean summed error {plain}"
+    );
+    assert!(
+        refined < 0.1 && refined < plain / 3.0,
+        "{refined} vs {plain}"
+    );
+}
+
+#[test]
+fn radii_stay_in_range_even_when_the_circle_does_not() {
+    let image = Scene::new(128, 128).disk(64.0, 64.0, 30.0).render();
+    for (lo, hi) in [(10.0, 20.0), (35.0, 50.0)] {
+        let opts = CircleOptions::default()
+            .min_radius(lo)
+            .max_radius(hi)
+            .max_circles(3);
+        for c in detect_circles(&image, &opts).unwrap() {
+            assert!((lo..=hi).contains(&c.radius), "{c:?} outside [{lo}, {hi}]");
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_circles_and_threads_do_not_matter() {
+    let case = experiment_case(ExperimentSet::Multi(5), 1);
+    let opts = options(ExperimentSet::Multi(5)).seed(9);
+    let a = detect_circles(&case.image, &opts).unwrap();
+    assert_eq!(a, detect_circles(&case.image, &opts).unwrap());
+    assert_eq!(
+        a,
+        detect_circles(&case.image, &opts.clone().parallel(true)).unwrap()
+    );
+}
+
+#[test]
+fn too_few_edge_points_is_an_empty_result() {
+    let flat = GrayImage::new(32, 32);
+    assert!(detect_circles(&flat, &CircleOptions::default())
+        .unwrap()
+        .is_empty());
+    let tiny = GrayImage::from_raw(2, 1, vec![0, 255]).unwrap();
+    assert!(
+        detect_circles(&tiny, &CircleOptions::default().min_radius(0.5))
+            .unwrap()
+            .is_empty()
+    );
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let img = GrayImage::new(16, 16);
+    let err = detect_circles(
+        &img,
+        &CircleOptions::default().min_radius(10.0).max_radius(5.0),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::InvalidParameter {
+                name: "max_radius",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("min_radius"));
+    let err = detect_circles(&GrayImage::new(0, 5), &CircleOptions::default()).unwrap_err();
+    assert!(matches!(err, Error::EmptyImage { .. }), "{err}");
+    for opts in [
+        CircleOptions::default().min_radius(0.0),
+        CircleOptions::default().min_radius(f32::NAN),
+        CircleOptions::default().max_circles(0),
+        CircleOptions::default().edge_threshold(-1.0),
+        CircleOptions::default().population_size(1),
+        CircleOptions::default().min_score(2.0),
+    ] {
+        assert!(
+            matches!(
+                detect_circles(&img, &opts),
+                Err(Error::InvalidParameter { .. })
+            ),
+            "{opts:?}"
+        );
+    }
+}
+
+#[test]
+fn our_sobel_matches_imageproc() {
+    let case = experiment_case(ExperimentSet::Noise(20.0), 3);
+    let ours = sobel_edges(&case.image).unwrap();
+    // imageproc 0.27 returns the magnitude as u16 (√(gx² + gy²), rounded down by its cast).
+    let reference = imageproc::gradients::sobel_gradients(&case.image);
+    let mag = ours.magnitude_image();
+    let mut worst = 0f32;
+    for (a, b) in mag.pixels().zip(reference.pixels()) {
+        worst = worst.max((a.0[0] - f32::from(b.0[0])).abs());
+    }
+    assert!(worst <= 1.0, "largest difference {worst}");
+}
+
+#[test]
+fn rgb_images_work_through_the_dynamic_entry_point() {
+    let gray = Scene::new(96, 96).disk(40.5, 50.25, 18.0).render();
+    let rgb = image::DynamicImage::ImageLuma8(gray).to_rgb8();
+    let found = ga_circle::detect_circles_dynamic(
+        &image::DynamicImage::ImageRgb8(rgb),
+        &CircleOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        (found[0].center_x - 40.5).abs() < 0.2 && (found[0].radius - 18.0).abs() < 0.2,
+        "{found:?}"
+    );
+}
