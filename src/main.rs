@@ -24,6 +24,12 @@ enum Command {
     Circles(cli::circles::Args),
     /// Run the paper's circle experiments (Table 1, Fig. 9, harder sets) into an output directory.
     CirclesExperiment(cli::circles::ExperimentArgs),
+    /// Emulate a P3-AT (ARCOS) or EVI-D30 (VISCA) on TCP or a pty.
+    Emulate(cli::emulate::Args),
+    /// Query or drive a Pioneer P3-AT: `robot status ADDR`, `robot drive ADDR --velocity 200`.
+    Robot(cli::robot::Args),
+    /// Point a Sony EVI-D30: `camera ADDR pan-tilt PAN TILT`, `camera ADDR position`.
+    Camera(cli::camera::Args),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +38,9 @@ fn main() -> ExitCode {
         Command::Lab(args) => cli::lab::run(args),
         Command::Circles(args) => cli::circles::run(args),
         Command::CirclesExperiment(args) => cli::circles::run_experiment(args),
+        Command::Emulate(args) => cli::emulate::run(args),
+        Command::Robot(args) => cli::robot::run(args),
+        Command::Camera(args) => cli::camera::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,4 +1,7 @@
 //! One module per subcommand; each has an `Args` (clap) and a `run(Args) -> anyhow::Result<()>`.
 
+pub(crate) mod camera;
 pub(crate) mod circles;
+pub(crate) mod emulate;
 pub(crate) mod lab;
+pub(crate) mod robot;
