@@ -102,6 +102,7 @@ fn corruption(n: usize, seed: u64) {
         }
     }
     let elapsed = started.elapsed();
+    let params = robot_io::arcos::RobotParams::p3at();
     let mut corrupt_passed_checksum = 0;
     let mut corrupt_rejected_by_layout = 0;
     let mut corrupt_accepted = Vec::new();
@@ -112,7 +113,7 @@ fn corruption(n: usize, seed: u64) {
             seen.insert(bytes);
         } else {
             corrupt_passed_checksum += 1;
-            if Sip::parse(p).is_err() {
+            if !Sip::parse(p).is_ok_and(|s| s.plausible_for(&params)) {
                 corrupt_rejected_by_layout += 1;
             } else {
                 corrupt_accepted.push(bytes);
@@ -130,7 +131,7 @@ fn corruption(n: usize, seed: u64) {
         intact_decoded,
         100.0 * intact_decoded as f64 / intact.len().max(1) as f64
     );
-    println!("  corrupt packets that passed the checksum: {corrupt_passed_checksum}; rejected by the SIP layout check: {corrupt_rejected_by_layout}; accepted: {}",
+    println!("  corrupt packets that passed the checksum: {corrupt_passed_checksum}; rejected by the SIP layout + plausibility checks: {corrupt_rejected_by_layout}; accepted: {}",
         corrupt_accepted.len());
     println!(
         "  decoder stats: {s:?}; decode time {:.1} ms ({:.0} MB/s)",

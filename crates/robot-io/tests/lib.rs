@@ -3,6 +3,8 @@
 mod common;
 mod evi_d30;
 mod fuzz;
+#[cfg(feature = "hardware-tests")]
+mod hardware;
 mod p3at;
 mod regressions;
 mod vectors;

@@ -493,3 +493,17 @@ fn invalid_parameters_are_errors() {
     assert!(robot.set_acceleration(-5.0).is_err());
     assert!(P3at::connect("tcp://127.0.0.1:1").is_err());
 }
+
+#[test]
+fn baud_switch_over_a_pty() {
+    // The emulator's CONFIG says AUTOBAUD = 2, so the client sends HOSTBAUD 2 and moves its
+    // side of the line to 38400 (a pty carries any rate), then needs a packet to keep it.
+    let emu = P3atEmulator::serve_pty(EmulatorConfig::default()).unwrap();
+    let cfg = P3atConfig {
+        switch_baud: Some(38400),
+        ..P3atConfig::default()
+    };
+    let robot = P3at::connect_with(&emu.address(), cfg).unwrap();
+    robot.wait_for_sip(Duration::from_secs(2)).unwrap();
+    assert_eq!(emu.truth().ignored_commands, 0, "HOSTBAUD is understood");
+}

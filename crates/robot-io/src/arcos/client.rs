@@ -718,6 +718,7 @@ fn switch_baud(t: &mut dyn Transport, dec: &mut Decoder, from: u32, to: u32) -> 
 fn absorb(s: &mut Shared, p: &Packet) {
     s.last_packet = Instant::now();
     match ServerPacket::parse(p) {
+        Ok(ServerPacket::Sip(sip)) if !sip.plausible_for(&s.params) => s.malformed += 1,
         Ok(ServerPacket::Sip(sip)) => {
             let Shared {
                 state,

@@ -155,6 +155,10 @@ impl Sip {
                     "sonar disc number {disc} is out of range"
                 )));
             }
+            // ARCOS reports each disc at most once per SIP; a repeat is corruption.
+            if sonar.iter().any(|s: &RawSonar| s.disc == disc) {
+                return Err(Error::Protocol(format!("sonar disc {disc} reported twice")));
+            }
             sonar.push(RawSonar { disc, range });
         }
         let tail = if c.remaining() == 0 {
@@ -225,6 +229,18 @@ impl Sip {
             d.extend_from_slice(&[0, 0, 0x81, 0]);
         }
         Packet::new(if self.moving { SIP_MOVING } else { SIP_STOPPED }, d)
+    }
+
+    /// Whether the SIP is physically possible for a robot with `params`: every sonar disc
+    /// exists on it and no wheel runs faster than twice the absolute velocity limit. The client
+    /// drops SIPs that fail (they can only be corruption the checksum missed; see TESTING.md).
+    pub fn plausible_for(&self, params: &super::params::RobotParams) -> bool {
+        let vmax = 2.0 * params.max_velocity_mm_s / params.vel_conv.max(1e-9);
+        self.sonar
+            .iter()
+            .all(|s| usize::from(s.disc) < params.sonar.len())
+            && f64::from(self.left_vel).abs() <= vmax
+            && f64::from(self.right_vel).abs() <= vmax
     }
 
     /// Whether the left wheel is stalled.
