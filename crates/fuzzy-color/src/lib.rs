@@ -19,8 +19,8 @@ pub use fuzzy::fit::{FitOptions, ShapeKind};
 pub use geometry::Rect;
 pub use lab::{
     lab_pixel_to_srgb, lab_to_srgb, lab_to_srgb_slice, srgb_pixel_to_lab, srgb_to_lab,
-    srgb_to_lab_parallel, srgb_to_lab_slice, srgb_to_lab_slice_parallel, InstructionSet, LabImage,
-    LabKernel,
+    srgb_to_lab_parallel, srgb_to_lab_slice, srgb_to_lab_slice_parallel, srgb_to_lab_vec,
+    srgb_to_lab_vec_parallel, InstructionSet, LabImage, LabKernel,
 };
 pub use model::{Blob, FuzzyColor, FuzzyColorModel, ModelOptions, Region, Selection, MAX_COLORS};
 pub use synthetic::{ball_sequence, BallScene, BallSceneConfig, GroundTruth};

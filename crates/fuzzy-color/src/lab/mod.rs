@@ -30,9 +30,9 @@
 use crate::Error;
 use image::{ImageBuffer, Rgb, RgbImage};
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 use std::sync::OnceLock;
 
-#[cfg(target_arch = "x86_64")]
 #[allow(unsafe_code)]
 mod simd;
 
@@ -243,10 +243,13 @@ fn convert_pixel_portable(tables: &Tables, r: u8, g: u8, b: u8) -> [f32; 3] {
     ]
 }
 
-fn srgb_to_lab_portable(rgb: &[u8], lab: &mut [f32]) {
+fn srgb_to_lab_portable(rgb: &[u8], lab: &mut [MaybeUninit<f32>]) {
     let t = tables();
     for (p, o) in rgb.chunks_exact(3).zip(lab.chunks_exact_mut(3)) {
-        o.copy_from_slice(&convert_pixel_portable(t, p[0], p[1], p[2]));
+        let [l, a, b] = convert_pixel_portable(t, p[0], p[1], p[2]);
+        o[0].write(l);
+        o[1].write(a);
+        o[2].write(b);
     }
 }
 
@@ -355,25 +358,33 @@ impl LabKernel {
     /// [`Error::BufferSize`] and nothing is written.
     pub fn srgb_to_lab_slice(self, rgb: &[u8], lab: &mut [f32]) -> Result<(), Error> {
         check_lengths(rgb.len(), lab.len())?;
-        self.run(rgb, lab);
+        self.run(rgb, simd::as_uninit(lab));
         Ok(())
     }
 
     /// [`LabKernel::srgb_to_lab_slice`] split over rayon's threads; bit-identical to it.
     pub fn srgb_to_lab_slice_parallel(self, rgb: &[u8], lab: &mut [f32]) -> Result<(), Error> {
         check_lengths(rgb.len(), lab.len())?;
-        // 8192 pixels (24 KiB in, 96 KiB out) per task: long enough to amortise scheduling,
-        // short enough to balance two cores. A multiple of every vector width, although
-        // correctness does not need that (see the module docs).
-        const CHUNK: usize = 3 * 8192;
-        rgb.par_chunks(CHUNK)
-            .zip(lab.par_chunks_mut(CHUNK))
-            .for_each(|(i, o)| self.run(i, o));
+        self.run_parallel(rgb, simd::as_uninit(lab));
         Ok(())
     }
 
-    /// Lengths are checked: `rgb.len() == lab.len()`, a multiple of 3.
-    fn run(self, rgb: &[u8], lab: &mut [f32]) {
+    /// Converts interleaved sRGB bytes into a new buffer of interleaved Lab floats (written once,
+    /// never zeroed first). `rgb.len()` must be a multiple of 3.
+    pub fn srgb_to_lab_vec(self, rgb: &[u8]) -> Result<Vec<f32>, Error> {
+        check_lengths(rgb.len(), rgb.len())?;
+        Ok(simd::new_lab_buffer(self, rgb, false))
+    }
+
+    /// [`LabKernel::srgb_to_lab_vec`] split over rayon's threads; bit-identical to it.
+    pub fn srgb_to_lab_vec_parallel(self, rgb: &[u8]) -> Result<Vec<f32>, Error> {
+        check_lengths(rgb.len(), rgb.len())?;
+        Ok(simd::new_lab_buffer(self, rgb, true))
+    }
+
+    /// Converts `rgb` into `lab`, writing every element. Lengths are checked: `rgb.len() ==
+    /// lab.len()`, a multiple of 3.
+    fn run(self, rgb: &[u8], lab: &mut [MaybeUninit<f32>]) {
         match self.isa {
             #[cfg(target_arch = "x86_64")]
             InstructionSet::Avx512 => simd::srgb_to_lab_avx512(tables(), rgb, lab),
@@ -381,6 +392,17 @@ impl LabKernel {
             InstructionSet::Avx2 => simd::srgb_to_lab_avx2(tables(), rgb, lab),
             _ => srgb_to_lab_portable(rgb, lab),
         }
+    }
+
+    /// [`LabKernel::run`] over rayon's threads.
+    fn run_parallel(self, rgb: &[u8], lab: &mut [MaybeUninit<f32>]) {
+        // 8192 pixels (24 KiB in, 96 KiB out) per task: long enough to amortise scheduling,
+        // short enough to balance two cores. A multiple of every vector width, although
+        // correctness does not need that (see the module docs).
+        const CHUNK: usize = 3 * 8192;
+        rgb.par_chunks(CHUNK)
+            .zip(lab.par_chunks_mut(CHUNK))
+            .for_each(|(i, o)| self.run(i, o));
     }
 }
 
@@ -426,28 +448,34 @@ fn check_lengths(rgb: usize, lab: usize) -> Result<(), Error> {
     Ok(())
 }
 
-/// Converts an sRGB image to a Lab image of the same size.
-pub fn srgb_to_lab(image: &RgbImage) -> LabImage {
-    let mut out = vec![0.0f32; image.as_raw().len()];
-    LabKernel::best().run(image.as_raw(), &mut out);
-    to_lab_image(image, out)
+/// Converts interleaved sRGB bytes into a new buffer of interleaved Lab floats (written once,
+/// never zeroed first). `rgb.len()` must be a multiple of 3, else [`Error::BufferSize`].
+pub fn srgb_to_lab_vec(rgb: &[u8]) -> Result<Vec<f32>, Error> {
+    LabKernel::best().srgb_to_lab_vec(rgb)
 }
 
-/// [`srgb_to_lab`] over rayon's threads (in bands of rows); bit-identical to it.
+/// [`srgb_to_lab_vec`] over rayon's threads; bit-identical to it.
+pub fn srgb_to_lab_vec_parallel(rgb: &[u8]) -> Result<Vec<f32>, Error> {
+    LabKernel::best().srgb_to_lab_vec_parallel(rgb)
+}
+
+/// Converts an sRGB image to a Lab image of the same size.
+pub fn srgb_to_lab(image: &RgbImage) -> LabImage {
+    let rgb = pixel_bytes(image);
+    to_lab_image(image, simd::new_lab_buffer(LabKernel::best(), rgb, false))
+}
+
+/// [`srgb_to_lab`] over rayon's threads; bit-identical to it.
 pub fn srgb_to_lab_parallel(image: &RgbImage) -> LabImage {
-    let mut out = vec![0.0f32; image.as_raw().len()];
-    let kernel = LabKernel::best();
-    // Bands of rows of about 8192 pixels each (at least one row).
-    let row = 3 * image.width() as usize;
-    let band = row * (8192 / (image.width() as usize).max(1)).max(1);
-    if band > 0 {
-        image
-            .as_raw()
-            .par_chunks(band)
-            .zip(out.par_chunks_mut(band))
-            .for_each(|(i, o)| kernel.run(i, o));
-    }
-    to_lab_image(image, out)
+    let rgb = pixel_bytes(image);
+    to_lab_image(image, simd::new_lab_buffer(LabKernel::best(), rgb, true))
+}
+
+/// The image's pixels, exactly width · height · 3 bytes (its buffer may hold more).
+fn pixel_bytes(image: &RgbImage) -> &[u8] {
+    let n = 3 * image.width() as usize * image.height() as usize;
+    // `ImageBuffer` guarantees at least `n` bytes, so `get` always succeeds.
+    image.as_raw().get(..n).unwrap_or(image.as_raw())
 }
 
 fn to_lab_image(image: &RgbImage, data: Vec<f32>) -> LabImage {

@@ -1,16 +1,18 @@
-//! The x86-64 SIMD paths of the forward kernel: AVX2 + FMA (8 pixels a step) and AVX-512 F + BW
-//! (16 pixels a step).
+//! The crate's one module with `unsafe`: the x86-64 SIMD paths of the forward kernel — AVX2 +
+//! FMA (8 pixels a step) and AVX-512 F + BW (16 pixels a step) — and writing the kernels' output
+//! into memory that is not initialised yet (so a new Lab buffer is not zeroed only to be
+//! overwritten: on a VGA frame zeroing costs a third of the conversion).
 //!
-//! This is the crate's one module with `unsafe`, for three reasons only: calling a
-//! `#[target_feature]` function after checking the CPU at run time, loading from a slice through a
-//! pointer, and gathering from the 256-entry decoding table. Everything else — the arithmetic,
-//! the shuffles — uses the intrinsics Rust declares safe inside `#[target_feature]` functions.
+//! `unsafe` is used for four things only: calling a `#[target_feature]` function after checking
+//! the CPU at run time, loading and storing through a pointer into a slice, gathering from the
+//! 256-entry decoding table, and declaring a fully written buffer initialised. Everything else —
+//! the arithmetic, the shuffles — uses the intrinsics Rust declares safe inside
+//! `#[target_feature]` functions.
 //!
-//! One step, for N = 8 or 16 pixels:
+//! One SIMD step, for N = 8 or 16 pixels:
 //! 1. load 3N bytes, spread them so each 128-bit lane holds four whole pixels (12 bytes), and
 //!    pick R, G, B out as 32-bit indices with one in-lane byte shuffle each;
-//! 2. gather the decoded (linear) values from the 256-entry table (measured faster here than
-//!    permuting the table through registers: see `BENCHMARKS.md`);
+//! 2. gather the decoded (linear) values from the 256-entry table;
 //! 3. nine FMAs for the matrix, three cube roots (seed from a register-resident table with a
 //!    permute, then the correction series), blend in the linear segment below ε;
 //! 4. L, a, b, re-interleaved with permutes and stored.
@@ -18,407 +20,467 @@
 //! A tail shorter than N pixels is copied to a padded buffer and run through the same step, so
 //! every pixel gets exactly the same instructions wherever it sits.
 
-use super::{Tables, CORRECTION, EPSILON_F32, OFFSET_F32, SLOPE_F32};
-use std::arch::x86_64::*;
+use super::LabKernel;
+use std::mem::MaybeUninit;
 
-/// Whether the AVX-512 path can run here.
-pub(super) fn avx512_available() -> bool {
-    is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512bw")
+/// Views an initialised buffer as possibly-uninitialised, for kernels that only write to it.
+pub(super) fn as_uninit(s: &mut [f32]) -> &mut [MaybeUninit<f32>] {
+    // SAFETY: `MaybeUninit<f32>` has the layout of `f32`, and the view is only ever passed to
+    // `LabKernel::run`, which writes initialised floats and never writes uninitialised ones, so
+    // `s` is still fully initialised when the borrow ends.
+    unsafe { &mut *(s as *mut [f32] as *mut [MaybeUninit<f32>]) }
 }
 
-/// Whether the AVX2 path can run here.
-pub(super) fn avx2_available() -> bool {
-    is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+/// [`as_uninit`] for an array.
+fn as_uninit_array<const N: usize>(a: &mut [f32; N]) -> &mut [MaybeUninit<f32>; N] {
+    // SAFETY: as for `as_uninit`: same layout, and the SIMD steps only write initialised floats.
+    unsafe { &mut *(a as *mut [f32; N] as *mut [MaybeUninit<f32>; N]) }
 }
 
-/// The AVX-512 path; falls back to the portable one if the CPU lacks AVX-512 F + BW.
-/// `rgb.len() == lab.len()`, a multiple of 3 (checked by the caller).
-pub(super) fn srgb_to_lab_avx512(tables: &Tables, rgb: &[u8], lab: &mut [f32]) {
-    if avx512_available() {
-        // SAFETY: `avx512::convert` needs AVX-512F and AVX-512BW, detected just above.
-        unsafe { avx512::convert(tables, rgb, lab) }
+/// A new buffer of Lab values for `rgb` (whole pixels), written by `kernel` without zeroing it
+/// first; `parallel` splits the work over rayon's threads as
+/// [`LabKernel::srgb_to_lab_slice_parallel`] does.
+pub(super) fn new_lab_buffer(kernel: LabKernel, rgb: &[u8], parallel: bool) -> Vec<f32> {
+    // Whole pixels only: the portable path leaves a partial pixel's bytes unwritten.
+    let rgb = &rgb[..rgb.len() - rgb.len() % 3];
+    let n = rgb.len();
+    let mut lab = Vec::with_capacity(n);
+    let out = &mut lab.spare_capacity_mut()[..n];
+    if parallel {
+        kernel.run_parallel(rgb, out);
     } else {
-        super::srgb_to_lab_portable(rgb, lab)
+        kernel.run(rgb, out);
     }
+    // SAFETY: the capacity is at least `n`, and given whole pixels, `run`/`run_parallel` write
+    // every one of the `n` elements of the output (the SIMD paths: whole steps, then a padded
+    // step whose results are copied over the remaining elements; the portable path: pixel by
+    // pixel).
+    unsafe { lab.set_len(n) };
+    lab
 }
 
-/// The AVX2 path; falls back to the portable one if the CPU lacks AVX2 + FMA.
-pub(super) fn srgb_to_lab_avx2(tables: &Tables, rgb: &[u8], lab: &mut [f32]) {
-    if avx2_available() {
-        // SAFETY: `avx2::convert` needs AVX2 and FMA, detected just above.
-        unsafe { avx2::convert(tables, rgb, lab) }
-    } else {
-        super::srgb_to_lab_portable(rgb, lab)
-    }
-}
+#[cfg(target_arch = "x86_64")]
+pub(super) use x86::{avx2_available, avx512_available, srgb_to_lab_avx2, srgb_to_lab_avx512};
 
-/// For lane j of a 128-bit lane holding four pixels (12 bytes), the `pshufb` control that moves
-/// channel `c` of pixel j into dword j, zero-extended.
-const fn pick_channel(c: usize) -> [i8; 16] {
-    let mut ctrl = [-1i8; 16];
-    let mut j = 0;
-    while j < 4 {
-        ctrl[4 * j] = (3 * j + c) as i8;
-        j += 1;
-    }
-    ctrl
-}
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::super::{
+        srgb_to_lab_portable, Tables, CORRECTION, EPSILON_F32, OFFSET_F32, SLOPE_F32,
+    };
+    use super::as_uninit_array;
+    use std::arch::x86_64::*;
+    use std::mem::MaybeUninit;
 
-mod avx512 {
-    use super::*;
-
-    /// 16 floats from an array.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn load_ps(a: &[f32; 16]) -> __m512 {
-        // SAFETY: reads exactly the 16 floats of `a`; unaligned loads are allowed.
-        unsafe { _mm512_loadu_ps(a.as_ptr()) }
+    /// Whether the AVX-512 path can run here.
+    pub(in crate::lab) fn avx512_available() -> bool {
+        is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512bw")
     }
 
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn load_epi32(a: &[i32; 16]) -> __m512i {
-        // SAFETY: reads exactly the 16 integers of `a`.
-        unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+    /// Whether the AVX2 path can run here.
+    pub(in crate::lab) fn avx2_available() -> bool {
+        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
     }
 
-    /// Everything one step needs in registers.
-    struct Consts {
-        spread: __m512i,
-        pick: [__m512i; 3],
-        matrix: [[__m512; 3]; 3],
-        /// The 32-entry line seed as two register halves per coefficient.
-        line: [[__m512; 2]; 2],
-        epsilon: __m512,
-        slope: __m512,
-        offset: __m512,
-        one: __m512,
-        correction: [__m512; 2],
-        k116: __m512,
-        k16: __m512,
-        k500: __m512,
-        k200: __m512,
-        zero: __m512,
-        hundred: __m512,
-        /// Interleaving: output vector o is `permutex2var(permutex2var(L, first[o], a),
-        /// second[o], b)`.
-        first: [__m512i; 3],
-        second: [__m512i; 3],
+    /// The AVX-512 path; falls back to the portable one if the CPU lacks AVX-512 F + BW.
+    /// `rgb.len() == lab.len()`, a multiple of 3 (checked by the caller).
+    pub(in crate::lab) fn srgb_to_lab_avx512(
+        tables: &Tables,
+        rgb: &[u8],
+        lab: &mut [MaybeUninit<f32>],
+    ) {
+        if avx512_available() {
+            // SAFETY: `avx512::convert` needs AVX-512F and AVX-512BW, detected just above.
+            unsafe { avx512::convert(tables, rgb, lab) }
+        } else {
+            srgb_to_lab_portable(rgb, lab)
+        }
     }
 
-    impl Consts {
+    /// The AVX2 path; falls back to the portable one if the CPU lacks AVX2 + FMA.
+    pub(in crate::lab) fn srgb_to_lab_avx2(
+        tables: &Tables,
+        rgb: &[u8],
+        lab: &mut [MaybeUninit<f32>],
+    ) {
+        if avx2_available() {
+            // SAFETY: `avx2::convert` needs AVX2 and FMA, detected just above.
+            unsafe { avx2::convert(tables, rgb, lab) }
+        } else {
+            srgb_to_lab_portable(rgb, lab)
+        }
+    }
+
+    /// For lane j of a 128-bit lane holding four pixels (12 bytes), the `pshufb` control that moves
+    /// channel `c` of pixel j into dword j, zero-extended.
+    const fn pick_channel(c: usize) -> [i8; 16] {
+        let mut ctrl = [-1i8; 16];
+        let mut j = 0;
+        while j < 4 {
+            ctrl[4 * j] = (3 * j + c) as i8;
+            j += 1;
+        }
+        ctrl
+    }
+
+    mod avx512 {
+        use super::*;
+
+        /// 16 floats from an array.
+        #[inline]
         #[target_feature(enable = "avx512f")]
-        fn new(t: &Tables) -> Self {
-            // Lane j (four pixels) gets dwords 3j, 3j+1, 3j+2 = bytes 12j..12j+12.
-            let spread: [i32; 16] = std::array::from_fn(|i| {
-                let (lane, d) = (i / 4, i % 4);
-                if d < 3 {
-                    (3 * lane + d) as i32
-                } else {
-                    0
-                }
-            });
-            let pick = [0, 1, 2].map(|c| {
-                let lane = pick_channel(c);
-                let bytes: [i8; 64] = std::array::from_fn(|i| lane[i % 16]);
-                // SAFETY: reads exactly the 64 bytes of `bytes`.
-                unsafe { _mm512_loadu_si512(bytes.as_ptr().cast()) }
-            });
-            let halves = |row: &[f32; 32]| {
-                let lo: [f32; 16] = std::array::from_fn(|i| row[i]);
-                let hi: [f32; 16] = std::array::from_fn(|i| row[16 + i]);
-                [load_ps(&lo), load_ps(&hi)]
-            };
-            let interleave = |second: bool, o: usize| -> __m512i {
-                let idx: [i32; 16] = std::array::from_fn(|p| {
-                    let g = 16 * o + p;
-                    let (pixel, comp) = ((g / 3) as i32, g % 3);
-                    match (second, comp) {
-                        (false, 0) => pixel,
-                        (false, 1) => 16 + pixel,
-                        (false, _) => 0,
-                        (true, 2) => 16 + pixel,
-                        (true, _) => p as i32,
+        fn load_ps(a: &[f32; 16]) -> __m512 {
+            // SAFETY: reads exactly the 16 floats of `a`; unaligned loads are allowed.
+            unsafe { _mm512_loadu_ps(a.as_ptr()) }
+        }
+
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        fn load_epi32(a: &[i32; 16]) -> __m512i {
+            // SAFETY: reads exactly the 16 integers of `a`.
+            unsafe { _mm512_loadu_si512(a.as_ptr().cast()) }
+        }
+
+        /// Everything one step needs in registers.
+        struct Consts {
+            spread: __m512i,
+            pick: [__m512i; 3],
+            matrix: [[__m512; 3]; 3],
+            /// The 32-entry line seed as two register halves per coefficient.
+            line: [[__m512; 2]; 2],
+            epsilon: __m512,
+            slope: __m512,
+            offset: __m512,
+            one: __m512,
+            correction: [__m512; 2],
+            k116: __m512,
+            k16: __m512,
+            k500: __m512,
+            k200: __m512,
+            zero: __m512,
+            hundred: __m512,
+            /// Interleaving: output vector o is `permutex2var(permutex2var(L, first[o], a),
+            /// second[o], b)`.
+            first: [__m512i; 3],
+            second: [__m512i; 3],
+        }
+
+        impl Consts {
+            #[target_feature(enable = "avx512f")]
+            fn new(t: &Tables) -> Self {
+                // Lane j (four pixels) gets dwords 3j, 3j+1, 3j+2 = bytes 12j..12j+12.
+                let spread: [i32; 16] = std::array::from_fn(|i| {
+                    let (lane, d) = (i / 4, i % 4);
+                    if d < 3 {
+                        (3 * lane + d) as i32
+                    } else {
+                        0
                     }
                 });
-                load_epi32(&idx)
+                let pick = [0, 1, 2].map(|c| {
+                    let lane = pick_channel(c);
+                    let bytes: [i8; 64] = std::array::from_fn(|i| lane[i % 16]);
+                    // SAFETY: reads exactly the 64 bytes of `bytes`.
+                    unsafe { _mm512_loadu_si512(bytes.as_ptr().cast()) }
+                });
+                let halves = |row: &[f32; 32]| {
+                    let lo: [f32; 16] = std::array::from_fn(|i| row[i]);
+                    let hi: [f32; 16] = std::array::from_fn(|i| row[16 + i]);
+                    [load_ps(&lo), load_ps(&hi)]
+                };
+                let interleave = |second: bool, o: usize| -> __m512i {
+                    let idx: [i32; 16] = std::array::from_fn(|p| {
+                        let g = 16 * o + p;
+                        let (pixel, comp) = ((g / 3) as i32, g % 3);
+                        match (second, comp) {
+                            (false, 0) => pixel,
+                            (false, 1) => 16 + pixel,
+                            (false, _) => 0,
+                            (true, 2) => 16 + pixel,
+                            (true, _) => p as i32,
+                        }
+                    });
+                    load_epi32(&idx)
+                };
+                let s = |v: f32| _mm512_set1_ps(v);
+                Consts {
+                    spread: load_epi32(&spread),
+                    pick,
+                    matrix: t.matrix.map(|row| row.map(s)),
+                    line: [halves(&t.line[0]), halves(&t.line[1])],
+                    epsilon: s(EPSILON_F32),
+                    slope: s(SLOPE_F32),
+                    offset: s(OFFSET_F32),
+                    one: s(1.0),
+                    correction: [s(CORRECTION[0]), s(CORRECTION[1])],
+                    k116: s(116.0),
+                    k16: s(16.0),
+                    k500: s(500.0),
+                    k200: s(200.0),
+                    zero: s(0.0),
+                    hundred: s(100.0),
+                    first: [0, 1, 2].map(|o| interleave(false, o)),
+                    second: [0, 1, 2].map(|o| interleave(true, o)),
+                }
+            }
+        }
+
+        /// CIE f(t): ∛t above ε (seeded from the quarter-octave line, corrected to second order),
+        /// the linear segment below.
+        #[inline]
+        #[target_feature(enable = "avx512f")]
+        fn lab_f(c: &Consts, t: __m512) -> __m512 {
+            // vpermt2ps reads the low five bits of each index: bits 21..26 of t.
+            let k = _mm512_srli_epi32::<21>(_mm512_castps_si512(t));
+            let s0 = _mm512_permutex2var_ps(c.line[0][0], k, c.line[0][1]);
+            let s1 = _mm512_permutex2var_ps(c.line[1][0], k, c.line[1][1]);
+            let r = _mm512_fmadd_ps(s1, t, s0);
+            let y = _mm512_mul_ps(t, _mm512_mul_ps(r, r));
+            let h = _mm512_fnmadd_ps(y, r, c.one);
+            let p = _mm512_fmadd_ps(h, c.correction[1], c.correction[0]);
+            let cbrt = _mm512_fmadd_ps(_mm512_mul_ps(y, h), p, y);
+            let linear = _mm512_fmadd_ps(t, c.slope, c.offset);
+            let above = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(t, c.epsilon);
+            _mm512_mask_blend_ps(above, linear, cbrt)
+        }
+
+        #[inline]
+        #[target_feature(enable = "avx512f,avx512bw")]
+        fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 48], dst: &mut [MaybeUninit<f32>; 48]) {
+            // SAFETY: the mask selects dwords 0..12, i.e. exactly the 48 bytes of `src`.
+            let raw = unsafe { _mm512_maskz_loadu_epi32(0x0fff, src.as_ptr().cast()) };
+            let lanes = _mm512_permutexvar_epi32(c.spread, raw);
+            let r = _mm512_shuffle_epi8(lanes, c.pick[0]);
+            let g = _mm512_shuffle_epi8(lanes, c.pick[1]);
+            let b = _mm512_shuffle_epi8(lanes, c.pick[2]);
+            // SAFETY: each index is one byte zero-extended to 32 bits, so in 0..256: inside
+            // `linear`, which has 256 entries.
+            let (lr, lg, lb) = unsafe {
+                (
+                    _mm512_i32gather_ps::<4>(r, linear.as_ptr()),
+                    _mm512_i32gather_ps::<4>(g, linear.as_ptr()),
+                    _mm512_i32gather_ps::<4>(b, linear.as_ptr()),
+                )
             };
-            let s = |v: f32| _mm512_set1_ps(v);
-            Consts {
-                spread: load_epi32(&spread),
-                pick,
-                matrix: t.matrix.map(|row| row.map(s)),
-                line: [halves(&t.line[0]), halves(&t.line[1])],
-                epsilon: s(EPSILON_F32),
-                slope: s(SLOPE_F32),
-                offset: s(OFFSET_F32),
-                one: s(1.0),
-                correction: [s(CORRECTION[0]), s(CORRECTION[1])],
-                k116: s(116.0),
-                k16: s(16.0),
-                k500: s(500.0),
-                k200: s(200.0),
-                zero: s(0.0),
-                hundred: s(100.0),
-                first: [0, 1, 2].map(|o| interleave(false, o)),
-                second: [0, 1, 2].map(|o| interleave(true, o)),
+            let m = &c.matrix;
+            let xyz = |i: usize| {
+                _mm512_fmadd_ps(
+                    lb,
+                    m[i][2],
+                    _mm512_fmadd_ps(lg, m[i][1], _mm512_mul_ps(lr, m[i][0])),
+                )
+            };
+            let fx = lab_f(c, xyz(0));
+            let fy = lab_f(c, xyz(1));
+            let fz = lab_f(c, xyz(2));
+            let lum = _mm512_min_ps(
+                _mm512_max_ps(_mm512_fmsub_ps(fy, c.k116, c.k16), c.zero),
+                c.hundred,
+            );
+            let a = _mm512_mul_ps(_mm512_sub_ps(fx, fy), c.k500);
+            let bb = _mm512_mul_ps(_mm512_sub_ps(fy, fz), c.k200);
+            for o in 0..3 {
+                let v = _mm512_permutex2var_ps(lum, c.first[o], a);
+                let v = _mm512_permutex2var_ps(v, c.second[o], bb);
+                // SAFETY: writes floats 16·o .. 16·o + 16 of `dst`, which has 48.
+                unsafe { _mm512_storeu_ps(dst.as_mut_ptr().cast::<f32>().add(16 * o), v) };
+            }
+        }
+
+        /// Converts `rgb` into `lab` (`rgb.len() == lab.len()`); callable once the CPU is known to
+        /// support AVX-512F and AVX-512BW.
+        #[target_feature(enable = "avx512f,avx512bw")]
+        pub(super) fn convert(tables: &Tables, rgb: &[u8], lab: &mut [MaybeUninit<f32>]) {
+            let c = Consts::new(tables);
+            let (src, src_tail) = rgb.as_chunks::<48>();
+            let (dst, dst_tail) = lab.as_chunks_mut::<48>();
+            for (s, d) in src.iter().zip(dst.iter_mut()) {
+                step(&c, &tables.linear, s, d);
+            }
+            if !src_tail.is_empty() {
+                let mut s = [0u8; 48];
+                let mut d = [0f32; 48];
+                s[..src_tail.len()].copy_from_slice(src_tail);
+                step(&c, &tables.linear, &s, as_uninit_array(&mut d));
+                for (o, v) in dst_tail.iter_mut().zip(d) {
+                    o.write(v);
+                }
             }
         }
     }
 
-    /// CIE f(t): ∛t above ε (seeded from the quarter-octave line, corrected to second order),
-    /// the linear segment below.
-    #[inline]
-    #[target_feature(enable = "avx512f")]
-    fn lab_f(c: &Consts, t: __m512) -> __m512 {
-        // vpermt2ps reads the low five bits of each index: bits 21..26 of t.
-        let k = _mm512_srli_epi32::<21>(_mm512_castps_si512(t));
-        let s0 = _mm512_permutex2var_ps(c.line[0][0], k, c.line[0][1]);
-        let s1 = _mm512_permutex2var_ps(c.line[1][0], k, c.line[1][1]);
-        let r = _mm512_fmadd_ps(s1, t, s0);
-        let y = _mm512_mul_ps(t, _mm512_mul_ps(r, r));
-        let h = _mm512_fnmadd_ps(y, r, c.one);
-        let p = _mm512_fmadd_ps(h, c.correction[1], c.correction[0]);
-        let cbrt = _mm512_fmadd_ps(_mm512_mul_ps(y, h), p, y);
-        let linear = _mm512_fmadd_ps(t, c.slope, c.offset);
-        let above = _mm512_cmp_ps_mask::<_CMP_GT_OQ>(t, c.epsilon);
-        _mm512_mask_blend_ps(above, linear, cbrt)
-    }
+    mod avx2 {
+        use super::*;
 
-    #[inline]
-    #[target_feature(enable = "avx512f,avx512bw")]
-    fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 48], dst: &mut [f32; 48]) {
-        // SAFETY: the mask selects dwords 0..12, i.e. exactly the 48 bytes of `src`.
-        let raw = unsafe { _mm512_maskz_loadu_epi32(0x0fff, src.as_ptr().cast()) };
-        let lanes = _mm512_permutexvar_epi32(c.spread, raw);
-        let r = _mm512_shuffle_epi8(lanes, c.pick[0]);
-        let g = _mm512_shuffle_epi8(lanes, c.pick[1]);
-        let b = _mm512_shuffle_epi8(lanes, c.pick[2]);
-        // SAFETY: each index is one byte zero-extended to 32 bits, so in 0..256: inside
-        // `linear`, which has 256 entries.
-        let (lr, lg, lb) = unsafe {
-            (
-                _mm512_i32gather_ps::<4>(r, linear.as_ptr()),
-                _mm512_i32gather_ps::<4>(g, linear.as_ptr()),
-                _mm512_i32gather_ps::<4>(b, linear.as_ptr()),
-            )
-        };
-        let m = &c.matrix;
-        let xyz = |i: usize| {
-            _mm512_fmadd_ps(
-                lb,
-                m[i][2],
-                _mm512_fmadd_ps(lg, m[i][1], _mm512_mul_ps(lr, m[i][0])),
-            )
-        };
-        let fx = lab_f(c, xyz(0));
-        let fy = lab_f(c, xyz(1));
-        let fz = lab_f(c, xyz(2));
-        let lum = _mm512_min_ps(
-            _mm512_max_ps(_mm512_fmsub_ps(fy, c.k116, c.k16), c.zero),
-            c.hundred,
-        );
-        let a = _mm512_mul_ps(_mm512_sub_ps(fx, fy), c.k500);
-        let bb = _mm512_mul_ps(_mm512_sub_ps(fy, fz), c.k200);
-        for o in 0..3 {
-            let v = _mm512_permutex2var_ps(lum, c.first[o], a);
-            let v = _mm512_permutex2var_ps(v, c.second[o], bb);
-            // SAFETY: writes floats 16·o .. 16·o + 16 of `dst`, which has 48.
-            unsafe { _mm512_storeu_ps(dst.as_mut_ptr().add(16 * o), v) };
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        fn load_ps(a: &[f32; 8]) -> __m256 {
+            // SAFETY: reads exactly the 8 floats of `a`.
+            unsafe { _mm256_loadu_ps(a.as_ptr()) }
         }
-    }
 
-    /// # Safety
-    /// The CPU must support AVX-512F and AVX-512BW. `rgb.len() == lab.len()`.
-    #[target_feature(enable = "avx512f,avx512bw")]
-    pub(super) fn convert(tables: &Tables, rgb: &[u8], lab: &mut [f32]) {
-        let c = Consts::new(tables);
-        let (src, src_tail) = rgb.as_chunks::<48>();
-        let (dst, dst_tail) = lab.as_chunks_mut::<48>();
-        for (s, d) in src.iter().zip(dst.iter_mut()) {
-            step(&c, &tables.linear, s, d);
+        #[inline]
+        #[target_feature(enable = "avx2")]
+        fn load_epi32(a: &[i32; 8]) -> __m256i {
+            // SAFETY: reads exactly the 8 integers of `a`.
+            unsafe { _mm256_loadu_si256(a.as_ptr().cast()) }
         }
-        if !src_tail.is_empty() {
-            let mut s = [0u8; 48];
-            let mut d = [0f32; 48];
-            s[..src_tail.len()].copy_from_slice(src_tail);
-            step(&c, &tables.linear, &s, &mut d);
-            let n = dst_tail.len().min(src_tail.len());
-            dst_tail[..n].copy_from_slice(&d[..n]);
+
+        struct Consts {
+            load_mask: __m256i,
+            spread: __m256i,
+            pick: [__m256i; 3],
+            matrix: [[__m256; 3]; 3],
+            parabola: [__m256; 3],
+            epsilon: __m256,
+            slope: __m256,
+            offset: __m256,
+            one: __m256,
+            correction: [__m256; 3],
+            k116: __m256,
+            k16: __m256,
+            k500: __m256,
+            k200: __m256,
+            zero: __m256,
+            hundred: __m256,
+            /// Output vector o takes pixel `gather[o][p]` at position p (from L, a or b by blend).
+            gather: [__m256i; 3],
         }
-    }
-}
 
-mod avx2 {
-    use super::*;
+        impl Consts {
+            #[target_feature(enable = "avx2,fma")]
+            fn new(t: &Tables) -> Self {
+                let pick = [0, 1, 2].map(|c| {
+                    let lane = pick_channel(c);
+                    let bytes: [i8; 32] = std::array::from_fn(|i| lane[i % 16]);
+                    // SAFETY: reads exactly the 32 bytes of `bytes`.
+                    unsafe { _mm256_loadu_si256(bytes.as_ptr().cast()) }
+                });
+                let s = |v: f32| _mm256_set1_ps(v);
+                Consts {
+                    load_mask: load_epi32(&[-1, -1, -1, -1, -1, -1, 0, 0]),
+                    spread: load_epi32(&[0, 1, 2, 0, 3, 4, 5, 0]),
+                    pick,
+                    matrix: t.matrix.map(|row| row.map(s)),
+                    parabola: t.parabola.map(|row| load_ps(&row)),
+                    epsilon: s(EPSILON_F32),
+                    slope: s(SLOPE_F32),
+                    offset: s(OFFSET_F32),
+                    one: s(1.0),
+                    correction: CORRECTION.map(s),
+                    k116: s(116.0),
+                    k16: s(16.0),
+                    k500: s(500.0),
+                    k200: s(200.0),
+                    zero: s(0.0),
+                    hundred: s(100.0),
+                    gather: [0, 1, 2]
+                        .map(|o| load_epi32(&std::array::from_fn(|p| ((8 * o + p) / 3) as i32))),
+                }
+            }
+        }
 
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn load_ps(a: &[f32; 8]) -> __m256 {
-        // SAFETY: reads exactly the 8 floats of `a`.
-        unsafe { _mm256_loadu_ps(a.as_ptr()) }
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2")]
-    fn load_epi32(a: &[i32; 8]) -> __m256i {
-        // SAFETY: reads exactly the 8 integers of `a`.
-        unsafe { _mm256_loadu_si256(a.as_ptr().cast()) }
-    }
-
-    struct Consts {
-        load_mask: __m256i,
-        spread: __m256i,
-        pick: [__m256i; 3],
-        matrix: [[__m256; 3]; 3],
-        parabola: [__m256; 3],
-        epsilon: __m256,
-        slope: __m256,
-        offset: __m256,
-        one: __m256,
-        correction: [__m256; 3],
-        k116: __m256,
-        k16: __m256,
-        k500: __m256,
-        k200: __m256,
-        zero: __m256,
-        hundred: __m256,
-        /// Output vector o takes pixel `gather[o][p]` at position p (from L, a or b by blend).
-        gather: [__m256i; 3],
-    }
-
-    impl Consts {
+        /// CIE f(t): ∛t above ε (seeded from the per-octave parabola, corrected to third order),
+        /// the linear segment below.
+        #[inline]
         #[target_feature(enable = "avx2,fma")]
-        fn new(t: &Tables) -> Self {
-            let pick = [0, 1, 2].map(|c| {
-                let lane = pick_channel(c);
-                let bytes: [i8; 32] = std::array::from_fn(|i| lane[i % 16]);
-                // SAFETY: reads exactly the 32 bytes of `bytes`.
-                unsafe { _mm256_loadu_si256(bytes.as_ptr().cast()) }
-            });
-            let s = |v: f32| _mm256_set1_ps(v);
-            Consts {
-                load_mask: load_epi32(&[-1, -1, -1, -1, -1, -1, 0, 0]),
-                spread: load_epi32(&[0, 1, 2, 0, 3, 4, 5, 0]),
-                pick,
-                matrix: t.matrix.map(|row| row.map(s)),
-                parabola: t.parabola.map(|row| load_ps(&row)),
-                epsilon: s(EPSILON_F32),
-                slope: s(SLOPE_F32),
-                offset: s(OFFSET_F32),
-                one: s(1.0),
-                correction: CORRECTION.map(s),
-                k116: s(116.0),
-                k16: s(16.0),
-                k500: s(500.0),
-                k200: s(200.0),
-                zero: s(0.0),
-                hundred: s(100.0),
-                gather: [0, 1, 2]
-                    .map(|o| load_epi32(&std::array::from_fn(|p| ((8 * o + p) / 3) as i32))),
+        fn lab_f(c: &Consts, t: __m256) -> __m256 {
+            // vpermps reads the low three bits of each index: the low exponent bits of t.
+            let k = _mm256_srli_epi32::<23>(_mm256_castps_si256(t));
+            let s0 = _mm256_permutevar8x32_ps(c.parabola[0], k);
+            let s1 = _mm256_permutevar8x32_ps(c.parabola[1], k);
+            let s2 = _mm256_permutevar8x32_ps(c.parabola[2], k);
+            let r = _mm256_fmadd_ps(_mm256_fmadd_ps(s2, t, s1), t, s0);
+            let y = _mm256_mul_ps(t, _mm256_mul_ps(r, r));
+            let h = _mm256_fnmadd_ps(y, r, c.one);
+            let p = _mm256_fmadd_ps(
+                _mm256_fmadd_ps(h, c.correction[2], c.correction[1]),
+                h,
+                c.correction[0],
+            );
+            let cbrt = _mm256_fmadd_ps(_mm256_mul_ps(y, h), p, y);
+            let linear = _mm256_fmadd_ps(t, c.slope, c.offset);
+            let above = _mm256_cmp_ps::<_CMP_GT_OQ>(t, c.epsilon);
+            _mm256_blendv_ps(linear, cbrt, above)
+        }
+
+        #[inline]
+        #[target_feature(enable = "avx2,fma")]
+        fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 24], dst: &mut [MaybeUninit<f32>; 24]) {
+            // SAFETY: the mask selects dwords 0..6, i.e. exactly the 24 bytes of `src`; masked-off
+            // lanes are not accessed.
+            let raw = unsafe { _mm256_maskload_epi32(src.as_ptr().cast(), c.load_mask) };
+            let lanes = _mm256_permutevar8x32_epi32(raw, c.spread);
+            let r = _mm256_shuffle_epi8(lanes, c.pick[0]);
+            let g = _mm256_shuffle_epi8(lanes, c.pick[1]);
+            let b = _mm256_shuffle_epi8(lanes, c.pick[2]);
+            // SAFETY: each index is one byte zero-extended to 32 bits, so in 0..256: inside
+            // `linear`.
+            let (lr, lg, lb) = unsafe {
+                (
+                    _mm256_i32gather_ps::<4>(linear.as_ptr(), r),
+                    _mm256_i32gather_ps::<4>(linear.as_ptr(), g),
+                    _mm256_i32gather_ps::<4>(linear.as_ptr(), b),
+                )
+            };
+            let m = &c.matrix;
+            let xyz = |i: usize| {
+                _mm256_fmadd_ps(
+                    lb,
+                    m[i][2],
+                    _mm256_fmadd_ps(lg, m[i][1], _mm256_mul_ps(lr, m[i][0])),
+                )
+            };
+            let fx = lab_f(c, xyz(0));
+            let fy = lab_f(c, xyz(1));
+            let fz = lab_f(c, xyz(2));
+            let lum = _mm256_min_ps(
+                _mm256_max_ps(_mm256_fmsub_ps(fy, c.k116, c.k16), c.zero),
+                c.hundred,
+            );
+            let a = _mm256_mul_ps(_mm256_sub_ps(fx, fy), c.k500);
+            let bb = _mm256_mul_ps(_mm256_sub_ps(fy, fz), c.k200);
+            // Position p of output vector o is component (8o + p) % 3 of pixel (8o + p) / 3.
+            let parts = |o: usize| {
+                (
+                    _mm256_permutevar8x32_ps(lum, c.gather[o]),
+                    _mm256_permutevar8x32_ps(a, c.gather[o]),
+                    _mm256_permutevar8x32_ps(bb, c.gather[o]),
+                )
+            };
+            let (l0, a0, b0) = parts(0);
+            let v0 = _mm256_blend_ps::<0x24>(_mm256_blend_ps::<0x92>(l0, a0), b0);
+            let (l1, a1, b1) = parts(1);
+            let v1 = _mm256_blend_ps::<0x49>(_mm256_blend_ps::<0x24>(l1, a1), b1);
+            let (l2, a2, b2) = parts(2);
+            let v2 = _mm256_blend_ps::<0x92>(_mm256_blend_ps::<0x49>(l2, a2), b2);
+            // SAFETY: the three stores write floats 0..8, 8..16 and 16..24 of `dst`, which has 24.
+            unsafe {
+                let dst = dst.as_mut_ptr().cast::<f32>();
+                _mm256_storeu_ps(dst, v0);
+                _mm256_storeu_ps(dst.add(8), v1);
+                _mm256_storeu_ps(dst.add(16), v2);
             }
         }
-    }
 
-    /// CIE f(t): ∛t above ε (seeded from the per-octave parabola, corrected to third order),
-    /// the linear segment below.
-    #[inline]
-    #[target_feature(enable = "avx2,fma")]
-    fn lab_f(c: &Consts, t: __m256) -> __m256 {
-        // vpermps reads the low three bits of each index: the low exponent bits of t.
-        let k = _mm256_srli_epi32::<23>(_mm256_castps_si256(t));
-        let s0 = _mm256_permutevar8x32_ps(c.parabola[0], k);
-        let s1 = _mm256_permutevar8x32_ps(c.parabola[1], k);
-        let s2 = _mm256_permutevar8x32_ps(c.parabola[2], k);
-        let r = _mm256_fmadd_ps(_mm256_fmadd_ps(s2, t, s1), t, s0);
-        let y = _mm256_mul_ps(t, _mm256_mul_ps(r, r));
-        let h = _mm256_fnmadd_ps(y, r, c.one);
-        let p = _mm256_fmadd_ps(
-            _mm256_fmadd_ps(h, c.correction[2], c.correction[1]),
-            h,
-            c.correction[0],
-        );
-        let cbrt = _mm256_fmadd_ps(_mm256_mul_ps(y, h), p, y);
-        let linear = _mm256_fmadd_ps(t, c.slope, c.offset);
-        let above = _mm256_cmp_ps::<_CMP_GT_OQ>(t, c.epsilon);
-        _mm256_blendv_ps(linear, cbrt, above)
-    }
-
-    #[inline]
-    #[target_feature(enable = "avx2,fma")]
-    fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 24], dst: &mut [f32; 24]) {
-        // SAFETY: the mask selects dwords 0..6, i.e. exactly the 24 bytes of `src`; masked-off
-        // lanes are not accessed.
-        let raw = unsafe { _mm256_maskload_epi32(src.as_ptr().cast(), c.load_mask) };
-        let lanes = _mm256_permutevar8x32_epi32(raw, c.spread);
-        let r = _mm256_shuffle_epi8(lanes, c.pick[0]);
-        let g = _mm256_shuffle_epi8(lanes, c.pick[1]);
-        let b = _mm256_shuffle_epi8(lanes, c.pick[2]);
-        // SAFETY: each index is one byte zero-extended to 32 bits, so in 0..256: inside
-        // `linear`.
-        let (lr, lg, lb) = unsafe {
-            (
-                _mm256_i32gather_ps::<4>(linear.as_ptr(), r),
-                _mm256_i32gather_ps::<4>(linear.as_ptr(), g),
-                _mm256_i32gather_ps::<4>(linear.as_ptr(), b),
-            )
-        };
-        let m = &c.matrix;
-        let xyz = |i: usize| {
-            _mm256_fmadd_ps(
-                lb,
-                m[i][2],
-                _mm256_fmadd_ps(lg, m[i][1], _mm256_mul_ps(lr, m[i][0])),
-            )
-        };
-        let fx = lab_f(c, xyz(0));
-        let fy = lab_f(c, xyz(1));
-        let fz = lab_f(c, xyz(2));
-        let lum = _mm256_min_ps(
-            _mm256_max_ps(_mm256_fmsub_ps(fy, c.k116, c.k16), c.zero),
-            c.hundred,
-        );
-        let a = _mm256_mul_ps(_mm256_sub_ps(fx, fy), c.k500);
-        let bb = _mm256_mul_ps(_mm256_sub_ps(fy, fz), c.k200);
-        // Position p of output vector o is component (8o + p) % 3 of pixel (8o + p) / 3.
-        let parts = |o: usize| {
-            (
-                _mm256_permutevar8x32_ps(lum, c.gather[o]),
-                _mm256_permutevar8x32_ps(a, c.gather[o]),
-                _mm256_permutevar8x32_ps(bb, c.gather[o]),
-            )
-        };
-        let (l0, a0, b0) = parts(0);
-        let v0 = _mm256_blend_ps::<0x24>(_mm256_blend_ps::<0x92>(l0, a0), b0);
-        let (l1, a1, b1) = parts(1);
-        let v1 = _mm256_blend_ps::<0x49>(_mm256_blend_ps::<0x24>(l1, a1), b1);
-        let (l2, a2, b2) = parts(2);
-        let v2 = _mm256_blend_ps::<0x92>(_mm256_blend_ps::<0x49>(l2, a2), b2);
-        // SAFETY: the three stores write floats 0..8, 8..16 and 16..24 of `dst`, which has 24.
-        unsafe {
-            _mm256_storeu_ps(dst.as_mut_ptr(), v0);
-            _mm256_storeu_ps(dst.as_mut_ptr().add(8), v1);
-            _mm256_storeu_ps(dst.as_mut_ptr().add(16), v2);
-        }
-    }
-
-    /// # Safety
-    /// The CPU must support AVX2 and FMA. `rgb.len() == lab.len()`.
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) fn convert(tables: &Tables, rgb: &[u8], lab: &mut [f32]) {
-        let c = Consts::new(tables);
-        let (src, src_tail) = rgb.as_chunks::<24>();
-        let (dst, dst_tail) = lab.as_chunks_mut::<24>();
-        for (s, d) in src.iter().zip(dst.iter_mut()) {
-            step(&c, &tables.linear, s, d);
-        }
-        if !src_tail.is_empty() {
-            let mut s = [0u8; 24];
-            let mut d = [0f32; 24];
-            s[..src_tail.len()].copy_from_slice(src_tail);
-            step(&c, &tables.linear, &s, &mut d);
-            let n = dst_tail.len().min(src_tail.len());
-            dst_tail[..n].copy_from_slice(&d[..n]);
+        /// Converts `rgb` into `lab` (`rgb.len() == lab.len()`); callable once the CPU is known to
+        /// support AVX2 and FMA.
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn convert(tables: &Tables, rgb: &[u8], lab: &mut [MaybeUninit<f32>]) {
+            let c = Consts::new(tables);
+            let (src, src_tail) = rgb.as_chunks::<24>();
+            let (dst, dst_tail) = lab.as_chunks_mut::<24>();
+            for (s, d) in src.iter().zip(dst.iter_mut()) {
+                step(&c, &tables.linear, s, d);
+            }
+            if !src_tail.is_empty() {
+                let mut s = [0u8; 24];
+                let mut d = [0f32; 24];
+                s[..src_tail.len()].copy_from_slice(src_tail);
+                step(&c, &tables.linear, &s, as_uninit_array(&mut d));
+                for (o, v) in dst_tail.iter_mut().zip(d) {
+                    o.write(v);
+                }
+            }
         }
     }
 }

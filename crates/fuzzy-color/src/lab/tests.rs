@@ -159,6 +159,17 @@ fn parallel_is_bit_identical_and_position_does_not_matter() {
                 .all(|(a, b)| a.to_bits() == b.to_bits()),
             "{k:?}"
         );
+        // The allocating variants write the same bits into a buffer that was never zeroed.
+        for v in [
+            k.srgb_to_lab_vec(&rgb).unwrap(),
+            k.srgb_to_lab_vec_parallel(&rgb).unwrap(),
+        ] {
+            assert!(
+                v.iter().zip(&seq).all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{k:?}"
+            );
+        }
+        assert!(k.srgb_to_lab_vec(&rgb[..4]).is_err());
         // Shift by 1..=17 pixels: the same pixels now sit in different vector lanes and tails.
         for shift in 1..=17 {
             let mut shifted = vec![0f32; rgb.len() - 3 * shift];
@@ -174,6 +185,20 @@ fn parallel_is_bit_identical_and_position_does_not_matter() {
         }
     }
     let image = RgbImage::from_raw(111, 77, rgb[..111 * 77 * 3].to_vec()).unwrap();
+    // An image whose buffer is longer than its pixels: only the pixels are converted.
+    let mut long = image.as_raw().clone();
+    long.extend_from_slice(&[1, 2, 3, 4]);
+    let long = RgbImage::from_raw(111, 77, long).unwrap();
+    let (a, b) = (srgb_to_lab(&long), srgb_to_lab(&image));
+    assert_eq!(
+        (a.as_raw().len(), a.dimensions()),
+        (b.as_raw().len(), b.dimensions())
+    );
+    assert!(a
+        .as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .all(|(x, y)| x.to_bits() == y.to_bits()));
     let seq = srgb_to_lab(&image);
     let par = srgb_to_lab_parallel(&image);
     assert!(seq
