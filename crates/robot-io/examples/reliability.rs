@@ -8,6 +8,8 @@
 //!   SIP layout check rejects, how many intact packets are still decoded.
 //! * `watchdog`: a client *process* drives the emulated robot and is killed with SIGKILL; how
 //!   long until the robot stands still (TCP and pty).
+//! * `--record PATH [--sips N]`: write the SIP stream itself (the test fixture
+//!   `tests/data/sip-stream.bin` is `--record` with 1000 SIPs).
 //! * `timeout`: an emulator *process* is frozen (SIGSTOP: the link stays up, nothing arrives)
 //!   and then killed; how long until the client reports the timeout / disconnection, and how
 //!   long reconnecting to a restarted emulator takes.
@@ -294,6 +296,13 @@ fn main() {
     }
     if let Some(port) = arg("--child-emulator") {
         return child_emulator(&port);
+    }
+    if let Some(path) = arg("--record") {
+        let n: usize = arg("--sips").and_then(|s| s.parse().ok()).unwrap_or(1000);
+        let bytes: Vec<u8> = recorded_sips(n).concat();
+        std::fs::write(&path, &bytes).expect("writable --record path");
+        println!("recorded {n} SIPs ({} bytes) to {path}", bytes.len());
+        return;
     }
     let what = std::env::args().nth(1).unwrap_or_else(|| "all".into());
     let sips: usize = arg("--sips")

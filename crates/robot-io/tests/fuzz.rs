@@ -166,3 +166,69 @@ fn long_mutated_stream_of_emulator_sips() {
     assert!(s.packets > 0 && s.bad_frames() > 0, "{s:?}");
     let _ = exercise(&stream);
 }
+
+/// The reliability figure in miniature: 1 % of the bytes of a recorded SIP stream corrupted.
+/// The full measurement (10^6 SIPs, three seeds) is the `reliability` example; see TESTING.md.
+#[test]
+fn one_percent_corruption_of_a_recorded_sip_stream() {
+    use rand::{Rng, SeedableRng};
+    use robot_io::arcos::{params::RobotParams, sip::Sip};
+    let recorded: &[u8] = include_bytes!("data/sip-stream.bin");
+    let mut d = Decoder::new();
+    d.push(recorded);
+    let mut originals = Vec::new();
+    while let Some(p) = d.next_packet() {
+        originals.push(p);
+    }
+    assert_eq!(originals.len(), 1000);
+    assert_eq!(d.stats().bad_frames(), 0);
+    let params = RobotParams::p3at();
+    let (mut intact_total, mut intact_decoded, mut accepted_corrupt) = (0, 0, 0);
+    for seed in 0..5u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut bytes = recorded.to_vec();
+        let mut touched = vec![false; bytes.len()];
+        for (b, t) in bytes.iter_mut().zip(touched.iter_mut()) {
+            if rng.random_bool(0.01) {
+                *b ^= rng.random_range(1..=255u8);
+                *t = true;
+            }
+        }
+        let mut intact = std::collections::HashSet::new();
+        let mut pos = 0;
+        for p in &originals {
+            let len = p.data.len() + 6;
+            if !touched[pos..pos + len].iter().any(|&t| t) {
+                intact.insert(p.clone());
+            }
+            pos += len;
+        }
+        let mut d = Decoder::new();
+        let mut got = Vec::new();
+        for chunk in bytes.chunks(50) {
+            d.push(chunk);
+            while let Some(p) = d.next_packet() {
+                got.push(p);
+            }
+        }
+        while d.expire_partial() {
+            while let Some(p) = d.next_packet() {
+                got.push(p);
+            }
+        }
+        intact_total += intact.len();
+        intact_decoded += intact.iter().filter(|p| got.contains(p)).count();
+        accepted_corrupt += got
+            .iter()
+            .filter(|p| !originals.contains(p))
+            .filter(|p| Sip::parse(p).is_ok_and(|s| s.plausible_for(&params)))
+            .count();
+    }
+    assert!(intact_total > 1500, "about 41 % of 5000 packets are intact");
+    assert!(
+        intact_decoded * 100 >= intact_total * 95,
+        "{intact_decoded} of {intact_total} intact packets decoded"
+    );
+    // The measured rate is ~1.6e-4 accepted per SIP (TESTING.md): ~0.8 expected here.
+    assert!(accepted_corrupt <= 5, "{accepted_corrupt} corrupt packets accepted");
+}

@@ -35,7 +35,7 @@ pub fn checksum(bytes: &[u8]) -> u16 {
 }
 
 /// One ARCOS packet: its type byte (command number or server packet type) and its data.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Packet {
     /// TYPE: the command number (client → robot) or packet type (robot → client).
     pub kind: u8,
