@@ -10,7 +10,8 @@ median ns/pixel of each and its ratio to pysoftvision.
 
 Thread count: OpenCV via cv2.setNumThreads; pysoftvision's rayon pool via RAYON_NUM_THREADS,
 which must be set before pysoftvision is first used (this script sets it before importing);
-scikit-image is numpy code and single-threaded either way.
+scikit-image is numpy code (its matrix product may use BLAS threads: OPENBLAS_NUM_THREADS and
+OMP_NUM_THREADS are set to the same count).
 
 What is timed is the Python call, input array in, new output array out: for pysoftvision that
 includes copying the input to a contiguous buffer and allocating the float32 result, which the
@@ -41,7 +42,10 @@ def parse_args() -> argparse.Namespace:
 
 
 args = parse_args()
-os.environ["RAYON_NUM_THREADS"] = str(args.threads)
+# Before any import that starts a thread pool: rayon (pysoftvision) and numpy's BLAS, whose idle
+# threads otherwise spin and take CPU from whichever library is being timed.
+for var in ("RAYON_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[var] = str(args.threads)
 
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402

@@ -400,6 +400,12 @@ impl LabKernel {
         // short enough to balance two cores. A multiple of every vector width, although
         // correctness does not need that (see the module docs).
         const CHUNK: usize = 3 * 8192;
+        // One chunk, or one thread (e.g. `RAYON_NUM_THREADS=1`): run on the calling thread.
+        // Handing the work to a pool thread gains nothing then, and on a loaded machine waking
+        // that thread can cost more than the whole conversion.
+        if rgb.len() <= CHUNK || rayon::current_num_threads() <= 1 {
+            return self.run(rgb, lab);
+        }
         rgb.par_chunks(CHUNK)
             .zip(lab.par_chunks_mut(CHUNK))
             .for_each(|(i, o)| self.run(i, o));
