@@ -230,5 +230,8 @@ fn one_percent_corruption_of_a_recorded_sip_stream() {
         "{intact_decoded} of {intact_total} intact packets decoded"
     );
     // The measured rate is ~1.6e-4 accepted per SIP (TESTING.md): ~0.8 expected here.
-    assert!(accepted_corrupt <= 5, "{accepted_corrupt} corrupt packets accepted");
+    assert!(
+        accepted_corrupt <= 5,
+        "{accepted_corrupt} corrupt packets accepted"
+    );
 }

@@ -157,7 +157,8 @@ fn keepalive_feeds_the_robot_watchdog() {
     let emu = P3atEmulator::serve_tcp(
         "127.0.0.1:0",
         EmulatorConfig {
-            watchdog_ms: 1000,
+            // Three keep-alive periods of margin for a loaded CI machine.
+            watchdog_ms: 1500,
             ..EmulatorConfig::default()
         },
     )

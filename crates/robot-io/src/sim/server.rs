@@ -121,6 +121,8 @@ impl<D: Device> Drop for Server<D> {
     }
 }
 
+// Without `serial` the endpoint can only be TCP.
+#[cfg_attr(not(feature = "serial"), allow(irrefutable_let_patterns, unused_mut))]
 fn serve<D: Device>(
     mut endpoint: Endpoint,
     device: Arc<Mutex<D>>,
