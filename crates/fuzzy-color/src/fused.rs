@@ -187,8 +187,52 @@ fn level_interval(shape: &Shape, level: f32) -> [f32; 2] {
 #[derive(Debug, Clone, Copy)]
 struct ColorKernel {
     shapes: [Shape; 3],
+    /// For triangles and trapezoids, per channel `(up slope, up offset, down slope, down
+    /// offset)`: membership is `min(1, up, down)` inside the box (no division, no branch).
+    linear: Option<[[f32; 4]; 3]>,
     lo: [f32; 3],
     hi: [f32; 3],
+}
+
+/// The two straight sides of a triangle or trapezoid as `x ↦ slope·x + offset`.
+fn linear_sides(shape: &Shape) -> Option<[f32; 4]> {
+    let (a, b, c, d) = match shape {
+        Shape::Triangular(t) => (t.left(), t.peak(), t.peak(), t.right()),
+        Shape::Trapezoidal(z) => z.corners(),
+        Shape::Gaussian(_) => return None,
+    };
+    // A vertical side (a == b) is the constant 1 on the box's side of it.
+    let (su, ou) = if b > a {
+        (1.0 / (b - a), -a / (b - a))
+    } else {
+        (0.0, 1.0)
+    };
+    let (sd, od) = if d > c {
+        (-1.0 / (d - c), d / (d - c))
+    } else {
+        (0.0, 1.0)
+    };
+    Some([su, ou, sd, od])
+}
+
+impl ColorKernel {
+    #[inline(always)]
+    fn truth(&self, lab: [f32; 3]) -> f32 {
+        match &self.linear {
+            Some(s) => {
+                let mut m = 1f32;
+                for k in 0..3 {
+                    let [su, ou, sd, od] = s[k];
+                    m = m.min(su * lab[k] + ou).min(sd * lab[k] + od);
+                }
+                m.max(0.0)
+            }
+            None => self.shapes[0]
+                .membership(lab[0])
+                .min(self.shapes[1].membership(lab[1]))
+                .min(self.shapes[2].membership(lab[2])),
+        }
+    }
 }
 
 /// A model prepared for one α: per-colour boxes, the region set and the level. Built per frame
@@ -197,6 +241,9 @@ struct ColorKernel {
 pub(crate) struct Prepared {
     colors: [ColorKernel; MAX_COLORS],
     n: usize,
+    /// Y/Yn range of the union of the boxes' L ranges: pixels outside need no cube root.
+    y_lo: f32,
+    y_hi: f32,
     region: Triangular,
     alpha: f32,
 }
@@ -213,7 +260,20 @@ impl Prepared {
             for k in 0..3 {
                 [lo[k], hi[k]] = level_interval(&shapes[k], level);
             }
-            ColorKernel { shapes, lo, hi }
+            let linear = match (
+                linear_sides(&shapes[0]),
+                linear_sides(&shapes[1]),
+                linear_sides(&shapes[2]),
+            ) {
+                (Some(l), Some(a), Some(b)) => Some([l, a, b]),
+                _ => None,
+            };
+            ColorKernel {
+                shapes,
+                linear,
+                lo,
+                hi,
+            }
         };
         let colors = model.colors();
         let first = kernel(&colors[0]);
@@ -221,9 +281,22 @@ impl Prepared {
         for (o, c) in out.iter_mut().zip(colors).skip(1) {
             *o = kernel(c);
         }
+        let n = colors.len().min(MAX_COLORS);
+        let l_lo = out[..n]
+            .iter()
+            .map(|c| c.lo[0])
+            .fold(f32::INFINITY, f32::min);
+        let l_hi = out[..n]
+            .iter()
+            .map(|c| c.hi[0])
+            .fold(f32::NEG_INFINITY, f32::max);
+        // Y = f⁻¹((L + 16) / 116), padded for the f table's 2·10⁻⁵ and f32 sums.
+        let y_of = |l: f32| lab_f_inverse((f64::from(l) + 16.0) / 116.0) as f32;
         Self {
             colors: out,
-            n: colors.len().min(MAX_COLORS),
+            n,
+            y_lo: y_of(l_lo - 0.05) - 1e-5,
+            y_hi: y_of(l_hi + 0.05) + 1e-5,
             region,
             alpha,
         }
@@ -438,15 +511,24 @@ pub(crate) fn scan(
             if !flags[cell] {
                 continue;
             }
-            let lab = lab_fast(t, r, g, b);
+            let (tr, tg, tb) = (
+                &t.xyz[0][r as usize],
+                &t.xyz[1][g as usize],
+                &t.xyz[2][b as usize],
+            );
+            let yy = tr[1] + tg[1] + tb[1];
+            if yy < p.y_lo || yy > p.y_hi {
+                continue;
+            }
+            let fy = f_table(&t.f, yy);
+            let fx = f_table(&t.f, tr[0] + tg[0] + tb[0]);
+            let fz = f_table(&t.f, tr[2] + tg[2] + tb[2]);
+            let lab = [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)];
             let mut best = 0f32;
             let mut best_k = 0usize;
             for (k, c) in colors.iter().enumerate() {
                 if (0..3).all(|j| lab[j] >= c.lo[j] && lab[j] <= c.hi[j]) {
-                    let cp = c.shapes[0]
-                        .membership(lab[0])
-                        .min(c.shapes[1].membership(lab[1]))
-                        .min(c.shapes[2].membership(lab[2]));
+                    let cp = c.truth(lab);
                     if cp > best {
                         best = cp;
                         best_k = k;
