@@ -534,3 +534,52 @@ fn visca_unit_conversions() {
     assert!((pan_rate_units(0x18) - 704.0).abs() < 1e-9);
     assert!((tilt_rate_units(0x14) - 600.0).abs() < 1e-9);
 }
+
+#[test]
+fn other_server_packets() {
+    use robot_io::arcos::server::{EncoderPacket, IoPacket};
+    let mut enc = (1000i32).to_le_bytes().to_vec();
+    enc.extend_from_slice(&(-5i32).to_le_bytes());
+    let p = Packet::new(0x90, enc);
+    assert_eq!(
+        ServerPacket::parse(&p).unwrap(),
+        ServerPacket::Encoder(EncoderPacket {
+            left: 1000,
+            right: -5
+        })
+    );
+    let io = Packet::new(0xF0, vec![2, 0xAA, 0x55, 1, 0x0F, 1, 0x34, 0x12]);
+    assert_eq!(
+        ServerPacket::parse(&io).unwrap(),
+        ServerPacket::Io(IoPacket {
+            digital_in: vec![0xAA, 0x55],
+            digital_out: vec![0x0F],
+            analog: vec![0x1234]
+        })
+    );
+    assert!(ServerPacket::parse(&Packet::new(0xF0, vec![3, 1])).is_err());
+    assert!(ServerPacket::parse(&Packet::new(0x90, vec![1, 2, 3])).is_err());
+    assert_eq!(
+        ServerPacket::parse(&Packet::new(0xFF, vec![])).unwrap(),
+        ServerPacket::Reset(0xFF)
+    );
+    assert_eq!(
+        ServerPacket::parse(&Packet::new(0x00, vec![])).unwrap(),
+        ServerPacket::SyncEcho(0)
+    );
+    assert!(matches!(
+        ServerPacket::parse(&Packet::new(0x62, vec![1])).unwrap(),
+        ServerPacket::Other(_)
+    ));
+    // A SIP whose sonar count promises more than it carries, or repeats a disc, is rejected.
+    let mut sip = Sip::parse(&Packet::decode(&hex(V26)).unwrap())
+        .unwrap()
+        .to_packet();
+    sip.data[18] = 9;
+    assert!(Sip::parse(&sip).is_err());
+    let mut sip = Sip::parse(&Packet::decode(&hex(V26)).unwrap())
+        .unwrap()
+        .to_packet();
+    sip.data[22] = 3; // second reading's disc := 3, same as the first
+    assert!(Sip::parse(&sip).is_err());
+}
