@@ -18,8 +18,13 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Reproduce the paper's experiments on built-in synthetic scenes (the main job).
+    Reproduce(cli::reproduce::Args),
     /// Convert an image to CIELab and print per-channel statistics.
     Lab(cli::lab::Args),
+    /// Track a coloured target with the adaptive fuzzy colour tracker (paper section 2):
+    /// `track --frames DIR --roi x,y,w,h [--json] [--overlay OUTDIR]`, or `track --synthetic`.
+    Track(cli::track::Args),
     /// Detect circles in an image with the genetic algorithm (paper section 3).
     Circles(cli::circles::Args),
     /// Run the paper's circle experiments (Table 1, Fig. 9, harder sets) into an output directory.
@@ -30,17 +35,22 @@ enum Command {
     Robot(cli::robot::Args),
     /// Point a Sony EVI-D30: `camera ADDR pan-tilt PAN TILT`, `camera ADDR position`.
     Camera(cli::camera::Args),
+    /// Fuzzy engines from FLL/.fis files: `fuzzy eval FILE --input Error=-12`, `fuzzy plot FILE --out DIR`.
+    Fuzzy(cli::fuzzy::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Reproduce(args) => cli::reproduce::run(args),
         Command::Lab(args) => cli::lab::run(args),
+        Command::Track(args) => cli::track::run(args),
         Command::Circles(args) => cli::circles::run(args),
         Command::CirclesExperiment(args) => cli::circles::run_experiment(args),
         Command::Emulate(args) => cli::emulate::run(args),
         Command::Robot(args) => cli::robot::run(args),
         Command::Camera(args) => cli::camera::run(args),
+        Command::Fuzzy(args) => cli::fuzzy::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,5 +3,8 @@
 pub(crate) mod camera;
 pub(crate) mod circles;
 pub(crate) mod emulate;
+pub(crate) mod fuzzy;
 pub(crate) mod lab;
+pub(crate) mod reproduce;
 pub(crate) mod robot;
+pub(crate) mod track;

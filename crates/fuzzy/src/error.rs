@@ -89,6 +89,12 @@ pub enum Error {
         /// The length given.
         got: usize,
     },
+    /// A picture could not be drawn or written (feature `plot`).
+    #[error("plot failed: {message}")]
+    Plot {
+        /// What went wrong (from plotters or the file system).
+        message: String,
+    },
     /// An engine that is structurally unusable (e.g. an output with rules but no defuzzifier).
     #[error("invalid engine: {reason}")]
     InvalidEngine {

@@ -14,6 +14,8 @@ pub mod fll;
 pub mod formula;
 pub mod membership;
 pub mod norm;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod rule;
 pub mod term;
 pub mod variable;
