@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 mod arrays;
+mod circle;
 mod color;
 mod errors;
 mod fuzzy;
@@ -17,6 +18,7 @@ mod robot;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     color::register(m)?;
+    circle::register(m)?;
     fuzzy::register(m)?;
     robot::register(m)?;
     Ok(())

@@ -22,6 +22,10 @@ from .errors import (
 )
 from ._native import srgb_to_lab, lab_to_srgb
 
+# GA circle detection (paper section 3)
+from ._native import Circle, detect_circles, sobel_edges
+from . import synthetic
+
 # fuzzy inference engine (paper section 4)
 from ._native import FuzzyEngine
 
@@ -41,6 +45,11 @@ __all__ = [
     # colour (paper section 2)
     "srgb_to_lab",
     "lab_to_srgb",
+    # GA circle detection (paper section 3)
+    "Circle",
+    "detect_circles",
+    "sobel_edges",
+    "synthetic",
     # fuzzy inference engine (paper section 4)
     "FuzzyEngine",
     # robot I/O

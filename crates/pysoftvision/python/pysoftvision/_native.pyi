@@ -185,3 +185,67 @@ class EVID30Emulator:
     def shutdown(self) -> None: ...
     def __enter__(self) -> EVID30Emulator: ...
     def __exit__(self, *args: object) -> None: ...
+
+# ---- GA circle detection (paper section 3) ---------------------------------------------------
+class Circle:
+    """A detected circle: ``center_x`` column, ``center_y`` row (pixel centres at integers),
+    ``radius`` in pixels, ``score`` the eq. 19 fitness in [0, 1]."""
+
+    def __init__(self, center_x: float, center_y: float, radius: float, score: float = 1.0) -> None: ...
+    @property
+    def center_x(self) -> float: ...
+    @property
+    def center_y(self) -> float: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def score(self) -> float: ...
+    def as_tuple(self) -> tuple[float, float, float]: ...
+    def __eq__(self, other: object) -> bool: ...
+
+def detect_circles(
+    image: npt.NDArray[numpy.uint8],
+    max_circles: int = 1,
+    min_radius: float = 5.0,
+    max_radius: float | None = None,
+    seed: int = 0,
+    *,
+    edge_threshold: float = 128.0,
+    presmooth: bool = False,
+    refine: bool = True,
+    oriented_edges: bool = True,
+    min_score: float = 0.5,
+    center_margin: float = 0.0,
+    completeness_weight: float = 0.0,
+    preferred_radius: float | None = None,
+    size_weight: float = 1.0,
+    population_size: int = 64,
+    max_generations: int = 60,
+    stall_generations: int = 8,
+    parallel: bool = False,
+) -> list[Circle]:
+    """Detect up to ``max_circles`` circles in an ``(H, W)`` or ``(H, W, 3)`` uint8 image, best
+    score first (``[]`` if fewer than three edge points). ``max_radius=None``: half the smaller
+    side. ``edge_threshold`` is a Sobel magnitude (a step of h grey levels gives 4h).
+    Raises ``InvalidParameterError`` (ValueError) for options out of range such as
+    ``min_radius > max_radius``, ``InvalidImageError`` for an empty image, ``TypeError`` for a
+    non-uint8 array. Releases the GIL."""
+
+def sobel_edges(image: npt.NDArray[numpy.uint8], /) -> npt.NDArray[numpy.float32]:
+    """Sobel gradient magnitude ``sqrt(gx**2 + gy**2)`` of an ``(H, W)`` or ``(H, W, 3)`` uint8
+    image, as ``(H, W)`` float32 (3x3 kernels, replicated borders)."""
+
+def _circle_image(
+    circles: list[tuple[float, float, float, float | None]],
+    width: int,
+    height: int,
+    background: int,
+    foreground: int,
+    noise_sigma: float,
+    occlusion: float,
+    clutter: int,
+    seed: int,
+) -> npt.NDArray[numpy.uint8]: ...
+def _circle_experiment_case(
+    set: str, index: int, parameter: float | None = None
+) -> tuple[npt.NDArray[numpy.uint8], list[tuple[float, float, float]]]: ...

@@ -1,3 +1,60 @@
 """Deterministic synthetic scenes for the paper's experiments (same seed, same pixels)."""
 
 __all__: list = []
+
+# ---- circles (paper section 3) -------------------------------------------------------------
+from ._native import _circle_image, _circle_experiment_case
+
+
+def circle_image(
+    circles,
+    size=(256, 256),
+    *,
+    background=64,
+    foreground=192,
+    noise_sigma=0.0,
+    occlusion=0.0,
+    clutter=0,
+    ring_width=None,
+    seed=0,
+):
+    """A grey ``(H, W)`` uint8 image of anti-aliased circles.
+
+    ``circles`` is a list of ``(x, y, r)`` (x = column, y = row, pixel centres at integers; any
+    real values), or ``(x, y, r, ring_width)``; ``size`` is ``(height, width)``. Disks are filled
+    with ``foreground`` over ``background``; with ``ring_width`` (per circle or for all) they are
+    rings of that width inside ``r``. Boundary pixels take their 8 x 8 sub-sampled coverage.
+    ``occlusion`` in [0, 1) hides that fraction of each circumference (a background wedge at a
+    seeded angle); ``clutter`` draws that many random rectangles and thick segments underneath;
+    ``noise_sigma`` adds Gaussian noise (0-255 scale). Same arguments, same pixels.
+
+    >>> img = circle_image([(40.5, 30.25, 12.0)], size=(64, 80), noise_sigma=5, seed=1)
+    >>> img.shape, img.dtype.name
+    ((64, 80), 'uint8')
+    """
+    height, width = size
+    spec = []
+    for c in circles:
+        if len(c) == 3:
+            spec.append((float(c[0]), float(c[1]), float(c[2]), ring_width))
+        elif len(c) == 4:
+            spec.append((float(c[0]), float(c[1]), float(c[2]), c[3]))
+        else:
+            raise ValueError(f"each circle must be (x, y, r) or (x, y, r, ring_width), got {c!r}")
+    return _circle_image(
+        spec, int(width), int(height), int(background), int(foreground),
+        float(noise_sigma), float(occlusion), int(clutter), int(seed),
+    )
+
+
+def circle_experiment_case(set, index, parameter=None):
+    """Image ``index`` of an experiment set of BENCHMARKS.md and its truth ``[(x, y, r), ...]``.
+
+    ``set`` is ``"table1"``, ``"subpixel"``, ``"noise"`` (``parameter`` = sigma, default 40),
+    ``"occlusion"`` (fraction, default 0.4), ``"multi"`` (circles, default 5) or ``"clutter"``
+    (shapes, default 20): the very images ``softvision circles-experiment`` uses.
+    """
+    return _circle_experiment_case(set, int(index), None if parameter is None else float(parameter))
+
+
+__all__ += ["circle_image", "circle_experiment_case"]

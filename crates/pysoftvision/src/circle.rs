@@ -1,0 +1,315 @@
+//! `detect_circles`, `sobel_edges`, `Circle` and the synthetic circle scenes (paper section 3).
+
+use crate::arrays;
+use crate::errors::{raise, Kind};
+use ga_circle::synthetic::{experiment_case, ExperimentSet, Scene};
+use ga_circle::{CircleOptions, Error};
+use image::{DynamicImage, GrayImage, RgbImage};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+/// A detected circle: `center_x` is the column, `center_y` the row (pixel centres at integer
+/// coordinates), `radius` in pixels, `score` the eq. 19 fitness in [0, 1].
+#[pyclass(name = "Circle", module = "pysoftvision", frozen, eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PyCircle {
+    #[pyo3(get)]
+    center_x: f32,
+    #[pyo3(get)]
+    center_y: f32,
+    #[pyo3(get)]
+    radius: f32,
+    #[pyo3(get)]
+    score: f32,
+}
+
+#[pymethods]
+impl PyCircle {
+    #[new]
+    #[pyo3(signature = (center_x, center_y, radius, score = 1.0))]
+    fn new(center_x: f32, center_y: f32, radius: f32, score: f32) -> Self {
+        Self {
+            center_x,
+            center_y,
+            radius,
+            score,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Circle(center_x={:.3}, center_y={:.3}, radius={:.3}, score={:.3})",
+            self.center_x, self.center_y, self.radius, self.score
+        )
+    }
+
+    /// `(center_x, center_y, radius)`.
+    fn as_tuple(&self) -> (f32, f32, f32) {
+        (self.center_x, self.center_y, self.radius)
+    }
+}
+
+fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
+    match e {
+        Error::EmptyImage { .. } => raise(py, Kind::InvalidImage, e.to_string()),
+        other => raise(py, Kind::InvalidParameter, other.to_string()),
+    }
+}
+
+/// A grey or RGB uint8 array as an image (`(H, W)` or `(H, W, 3)`, any strides).
+enum Input {
+    Gray(GrayImage),
+    Rgb(RgbImage),
+}
+
+impl Input {
+    fn extract(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let ndim = obj.cast::<PyUntypedArray>().map(|a| a.ndim()).unwrap_or(2);
+        let size_error = |h: usize, w: usize| {
+            raise(
+                obj.py(),
+                Kind::InvalidImage,
+                format!("image of {h}x{w} pixels is too large"),
+            )
+        };
+        if ndim == 3 {
+            let arr = arrays::rgb_u8(obj, "image")?;
+            let view = arr.as_array();
+            let (h, w, _) = view.dim();
+            let (hh, ww) = (u32::try_from(h), u32::try_from(w));
+            let (Ok(hh), Ok(ww)) = (hh, ww) else {
+                return Err(size_error(h, w));
+            };
+            RgbImage::from_raw(ww, hh, arrays::contiguous3(view))
+                .map(Input::Rgb)
+                .ok_or_else(|| size_error(h, w))
+        } else {
+            if ndim != 2 {
+                let shape = obj
+                    .cast::<PyUntypedArray>()
+                    .map(|a| a.shape().to_vec())
+                    .unwrap_or_default();
+                return Err(pyo3::exceptions::PyValueError::new_err(format!(
+                    "image must have shape (H, W) or (H, W, 3), got shape {}",
+                    crate::arrays::shape_str(&shape)
+                )));
+            }
+            let arr = arrays::gray_u8(obj, "image")?;
+            let view = arr.as_array();
+            let (h, w) = view.dim();
+            let (hh, ww) = (u32::try_from(h), u32::try_from(w));
+            let (Ok(hh), Ok(ww)) = (hh, ww) else {
+                return Err(size_error(h, w));
+            };
+            GrayImage::from_raw(ww, hh, arrays::contiguous2(view))
+                .map(Input::Gray)
+                .ok_or_else(|| size_error(h, w))
+        }
+    }
+
+    fn into_gray(self) -> GrayImage {
+        match self {
+            Input::Gray(g) => g,
+            // Rec. 709 luma, as `image` converts (the conversion lives in the image crate).
+            Input::Rgb(rgb) => DynamicImage::ImageRgb8(rgb).to_luma8(),
+        }
+    }
+}
+
+/// Detect circles with the genetic algorithm of the paper's section 3.
+///
+/// `image` is an `(H, W)` or `(H, W, 3)` uint8 array. Returns up to `max_circles` `Circle`s, best
+/// score first; an image with fewer than three edge points gives `[]`. Radii in pixels;
+/// `max_radius=None` means half the image's smaller side. Raises `InvalidParameterError`
+/// (a `ValueError`) for options out of range, e.g. `min_radius > max_radius`, and
+/// `InvalidImageError` for an empty image. The GIL is released while detecting.
+#[pyfunction(name = "detect_circles")]
+#[pyo3(signature = (
+    image, max_circles = 1, min_radius = 5.0, max_radius = None, seed = 0, *,
+    edge_threshold = 128.0, presmooth = false, refine = true, oriented_edges = true,
+    min_score = 0.5, center_margin = 0.0, completeness_weight = 0.0, preferred_radius = None,
+    size_weight = 1.0, population_size = 64, max_generations = 60, stall_generations = 8,
+    parallel = false,
+))]
+#[allow(clippy::too_many_arguments)] // the Python keyword interface
+fn detect_circles_py(
+    image: &Bound<'_, PyAny>,
+    max_circles: usize,
+    min_radius: f32,
+    max_radius: Option<f32>,
+    seed: u64,
+    edge_threshold: f32,
+    presmooth: bool,
+    refine: bool,
+    oriented_edges: bool,
+    min_score: f32,
+    center_margin: f32,
+    completeness_weight: f32,
+    preferred_radius: Option<f32>,
+    size_weight: f32,
+    population_size: usize,
+    max_generations: usize,
+    stall_generations: usize,
+    parallel: bool,
+) -> PyResult<Vec<PyCircle>> {
+    let py = image.py();
+    let input = Input::extract(image)?;
+    let options = CircleOptions {
+        min_radius,
+        max_radius,
+        max_circles,
+        edge_threshold,
+        presmooth,
+        min_score,
+        center_margin,
+        oriented_edges,
+        refine,
+        completeness_weight,
+        preferred_radius,
+        size_weight,
+        population_size,
+        max_generations,
+        stall_generations,
+        parallel,
+        seed,
+        ..CircleOptions::default()
+    };
+    let found = py
+        .detach(|| ga_circle::detect_circles(&input.into_gray(), &options))
+        .map_err(|e| to_pyerr(py, e))?;
+    Ok(found
+        .into_iter()
+        .map(|c| PyCircle {
+            center_x: c.center_x,
+            center_y: c.center_y,
+            radius: c.radius,
+            score: c.score,
+        })
+        .collect())
+}
+
+/// The Sobel gradient magnitude `√(gx² + gy²)` of an `(H, W)` or `(H, W, 3)` uint8 image as
+/// `(H, W)` float32 (3×3 kernels, replicated borders; a step of h grey levels gives 4h).
+/// Threshold it (`sobel_edges(img) > 128`) for the edge map the detector uses.
+#[pyfunction(name = "sobel_edges")]
+#[pyo3(signature = (image, /))]
+fn sobel_edges_py<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let py = image.py();
+    let gray = Input::extract(image)?.into_gray();
+    let (w, h) = gray.dimensions();
+    if w == 0 || h == 0 {
+        return Ok(Array2::<f32>::zeros((h as usize, w as usize)).into_pyarray(py));
+    }
+    let mag = py
+        .detach(|| ga_circle::sobel_edges(&gray).map(|g| g.magnitude_image().into_raw()))
+        .map_err(|e| to_pyerr(py, e))?;
+    let arr = Array2::from_shape_vec((h as usize, w as usize), mag)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    Ok(arr.into_pyarray(py))
+}
+
+/// Native half of `pysoftvision.synthetic.circle_image` (which documents the arguments).
+#[pyfunction(name = "_circle_image")]
+#[pyo3(signature = (circles, width, height, background, foreground, noise_sigma, occlusion, clutter, seed))]
+#[allow(clippy::too_many_arguments)]
+fn circle_image_py<'py>(
+    py: Python<'py>,
+    circles: Vec<(f32, f32, f32, Option<f32>)>,
+    width: u32,
+    height: u32,
+    background: u8,
+    foreground: u8,
+    noise_sigma: f32,
+    occlusion: f32,
+    clutter: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<u8>>> {
+    if !(noise_sigma.is_finite() && noise_sigma >= 0.0) {
+        return Err(raise(
+            py,
+            Kind::InvalidParameter,
+            format!("noise_sigma must be >= 0, got {noise_sigma}"),
+        ));
+    }
+    if !(0.0..1.0).contains(&occlusion) {
+        return Err(raise(
+            py,
+            Kind::InvalidParameter,
+            format!("occlusion must be in [0, 1), got {occlusion}"),
+        ));
+    }
+    if u64::from(width) * u64::from(height) > 1 << 28 {
+        return Err(raise(
+            py,
+            Kind::InvalidParameter,
+            format!("{width}x{height} is too large"),
+        ));
+    }
+    let mut scene = Scene::new(width, height)
+        .levels(background, foreground)
+        .noise(noise_sigma)
+        .occlusion(occlusion)
+        .clutter(clutter)
+        .seed(seed);
+    for (x, y, r, ring) in circles {
+        if !(r.is_finite() && r > 0.0 && x.is_finite() && y.is_finite()) {
+            return Err(raise(
+                py,
+                Kind::InvalidParameter,
+                format!("circle ({x}, {y}, {r}): needs finite coordinates and radius > 0"),
+            ));
+        }
+        scene = match ring {
+            Some(w) => scene.ring(x, y, r, w),
+            None => scene.disk(x, y, r),
+        };
+    }
+    let img = py.detach(|| scene.render());
+    let arr = Array2::from_shape_vec((height as usize, width as usize), img.into_raw())
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    Ok(arr.into_pyarray(py))
+}
+
+/// An experiment image and its circles (x, y, r).
+type ImageAndTruth<'py> = (Bound<'py, PyArray2<u8>>, Vec<(f32, f32, f32)>);
+
+/// Native half of `pysoftvision.synthetic.circle_experiment_case`.
+#[pyfunction(name = "_circle_experiment_case")]
+#[pyo3(signature = (set, index, parameter = None))]
+fn circle_experiment_case_py<'py>(
+    py: Python<'py>,
+    set: &str,
+    index: usize,
+    parameter: Option<f64>,
+) -> PyResult<ImageAndTruth<'py>> {
+    let set = match (set, parameter) {
+        ("table1", _) => ExperimentSet::Table1,
+        ("subpixel", _) => ExperimentSet::Subpixel,
+        ("noise", p) => ExperimentSet::Noise(p.unwrap_or(40.0) as f32),
+        ("occlusion", p) => ExperimentSet::Occlusion(p.unwrap_or(0.4) as f32),
+        ("multi", p) => ExperimentSet::Multi(p.unwrap_or(5.0) as usize),
+        ("clutter", p) => ExperimentSet::Clutter(p.unwrap_or(20.0) as usize),
+        (other, _) => {
+            return Err(raise(
+                py,
+                Kind::InvalidParameter,
+                format!("unknown experiment set {other:?}; expected table1, subpixel, noise, occlusion, multi or clutter"),
+            ))
+        }
+    };
+    let case = py.detach(|| experiment_case(set, index));
+    let (w, h) = case.image.dimensions();
+    let arr = Array2::from_shape_vec((h as usize, w as usize), case.image.into_raw())
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    Ok((arr.into_pyarray(py), case.truth))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyCircle>()?;
+    m.add_function(wrap_pyfunction!(detect_circles_py, m)?)?;
+    m.add_function(wrap_pyfunction!(sobel_edges_py, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_image_py, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_experiment_case_py, m)?)?;
+    Ok(())
+}
