@@ -207,7 +207,6 @@ pub(crate) fn run_experiment(args: ExperimentArgs) -> anyhow::Result<()> {
 }
 
 /// Table 1 and the harder sets, for `softvision reproduce` (quick = a few seeds each).
-#[allow(dead_code)] // wired up by the `reproduce` command
 pub(crate) fn reproduce(out_dir: &Path, quick: bool) -> anyhow::Result<()> {
     run_experiment(ExperimentArgs {
         experiment: Experiment::All,
