@@ -3,7 +3,9 @@
 
 All libraries convert the same 640x480 frames in one process, in interleaved rounds (every
 round times each library once, so machine noise hits all of them alike); the script prints the
-median ns/pixel of each and its ratio to pysoftvision.
+median ns/pixel of each and its ratio to pysoftvision, by wall clock and by the calling thread's
+CPU time (`time.thread_time_ns`). Single-threaded, every library works on the calling thread, so
+the CPU time is the figure that a machine shared with other jobs does not inflate.
 
     python benches/compare_lab.py                # single thread (the comparison)
     python benches/compare_lab.py --threads 2    # let every library use 2 threads
@@ -116,21 +118,26 @@ def main() -> int:
 
         for f in contenders.values():  # warm up: pools, caches, lazy tables
             f()
-        times: dict[str, list[float]] = {k: [] for k in contenders}
+        wall: dict[str, list[float]] = {k: [] for k in contenders}
+        cpu: dict[str, list[float]] = {k: [] for k in contenders}
         for r in range(args.rounds):
             for label, f in contenders.items():
                 if label.startswith("scikit") and r % args.skimage_every:
                     continue
-                t0 = time.perf_counter_ns()
+                t0, c0 = time.perf_counter_ns(), time.thread_time_ns()
                 f()
-                times[label].append((time.perf_counter_ns() - t0) / pixels)
+                c1, t1 = time.thread_time_ns(), time.perf_counter_ns()
+                wall[label].append((t1 - t0) / pixels)
+                cpu[label].append((c1 - c0) / pixels)
 
-        base = statistics.median(times["pysoftvision (f32 out)"])
         print(f"\n{name} {WIDTH}x{HEIGHT}: median ns/pixel (ms/frame), ratio to pysoftvision")
-        for label, ts in times.items():
-            med = statistics.median(ts)
-            print(f"  {label:<28} {med:8.2f} ns/px ({med * pixels / 1e6:7.3f} ms)  x{med / base:6.2f}"
-                  f"   [{len(ts)} runs]")
+        print(f"  {'':<28} {'wall clock':>27} {'calling thread CPU time':>29}")
+        wall_base = statistics.median(wall["pysoftvision (f32 out)"])
+        cpu_base = statistics.median(cpu["pysoftvision (f32 out)"])
+        for label in contenders:
+            w, c = statistics.median(wall[label]), statistics.median(cpu[label])
+            print(f"  {label:<28} {w:8.2f} ns/px ({w * pixels / 1e6:7.3f} ms) x{w / wall_base:6.2f}"
+                  f"   {c:8.2f} ns/px x{c / cpu_base:6.2f}   [{len(wall[label])} runs]")
         print("  max |d| vs scikit-image (L, a, b):")
         for label, arr in (("pysoftvision", ours), ("OpenCV float32", cv_f), ("OpenCV u8", cv_u)):
             d = np.abs(arr.astype(np.float64) - ref).reshape(-1, 3).max(axis=0)
