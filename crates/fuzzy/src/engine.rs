@@ -35,6 +35,9 @@ use crate::Error;
 /// Tabulate output terms only while the table stays below this many values per output.
 const MAX_TABLE: usize = 1 << 20;
 
+/// Largest integral-defuzzifier resolution accepted (a sample buffer of 128 MiB).
+pub(crate) const MAX_RESOLUTION: usize = 1 << 24;
+
 /// A fuzzy inference engine (Mamdani, Takagi–Sugeno, Tsukamoto or hybrid).
 ///
 /// Immutable once built, `Send + Sync`: share one across threads and give each thread its own
@@ -1176,6 +1179,14 @@ fn compile(
             )));
         }
         let resolution = v.defuzzifier.and_then(|d| d.resolution()).unwrap_or(0);
+        if v.defuzzifier.is_some_and(|d| d.resolution().is_some())
+            && !(1..=MAX_RESOLUTION).contains(&resolution)
+        {
+            return Err(Error::invalid_engine(format!(
+                "output '{}': the resolution must be between 1 and {MAX_RESOLUTION}, got {resolution}",
+                v.name
+            )));
+        }
         if concluded && resolution > 0 {
             if v.aggregation.is_none() {
                 return Err(Error::invalid_engine(format!(

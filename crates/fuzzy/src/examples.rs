@@ -18,8 +18,8 @@
 //!   target in view at 4 Hz): NL…PL are singletons ([`Term::Constant`]) at −40, −26.7, −13.3, 0,
 //!   13.3, 26.7, 40.
 //! * Singleton fuzzifier (crisp inputs), `and` = Minimum, and the paper's centre-of-average
-//!   defuzzification = [`Defuzzifier::WeightedAverage`] of the singleton centres
-//!   ([`Defuzzifier::CENTER_OF_AVERAGE`]). With no rule firing (impossible here: the partitions
+//!   defuzzification = [`Defuzzifier::WeightedAverage`](crate::Defuzzifier::WeightedAverage) of the singleton centres
+//!   ([`Defuzzifier::CENTER_OF_AVERAGE`](crate::Defuzzifier::CENTER_OF_AVERAGE)). With no rule firing (impossible here: the partitions
 //!   cover both ranges) the default output is 0 °/s.
 
 use crate::engine::Engine;

@@ -564,6 +564,9 @@ impl Term {
                     self.type_name()
                 ))
             }
+            Term::Discrete { points, .. } if points.windows(2).any(|w| w[0].0 > w[1].0) => {
+                Err("Discrete points must be sorted by x".into())
+            }
             Term::Gaussian { sigma, .. } if *sigma == 0.0 => {
                 Err("Gaussian needs a non-zero standard deviation".into())
             }
@@ -947,7 +950,7 @@ fn discrete(points: &[(f64, f64)], height: f64, x: f64) -> f64 {
     if op_eq(x, upper.0) {
         return height * upper.1;
     }
-    let lower = points[index - 1];
+    let lower = points[index.max(1) - 1];
     height * scale(x, lower.0, upper.0, lower.1, upper.1)
 }
 
