@@ -393,6 +393,38 @@ fn table1(out: &Path, quick: bool) -> anyhow::Result<()> {
         all_err_max[2],
         median(&mut all_times)
     )?;
+    // The paper's plain three-point circles (no refinement) on the same images and seeds.
+    let (mut sum, mut max, mut within_1px, mut times) = ([0f64; 3], [0f32; 3], 0usize, Vec::new());
+    for (img_i, &truth) in TABLE1.iter().enumerate() {
+        let case = experiment_case(ExperimentSet::Table1, img_i);
+        for seed in 0..runs {
+            let opts = experiment_options(ExperimentSet::Table1)
+                .seed(seed as u64)
+                .refine(false);
+            let (found, ms) = timed(&case.image, &opts)?;
+            times.push(ms);
+            if let Some(e) = match_error(&found, truth) {
+                within_1px += usize::from(within(&e, 1.0));
+                for k in 0..3 {
+                    sum[k] += f64::from(e[k]) / n;
+                    max[k] = max[k].max(e[k]);
+                }
+            }
+        }
+    }
+    writeln!(
+        md,
+        "\n**Without the least-squares refinement** (`refine: false`, the paper's three-point circles; same \
+         images and seeds): within 1 px {within_1px}/{total}, mean |e_x| {:.3}, |e_y| {:.3}, |e_r| {:.3} px; \
+         max {:.3}, {:.3}, {:.3} px; median time {:.3} ms.",
+        sum[0],
+        sum[1],
+        sum[2],
+        max[0],
+        max[1],
+        max[2],
+        median(&mut times)
+    )?;
     write_outputs(out, "table1", &csv, &md)?;
     if let Some(found) = first_overlay {
         let case = experiment_case(ExperimentSet::Table1, 0);
