@@ -263,11 +263,23 @@ impl Engine {
             defuzzifier,
             Some(Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_))
         );
+        // `.fis` has no weighted-defuzzifier type: it reads back as Automatic, which equals
+        // TakagiSugeno when every term is Constant/Linear/Function and Tsukamoto when none is
         if let Some(Defuzzifier::WeightedAverage(k) | Defuzzifier::WeightedSum(k)) = defuzzifier {
-            if k == WeightedKind::Tsukamoto {
-                return Err(not_fis(
-                    "a Tsukamoto weighted defuzzifier (use Automatic or TakagiSugeno)",
-                ));
+            for o in outputs {
+                let ts = o.terms.iter().filter(|t| t.term.is_takagi_sugeno()).count();
+                let ok = match k {
+                    WeightedKind::Automatic => true,
+                    WeightedKind::TakagiSugeno => ts == o.terms.len(),
+                    WeightedKind::Tsukamoto => ts == 0,
+                };
+                if !ok {
+                    return Err(not_fis(format!(
+                        "output '{}' forces the {} weighted type on terms that would read back as the other type",
+                        o.name,
+                        k.name()
+                    )));
+                }
             }
         }
         let mut s = String::new();
@@ -669,11 +681,8 @@ impl Engine {
             "som" => Defuzzifier::SmallestOfMaximum {
                 resolution: sys.resolution,
             },
-            "wtaver" | "wtsum" => weighted(if sys.kind == "sugeno" {
-                WeightedKind::TakagiSugeno
-            } else {
-                WeightedKind::Automatic
-            }),
+            // Automatic: Takagi-Sugeno for Constant/Linear/Function terms, Tsukamoto otherwise
+            "wtaver" | "wtsum" => weighted(WeightedKind::Automatic),
             other => {
                 return Err(Error::parse(
                     1,
@@ -682,18 +691,14 @@ impl Engine {
                 ))
             }
         };
-        let sugeno = matches!(
-            defuzzifier,
-            Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_)
-        );
         for o in &mut outputs {
             o.defuzzifier = Some(defuzzifier);
-            o.aggregation = if sugeno { None } else { sys.agg };
+            o.aggregation = sys.agg; // kept as written, like fuzzylite (weighted defuzzifiers ignore it)
         }
         let mut block = RuleBlock::new("");
         block.conjunction = sys.and;
         block.disjunction = sys.or;
-        block.implication = if sugeno { None } else { sys.imp };
+        block.implication = sys.imp;
         for (n, line) in &rule_lines {
             block.rules.push(fis_rule(*n, line, &inputs, &outputs)?);
         }

@@ -114,3 +114,26 @@ def test_round_trip_of_every_example_is_stable() -> None:
         assert again.to_fll() == once, path
         # and pyfuzzylite reads what we write
         fl.FllImporter().from_string(once)
+
+
+def test_fis_round_trip_of_every_expressible_example() -> None:
+    """Every example that `.fis` can express survives FLL -> .fis -> engine with the same
+    answers on its grid; the others are refused with a message naming what `.fis` lacks."""
+    written, refused = 0, {}
+    for path in FILES:
+        e = pysoftvision.FuzzyEngine.from_fll(path.read_text(), strict=False)
+        try:
+            fis = e.to_fis()
+        except ValueError as err:
+            assert "cannot write .fis" in str(err)
+            refused[path.name] = str(err)
+            continue
+        back = pysoftvision.FuzzyEngine.from_fis(fis)
+        assert back.to_fis() == fis, path
+        grid_points = np.array(grid(fl.FllImporter().from_string(path.read_text())), dtype=float)
+        np.testing.assert_array_equal(back.evaluate_many(grid_points), e.evaluate_many(grid_points), err_msg=str(path))
+        written += 1
+    print(f"\n.fis round trip: {written} written and re-read identically, {len(refused)} refused")
+    for name, why in sorted(refused.items()):
+        print(f"  {name}: {why}")
+    assert written >= 40, (written, refused)
