@@ -480,10 +480,12 @@ fn inherit(
     slot_fitness: &mut f64,
     slot_evaluated: &mut bool,
 ) {
-    if evaluated[pa] && child == a {
+    // A hand-written comparison: for the usual few genes it beats a call to `memcmp`.
+    let same = |x: &[u32], y: &[u32]| x.iter().zip(y).all(|(p, q)| p == q);
+    if evaluated[pa] && same(child, a) {
         *slot_fitness = fitness[pa];
         *slot_evaluated = true;
-    } else if evaluated[pb] && child == b {
+    } else if evaluated[pb] && same(child, b) {
         *slot_fitness = fitness[pb];
         *slot_evaluated = true;
     } else {

@@ -76,7 +76,13 @@ pub(crate) struct MutationPlan {
     kind: Mutation,
     /// `miss[k] = (1 − p)^k` for k = 0 ..= loci; empty when p = 0.
     miss: Vec<f64>,
+    /// Guide table: for u in bucket `j` = [j / G, (j + 1) / G), the gap lies in
+    /// `guide[j + 1] ..= guide[j]`; most buckets hold one value, so most draws skip the search.
+    guide: Vec<u32>,
 }
+
+/// Buckets of the guide table.
+const GUIDE_BUCKETS: usize = 1024;
 
 impl MutationPlan {
     pub(crate) fn new(layout: &GenomeLayout, kind: Mutation, p: f64) -> Self {
@@ -97,7 +103,22 @@ impl MutationPlan {
                 })
                 .collect()
         };
-        Self { kind, miss }
+        let gap = |u: f64| miss.partition_point(|&m| m >= u).saturating_sub(1) as u32;
+        let guide = if miss.is_empty() {
+            Vec::new()
+        } else {
+            // guide[j] = K(j / G) (u = 0 maps to the largest gap).
+            (0..=GUIDE_BUCKETS)
+                .map(|j| {
+                    if j == 0 {
+                        (miss.len() - 1) as u32
+                    } else {
+                        gap(j as f64 / GUIDE_BUCKETS as f64)
+                    }
+                })
+                .collect()
+        };
+        Self { kind, miss, guide }
     }
 
     /// Offset of the next mutated locus among the next `remaining`, or `None` if there is none.
@@ -108,8 +129,17 @@ impl MutationPlan {
         if self.miss[remaining] >= u {
             return None;
         }
-        // miss is non-increasing with miss[0] = 1 >= u > miss[remaining].
-        Some(self.miss[..remaining].partition_point(|&m| m >= u) - 1)
+        // miss is non-increasing with miss[0] = 1 >= u > miss[remaining]; the gap K(u) is
+        // non-increasing in u, so bucket j bounds it by guide[j + 1] ..= guide[j].
+        let j = ((u * GUIDE_BUCKETS as f64) as usize).min(GUIDE_BUCKETS - 1);
+        let (lo, hi) = (
+            self.guide[j + 1] as usize,
+            (self.guide[j] as usize).min(remaining - 1),
+        );
+        if lo >= hi {
+            return Some(hi);
+        }
+        Some(lo + self.miss[lo..=hi].partition_point(|&m| m >= u) - 1)
     }
 
     /// Mutate `genome` in place.
