@@ -16,6 +16,69 @@ def srgb_to_lab(image: npt.NDArray[numpy.uint8], /) -> npt.NDArray[numpy.float32
 def lab_to_srgb(image: npt.NDArray[numpy.float32], /) -> npt.NDArray[numpy.uint8]:
     """Convert an ``(H, W, 3)`` float32 CIELab image back to uint8 sRGB (rounded, clamped)."""
 
+# ---- fuzzy colour tracking (paper section 2) ------------------------------------------------
+class FuzzyColorModel:
+    """A target's fuzzy colour model: one membership function per L, a, b for each colour."""
+
+    @staticmethod
+    def fit(
+        image: npt.NDArray[numpy.uint8],
+        roi: "tuple[int, int, int, int] | None" = None,
+        mask: "npt.NDArray[numpy.uint8] | npt.NDArray[numpy.bool_] | None" = None,
+        shape: str = "triangular",
+        colors: "str | int | None" = None,
+        bandwidth: float = 12.0,
+    ) -> "FuzzyColorModel":
+        """Fit to ``roi=(x, y, w, h)`` (its inscribed ellipse) or ``mask``; ``colors="auto"``: mean shift."""
+    def membership(self, image: npt.NDArray[numpy.uint8]) -> npt.NDArray[numpy.float32]:
+        """``C_p`` (eq. 5) of every pixel, ``(H, W)`` float32 in [0, 1]."""
+    def alpha_cut(
+        self, image: npt.NDArray[numpy.uint8], alpha: float = 0.2
+    ) -> "tuple[npt.NDArray[numpy.bool_], dict | None]":
+        """``(mask, blob)``: the region ``mu_R(C_p) >= alpha`` and its geometry (None if empty)."""
+    def truth(self, lab: "tuple[float, float, float]") -> float: ...
+    @property
+    def n_colors(self) -> int: ...
+    @property
+    def centers(self) -> "list[tuple[float, float, float]]": ...
+    def to_json(self) -> str: ...
+    @staticmethod
+    def from_json(text: str) -> "FuzzyColorModel":
+        """Raises ``ParseError`` (with ``line``, ``column``) for text that is not a valid model."""
+
+class Track:
+    """One frame's answer; when ``found`` is False the geometry is the last known position."""
+
+    frame: int
+    found: bool
+    center_x: float
+    center_y: float
+    pixels: int
+    bbox: "tuple[int, int, int, int]"
+    confidence: float
+    search_window: "tuple[int, int, int, int]"
+    reacquired: bool
+
+class ColorTracker:
+    """The adaptive fuzzy colour tracker (gamma=0: a fixed model)."""
+
+    def __init__(
+        self,
+        model: FuzzyColorModel,
+        alpha: float = 0.2,
+        gamma: float = 0.5,
+        roi: "tuple[int, int, int, int] | None" = None,
+    ) -> None: ...
+    def update(self, frame: npt.NDArray[numpy.uint8]) -> Track:
+        """Track in the next ``(H, W, 3)`` uint8 frame; errors leave the tracker unchanged."""
+    @property
+    def model(self) -> FuzzyColorModel: ...
+    def reset(self) -> None: ...
+
+def _ball_sequence(
+    frames: int, width: int, height: int, seed: int, noise_sigma: float, light_changes: bool
+) -> "tuple[npt.NDArray[numpy.uint8], dict]": ...
+
 # ---- fuzzy inference engine (paper section 4) ----------------------------------------------
 class FuzzyEngine:
     """A fuzzy inference engine (Mamdani, Takagi-Sugeno, Tsukamoto, hybrid), fuzzylite-compatible.
@@ -27,8 +90,9 @@ class FuzzyEngine:
     """
 
     @staticmethod
-    def from_fll(text: str) -> FuzzyEngine:
-        """Read FuzzyLite Language text."""
+    def from_fll(text: str, *, strict: bool = True) -> FuzzyEngine:
+        """Read FuzzyLite Language text. ``strict=False`` accepts repeated term names as
+        fuzzylite does (rules mean the last one; earlier ones are renamed ``NAME_1``, ...)."""
     @staticmethod
     def from_fis(text: str) -> FuzzyEngine:
         """Read a MATLAB/Octave ``.fis`` file's text."""
