@@ -33,7 +33,7 @@ import time
 def parse_args() -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--threads", type=int, default=1, help="threads for every library (default 1)")
-    p.add_argument("--rounds", type=int, default=41, help="timed rounds (default 41)")
+    p.add_argument("--rounds", type=int, default=101, help="timed rounds (default 101)")
     p.add_argument(
         "--skimage-every",
         type=int,
@@ -131,13 +131,16 @@ def main() -> int:
                 cpu[label].append((c1 - c0) / pixels)
 
         print(f"\n{name} {WIDTH}x{HEIGHT}: median ns/pixel (ms/frame), ratio to pysoftvision")
-        print(f"  {'':<28} {'wall clock':>27} {'calling thread CPU time':>29}")
+        # With several threads the work leaves the calling thread: only wall clock means anything.
+        show_cpu = args.threads == 1
+        print(f"  {'':<28} {'wall clock':>27} {'calling thread CPU time' if show_cpu else '':>29}")
         wall_base = statistics.median(wall["pysoftvision (f32 out)"])
         cpu_base = statistics.median(cpu["pysoftvision (f32 out)"])
         for label in contenders:
             w, c = statistics.median(wall[label]), statistics.median(cpu[label])
+            cpu_text = f"{c:8.2f} ns/px x{c / cpu_base:6.2f}" if show_cpu else ""
             print(f"  {label:<28} {w:8.2f} ns/px ({w * pixels / 1e6:7.3f} ms) x{w / wall_base:6.2f}"
-                  f"   {c:8.2f} ns/px x{c / cpu_base:6.2f}   [{len(wall[label])} runs]")
+                  f"   {cpu_text:>22}   [{len(wall[label])} runs]")
         print("  max |d| vs scikit-image (L, a, b):")
         for label, arr in (("pysoftvision", ours), ("OpenCV float32", cv_f), ("OpenCV u8", cv_u)):
             d = np.abs(arr.astype(np.float64) - ref).reshape(-1, 3).max(axis=0)
