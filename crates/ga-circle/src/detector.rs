@@ -28,7 +28,8 @@ pub struct CircleOptions {
     /// Smallest radius searched, px, > 0. The default is 5.
     pub min_radius: f32,
     /// Largest radius searched, px, ≥ `min_radius`; `None` means half the image's smaller side
-    /// (at least `min_radius`). The default is `None`.
+    /// (at least `min_radius`); values beyond the image diagonal (∞ included) are clamped to it.
+    /// The default is `None`.
     pub max_radius: Option<f32>,
     /// Most circles returned, ≥ 1. The default is 1.
     pub max_circles: usize,
@@ -59,7 +60,7 @@ pub struct CircleOptions {
     pub preferred_radius: Option<f32>,
     /// Strength of the preferred-size factor, ≥ 0. The default is 1.
     pub size_weight: f32,
-    /// GA population per circle, ≥ 2. The default is 64.
+    /// GA population per circle, 2 ..= 2^20. The default is 64.
     pub population_size: usize,
     /// GA generations per circle at most, ≥ 1. The default is 60.
     pub max_generations: usize,
@@ -181,8 +182,12 @@ impl CircleOptions {
                 format!("must be a positive number of pixels, got {min}"),
             ));
         }
+        // No circle that touches the image is larger than its diagonal, so an infinite
+        // `max_radius` means "unbounded" and is clamped there.
+        let diagonal = (width as f32).hypot(height as f32).max(min);
         let max = match self.max_radius {
-            Some(max) => max,
+            Some(max) if max.is_nan() => max,
+            Some(max) => max.min(diagonal),
             None => (0.5 * width.min(height) as f32).max(min),
         };
         if max.is_nan() || min > max {
@@ -244,8 +249,8 @@ impl CircleOptions {
         }
         check(
             "population_size",
-            self.population_size >= 2,
-            format!("must be >= 2, got {}", self.population_size),
+            (2..=1 << 20).contains(&self.population_size),
+            format!("must be in [2, 2^20], got {}", self.population_size),
         )?;
         check(
             "max_generations",
@@ -320,6 +325,12 @@ pub fn detect_in_edges(
     options: &CircleOptions,
 ) -> Result<Vec<Circle>, Error> {
     options.validate()?;
+    if !(r_min.is_finite() && r_max.is_finite() && r_min > 0.0 && r_min <= r_max) {
+        return Err(Error::invalid(
+            "radius range",
+            format!("needs finite 0 < r_min <= r_max, got [{r_min}, {r_max}]"),
+        ));
+    }
     let mut found = Vec::new();
     for round in 0..options.max_circles {
         if edges.len() < 3 {

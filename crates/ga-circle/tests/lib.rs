@@ -209,6 +209,8 @@ fn bad_input_is_a_clear_error() {
         CircleOptions::default().edge_threshold(-1.0),
         CircleOptions::default().population_size(1),
         CircleOptions::default().min_score(2.0),
+        CircleOptions::default().population_size(usize::MAX),
+        CircleOptions::default().max_radius(f32::NAN),
     ] {
         assert!(
             matches!(
@@ -218,6 +220,23 @@ fn bad_input_is_a_clear_error() {
             "{opts:?}"
         );
     }
+}
+
+#[test]
+fn an_unbounded_max_radius_is_clamped_not_a_panic() {
+    let image = Scene::new(64, 64).disk(30.0, 33.0, 12.0).render();
+    let found =
+        detect_circles(&image, &CircleOptions::default().max_radius(f32::INFINITY)).unwrap();
+    assert!((found[0].radius - 12.0).abs() < 0.2, "{found:?}");
+    let gradients = sobel_edges(&image).unwrap();
+    let mut edges = gradients.threshold(128.0);
+    let err = ga_circle::detect_in_edges(
+        &mut edges,
+        &gradients,
+        (10.0, 5.0),
+        &CircleOptions::default(),
+    );
+    assert!(matches!(err, Err(Error::InvalidParameter { .. })));
 }
 
 #[test]
@@ -247,4 +266,44 @@ fn rgb_images_work_through_the_dynamic_entry_point() {
         (found[0].center_x - 40.5).abs() < 0.2 && (found[0].radius - 18.0).abs() < 0.2,
         "{found:?}"
     );
+}
+
+#[test]
+fn random_images_and_options_never_panic() {
+    use genetic::rand::{Rng, SeedableRng};
+    let mut rng = genetic::ChaCha8Rng::seed_from_u64(77);
+    for _ in 0..150 {
+        let (w, h) = (rng.random_range(1..40u32), rng.random_range(1..40u32));
+        let data = (0..w * h).map(|_| rng.random::<u8>()).collect();
+        let image = GrayImage::from_raw(w, h, data).unwrap();
+        let options = CircleOptions {
+            min_radius: rng.random_range(0.1..20.0),
+            max_radius: if rng.random::<bool>() {
+                None
+            } else {
+                Some(rng.random_range(0.1..100.0))
+            },
+            max_circles: rng.random_range(1..4),
+            edge_threshold: rng.random_range(0.0..1500.0),
+            presmooth: rng.random(),
+            center_margin: rng.random_range(0.0..50.0),
+            completeness_weight: rng.random(),
+            preferred_radius: rng.random::<bool>().then(|| rng.random_range(1.0..30.0)),
+            population_size: rng.random_range(2..20),
+            max_generations: rng.random_range(1..5),
+            seed: rng.random(),
+            ..CircleOptions::default()
+        };
+        let (lo, hi) = (options.min_radius, options.max_radius);
+        match detect_circles(&image, &options) {
+            Ok(found) => {
+                let hi = options.radius_range(w, h).unwrap().1;
+                assert!(
+                    found.iter().all(|c| c.radius >= lo && c.radius <= hi),
+                    "{found:?}"
+                );
+            }
+            Err(e) => assert!(hi.is_some_and(|hi| hi < lo), "unexpected error {e}"),
+        }
+    }
 }
