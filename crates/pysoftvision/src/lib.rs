@@ -12,6 +12,7 @@ mod color;
 mod errors;
 mod fuzzy;
 mod robot;
+mod tracking;
 
 /// The private native module; the public API is the `pysoftvision` package that re-exports it.
 #[pymodule]
@@ -21,5 +22,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     circle::register(m)?;
     fuzzy::register(m)?;
     robot::register(m)?;
+    tracking::register(m)?;
     Ok(())
 }

@@ -22,6 +22,9 @@ from .errors import (
 )
 from ._native import srgb_to_lab, lab_to_srgb
 
+# fuzzy colour tracking (paper section 2)
+from ._native import FuzzyColorModel, ColorTracker, Track
+
 # GA circle detection (paper section 3)
 from ._native import Circle, detect_circles, sobel_edges
 from . import synthetic
@@ -45,6 +48,10 @@ __all__ = [
     # colour (paper section 2)
     "srgb_to_lab",
     "lab_to_srgb",
+    # fuzzy colour tracking (paper section 2)
+    "FuzzyColorModel",
+    "ColorTracker",
+    "Track",
     # GA circle detection (paper section 3)
     "Circle",
     "detect_circles",

@@ -58,3 +58,30 @@ def circle_experiment_case(set, index, parameter=None):
 
 
 __all__ += ["circle_image", "circle_experiment_case"]
+
+# ---- tracking (paper section 2) ------------------------------------------------------------
+from ._native import _ball_sequence
+
+
+def ball_sequence(frames=100, width=640, height=480, *, seed=0, noise_sigma=2.5, light_changes=True):
+    """The paper's fuzzy-colour-tracking test sequence (section 2.3), generated deterministically.
+
+    A shaded red ball goes once round a circular path over a textured background with distractor
+    colours and a brick wall of the ball's hue at half its saturation, under a light that dims,
+    brightens, shifts colour and drops suddenly (a cloud); sensor noise of ``noise_sigma`` 8-bit
+    levels, seeded by ``seed``. Ball and path scale with ``height`` (radius 30 px and 150 px at 480).
+
+    Returns ``(frames, truth)``: ``frames`` is an ``(N, H, W, 3)`` uint8 array, ``truth`` a dict of
+    length-N arrays ``center_x``, ``center_y`` (pixel centres at integer + 0.5), ``radius``,
+    ``visible_pixels``, ``light_intensity`` and an ``(N, 3)`` ``light_color``.
+
+    >>> frames, truth = ball_sequence(frames=3, width=160, height=120)
+    >>> frames.shape, sorted(truth)[:2]
+    ((3, 120, 160, 3), ['center_x', 'center_y'])
+    """
+    return _ball_sequence(
+        int(frames), int(width), int(height), int(seed), float(noise_sigma), bool(light_changes)
+    )
+
+
+__all__ += ["ball_sequence"]
