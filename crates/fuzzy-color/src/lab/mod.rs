@@ -75,6 +75,9 @@ pub(crate) fn srgb_decode(v: f64) -> f64 {
     }
 }
 
+/// The exact piecewise sRGB encoding function (the inverse of [`srgb_decode`]); the inverse
+/// path uses it only through [`srgb_encode_u8`]'s thresholds.
+#[cfg(test)]
 fn srgb_encode(v: f64) -> f64 {
     if v <= 0.003_130_8 {
         v * 12.92
@@ -496,28 +499,62 @@ fn to_lab_image(image: &RgbImage, data: Vec<f32>) -> LabImage {
 
 /// Converts one Lab pixel back to sRGB, rounding and clamping out-of-gamut colours.
 pub fn lab_pixel_to_srgb(lab: [f32; 3]) -> [u8; 3] {
-    let [l, a, b] = lab.map(f64::from);
+    // Written out rather than with `[T; 3]::map`, which the optimiser does not always inline.
+    let (l, a, b) = (f64::from(lab[0]), f64::from(lab[1]), f64::from(lab[2]));
     let fy = (l + 16.0) / 116.0;
-    let f = [fy + a / 500.0, fy, fy - b / 200.0];
-    let t = f.map(|f| {
-        if f > 6.0 / 29.0 {
-            f * f * f
-        } else {
-            (f - LINEAR_OFFSET) / LINEAR_SLOPE
+    let x = lab_f_inverse(fy + a / 500.0) * WHITE_D65[0];
+    let y = lab_f_inverse(fy) * WHITE_D65[1];
+    let z = lab_f_inverse(fy - b / 200.0) * WHITE_D65[2];
+    let m = &XYZ_TO_SRGB;
+    [
+        srgb_encode_u8(m[0][0] * x + m[0][1] * y + m[0][2] * z),
+        srgb_encode_u8(m[1][0] * x + m[1][1] * y + m[1][2] * z),
+        srgb_encode_u8(m[2][0] * x + m[2][1] * y + m[2][2] * z),
+    ]
+}
+
+/// The inverse of CIE's f(t): f³ above 6/29, the linear segment below.
+#[inline]
+fn lab_f_inverse(f: f64) -> f64 {
+    if f > 6.0 / 29.0 {
+        f * f * f
+    } else {
+        (f - LINEAR_OFFSET) / LINEAR_SLOPE
+    }
+}
+
+/// round(255 · encode(lin)) for linear light `lin`, clamped to [0, 255] (NaN → 0), without a
+/// `powf`. Encoding is increasing, so the 8-bit code is the number of the 255 boundaries
+/// decode((k + ½) / 255) at or below `lin`. Boundaries are at least 1/(255 · 12.92) ≈ 3.0e-4
+/// apart (the slope of the linear segment is the steepest), so a bucket of width 1/4096 holds
+/// at most one: a table gives the code at the bucket's start and one comparison finishes.
+fn srgb_encode_u8(lin: f64) -> u8 {
+    const BUCKETS: usize = 4096;
+    struct Encoder {
+        boundaries: [f64; 255],
+        bucket_start: [u8; BUCKETS + 1],
+    }
+    static ENCODER: OnceLock<Encoder> = OnceLock::new();
+    let e = ENCODER.get_or_init(|| {
+        let boundaries = std::array::from_fn(|k| srgb_decode((k as f64 + 0.5) / 255.0));
+        let bucket_start = std::array::from_fn(|i| {
+            let start = i as f64 / BUCKETS as f64;
+            // At most 255 boundaries, so the count fits a u8.
+            boundaries.partition_point(|&b| b <= start) as u8
+        });
+        Encoder {
+            boundaries,
+            bucket_start,
         }
     });
-    let xyz = [
-        t[0] * WHITE_D65[0],
-        t[1] * WHITE_D65[1],
-        t[2] * WHITE_D65[2],
-    ];
-    let mut out = [0u8; 3];
-    for (o, row) in out.iter_mut().zip(XYZ_TO_SRGB.iter()) {
-        let lin = row[0] * xyz[0] + row[1] * xyz[1] + row[2] * xyz[2];
-        // NaN input clamps to NaN and `as u8` saturates it to 0: no panic on any input.
-        *o = (srgb_encode(lin.clamp(0.0, 1.0)) * 255.0).round() as u8;
-    }
-    out
+    // NaN clamps to NaN and `as usize` saturates it to 0; `lin` ≥ 1 lands on the last entry.
+    let bucket = (lin.clamp(0.0, 1.0) * BUCKETS as f64) as usize;
+    let code = e.bucket_start[bucket.min(BUCKETS)];
+    let next = e
+        .boundaries
+        .get(usize::from(code))
+        .is_some_and(|&b| b <= lin);
+    code + u8::from(next)
 }
 
 /// Converts interleaved Lab floats back into interleaved sRGB bytes.

@@ -255,6 +255,26 @@ fn round_trip_is_exact_on_a_sample_for_every_path() {
 }
 
 #[test]
+fn inverse_encoding_matches_the_formula() {
+    // The threshold search against round(255 · encode(lin)) straight from the formula, on a
+    // dense grid of linear values (ties, where the formula's own rounding decides, excepted).
+    for i in 0..=200_000 {
+        let lin = i as f64 / 200_000.0;
+        let exact = srgb_encode(lin) * 255.0;
+        if (exact - exact.floor() - 0.5).abs() > 1e-9 {
+            assert_eq!(srgb_encode_u8(lin), exact.round() as u8, "{lin}");
+        }
+    }
+    assert_eq!(srgb_encode_u8(-0.5), 0);
+    assert_eq!(srgb_encode_u8(1.5), 255);
+    assert_eq!(srgb_encode_u8(f64::NAN), 0);
+    // Each 8-bit code's own decoded value encodes back to it.
+    for v in 0..=255u8 {
+        assert_eq!(srgb_encode_u8(srgb_decode(f64::from(v) / 255.0)), v);
+    }
+}
+
+#[test]
 fn lab_to_srgb_never_panics_on_odd_floats() {
     for v in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -1e30, 1e30, 0.0] {
         let _ = lab_pixel_to_srgb([v, v, v]);
