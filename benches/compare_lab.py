@@ -145,7 +145,34 @@ def main() -> int:
         for label, arr in (("pysoftvision", ours), ("OpenCV float32", cv_f), ("OpenCV u8", cv_u)):
             d = np.abs(arr.astype(np.float64) - ref).reshape(-1, 3).max(axis=0)
             print(f"    {label:<15} {d[0]:.2e} {d[1]:.2e} {d[2]:.2e}")
+    inverse(imgs["astronaut"])
     return 0
+
+
+def inverse(img: np.ndarray) -> None:
+    """Lab -> sRGB (not a target; shown so its cost is known), by calling-thread CPU time."""
+    lab = sv.srgb_to_lab(img)
+    lab_cv = cv2.cvtColor(img.astype(np.float32) / 255.0, cv2.COLOR_RGB2Lab)
+    contenders = {
+        "pysoftvision lab_to_srgb (u8 out)": lambda: sv.lab_to_srgb(lab),
+        "OpenCV float32 Lab2RGB": lambda: cv2.cvtColor(lab_cv, cv2.COLOR_Lab2RGB),
+        "scikit-image lab2rgb (f64)": lambda: skimage.color.lab2rgb(lab),
+    }
+    assert np.array_equal(sv.lab_to_srgb(lab), img)  # exact round trip
+    cpu: dict[str, list[float]] = {k: [] for k in contenders}
+    for r in range(max(args.rounds // 4, 3)):
+        for label, f in contenders.items():
+            if label.startswith("scikit") and r % args.skimage_every:
+                continue
+            c0 = time.thread_time_ns()
+            f()
+            cpu[label].append((time.thread_time_ns() - c0) / (WIDTH * HEIGHT))
+    base = statistics.median(cpu["pysoftvision lab_to_srgb (u8 out)"])
+    print(f"\ninverse, astronaut {WIDTH}x{HEIGHT}: median ns/pixel by calling-thread CPU time"
+          f"{'' if args.threads == 1 else ' (only meaningful with --threads 1)'}")
+    for label, ts in cpu.items():
+        med = statistics.median(ts)
+        print(f"  {label:<34} {med:8.2f} ns/px x{med / base:6.2f}   [{len(ts)} runs]")
 
 
 if __name__ == "__main__":
