@@ -53,7 +53,10 @@ def test_natural_images_match_scikit_image(name):
 
 @pytest.mark.parametrize("name", ["random", "astronaut", "coffee", "chelsea"])
 def test_within_1e_3_of_the_exact_f64_definition(name, rng):
-    img = rng.integers(0, 256, size=(200, 300, 3), dtype=np.uint8) if name == "random" else getattr(skimage.data, name)()
+    if name == "random":
+        img = rng.integers(0, 256, size=(200, 300, 3), dtype=np.uint8)
+    else:
+        img = getattr(skimage.data, name)()
     lab = sv.srgb_to_lab(img)
     assert np.abs(lab - exact_lab(img)).max() <= 1e-3
     assert lab[..., 0].min() >= 0.0 and lab[..., 0].max() <= 100.0
@@ -61,7 +64,8 @@ def test_within_1e_3_of_the_exact_f64_definition(name, rng):
 
 def test_dark_colours_use_the_linear_segment():
     # Below epsilon = (6/29)^3 CIE's f(t) is linear; values near black exercise that branch.
-    img = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 3, 3], [10, 12, 9], [255, 255, 255]]], np.uint8)
+    colours = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 3, 3], [10, 12, 9], [255, 255, 255]]
+    img = np.array([colours], np.uint8)
     lab = sv.srgb_to_lab(img)
     np.testing.assert_allclose(lab, exact_lab(img), atol=1e-3)
     assert lab[0, 0].tolist() == [0.0, 0.0, 0.0]
@@ -85,7 +89,8 @@ def test_single_thread_gives_the_same_bits(rng, tmp_path):
         "np.save(sys.argv[2], sv.srgb_to_lab(np.load(sys.argv[1])))"
     )
     env = dict(os.environ, RAYON_NUM_THREADS="1")
-    subprocess.run([sys.executable, "-c", code, tmp_path / "in.npy", tmp_path / "out.npy"], check=True, env=env)
+    args = [sys.executable, "-c", code, tmp_path / "in.npy", tmp_path / "out.npy"]
+    subprocess.run(args, check=True, env=env)
     single = np.load(tmp_path / "out.npy")
     np.testing.assert_array_equal(single.view(np.uint32), sv.srgb_to_lab(img).view(np.uint32))
 
