@@ -1,6 +1,7 @@
 //! `softvision reproduce`: the paper's experiments, on built-in synthetic scenes, in one command.
 //!
-//! Each system's experiment lives beside its own subcommand (`track`, `circles-experiment`); this
+//! Each system's experiment lives beside its own subcommand (`track --synthetic`,
+//! `circles-experiment`); this
 //! module only runs them in order into one output directory and says where the results are.
 
 use anyhow::Context;
@@ -12,6 +13,8 @@ use std::time::Instant;
 pub(crate) enum System {
     /// Every experiment below, in the paper's order.
     All,
+    /// §2: the fuzzy colour tracker on the generated red-ball sequence (Figs. 6 and 7).
+    Tracking,
     /// §3: Table 1, Fig. 9 and the harder circle sets (sub-pixel, noise, occlusion, several, clutter).
     Circles,
 }
@@ -35,6 +38,11 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let want = |s| args.system == System::All || args.system == s;
     let started = Instant::now();
+    if want(System::Tracking) {
+        let dir = args.out.join("tracking");
+        eprintln!("== §2 fuzzy colour tracking → {}", dir.display());
+        super::track::reproduce(&dir, args.quick)?;
+    }
     if want(System::Circles) {
         let dir = args.out.join("circles");
         eprintln!("== §3 GA circle detection → {}", dir.display());
