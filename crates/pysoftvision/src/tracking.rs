@@ -29,6 +29,18 @@ fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
 /// an `InvalidImageError` that says so.
 fn rgb_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<RgbImage> {
     let py = obj.py();
+    check_not_gray(obj, what)?;
+    let arr = arrays::rgb_u8(obj, what)?;
+    let view = arr.as_array();
+    let (h, w, _) = view.dim();
+    let data = arrays::contiguous3(view);
+    RgbImage::from_raw(w as u32, h as u32, data)
+        .ok_or_else(|| raise(py, Kind::InvalidImage, format!("{what} is too large")))
+}
+
+/// Refuses a 2-D array as grayscale with an `InvalidImageError` that says so.
+fn check_not_gray(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
+    let py = obj.py();
     if let Ok(arr) = obj.cast::<PyUntypedArray>() {
         if arr.shape().len() == 2 {
             return Err(raise(
@@ -42,12 +54,7 @@ fn rgb_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<RgbImage> {
             ));
         }
     }
-    let arr = arrays::rgb_u8(obj, what)?;
-    let view = arr.as_array();
-    let (h, w, _) = view.dim();
-    let data = arrays::contiguous3(view);
-    RgbImage::from_raw(w as u32, h as u32, data)
-        .ok_or_else(|| raise(py, Kind::InvalidImage, format!("{what} is too large")))
+    Ok(())
 }
 
 fn parse_roi(py: Python<'_>, roi: (i64, i64, i64, i64)) -> PyResult<Rect> {
@@ -386,11 +393,24 @@ impl PyColorTracker {
     /// leave the tracker unchanged.
     fn update(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<PyTrack> {
         let py = frame.py();
-        let img = rgb_image(frame, "frame")?;
+        check_not_gray(frame, "frame")?;
+        let arr = arrays::rgb_u8(frame, "frame")?;
+        let view = arr.as_array();
+        let (h, w, _) = view.dim();
+        let (w, h) = (
+            u32::try_from(w).map_err(|_| raise(py, Kind::InvalidImage, "frame is too wide"))?,
+            u32::try_from(h).map_err(|_| raise(py, Kind::InvalidImage, "frame is too tall"))?,
+        );
         let tracker = &mut self.tracker;
-        py.detach(|| tracker.update(&img))
-            .map(PyTrack::from)
-            .map_err(|e| to_pyerr(py, e))
+        // A C-contiguous frame is read in place; any other layout is copied once.
+        let result = match view.as_slice() {
+            Some(data) => py.detach(|| tracker.update_raw(data, w, h, 3)),
+            None => {
+                let data = arrays::contiguous3(view);
+                py.detach(|| tracker.update_raw(&data, w, h, 3))
+            }
+        };
+        result.map(PyTrack::from).map_err(|e| to_pyerr(py, e))
     }
 
     /// The current (adapted) model, as a copy.
