@@ -55,8 +55,8 @@ pub struct Engine {
 
 #[derive(Debug, Clone)]
 struct Compiled {
-    term_offsets: Vec<usize>,
     n_input_terms: usize,
+    input_terms: Vec<InputTerm>,
     rules: Vec<CompiledRule>,
     blocks: Vec<CompiledBlock>,
     outputs: Vec<CompiledOutput>,
@@ -65,6 +65,22 @@ struct Compiled {
     max_input_terms: usize,
     /// Per output: every term is a Constant (its value), for the weighted defuzzifiers.
     constants: Vec<Option<Vec<f64>>>,
+}
+
+/// An input term in evaluation order: finite, non-degenerate triangles unpacked, others by index.
+#[derive(Debug, Clone, Copy)]
+enum InputTerm {
+    Triangle {
+        input: usize,
+        left: f64,
+        top: f64,
+        right: f64,
+        height: f64,
+    },
+    General {
+        input: usize,
+        term: usize,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -594,31 +610,32 @@ impl Engine {
                 inputs: &values[..ni],
                 values,
             };
-            for (k, v) in self.inputs.iter().enumerate() {
-                let x = values[k];
-                let base = c.term_offsets[k];
-                for (t, term) in v.terms.iter().enumerate() {
-                    // the triangle (by far the most common input term) inline; the rest dispatch
-                    memberships[base + t] = match term.term {
-                        Term::Triangle {
-                            left,
-                            top,
-                            right,
-                            height,
-                        } if left.is_finite() && right.is_finite() && left < top && top < right => {
-                            if x <= left || x >= right {
-                                0.0
-                            } else if x < top {
-                                height * (x - left) / (top - left)
-                            } else if x == top {
-                                height
-                            } else {
-                                height * (right - x) / (right - top)
-                            }
+            // the triangle (by far the most common input term) inline from a compact table;
+            // every other shape dispatches through Term::membership
+            for (m, fast) in memberships.iter_mut().zip(&c.input_terms) {
+                *m = match *fast {
+                    InputTerm::Triangle {
+                        input,
+                        left,
+                        top,
+                        right,
+                        height,
+                    } => {
+                        let x = values[input];
+                        if x <= left || x >= right {
+                            0.0
+                        } else if x < top {
+                            height * (x - left) / (top - left)
+                        } else if x == top {
+                            height
+                        } else {
+                            height * (right - x) / (right - top)
                         }
-                        ref other => other.membership(x, &env),
-                    };
-                }
+                    }
+                    InputTerm::General { input, term } => self.inputs[input].terms[term]
+                        .term
+                        .membership(values[input], &env),
+                };
             }
         }
         for a in &mut state.activated {
@@ -1248,9 +1265,31 @@ fn compile(
         }
         compiled_outputs.push(out);
     }
+    let mut input_terms = Vec::with_capacity(n_input_terms);
+    for (input, v) in inputs.iter().enumerate() {
+        for (term, t) in v.terms.iter().enumerate() {
+            input_terms.push(match t.term {
+                Term::Triangle {
+                    left,
+                    top,
+                    right,
+                    height,
+                } if left.is_finite() && right.is_finite() && left < top && top < right => {
+                    InputTerm::Triangle {
+                        input,
+                        left,
+                        top,
+                        right,
+                        height,
+                    }
+                }
+                _ => InputTerm::General { input, term },
+            });
+        }
+    }
     Ok(Compiled {
-        term_offsets,
         n_input_terms,
+        input_terms,
         rules: compiled_rules,
         blocks: compiled_blocks,
         outputs: compiled_outputs,
