@@ -128,6 +128,7 @@ pub(crate) struct Tables {
     /// Seed r₀ ≈ t^(-1/3) = `parabola[0][k] + t·(parabola[1][k] + t·parabola[2][k])`, with k =
     /// the low three exponent bits of `t` (eight octaves). The AVX2 path, whose one-register
     /// permute holds eight entries.
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     pub(crate) parabola: [[f32; 8]; 3],
 }
 
