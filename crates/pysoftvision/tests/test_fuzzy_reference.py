@@ -137,3 +137,52 @@ def test_fis_round_trip_of_every_expressible_example() -> None:
     for name, why in sorted(refused.items()):
         print(f"  {name}: {why}")
     assert written >= 40, (written, refused)
+
+
+VARIANT_FILES = ["mamdani/matlab/tipper1.fll", "mamdani/octave/mamdani_tip_calculator.fll", "takagi_sugeno/octave/linear_tip_calculator.fll"]
+VARIANTS = [
+    ("activation: General", "activation: First 2 0.1"),
+    ("activation: General", "activation: Last 2 0.1"),
+    ("activation: General", "activation: Highest 2"),
+    ("activation: General", "activation: Lowest 2"),
+    ("activation: General", "activation: Proportional"),
+    ("activation: General", "activation: Threshold > 0.3"),
+    ("conjunction: Minimum", "conjunction: EinsteinProduct"),
+    ("conjunction: Minimum", "conjunction: HamacherProduct"),
+    ("conjunction: Minimum", "conjunction: NilpotentMinimum"),
+    ("conjunction: Minimum", "conjunction: DrasticProduct"),
+    ("disjunction: Maximum", "disjunction: HamacherSum"),
+    ("disjunction: Maximum", "disjunction: NilpotentMaximum"),
+    ("aggregation: Maximum", "aggregation: NormalizedSum"),
+    ("aggregation: Maximum", "aggregation: BoundedSum"),
+    ("implication: Minimum", "implication: AlgebraicProduct"),
+    ("Centroid", "Bisector"),
+    ("Centroid", "SmallestOfMaximum"),
+    ("Centroid", "LargestOfMaximum"),
+    ("Centroid", "MeanOfMaximum"),
+    ("WeightedAverage", "WeightedSum"),
+    (" is ", " is somewhat "),  # hedges in antecedents and consequents
+    (" is ", " is not extremely "),
+    (" is ", " is seldom "),
+]
+
+
+@pytest.mark.parametrize("name", VARIANT_FILES)
+def test_variants_agree_with_pyfuzzylite(name: str, tmp_path: Path) -> None:
+    """The example files only use General activation and a few operators; rewriting them
+    exercises every activation method, more norms, every integral defuzzifier and the hedges."""
+    text = (EXAMPLES / name).read_text()
+    tried = 0
+    for old, new in VARIANTS:
+        if old not in text:
+            continue
+        variant = text.replace(old, new)
+        if old == " is ":
+            # only inside rules (not in 'rule: if X is Y' keyword positions of other lines)
+            variant = "\n".join(l.replace(old, new) if l.strip().startswith("rule:") else l for l in text.split("\n"))
+        path = tmp_path / f"variant{tried}.fll"
+        path.write_text(variant)
+        compared, _raised, mismatches = compare(path)
+        assert not mismatches, (new, mismatches[:3])
+        tried += 1
+    assert tried >= 10
