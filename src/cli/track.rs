@@ -83,9 +83,24 @@ fn parse_shape(s: &str) -> Result<ShapeKind, String> {
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
-    if args.synthetic {
-        return run_synthetic(&args);
+    let result = if args.synthetic {
+        run_synthetic(&args)
+    } else {
+        run_frames(&args)
+    };
+    // `softvision track ... | head` closing the pipe early is not an error.
+    match result {
+        Err(e)
+            if e.downcast_ref::<std::io::Error>().map(|e| e.kind())
+                == Some(std::io::ErrorKind::BrokenPipe) =>
+        {
+            Ok(())
+        }
+        other => other,
     }
+}
+
+fn run_frames(args: &Args) -> anyhow::Result<()> {
     let dir = args
         .frames
         .as_ref()

@@ -29,10 +29,9 @@ fn bench(c: &mut Criterion) {
     });
     g.finish();
 
-    // A tracking cycle: the tracker alternates between two consecutive frames so every update
-    // sees a moving target and adapts, as in the sequence.
-    let (f1, _) = scene.render(1);
-    let (f2, _) = scene.render(2);
+    // A tracking cycle: the tracker runs through the whole generated sequence, frame after frame
+    // (the path is a closed circle, so frame 0 follows frame 99 without a jump in position).
+    let frames: Vec<_> = (0..scene.len()).map(|i| scene.render(i).0).collect();
     let mut tracker = ColorTracker::from_selection(
         &first,
         Selection::Roi(roi),
@@ -41,13 +40,11 @@ fn bench(c: &mut Criterion) {
     )
     .expect("the ROI is inside the frame");
     let mut g = c.benchmark_group("fuzzy-color/track_cycle/60px");
-    let mut flip = false;
+    let mut next = 0;
     g.bench_function("update", |b| {
         b.iter(|| {
-            flip = !flip;
-            let t = tracker
-                .update(if flip { &f1 } else { &f2 })
-                .expect("same-size frames");
+            let t = tracker.update(&frames[next]).expect("same-size frames");
+            next = (next + 1) % frames.len();
             black_box(t)
         })
     });
