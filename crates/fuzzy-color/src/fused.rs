@@ -10,7 +10,7 @@
 //!    16 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's Lab values lie
 //!    between bounds computed once from its two extreme corners. A per-cell flag says whether the
 //!    cell can touch any box; a pixel in an unflagged cell costs one table load. The flags are
-//!    built for the boxes widened by [`CELL_MARGIN`] and rebuilt only when adaptation has moved a
+//!    built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only when adaptation has moved a
 //!    box out of what they were built for.
 //! 3. **Lab without `cbrt`.** For the pixels that remain, X/Xn, Y/Yn, Z/Zn are sums of three rows
 //!    of per-channel tables, and `f(t)` (the CIE cube root with its linear toe) is read from a
@@ -20,7 +20,7 @@
 //!    channel's contribution), so this path and the reference share one definition of Lab.
 //!
 //! Only pixels that pass the exact test touch the accumulators, which are plain sums on the
-//! stack ([`Moments`]); nothing here allocates.
+//! stack (`Moments`); nothing here allocates.
 
 use crate::lab::srgb_pixel_to_lab_f64;
 use crate::model::{Blob, FuzzyColorModel, MAX_COLORS};
