@@ -6,40 +6,71 @@
 //!   60-px ball (prediction, classification, blob, adaptation).
 //! - `fuzzy-color/membership/640x480`: `C_p` of every pixel with the reference Lab conversion (the
 //!   unfused path, for comparison).
+//!
+//! The first two run twice: by wall clock, and (Linux) by the benchmark thread's CPU time
+//! (`fuzzy-color/cpu-time/...`, from `/proc/thread-self/schedstat`), which other jobs on a shared
+//! machine cannot inflate by taking the core away.
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use fuzzy_color::{
     BallScene, BallSceneConfig, ColorTracker, FuzzyColorModel, ModelOptions, Selection,
     TrackerConfig,
 };
+use image::RgbImage;
 use std::hint::black_box;
+use std::time::Duration;
 
-fn bench(c: &mut Criterion) {
+struct Setup {
+    first: RgbImage,
+    frames: Vec<RgbImage>,
+    model: FuzzyColorModel,
+    tracker: ColorTracker,
+    alpha: f32,
+}
+
+fn setup() -> Setup {
     let scene = BallScene::new(BallSceneConfig::default()).expect("default scene is valid");
     let (first, truth) = scene.render(0);
     let roi = truth.roi(640, 480);
     let model = FuzzyColorModel::fit(&first, Selection::Roi(roi), &ModelOptions::default())
         .expect("the ROI is inside the frame");
-    let alpha = TrackerConfig::default().alpha;
-
-    let mut g = c.benchmark_group("fuzzy-color/alpha_cut/640x480");
-    g.throughput(Throughput::Elements(640 * 480));
-    g.bench_function("fused", |b| {
-        b.iter(|| black_box(model.alpha_cut(black_box(&first), alpha).map(|r| r.blob)))
-    });
-    g.finish();
-
-    // A tracking cycle: the tracker runs through the whole generated sequence, frame after frame
-    // (the path is a closed circle, so frame 0 follows frame 99 without a jump in position).
+    // The tracker runs through the whole generated sequence, frame after frame (the path is a
+    // closed circle, so frame 0 follows frame 99 without a jump in position).
     let frames: Vec<_> = (0..scene.len()).map(|i| scene.render(i).0).collect();
-    let mut tracker = ColorTracker::from_selection(
+    let tracker = ColorTracker::from_selection(
         &first,
         Selection::Roi(roi),
         &ModelOptions::default(),
         TrackerConfig::default(),
     )
     .expect("the ROI is inside the frame");
-    let mut g = c.benchmark_group("fuzzy-color/track_cycle/60px");
+    Setup {
+        first,
+        frames,
+        model,
+        tracker,
+        alpha: TrackerConfig::default().alpha,
+    }
+}
+
+/// The full-frame α-cut and the tracking cycle, under measurement `M` in groups `prefix/...`.
+fn cut_and_cycle<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
+    let Setup {
+        first,
+        frames,
+        model,
+        mut tracker,
+        alpha,
+    } = setup();
+    let mut g = c.benchmark_group(format!("{prefix}/alpha_cut/640x480"));
+    g.throughput(Throughput::Elements(640 * 480));
+    g.bench_function("fused", |b| {
+        b.iter(|| black_box(model.alpha_cut(black_box(&first), alpha).map(|r| r.blob)))
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group(format!("{prefix}/track_cycle/60px"));
     let mut next = 0;
     g.bench_function("update", |b| {
         b.iter(|| {
@@ -49,7 +80,11 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+}
 
+fn wall_clock(c: &mut Criterion) {
+    cut_and_cycle(c, "fuzzy-color");
+    let Setup { first, model, .. } = setup();
     let mut g = c.benchmark_group("fuzzy-color/membership/640x480");
     g.throughput(Throughput::Elements(640 * 480));
     g.sample_size(20);
@@ -59,5 +94,55 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// CPU time of the calling thread, from `/proc/thread-self/schedstat` (nanoseconds on CPU).
+///
+/// The kernel brings that counter up to date when the thread passes through the scheduler, so
+/// each reading yields first; without that it lags by up to a scheduler tick.
+struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> Option<u64> {
+    std::thread::yield_now();
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = Duration;
+    fn start(&self) -> u64 {
+        thread_cpu_ns().unwrap_or(0)
+    }
+    fn end(&self, start: u64) -> Duration {
+        Duration::from_nanos(thread_cpu_ns().unwrap_or(0).saturating_sub(start))
+    }
+    fn add(&self, a: &Duration, b: &Duration) -> Duration {
+        *a + *b
+    }
+    fn zero(&self) -> Duration {
+        Duration::ZERO
+    }
+    fn to_f64(&self, value: &Duration) -> f64 {
+        value.as_nanos() as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Values are nanoseconds, exactly as wall-clock durations are.
+        static WALL: WallTime = WallTime;
+        WALL.formatter()
+    }
+}
+
+fn cpu_time(c: &mut Criterion<ThreadCpuTime>) {
+    if thread_cpu_ns().is_none() {
+        println!("no /proc/thread-self/schedstat: skipping fuzzy-color/cpu-time");
+        return;
+    }
+    cut_and_cycle(c, "fuzzy-color/cpu-time");
+}
+
+criterion_group!(wall, wall_clock);
+criterion_group! {
+    name = cpu;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = cpu_time
+}
+criterion_main!(wall, cpu);

@@ -6,10 +6,11 @@
 //!    `min(μ_L, μ_a, μ_b) ≥ λ` holds exactly when each channel lies in its own λ-level interval:
 //!    the cut of one colour is a box in Lab, of a model the union of its colours' boxes. The level
 //!    λ on `C_p` is where the region set `μ_R` reaches α.
-//! 2. **Most pixels can be rejected from their RGB bits.** RGB space is split into 16³ cells of
-//!    16 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's Lab values lie
-//!    between bounds computed once from its two extreme corners. A per-cell flag says whether the
-//!    cell can touch any box; a pixel in an unflagged cell costs one table load. The flags are
+//! 2. **Most pixels can be rejected from their RGB bits.** RGB space is split into 32³ cells of
+//!    8 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's Lab values lie
+//!    between bounds computed once from its two extreme corners. A per-cell flag (one bit of a
+//!    4-KB set) says whether the cell can touch any box; a pixel in an unflagged cell costs one
+//!    table load. (16³ cells let about twice as many pixels through to the Lab path.) The flags are
 //!    built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only when adaptation has moved a
 //!    box out of what they were built for.
 //! 3. **Lab without `cbrt`.** For the pixels that remain, X/Xn, Y/Yn, Z/Zn are sums of three rows
@@ -34,6 +35,8 @@ pub(crate) const CELL_MARGIN: f32 = 3.0;
 const F_SEGMENTS: usize = 2048;
 /// Side, in pixels, of the coarse grid of α-cut counts used to re-acquire a lost target.
 pub(crate) const GRID_CELL: u32 = 16;
+/// Number of fine RGB cells (8 levels a channel).
+const FINE_CELLS: usize = 32 * 32 * 32;
 
 const EPSILON: f64 = 216.0 / 24389.0;
 const LINEAR_SLOPE: f64 = 841.0 / 108.0;
@@ -62,6 +65,8 @@ struct Tables {
     f: Vec<[f32; 2]>,
     /// Conservative Lab bounds `(lo, hi)` of each RGB cell (see the module docs).
     cells: Vec<([f32; 3], [f32; 3])>,
+    /// The same for the 32³ cells of 8 levels a channel (index `(r>>3)<<10 | (g>>3)<<5 | b>>3`).
+    fine: Vec<([f32; 3], [f32; 3])>,
 }
 
 /// Channel `c` at value `v`'s contribution to (X/Xn, Y/Yn, Z/Zn), from the reference conversion.
@@ -75,6 +80,40 @@ fn contribution(c: usize, v: u8) -> [f64; 3] {
         lab_f_inverse(fy),
         lab_f_inverse(fy - b / 200.0),
     ]
+}
+
+/// Conservative Lab bounds of RGB cell `index` of side `side` levels (16 or 8): the cell's
+/// channel indices are packed high to low as R, G, B with `256 / side` cells per channel.
+fn cell_bounds(exact: &[[[f64; 3]; 256]; 3], index: usize, side: usize) -> ([f32; 3], [f32; 3]) {
+    let per = 256 / side;
+    let (ri, gi, bi) = (index / (per * per), index / per % per, index % per);
+    let lo_idx = [ri * side, gi * side, bi * side];
+    let hi_idx = lo_idx.map(|i| i + side - 1);
+    let sum = |idx: [usize; 3]| {
+        let mut t = [0f64; 3];
+        for (c, &i) in idx.iter().enumerate() {
+            for (k, tk) in t.iter_mut().enumerate() {
+                *tk += exact[c][i][k];
+            }
+        }
+        t
+    };
+    let (tlo, thi) = (sum(lo_idx), sum(hi_idx));
+    let (flo, fhi) = (tlo.map(lab_f), thi.map(lab_f));
+    // L grows with Y; a = 500 (fX − fY) and b = 200 (fY − fZ) are bounded by
+    // pairing each term's extremes. The 0.05 margin covers the f32 tables.
+    let m = 0.05;
+    let lo = [
+        116.0 * flo[1] - 16.0 - m,
+        500.0 * (flo[0] - fhi[1]) - m,
+        200.0 * (flo[1] - fhi[2]) - m,
+    ];
+    let hi = [
+        116.0 * fhi[1] - 16.0 + m,
+        500.0 * (fhi[0] - flo[1]) + m,
+        200.0 * (fhi[1] - flo[2]) + m,
+    ];
+    (lo.map(|v| v as f32), hi.map(|v| v as f32))
 }
 
 fn tables() -> &'static Tables {
@@ -95,41 +134,14 @@ fn tables() -> &'static Tables {
                 [lab_f(t0) as f32, (lab_f(t1) - lab_f(t0)) as f32]
             })
             .collect();
-        let mut cells = Vec::with_capacity(4096);
-        for ri in 0..16usize {
-            for gi in 0..16usize {
-                for bi in 0..16usize {
-                    let lo_idx = [ri * 16, gi * 16, bi * 16];
-                    let hi_idx = lo_idx.map(|i| i + 15);
-                    let sum = |idx: [usize; 3]| {
-                        let mut t = [0f64; 3];
-                        for (c, &i) in idx.iter().enumerate() {
-                            for (k, tk) in t.iter_mut().enumerate() {
-                                *tk += exact[c][i][k];
-                            }
-                        }
-                        t
-                    };
-                    let (tlo, thi) = (sum(lo_idx), sum(hi_idx));
-                    let (flo, fhi) = (tlo.map(lab_f), thi.map(lab_f));
-                    // L grows with Y; a = 500 (fX − fY) and b = 200 (fY − fZ) are bounded by
-                    // pairing each term's extremes. The 0.05 margin covers the f32 tables.
-                    let m = 0.05;
-                    let lo = [
-                        116.0 * flo[1] - 16.0 - m,
-                        500.0 * (flo[0] - fhi[1]) - m,
-                        200.0 * (flo[1] - fhi[2]) - m,
-                    ];
-                    let hi = [
-                        116.0 * fhi[1] - 16.0 + m,
-                        500.0 * (fhi[0] - flo[1]) + m,
-                        200.0 * (fhi[1] - flo[2]) + m,
-                    ];
-                    cells.push((lo.map(|v| v as f32), hi.map(|v| v as f32)));
-                }
-            }
+        let cells = (0..4096).map(|i| cell_bounds(&exact, i, 16)).collect();
+        let fine = (0..FINE_CELLS).map(|i| cell_bounds(&exact, i, 8)).collect();
+        Tables {
+            xyz,
+            f,
+            cells,
+            fine,
         }
-        Tables { xyz, f, cells }
     })
 }
 
@@ -304,17 +316,29 @@ impl Prepared {
 }
 
 /// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
+///
+/// The flags are kept for the fine 32³ cells (8 levels a channel) as a 4-KB bit set, which stays
+/// in L1 beside the frame being streamed: on the generated sequence the fine cells let about
+/// half as many pixels through to the Lab path as the 16³ cells did. They are built
+/// hierarchically — a fine cell lies inside its 16³ parent, so only the children of a parent
+/// that touches a box are tested.
 #[derive(Debug, Clone)]
 pub(crate) struct CellFilter {
-    flags: Box<[bool; 4096]>,
+    bits: Box<[u64; FINE_CELLS / 64]>,
     built: [([f32; 3], [f32; 3]); MAX_COLORS],
     n: usize,
+}
+
+/// The fine cell of a pixel.
+#[inline(always)]
+fn fine_cell(r: u8, g: u8, b: u8) -> usize {
+    (usize::from(r >> 3) << 10) | (usize::from(g >> 3) << 5) | usize::from(b >> 3)
 }
 
 impl CellFilter {
     pub(crate) fn new(p: &Prepared) -> Self {
         let mut f = Self {
-            flags: Box::new([false; 4096]),
+            bits: Box::new([0; FINE_CELLS / 64]),
             built: [([0.0; 3], [0.0; 3]); MAX_COLORS],
             n: 0,
         };
@@ -340,18 +364,41 @@ impl CellFilter {
         for (b, c) in self.built.iter_mut().zip(&p.colors[..p.n]) {
             *b = (c.lo.map(|v| v - CELL_MARGIN), c.hi.map(|v| v + CELL_MARGIN));
         }
-        let cells = &tables().cells;
-        for (flag, (clo, chi)) in self.flags.iter_mut().zip(cells) {
-            *flag = self.built[..self.n]
+        let built = &self.built[..self.n];
+        let touches = |(clo, chi): &([f32; 3], [f32; 3])| {
+            built
                 .iter()
-                .any(|(lo, hi)| (0..3).all(|k| chi[k] >= lo[k] && clo[k] <= hi[k]));
+                .any(|(lo, hi)| (0..3).all(|k| chi[k] >= lo[k] && clo[k] <= hi[k]))
+        };
+        let t = tables();
+        self.bits.fill(0);
+        for (coarse, bounds) in t.cells.iter().enumerate() {
+            if !touches(bounds) {
+                continue;
+            }
+            let (ri, gi, bi) = (coarse >> 8, (coarse >> 4) & 15, coarse & 15);
+            for child in 0..8 {
+                let fine = ((2 * ri + (child >> 2)) << 10)
+                    | ((2 * gi + ((child >> 1) & 1)) << 5)
+                    | (2 * bi + (child & 1));
+                if touches(&t.fine[fine]) {
+                    self.bits[fine >> 6] |= 1 << (fine & 63);
+                }
+            }
         }
     }
 
-    /// Fraction of RGB cells flagged (for diagnostics).
+    /// Whether the pixel's fine cell may touch a box.
+    #[inline(always)]
+    fn may_pass(&self, r: u8, g: u8, b: u8) -> bool {
+        let cell = fine_cell(r, g, b);
+        (self.bits[cell >> 6] >> (cell & 63)) & 1 != 0
+    }
+
+    /// Fraction of fine RGB cells flagged (for diagnostics).
     #[cfg(test)]
     pub(crate) fn flagged_fraction(&self) -> f32 {
-        self.flags.iter().filter(|f| **f).count() as f32 / 4096.0
+        self.bits.iter().map(|w| w.count_ones()).sum::<u32>() as f32 / FINE_CELLS as f32
     }
 }
 
@@ -497,18 +544,18 @@ pub(crate) fn scan(
             }
         }
     }
-    let flags: &[bool; 4096] = &cells.flags;
     let colors = &p.colors[..p.n];
+    // A local copy, written back at the end: through `&mut` every `+=` could be a load and a
+    // store on the chain of the next one.
+    let mut m = *moments;
     for y in window.y..window.bottom() as u32 {
         let start = (y as usize * w + x0) * 3;
         let Some(row) = rgb.get(start..start + (x1 - x0) * 3) else {
-            return;
+            break;
         };
         for (i, px) in row.chunks_exact(3).enumerate() {
             let (r, g, b) = (px[0], px[1], px[2]);
-            let cell =
-                (usize::from(r >> 4) << 8) | (usize::from(g >> 4) << 4) | usize::from(b >> 4);
-            if !flags[cell] {
+            if !cells.may_pass(r, g, b) {
                 continue;
             }
             let (tr, tg, tb) = (
@@ -545,23 +592,23 @@ pub(crate) fn scan(
             let x = x0 as u32 + i as u32;
             let (fx, fy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
             let wgt = f64::from(mu);
-            moments.count += 1;
-            moments.sum_w += wgt;
-            moments.sum_wx += wgt * fx;
-            moments.sum_wy += wgt * fy;
-            moments.sum_wxx += wgt * fx * fx;
-            moments.sum_wyy += wgt * fy * fy;
-            moments.min_x = moments.min_x.min(x);
-            moments.max_x = moments.max_x.max(x);
-            moments.min_y = moments.min_y.min(y);
-            moments.max_y = moments.max_y.max(y);
-            let pc = &mut moments.per_color[best_k];
+            m.count += 1;
+            m.sum_w += wgt;
+            m.sum_wx += wgt * fx;
+            m.sum_wy += wgt * fy;
+            m.sum_wxx += wgt * fx * fx;
+            m.sum_wyy += wgt * fy * fy;
+            m.min_x = m.min_x.min(x);
+            m.max_x = m.max_x.max(x);
+            m.min_y = m.min_y.min(y);
+            m.max_y = m.max_y.max(y);
+            let pc = &mut m.per_color[best_k];
             pc[0] += 1.0;
             pc[1] += f64::from(lab[0]);
             pc[2] += f64::from(lab[1]);
             pc[3] += f64::from(lab[2]);
-            if let Some(m) = mask.as_deref_mut() {
-                if let Some(v) = m.get_mut(y as usize * w + x as usize) {
+            if let Some(mk) = mask.as_deref_mut() {
+                if let Some(v) = mk.get_mut(y as usize * w + x as usize) {
                     *v = 255;
                 }
             }
@@ -573,6 +620,7 @@ pub(crate) fn scan(
             }
         }
     }
+    *moments = m;
 }
 
 #[cfg(test)]
@@ -608,14 +656,19 @@ mod tests {
                     let cell = (usize::from(r >> 4) << 8)
                         | (usize::from(g >> 4) << 4)
                         | usize::from(b >> 4);
-                    let (lo, hi) = t.cells[cell];
                     let lab = lab_fast(t, r, g, b);
-                    for k in 0..3 {
-                        assert!(
-                            lab[k] >= lo[k] && lab[k] <= hi[k],
-                            "{r} {g} {b} ch {k}: {lab:?} vs {lo:?}..{hi:?}"
-                        );
+                    let (flo, fhi) = t.fine[fine_cell(r, g, b)];
+                    for (lo, hi) in [t.cells[cell], (flo, fhi)] {
+                        for k in 0..3 {
+                            assert!(
+                                lab[k] >= lo[k] && lab[k] <= hi[k],
+                                "{r} {g} {b} ch {k}: {lab:?} vs {lo:?}..{hi:?}"
+                            );
+                        }
                     }
+                    // A fine cell lies inside its coarse parent (the hierarchical build).
+                    let (clo, chi) = t.cells[cell];
+                    assert!((0..3).all(|k| flo[k] >= clo[k] - 1e-4 && fhi[k] <= chi[k] + 1e-4));
                 }
             }
         }
