@@ -10,7 +10,8 @@
 //!    8 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's Lab values lie
 //!    between bounds computed once from its two extreme corners. A per-cell flag (one bit of a
 //!    4-KB set) says whether the cell can touch any box; a pixel in an unflagged cell costs one
-//!    table load. (16³ cells let about twice as many pixels through to the Lab path.) The flags are
+//!    table load. (On frame 0 of the generated sequence 3.3 k pixels reach the Lab path; with the
+//!    16³ cells of 16 levels it was 45 k.) The flags are
 //!    built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only when adaptation has moved a
 //!    box out of what they were built for.
 //! 3. **Lab without `cbrt`.** For the pixels that remain, X/Xn, Y/Yn, Z/Zn are sums of three rows
@@ -318,8 +319,8 @@ impl Prepared {
 /// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
 ///
 /// The flags are kept for the fine 32³ cells (8 levels a channel) as a 4-KB bit set, which stays
-/// in L1 beside the frame being streamed: on the generated sequence the fine cells let about
-/// half as many pixels through to the Lab path as the 16³ cells did. They are built
+/// in L1 beside the frame being streamed: on frame 0 of the generated sequence they let 3.3 k
+/// pixels through to the Lab path where the 16³ cells let 45 k. They are built
 /// hierarchically — a fine cell lies inside its 16³ parent, so only the children of a parent
 /// that touches a box are tested.
 #[derive(Debug, Clone)]
