@@ -1,5 +1,6 @@
 //! Evaluations per second of the benchmark engines, single-threaded, on CPU time as well as wall
-//! time (the CPU-time figure is the one that survives a busy machine).
+//! time (the CPU-time figure is the one that survives a busy machine), for `evaluate` one row at
+//! a time and for `evaluate_many` on 4096-row batches.
 //!
 //! `cargo run --release -p softvision-fuzzy --example throughput [seconds]`
 
@@ -47,7 +48,29 @@ fn run(name: &str, engine: &Engine, seconds: f64) {
         _ => "cpu time unavailable".into(),
     };
     println!(
-        "{name}: {:.2} M/s wall, {cpu} (checksum {acc:.3})",
+        "{name}, evaluate: {:.2} M/s wall, {cpu} (checksum {acc:.3})",
+        count as f64 / wall / 1e6
+    );
+    // batches of 4096 rows run on the calling thread (below evaluate_many's parallel size)
+    let mut out = vec![0.0; n * engine.outputs().len()];
+    let (t0, c0) = (Instant::now(), cpu_seconds());
+    let mut count = 0u64;
+    let mut acc = 0.0;
+    while t0.elapsed().as_secs_f64() < seconds {
+        if engine.evaluate_many(&xs, &mut out).is_ok() {
+            acc += out[0];
+        }
+        count += n as u64;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let cpu = match (c0, cpu_seconds()) {
+        (Some(a), Some(b)) if b > a => {
+            format!("{:.2} M/s per CPU second", count as f64 / (b - a) / 1e6)
+        }
+        _ => "cpu time unavailable".into(),
+    };
+    println!(
+        "{name}, evaluate_many (4096 rows): {:.2} M/s wall, {cpu} (checksum {acc:.3})",
         count as f64 / wall / 1e6
     );
 }

@@ -32,8 +32,13 @@ use crate::variable::{
 };
 use crate::Error;
 
+mod fast;
+
 /// Tabulate output terms only while the table stays below this many values per output.
 const MAX_TABLE: usize = 1 << 20;
+
+/// Rows per parallel task on the fast path.
+const FAST_CHUNK: usize = 4096;
 
 /// Largest integral-defuzzifier resolution accepted (a sample buffer of 128 MiB).
 pub(crate) const MAX_RESOLUTION: usize = 1 << 24;
@@ -51,6 +56,8 @@ pub struct Engine {
     blocks: Vec<RuleBlock>,
     rules: Vec<Vec<Rule>>,
     compiled: Compiled,
+    /// The flat-table kernel, when the engine qualifies (see [`fast`]).
+    fast: Option<fast::FastPath>,
 }
 
 #[derive(Debug, Clone)]
@@ -185,6 +192,7 @@ pub struct State {
     term_degree: Vec<f64>,
     fired: Vec<(usize, f64)>,
     nonzero: [Vec<usize>; 2],
+    segments: Vec<(usize, usize)>,
     n_inputs: usize,
 }
 
@@ -371,7 +379,7 @@ impl Engine {
             rules.push(parsed);
         }
         let compiled = compile(&inputs, &outputs, &blocks, &rules)?;
-        Ok(Self {
+        let mut engine = Self {
             name,
             description: String::new(),
             inputs,
@@ -379,7 +387,10 @@ impl Engine {
             blocks,
             rules,
             compiled,
-        })
+            fast: None,
+        };
+        engine.fast = fast::FastPath::compile(&engine);
+        Ok(engine)
     }
 
     /// Sets the description (FLL's `description:`).
@@ -457,6 +468,7 @@ impl Engine {
                 Vec::with_capacity(c.max_input_terms),
                 Vec::with_capacity(c.max_input_terms),
             ],
+            segments: vec![(0, 0); ni],
             n_inputs: ni,
         }
     }
@@ -499,7 +511,10 @@ impl Engine {
                 variable: self.inputs[i].name.clone(),
             });
         }
-        self.process(inputs, state);
+        match &self.fast {
+            Some(f) => f.process(inputs, state),
+            None => self.process(inputs, state),
+        }
         Ok(Evaluation {
             outputs: &state.values[self.inputs.len()..],
             rule_activations: &state.degrees,
@@ -519,6 +534,26 @@ impl Engine {
         let (ni, no) = self.check_rows(inputs, outputs)?;
         if ni == 0 {
             return self.evaluate_rows_fresh(inputs, outputs, ni, no, &mut self.state());
+        }
+        if let Some(f) = &self.fast {
+            // NaN check up front (cheap, vectorised), so the kernel has no error path
+            if let Some(k) = inputs.iter().position(|v| v.is_nan()) {
+                return Err(Error::NanInput {
+                    variable: self.inputs[k % ni].name.clone(),
+                });
+            }
+            let run = |i: &[f64], o: &mut [f64]| f.evaluate_rows(i, o);
+            // one row takes tens of nanoseconds: below a few thousand rows rayon's task
+            // overhead would dominate, so small batches run on the calling thread
+            if inputs.len() / ni < 2 * FAST_CHUNK || no == 0 {
+                run(inputs, outputs);
+            } else {
+                inputs
+                    .par_chunks(ni * FAST_CHUNK)
+                    .zip(outputs.par_chunks_mut(no * FAST_CHUNK))
+                    .for_each(|(i, o)| run(i, o));
+            }
+            return Ok(());
         }
         const CHUNK: usize = 512;
         inputs
@@ -620,18 +655,7 @@ impl Engine {
                         top,
                         right,
                         height,
-                    } => {
-                        let x = values[input];
-                        if x <= left || x >= right {
-                            0.0
-                        } else if x < top {
-                            height * (x - left) / (top - left)
-                        } else if x == top {
-                            height
-                        } else {
-                            height * (right - x) / (right - top)
-                        }
-                    }
+                    } => triangle(values[input], left, top, right, height),
                     InputTerm::General { input, term } => self.inputs[input].terms[term]
                         .term
                         .membership(values[input], &env),
@@ -1007,6 +1031,21 @@ impl Engine {
     pub fn evaluate_once(&self, inputs: &[f64]) -> Result<Vec<f64>, Error> {
         let mut s = self.state();
         Ok(self.evaluate(inputs, &mut s)?.outputs.to_vec())
+    }
+}
+
+/// A finite triangle with `left < top < right` (the general path's inline form; the fast path
+/// calls the same function so both agree bit for bit).
+#[inline(always)]
+fn triangle(x: f64, left: f64, top: f64, right: f64, height: f64) -> f64 {
+    if x <= left || x >= right {
+        0.0
+    } else if x < top {
+        height * (x - left) / (top - left)
+    } else if x == top {
+        height
+    } else {
+        height * (right - x) / (right - top)
     }
 }
 
@@ -1439,6 +1478,7 @@ mod tests {
         for b in &mut plain.compiled.blocks {
             b.sparse = None;
         }
+        plain.fast = None;
         plain
     }
 
