@@ -1048,6 +1048,22 @@ mod tests {
     }
 
     #[test]
+    fn fast_batches_report_nan_and_width_errors_like_the_general_path() {
+        let e = paper_servo_controller().unwrap();
+        let mut xs = rows(&e, 20_000, 5);
+        let mut out = vec![0.0; 20_000];
+        xs[2 * 9_000 + 1] = f64::NAN;
+        assert!(matches!(
+            e.evaluate_many(&xs, &mut out),
+            Err(crate::Error::NanInput { ref variable }) if variable == "Velocity"
+        ));
+        assert!(matches!(
+            e.evaluate_many(&xs[..5], &mut out[..2]),
+            Err(crate::Error::WrongWidth { .. })
+        ));
+    }
+
+    #[test]
     fn mamdani_engines_keep_the_general_path() {
         assert!(mamdani_5x5x5(100).unwrap().fast.is_none());
     }
