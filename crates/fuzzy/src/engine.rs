@@ -423,6 +423,13 @@ impl Engine {
     pub fn rules(&self, block: usize) -> &[Rule] {
         self.rules.get(block).map_or(&[], Vec::as_slice)
     }
+    /// Whether this engine was compiled to the flat-table fast path (one block of plain
+    /// conjunctions under Minimum or AlgebraicProduct, Constant output terms under a weighted
+    /// defuzzifier, Triangle/Trapezoid/Rectangle inputs). [`Engine::evaluate`] and
+    /// [`Engine::evaluate_many`] use it automatically; results are identical either way.
+    pub fn has_fast_path(&self) -> bool {
+        self.fast.is_some()
+    }
     /// Total number of rules over all blocks.
     pub fn rule_count(&self) -> usize {
         self.compiled.rules.len()
@@ -527,9 +534,14 @@ impl Engine {
     /// previous value and results do not depend on scheduling. Use [`Engine::evaluate_sequence`]
     /// for a time series that should carry state.
     ///
+    /// Engines that qualify for the compiled fast path (see [`Engine::has_fast_path`]) run it
+    /// here, with the same results: sequentially below 8192 rows (rayon's task overhead would
+    /// dominate), in parallel chunks of 4096 rows above.
+    ///
     /// # Errors
     /// [`Error::WrongWidth`] if the slices do not hold whole rows of matching count,
-    /// [`Error::NanInput`] for a NaN (the first offending row's).
+    /// [`Error::NanInput`] for a NaN (on the fast path: the first NaN in the slice; otherwise
+    /// the first offending row of whichever chunk reports first).
     pub fn evaluate_many(&self, inputs: &[f64], outputs: &mut [f64]) -> Result<(), Error> {
         let (ni, no) = self.check_rows(inputs, outputs)?;
         if ni == 0 {

@@ -1065,7 +1065,8 @@ mod tests {
 
     #[test]
     fn mamdani_engines_keep_the_general_path() {
-        assert!(mamdani_5x5x5(100).unwrap().fast.is_none());
+        assert!(!mamdani_5x5x5(100).unwrap().has_fast_path());
+        assert!(paper_servo_controller().unwrap().has_fast_path());
     }
 
     fn output(name: &str, defuzzifier: Defuzzifier, values: &[f64]) -> OutputVariable {
