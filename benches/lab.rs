@@ -11,12 +11,15 @@
 //!
 //! `cargo bench --bench lab`; figures in BENCHMARKS.md (`## sRGB → CIELab`).
 
-use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+#[path = "../crates/fuzzy-color/benches/support/cpu_time.rs"]
+mod cpu_time;
+
+use cpu_time::{thread_cpu_ns, ThreadCpuTime};
+use criterion::measurement::Measurement;
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
 use softvision::fuzzy_color::lab::{InstructionSet, LabKernel};
 use softvision::fuzzy_color::{srgb_to_lab_slice, srgb_to_lab_slice_parallel};
 use std::hint::black_box;
-use std::time::Duration;
 
 const WIDTH: usize = 640;
 const HEIGHT: usize = 480;
@@ -65,43 +68,6 @@ fn wall_clock(c: &mut Criterion) {
         b.iter(|| srgb_to_lab_slice_parallel(black_box(&rgb), &mut lab).unwrap())
     });
     g.finish();
-}
-
-/// CPU time of the calling thread, from `/proc/thread-self/schedstat` (nanoseconds on CPU).
-///
-/// The kernel brings that counter up to date when the thread passes through the scheduler, so
-/// each reading yields first; without that it lags by up to a scheduler tick.
-struct ThreadCpuTime;
-
-fn thread_cpu_ns() -> Option<u64> {
-    std::thread::yield_now();
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse().ok()
-}
-
-impl Measurement for ThreadCpuTime {
-    type Intermediate = u64;
-    type Value = Duration;
-    fn start(&self) -> u64 {
-        thread_cpu_ns().unwrap_or(0)
-    }
-    fn end(&self, start: u64) -> Duration {
-        Duration::from_nanos(thread_cpu_ns().unwrap_or(0).saturating_sub(start))
-    }
-    fn add(&self, a: &Duration, b: &Duration) -> Duration {
-        *a + *b
-    }
-    fn zero(&self) -> Duration {
-        Duration::ZERO
-    }
-    fn to_f64(&self, value: &Duration) -> f64 {
-        value.as_nanos() as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        // Values are nanoseconds, exactly as wall-clock durations are.
-        static WALL: WallTime = WallTime;
-        WALL.formatter()
-    }
 }
 
 fn cpu_time(c: &mut Criterion<ThreadCpuTime>) {

@@ -11,7 +11,11 @@
 //! (`fuzzy-color/cpu-time/...`, from `/proc/thread-self/schedstat`), which other jobs on a shared
 //! machine cannot inflate by taking the core away.
 
-use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+
+use cpu_time::{thread_cpu_ns, ThreadCpuTime};
+use criterion::measurement::Measurement;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use fuzzy_color::{
     BallScene, BallSceneConfig, ColorTracker, FuzzyColorModel, ModelOptions, Selection,
@@ -19,7 +23,6 @@ use fuzzy_color::{
 };
 use image::RgbImage;
 use std::hint::black_box;
-use std::time::Duration;
 
 struct Setup {
     first: RgbImage,
@@ -92,43 +95,6 @@ fn wall_clock(c: &mut Criterion) {
         b.iter(|| black_box(model.membership(black_box(&first))))
     });
     g.finish();
-}
-
-/// CPU time of the calling thread, from `/proc/thread-self/schedstat` (nanoseconds on CPU).
-///
-/// The kernel brings that counter up to date when the thread passes through the scheduler, so
-/// each reading yields first; without that it lags by up to a scheduler tick.
-struct ThreadCpuTime;
-
-fn thread_cpu_ns() -> Option<u64> {
-    std::thread::yield_now();
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    text.split_whitespace().next()?.parse().ok()
-}
-
-impl Measurement for ThreadCpuTime {
-    type Intermediate = u64;
-    type Value = Duration;
-    fn start(&self) -> u64 {
-        thread_cpu_ns().unwrap_or(0)
-    }
-    fn end(&self, start: u64) -> Duration {
-        Duration::from_nanos(thread_cpu_ns().unwrap_or(0).saturating_sub(start))
-    }
-    fn add(&self, a: &Duration, b: &Duration) -> Duration {
-        *a + *b
-    }
-    fn zero(&self) -> Duration {
-        Duration::ZERO
-    }
-    fn to_f64(&self, value: &Duration) -> f64 {
-        value.as_nanos() as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        // Values are nanoseconds, exactly as wall-clock durations are.
-        static WALL: WallTime = WallTime;
-        WALL.formatter()
-    }
 }
 
 fn cpu_time(c: &mut Criterion<ThreadCpuTime>) {
