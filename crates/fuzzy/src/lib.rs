@@ -1,6 +1,8 @@
 //! Fuzzy logic for softvision.
 #![doc = include_str!("../README.md")]
-#![forbid(unsafe_code)]
+// `deny`, not `forbid`: the one SIMD module `engine::fast::simd` opts out with
+// `#[allow(unsafe_code)]`, and every `unsafe` block there carries a `// SAFETY:` comment.
+#![deny(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 #![warn(missing_debug_implementations)]
 

@@ -34,6 +34,12 @@ use crate::norm::TNorm;
 use crate::term::Term;
 use crate::variable::{Activation, Defuzzifier, InputVariable, WeightedKind};
 
+// The x86-64 SIMD block kernel: the crate's one module with `unsafe` (loads and stores through
+// pointers into arrays, and calling a `#[target_feature]` function after checking the CPU).
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod simd;
+
 /// One input term's membership function, unpacked for the kernel.
 #[derive(Debug, Clone)]
 enum Piece {
@@ -706,11 +712,16 @@ struct Grid {
     product: bool,
     /// Engine input index of the first and second grid input.
     pivot: [usize; 2],
+    /// The tables of the four-rows-at-a-time kernel (two-input grids whose tables are small).
+    blocks: Option<Blocks>,
 }
 
 impl Grid {
     /// Evaluates whole rows (`ni` values each, one output each).
     fn evaluate_rows(&self, xs: &[f64], out: &mut [f64], ni: usize, o: &FastOutput) {
+        if let (Some(blocks), 2) = (&self.blocks, ni) {
+            return self.evaluate_blocks(blocks, BlockKernel::best(), xs, out, o);
+        }
         if self.inputs.len() == 2 {
             for (x, y) in xs.chunks_exact(ni).zip(out.iter_mut()) {
                 *y = self.evaluate::<true>(x, o);
@@ -794,6 +805,281 @@ impl Grid {
     }
 }
 
+/// Rows per step of the block kernels.
+const LANES: usize = 4;
+
+/// A segment's record for the block kernels, as pairs (so four records transpose into lanes
+/// with 128-bit loads): `[start, wide]` (`wide` is −1 for segments with more than two
+/// candidates, 0 otherwise), then `at_start`, `height`, `sign`, `offset`, `denominator` of the
+/// segment's first two candidates ([`GridCandidate`]).
+type Record = [[f64; 2]; 6];
+
+/// Per pair of segments: the rule weights of cells (0, 0), (0, 1), (1, 0), (1, 1) of their
+/// candidates, then the cells' output values (weight 0: no rule).
+type Cells = [[f64; 2]; 4];
+
+#[derive(Debug, Clone)]
+struct BlockInput {
+    lock: Option<(f64, f64)>,
+    /// Breakpoints at or below the lock's minimum: every clamped input is at or above them.
+    base: usize,
+    /// The breakpoints an input must be compared with (those above the lock's maximum are
+    /// never reached either); the segment is `base` plus how many of them are `<= x`.
+    compare: Vec<f64>,
+    first: f64,
+    last: f64,
+    records: Vec<Record>,
+}
+
+/// The four-rows-at-a-time form of a two-input [`Grid`]: the same candidates and cells, laid
+/// out so one step needs no data-dependent branch (a branch-free segment count instead of the
+/// lookup and scans), and the same IEEE operations in every lane as [`Grid::cells`] does for
+/// one row, so results are bit-identical. A step whose rows touch a wide segment (only ever a
+/// breakpoint or a few ulps around one) is redone row by row by the scalar kernel.
+#[derive(Debug, Clone)]
+struct Blocks {
+    inputs: [BlockInput; 2],
+    /// Segments of the second input (`cells` is keyed `s0 × segments1 + s1`).
+    segments1: usize,
+    cells: Vec<Cells>,
+    product: bool,
+    /// Column of a row holding grid input 0 and 1.
+    pivot: [usize; 2],
+}
+
+/// Largest segment count the block kernel compares an input with, and largest segment-pair
+/// table (64 bytes a pair), beyond which the scalar kernel's lookup is the better deal.
+const MAX_COMPARE: usize = 64;
+const MAX_PAIRS: usize = 1 << 14;
+
+impl BlockInput {
+    fn new(g: &GridInput) -> Option<BlockInput> {
+        let b = &g.breakpoints;
+        let (base, compare) = match g.lock {
+            Some((lo, hi)) if lo <= hi => (
+                b.iter().filter(|&&v| v <= lo).count(),
+                b.iter().copied().filter(|&v| lo < v && v <= hi).collect(),
+            ),
+            _ => (0, b.clone()),
+        };
+        let compare: Vec<f64> = compare;
+        if compare.len() > MAX_COMPARE {
+            return None;
+        }
+        let records = (0..=b.len())
+            .map(|s| {
+                let c = &g.candidates[s * GRID_CANDIDATES..s * GRID_CANDIDATES + 2];
+                let start = if s == 0 { f64::NAN } else { b[s - 1] };
+                let wide = if g.wide[s] { -1.0 } else { 0.0 };
+                [
+                    [start, wide],
+                    [c[0].at_start, c[1].at_start],
+                    [c[0].height, c[1].height],
+                    [c[0].sign, c[1].sign],
+                    [c[0].offset, c[1].offset],
+                    [c[0].denominator, c[1].denominator],
+                ]
+            })
+            .collect();
+        Some(BlockInput {
+            lock: g.lock,
+            base,
+            compare,
+            first: g.first,
+            last: g.last,
+            records,
+        })
+    }
+
+    /// The segment of each lane's (clamped) input, as the scalar kernel's `locate` finds it.
+    #[inline(always)]
+    fn segments(&self, x: [f64; LANES]) -> [usize; LANES] {
+        let mut s = [self.base; LANES];
+        for &b in &self.compare {
+            for (s, &x) in s.iter_mut().zip(&x) {
+                *s += usize::from(b <= x);
+            }
+        }
+        s
+    }
+
+    /// The first two candidates' memberships in each lane, as [`GridInput::fuzzify`].
+    #[inline(always)]
+    fn memberships(&self, x: [f64; LANES], r: [&Record; LANES]) -> [[f64; LANES]; 2] {
+        let mut m = [[0.0; LANES]; 2];
+        for (c, m) in m.iter_mut().enumerate() {
+            for l in 0..LANES {
+                let xf = x[l].clamp(self.first, self.last);
+                let inside = (r[l][2][c] * (r[l][3][c] * xf + r[l][4][c])) / r[l][5][c];
+                m[l] = if x[l] == r[l][0][0] {
+                    r[l][1][c]
+                } else {
+                    inside
+                };
+            }
+        }
+        m
+    }
+}
+
+impl Blocks {
+    fn new(
+        inputs: [&GridInput; 2],
+        columns: usize,
+        weight: &[f64],
+        value: &[f64],
+        product: bool,
+        pivot: [usize; 2],
+    ) -> Option<Blocks> {
+        let [a, b] = inputs;
+        let (n0, n1) = (a.breakpoints.len() + 1, b.breakpoints.len() + 1);
+        if n0.checked_mul(n1)? > MAX_PAIRS || pivot[0] > 1 || pivot[1] > 1 {
+            return None;
+        }
+        let terms = |g: &GridInput, s: usize| {
+            let c = &g.candidates[s * GRID_CANDIDATES..];
+            [c[0].term as usize, c[1].term as usize]
+        };
+        let mut cells = Vec::with_capacity(n0 * n1);
+        for s0 in 0..n0 {
+            for s1 in 0..n1 {
+                let (t0, t1) = (terms(a, s0), terms(b, s1));
+                let cell = |i: usize, j: usize| t0[i] * columns + t1[j];
+                let (w, v) = (|i, j| weight[cell(i, j)], |i, j| value[cell(i, j)]);
+                cells.push([
+                    [w(0, 0), w(0, 1)],
+                    [w(1, 0), w(1, 1)],
+                    [v(0, 0), v(0, 1)],
+                    [v(1, 0), v(1, 1)],
+                ]);
+            }
+        }
+        Some(Blocks {
+            inputs: [BlockInput::new(a)?, BlockInput::new(b)?],
+            segments1: n1,
+            cells,
+            product,
+            pivot,
+        })
+    }
+
+    /// The records of each lane's segments and their cells, `None` if a lane's segment is wide.
+    #[inline(always)]
+    fn lookup(&self, s: [[usize; LANES]; 2]) -> Option<[[&Record; LANES]; 2]> {
+        let records = [0, 1].map(|k| s[k].map(|s| &self.inputs[k].records[s]));
+        let wide = records.iter().flatten().any(|r| r[0][1] != 0.0);
+        (!wide).then_some(records)
+    }
+
+    #[inline(always)]
+    fn cells(&self, s: [[usize; LANES]; 2]) -> [&Cells; LANES] {
+        std::array::from_fn(|l| &self.cells[s[0][l] * self.segments1 + s[1][l]])
+    }
+
+    /// Four rows, plain code; `false` (nothing written) if one of them needs the scalar kernel.
+    #[inline(always)]
+    fn step_portable(
+        &self,
+        rows: &[[f64; 2]; LANES],
+        o: &FastOutput,
+        y: &mut [f64; LANES],
+    ) -> bool {
+        let x: [[f64; LANES]; 2] =
+            [0, 1].map(|k| rows.map(|r| clamp(r[self.pivot[k]], self.inputs[k].lock)));
+        let s = [self.inputs[0].segments(x[0]), self.inputs[1].segments(x[1])];
+        let Some([r0, r1]) = self.lookup(s) else {
+            return false;
+        };
+        let m0 = self.inputs[0].memberships(x[0], r0);
+        let m1 = self.inputs[1].memberships(x[1], r1);
+        let cells = self.cells(s);
+        for l in 0..LANES {
+            let (mut sum, mut weights, mut any) = (0.0, 0.0, false);
+            for (i, j) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                let v = if self.product {
+                    m0[i][l] * m1[j][l]
+                } else {
+                    TNorm::Minimum.compute(m0[i][l], m1[j][l])
+                };
+                // as in `Grid::cells`
+                let d = cells[l][i][j] * v;
+                let fired = d >= crate::formula::TOLERANCE;
+                sum += if fired { d * cells[l][2 + i][j] } else { 0.0 };
+                weights += if fired { d } else { 0.0 };
+                any |= fired;
+            }
+            y[l] = finish(any.then_some((sum, weights)), o);
+        }
+        true
+    }
+}
+
+/// The output of one row from its `(Σ d·z, Σ d)` (`None`: no rule fired).
+#[inline(always)]
+fn finish(result: Option<(f64, f64)>, o: &FastOutput) -> f64 {
+    let result = match result {
+        None => o.default_value,
+        Some((sum, weights)) if o.average => sum / weights,
+        Some((sum, _)) => sum,
+    };
+    clamp(result, o.lock)
+}
+
+/// Which implementation of the block kernel runs (all give the same bits).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum BlockKernel {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+}
+
+impl BlockKernel {
+    fn best() -> BlockKernel {
+        #[cfg(target_arch = "x86_64")]
+        if simd::avx2_available() {
+            return BlockKernel::Avx2;
+        }
+        BlockKernel::Portable
+    }
+}
+
+impl Grid {
+    /// Two-input rows four at a time; the remainder and any step touching a wide segment row
+    /// by row through [`Grid::evaluate`].
+    fn evaluate_blocks(
+        &self,
+        blocks: &Blocks,
+        kernel: BlockKernel,
+        xs: &[f64],
+        out: &mut [f64],
+        o: &FastOutput,
+    ) {
+        let (rows, _) = xs.as_chunks::<2>();
+        let whole = rows.len() / LANES * LANES;
+        let (steps, _) = rows[..whole].as_chunks::<LANES>();
+        let (ys, _) = out[..whole].as_chunks_mut::<LANES>();
+        let scalar = |r: &[[f64; 2]; LANES], y: &mut [f64; LANES]| {
+            for (r, y) in r.iter().zip(y) {
+                *y = self.evaluate::<true>(r, o);
+            }
+        };
+        match kernel {
+            BlockKernel::Portable => {
+                for (r, y) in steps.iter().zip(ys) {
+                    if !blocks.step_portable(r, o, y) {
+                        scalar(r, y);
+                    }
+                }
+            }
+            #[cfg(target_arch = "x86_64")]
+            BlockKernel::Avx2 => simd::steps_avx2(blocks, steps, ys, o, scalar),
+        }
+        for (r, y) in rows[whole..].iter().zip(&mut out[whole..]) {
+            *y = self.evaluate::<true>(r, o);
+        }
+    }
+}
+
 fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
     if path.outputs.len() != 1 || !path.ordered || !(1..=2).contains(&engine.inputs.len()) {
         return None;
@@ -845,6 +1131,10 @@ fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
         weight[cell] = path.weight[r];
         value[cell] = path.value[r];
     }
+    let blocks = match inputs.as_slice() {
+        [a, b] => Blocks::new([a, b], columns, &weight, &value, path.product, pivot),
+        _ => None,
+    };
     Some(Grid {
         inputs,
         columns,
@@ -852,6 +1142,7 @@ fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
         value,
         product: path.product,
         pivot,
+        blocks,
     })
 }
 
@@ -922,7 +1213,7 @@ mod tests {
         out
     }
 
-    fn general(e: &Engine) -> Engine {
+    fn general_engine(e: &Engine) -> Engine {
         let mut g = e.clone();
         g.fast = None;
         g
@@ -936,7 +1227,7 @@ mod tests {
     /// fired flags, memberships and activated terms, with state carried row to row.
     fn check(e: &Engine, n: usize, seed: u64) {
         assert!(e.fast.is_some(), "{} should qualify", e.name());
-        let g = general(e);
+        let g = general_engine(e);
         let d = e.inputs().len();
         let no = e.outputs().len();
         let xs = rows(e, n, seed);
@@ -1043,6 +1334,64 @@ mod tests {
                 let e = table(conjunction, lock);
                 assert!(e.fast.as_ref().unwrap().grid.is_some());
                 check(&e, 5000, 20 + k as u64);
+            }
+        }
+    }
+
+    /// Every block kernel this CPU can run, against the scalar grid kernel and the general
+    /// path, bit for bit: random rows (in and out of range, ±∞, ±1e300, every support endpoint
+    /// and peak) plus each breakpoint and its neighbouring doubles in either input, in a batch
+    /// whose length is not a multiple of the step.
+    fn check_blocks(e: &Engine, n: usize, seed: u64) {
+        use super::BlockKernel;
+        let fast = e.fast.as_ref().unwrap();
+        let grid = fast.grid.as_ref().unwrap();
+        let blocks = grid
+            .blocks
+            .as_ref()
+            .expect("a two-input grid gets block tables");
+        let mut xs = rows(e, n, seed);
+        let mut u = stream(seed + 1000);
+        for (k, input) in grid.inputs.iter().enumerate() {
+            for &b in &input.breakpoints {
+                for x in [b.next_down(), b, b.next_up()] {
+                    let r = (u() * n as f64) as usize;
+                    let mut row = [xs[2 * r], xs[2 * r + 1]];
+                    row[grid.pivot[k]] = x;
+                    xs.extend(row);
+                }
+            }
+        }
+        if (xs.len() / 2).is_multiple_of(4) {
+            xs.extend([0.5, 0.5]);
+        }
+        let rows = xs.len() / 2;
+        let mut general = vec![0.0; rows];
+        general_engine(e).evaluate_many(&xs, &mut general).unwrap();
+        let o = &fast.outputs[0];
+        let scalar: Vec<f64> = xs.chunks(2).map(|r| grid.evaluate::<true>(r, o)).collect();
+        let mut kernels = vec![BlockKernel::Portable];
+        #[cfg(target_arch = "x86_64")]
+        if super::simd::avx2_available() {
+            kernels.push(BlockKernel::Avx2);
+        }
+        for kernel in kernels {
+            let mut out = vec![f64::NAN; rows];
+            grid.evaluate_blocks(blocks, kernel, &xs, &mut out, o);
+            for (k, ((a, b), c)) in out.iter().zip(&scalar).zip(&general).enumerate() {
+                let row = &xs[2 * k..2 * k + 2];
+                assert_eq!(a.to_bits(), b.to_bits(), "{kernel:?} vs scalar: {row:?}");
+                assert_eq!(a.to_bits(), c.to_bits(), "{kernel:?} vs general: {row:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn block_kernels_are_bit_identical_to_the_scalar_and_general_paths() {
+        check_blocks(&paper_servo_controller().unwrap(), 50_001, 7);
+        for conjunction in [TNorm::Minimum, TNorm::AlgebraicProduct] {
+            for lock in [false, true] {
+                check_blocks(&table(conjunction, lock), 20_003, 8);
             }
         }
     }
