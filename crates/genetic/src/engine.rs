@@ -1,13 +1,14 @@
 //! The generational loop: evaluate, record, stop or breed.
 
 use crate::genome::GenomeLayout;
-use crate::operators::{self, Chance, MutationPlan, Selection};
+use crate::operators::{self, Chance, CrossoverPlan, MutationPlan, Selection};
 use crate::operators::{Crossover, Mutation};
 use crate::Error;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::ops::ControlFlow;
+use std::time::Instant;
 
 /// What the GA optimises: a genome layout and a fitness to **maximise**.
 ///
@@ -305,20 +306,22 @@ where
     let layout = problem.layout();
     let len = layout.len();
     let pop = config.population_size;
-    let mutation = MutationPlan::new(layout, config.mutation, config.mutation_rate);
-    let crossover_chance = Chance::new(config.crossover_rate);
-
-    let mut genes = vec![0u32; pop * len];
-    let mut fitness = vec![f64::NEG_INFINITY; pop];
-    let mut evaluated = vec![false; pop];
-    let mut next_genes = vec![0u32; pop * len];
-    let mut next_fitness = vec![f64::NEG_INFINITY; pop];
-    let mut next_evaluated = vec![false; pop];
-    let mut wheel = Vec::with_capacity(pop);
-    let mut elite_order: Vec<usize> = Vec::with_capacity(config.elitism);
+    let breeder = Breeder {
+        config,
+        crossover: CrossoverPlan::new(layout, config.crossover),
+        crossover_chance: Chance::new(config.crossover_rate),
+        mutation: MutationPlan::new(layout, config.mutation, config.mutation_rate),
+    };
+    let mut current = Population::new(pop, len);
+    let mut next = Population::new(pop, len);
+    let mut scratch = Scratch {
+        wheel: Vec::with_capacity(pop),
+        elites: Vec::with_capacity(config.elitism),
+        spare: vec![0u32; len],
+    };
 
     let mut rng = generation_rng(config.seed, 0);
-    for genome in genes.chunks_exact_mut(len) {
+    for genome in current.genes.chunks_exact_mut(len) {
         problem.initialize(&mut rng, genome);
     }
 
@@ -332,17 +335,10 @@ where
     let mut generation = 0usize;
     let stop_reason = loop {
         // 1. Evaluate the individuals that are not cached.
-        evaluations += evaluate(
-            problem,
-            &genes,
-            &mut fitness,
-            &mut evaluated,
-            len,
-            config.parallel,
-        );
+        evaluations += evaluate(problem, &mut current, len, config.parallel);
 
         // 2. Record.
-        let record = statistics(generation, &genes, &fitness, len, evaluations);
+        let (record, best_i) = statistics(generation, &current, len, evaluations);
         let gen_best = record.best;
         if generation == 0 || gen_best > best_fitness {
             if gen_best > stall_reference + config.stall_tolerance || generation == 0 {
@@ -352,8 +348,7 @@ where
                 since_improvement += 1;
             }
             best_fitness = gen_best;
-            let i = argmax(&fitness);
-            best_genome.copy_from_slice(&genes[i * len..(i + 1) * len]);
+            best_genome.copy_from_slice(&current.genes[best_i * len..(best_i + 1) * len]);
         } else {
             since_improvement += 1;
         }
@@ -377,77 +372,18 @@ where
             break StopReason::MaxGenerations;
         }
 
-        // 4. Breed the next generation.
+        // 4. Breed the next generation. The usual short genomes get a copy of the loop with
+        // their length fixed at compile time, so copies, comparisons and crossover unroll.
         let mut rng = generation_rng(config.seed, generation as u64);
-        if config.selection == Selection::Roulette {
-            operators::roulette_wheel(&fitness, &mut wheel);
+        let (cur, nxt, scr) = (&current, &mut next, &mut scratch);
+        match len {
+            1 => breeder.breed(Fixed::<1>, cur, nxt, scr, &mut rng),
+            2 => breeder.breed(Fixed::<2>, cur, nxt, scr, &mut rng),
+            3 => breeder.breed(Fixed::<3>, cur, nxt, scr, &mut rng),
+            4 => breeder.breed(Fixed::<4>, cur, nxt, scr, &mut rng),
+            _ => breeder.breed(Dynamic(len), cur, nxt, scr, &mut rng),
         }
-        let select = |rng: &mut ChaCha8Rng| match config.selection {
-            Selection::Tournament { size } => operators::tournament(&fitness, size, rng),
-            Selection::Roulette => operators::spin(&wheel, rng),
-        };
-        select_elites(&fitness, config.elitism, &mut elite_order);
-        let mut filled = 0;
-        for &e in &elite_order {
-            next_genes[filled * len..(filled + 1) * len]
-                .copy_from_slice(&genes[e * len..(e + 1) * len]);
-            next_fitness[filled] = fitness[e];
-            next_evaluated[filled] = evaluated[e];
-            filled += 1;
-        }
-        while filled < pop {
-            let pa = select(&mut rng);
-            let pb = select(&mut rng);
-            let a = &genes[pa * len..(pa + 1) * len];
-            let b = &genes[pb * len..(pb + 1) * len];
-            let two = filled + 1 < pop;
-            let (head, tail) = next_genes[filled * len..].split_at_mut(len);
-            let c1 = head;
-            let mut spare = [0u32; 64];
-            let mut spare_vec;
-            let c2: &mut [u32] = if two {
-                &mut tail[..len]
-            } else if len <= spare.len() {
-                &mut spare[..len]
-            } else {
-                spare_vec = vec![0u32; len];
-                &mut spare_vec[..]
-            };
-            if crossover_chance.hit(&mut rng) {
-                operators::crossover(layout, config.crossover, a, b, c1, c2, &mut rng);
-            } else {
-                c1.copy_from_slice(a);
-                c2.copy_from_slice(b);
-            }
-            mutation.apply(layout, c1, &mut rng);
-            inherit(
-                c1,
-                a,
-                b,
-                (pa, pb),
-                &fitness,
-                &evaluated,
-                &mut next_fitness[filled],
-                &mut next_evaluated[filled],
-            );
-            if two {
-                mutation.apply(layout, c2, &mut rng);
-                inherit(
-                    c2,
-                    a,
-                    b,
-                    (pa, pb),
-                    &fitness,
-                    &evaluated,
-                    &mut next_fitness[filled + 1],
-                    &mut next_evaluated[filled + 1],
-                );
-            }
-            filled += if two { 2 } else { 1 };
-        }
-        std::mem::swap(&mut genes, &mut next_genes);
-        std::mem::swap(&mut fitness, &mut next_fitness);
-        std::mem::swap(&mut evaluated, &mut next_evaluated);
+        std::mem::swap(&mut current, &mut next);
     };
 
     Ok(Outcome {
@@ -460,6 +396,145 @@ where
     })
 }
 
+/// One generation's genomes (`len` genes each, back to back) and their cached fitness.
+struct Population {
+    genes: Vec<u32>,
+    fitness: Vec<f64>,
+    /// Whether `fitness[i]` holds the fitness of genome `i` (false: evaluate it).
+    evaluated: Vec<bool>,
+}
+
+impl Population {
+    fn new(pop: usize, len: usize) -> Self {
+        Self {
+            genes: vec![0u32; pop * len],
+            fitness: vec![f64::NEG_INFINITY; pop],
+            evaluated: vec![false; pop],
+        }
+    }
+}
+
+/// Buffers reused by every generation's breeding, so a run allocates only at its start.
+struct Scratch {
+    wheel: Vec<f64>,
+    elites: Vec<usize>,
+    /// The second child of an odd last pair is bred (its draws keep the stream aligned) and
+    /// dropped here.
+    spare: Vec<u32>,
+}
+
+/// A genome length, either a compile-time constant (so the breeding loop unrolls) or a value.
+trait GenomeLen: Copy {
+    fn get(self) -> usize;
+}
+
+#[derive(Clone, Copy)]
+struct Fixed<const N: usize>;
+
+impl<const N: usize> GenomeLen for Fixed<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Dynamic(usize);
+
+impl GenomeLen for Dynamic {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self.0
+    }
+}
+
+/// The operators of a run, prepared once.
+struct Breeder<'a> {
+    config: &'a GaConfig,
+    crossover: CrossoverPlan,
+    crossover_chance: Chance,
+    mutation: MutationPlan,
+}
+
+impl Breeder<'_> {
+    /// Fill `next` from `cur`: elites first, then children pair by pair, every draw from `rng`
+    /// in individual order.
+    #[inline(always)]
+    fn breed<L: GenomeLen>(
+        &self,
+        len: L,
+        cur: &Population,
+        next: &mut Population,
+        scratch: &mut Scratch,
+        rng: &mut ChaCha8Rng,
+    ) {
+        let config = self.config;
+        let len = len.get();
+        let pop = config.population_size;
+        let (fitness, evaluated) = (&cur.fitness[..], &cur.evaluated[..]);
+        let genome = |i: usize| &cur.genes[i * len..(i + 1) * len];
+        if config.selection == Selection::Roulette {
+            operators::roulette_wheel(fitness, &mut scratch.wheel);
+        }
+        let wheel = &scratch.wheel;
+        let select = |rng: &mut ChaCha8Rng| match config.selection {
+            Selection::Tournament { size } => operators::tournament(fitness, size, rng),
+            Selection::Roulette => operators::spin(wheel, rng),
+        };
+        select_elites(fitness, config.elitism, &mut scratch.elites);
+        let mut filled = 0;
+        for &e in &scratch.elites {
+            next.genes[filled * len..(filled + 1) * len].copy_from_slice(genome(e));
+            next.fitness[filled] = fitness[e];
+            next.evaluated[filled] = evaluated[e];
+            filled += 1;
+        }
+        while filled < pop {
+            let pa = select(rng);
+            let pb = select(rng);
+            let (a, b) = (genome(pa), genome(pb));
+            let two = filled + 1 < pop;
+            let (c1, tail) = next.genes[filled * len..].split_at_mut(len);
+            let c2: &mut [u32] = if two {
+                &mut tail[..len]
+            } else {
+                &mut scratch.spare[..len]
+            };
+            let crossed = self.crossover_chance.hit(rng);
+            if crossed {
+                self.crossover.apply(a, b, c1, c2, rng);
+            } else {
+                c1.copy_from_slice(a);
+                c2.copy_from_slice(b);
+            }
+            // A child that was neither recombined nor mutated is its parent: it inherits the
+            // parent's fitness without a comparison (fitness is a pure function of the genome).
+            let changed = self.mutation.apply(c1, rng) || crossed;
+            let (slot_f, slot_e) = (&mut next.fitness[filled], &mut next.evaluated[filled]);
+            let from = if changed {
+                inherited(c1, (a, pa), (b, pb))
+            } else {
+                Some(pa)
+            };
+            inherit(from, fitness, evaluated, slot_f, slot_e);
+            if two {
+                let changed = self.mutation.apply(c2, rng) || crossed;
+                let from = if changed {
+                    inherited(c2, (a, pa), (b, pb))
+                } else {
+                    Some(pb)
+                };
+                let (slot_f, slot_e) = (
+                    &mut next.fitness[filled + 1],
+                    &mut next.evaluated[filled + 1],
+                );
+                inherit(from, fitness, evaluated, slot_f, slot_e);
+            }
+            filled += if two { 2 } else { 1 };
+        }
+    }
+}
+
 /// The generator of generation `g`: the run's seed, stream `g`.
 fn generation_rng(seed: u64, generation: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -467,40 +542,56 @@ fn generation_rng(seed: u64, generation: u64) -> ChaCha8Rng {
     rng
 }
 
-/// The fitness cache: a child identical to one of its parents takes that parent's fitness.
-#[allow(clippy::too_many_arguments)] // a hot inner helper; a struct would only rename the fields
-#[inline]
+/// The fitness cache: the parent a child is identical to (first `a`, then `b`), if any.
+#[inline(always)]
+fn inherited(child: &[u32], (a, pa): (&[u32], usize), (b, pb): (&[u32], usize)) -> Option<usize> {
+    // Whether a child equals a parent is close to a coin flip, so both comparisons run in one
+    // pass without early exits: an OR of XORs that unrolls for short genomes and vectorises for
+    // long ones, at no branch mispredictions.
+    let (mut diff_a, mut diff_b) = (0u32, 0u32);
+    for ((&c, &x), &y) in child.iter().zip(a).zip(b) {
+        diff_a |= c ^ x;
+        diff_b |= c ^ y;
+    }
+    if diff_a == 0 {
+        Some(pa)
+    } else if diff_b == 0 {
+        Some(pb)
+    } else {
+        None
+    }
+}
+
+/// Give a child the fitness of the parent it copies, or mark it for evaluation.
+#[inline(always)]
 fn inherit(
-    child: &[u32],
-    a: &[u32],
-    b: &[u32],
-    (pa, pb): (usize, usize),
+    from: Option<usize>,
     fitness: &[f64],
     evaluated: &[bool],
     slot_fitness: &mut f64,
     slot_evaluated: &mut bool,
 ) {
-    // A hand-written comparison: for the usual few genes it beats a call to `memcmp`.
-    let same = |x: &[u32], y: &[u32]| x.iter().zip(y).all(|(p, q)| p == q);
-    if evaluated[pa] && same(child, a) {
-        *slot_fitness = fitness[pa];
-        *slot_evaluated = true;
-    } else if evaluated[pb] && same(child, b) {
-        *slot_fitness = fitness[pb];
-        *slot_evaluated = true;
-    } else {
-        *slot_evaluated = false;
+    match from {
+        Some(p) if evaluated[p] => {
+            *slot_fitness = fitness[p];
+            *slot_evaluated = true;
+        }
+        _ => *slot_evaluated = false,
     }
 }
 
 fn evaluate<P: Problem>(
     problem: &P,
-    genes: &[u32],
-    fitness: &mut [f64],
-    evaluated: &mut [bool],
+    population: &mut Population,
     len: usize,
     parallel: bool,
 ) -> u64 {
+    let Population {
+        genes,
+        fitness,
+        evaluated,
+    } = population;
+    let (genes, fitness, evaluated) = (&genes[..], &mut fitness[..], &mut evaluated[..]);
     let eval = |(genome, (f, done)): (&[u32], (&mut f64, &mut bool))| {
         if !*done {
             let v = problem.fitness(genome);
@@ -511,61 +602,99 @@ fn evaluate<P: Problem>(
             0
         }
     };
-    if parallel {
-        genes
-            .par_chunks_exact(len)
-            .zip(fitness.par_iter_mut().zip(evaluated.par_iter_mut()))
-            .map(eval)
-            .sum()
-    } else {
+    let sequential = |genes: &[u32], fitness: &mut [f64], evaluated: &mut [bool]| -> u64 {
         genes
             .chunks_exact(len)
             .zip(fitness.iter_mut().zip(evaluated.iter_mut()))
             .map(eval)
             .sum()
+    };
+    if !parallel || rayon::current_num_threads() < 2 {
+        return sequential(genes, fitness, evaluated);
     }
+    let Some(first) = evaluated.iter().position(|done| !done) else {
+        return 0;
+    };
+    // Time the first pending evaluation to decide whether the rest is worth the thread pool:
+    // fork-join costs microseconds, far more than a generation of cheap fitness calls. Which
+    // way it goes changes only the speed, never a result (fitness goes to per-individual slots).
+    let start = Instant::now();
+    let one = eval((
+        &genes[first * len..(first + 1) * len],
+        (&mut fitness[first], &mut evaluated[first]),
+    ));
+    let rest = first + 1;
+    let pending = evaluated[rest..].iter().filter(|done| !**done).count();
+    let estimate = start.elapsed().as_nanos() as f64 * pending as f64;
+    let (genes, fitness, evaluated) = (
+        &genes[rest * len..],
+        &mut fitness[rest..],
+        &mut evaluated[rest..],
+    );
+    if estimate < PARALLEL_MIN_NANOS {
+        return one + sequential(genes, fitness, evaluated);
+    }
+    // Tasks of a few individuals at least keep rayon's splitting off the cheap end.
+    one + genes
+        .par_chunks_exact(len)
+        .zip(fitness.par_iter_mut().zip(evaluated.par_iter_mut()))
+        .with_min_len(PARALLEL_MIN_CHUNK)
+        .map(eval)
+        .sum::<u64>()
 }
 
-fn argmax(fitness: &[f64]) -> usize {
-    let mut best = 0;
-    for (i, &f) in fitness.iter().enumerate() {
-        if f > fitness[best] {
-            best = i;
-        }
-    }
-    best
-}
+/// Below this estimated sequential evaluation time of a generation, evaluate sequentially.
+const PARALLEL_MIN_NANOS: f64 = 50_000.0;
+/// Fewest individuals per rayon task.
+const PARALLEL_MIN_CHUNK: usize = 4;
 
 /// Indices of the `k` fittest, best first (ties: lower index first). O(population · k): `k` is small.
 fn select_elites(fitness: &[f64], k: usize, out: &mut Vec<usize>) {
     out.clear();
-    for i in 0..fitness.len() {
-        let pos = out.partition_point(|&j| fitness[j] >= fitness[i]);
+    if k == 0 {
+        return;
+    }
+    // Once `k` are held, most individuals are no better than the last of them: one compare.
+    let mut last_kept = f64::NEG_INFINITY;
+    for (i, &f) in fitness.iter().enumerate() {
+        let full = out.len() == k;
+        if full && f <= last_kept {
+            continue;
+        }
+        let pos = out.partition_point(|&j| fitness[j] >= f);
         if pos < k {
-            if out.len() == k {
+            if full {
                 out.pop();
             }
             out.insert(pos, i);
+            if let Some(&j) = out.last() {
+                last_kept = fitness[j];
+            }
         }
     }
 }
 
+/// The generation's record and the index of its best individual.
 fn statistics(
     generation: usize,
-    genes: &[u32],
-    fitness: &[f64],
+    population: &Population,
     len: usize,
     evaluations: u64,
-) -> GenerationRecord {
-    let best_i = argmax(fitness);
-    let (mut n, mut sum, mut sum_sq) = (0usize, 0.0, 0.0);
-    for &f in fitness {
+) -> (GenerationRecord, usize) {
+    let (genes, fitness) = (&population.genes[..], &population.fitness[..]);
+    // One pass for the best, the count and the sum; the variance needs the mean, so a second.
+    let (mut best_i, mut best, mut n, mut sum) = (0usize, f64::NEG_INFINITY, 0usize, 0.0);
+    for (i, &f) in fitness.iter().enumerate() {
+        if f > best {
+            (best_i, best) = (i, f);
+        }
         if f.is_finite() {
             n += 1;
             sum += f;
         }
     }
     let mean = if n > 0 { sum / n as f64 } else { f64::NAN };
+    let mut sum_sq = 0.0;
     for &f in fitness {
         if f.is_finite() {
             sum_sq += (f - mean) * (f - mean);
@@ -577,18 +706,42 @@ fn statistics(
         0.0
     };
     let best = &genes[best_i * len..(best_i + 1) * len];
-    let differing: usize = genes
-        .chunks_exact(len)
-        .map(|g| g.iter().zip(best).filter(|(x, y)| x != y).count())
-        .sum();
-    GenerationRecord {
+    let differing = match len {
+        1 => differing_genes::<1>(genes, best),
+        2 => differing_genes::<2>(genes, best),
+        3 => differing_genes::<3>(genes, best),
+        4 => differing_genes::<4>(genes, best),
+        _ => genes
+            .chunks_exact(len)
+            .map(|g| {
+                // A sum of 0/1 rather than `filter().count()`: it vectorises.
+                g.iter()
+                    .zip(best)
+                    .map(|(x, y)| u32::from(x != y) as usize)
+                    .sum::<usize>()
+            })
+            .sum(),
+    };
+    let record = GenerationRecord {
         generation,
         best: fitness[best_i],
         mean,
         std,
         diversity: differing as f64 / genes.len() as f64,
         evaluations,
-    }
+    };
+    (record, best_i)
+}
+
+/// Genes differing from `best`, for a genome length known at compile time (unrolled).
+fn differing_genes<const N: usize>(genes: &[u32], best: &[u32]) -> usize {
+    let Ok(best) = <[u32; N]>::try_from(best) else {
+        return 0;
+    };
+    genes
+        .chunks_exact(N)
+        .map(|g| g.iter().zip(&best).filter(|(x, y)| x != y).count())
+        .sum()
 }
 
 #[cfg(test)]

@@ -51,7 +51,8 @@ impl Gene {
         match self {
             Gene::Bits { width: 32 } => rng.next_u32(),
             Gene::Bits { width } => rng.next_u32() & ((1u32 << width) - 1),
-            Gene::Integer { count } => rng.random_range(0..count),
+            // `random_range(0..count)`'s exact draws, without its range checks.
+            Gene::Integer { count } => crate::operators::below(rng, count),
         }
     }
 

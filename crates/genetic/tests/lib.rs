@@ -218,3 +218,111 @@ fn bad_parameters_are_errors() {
     assert!(GenomeLayout::binary_fields(2, 33).is_err());
     assert!(GenomeLayout::bounded_integers(2, 0).is_err());
 }
+
+/// Seeded outcomes recorded from the engine before its speed work (commit 356b5b0): the
+/// specialised operators, integer mutation thresholds and cache shortcuts draw exactly what the
+/// general code drew, so the circle detector's and the tuner's seeded results do not move.
+#[test]
+fn seeded_outcomes_match_the_recorded_ones() {
+    let mix = |g: &[u32]| {
+        let mut h = 0u64;
+        for &v in g {
+            h = h
+                .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                .wrapping_add(u64::from(v));
+        }
+        (h % 100_000) as f64
+    };
+    let base = GaConfig::default().population_size(100);
+    let bit_flip = |c: GaConfig| c.mutation(Mutation::BitFlip).mutation_rate(1.0 / 48.0);
+    let cases: Vec<(GenomeLayout, GaConfig)> = vec![
+        (
+            GenomeLayout::bounded_integers(3, 5000).unwrap(),
+            base.clone(),
+        ),
+        (
+            GenomeLayout::binary_fields(3, 16).unwrap(),
+            bit_flip(base.clone().crossover(Crossover::TwoPoint)),
+        ),
+        (
+            GenomeLayout::binary_fields(3, 16).unwrap(),
+            bit_flip(
+                base.clone()
+                    .population_size(101)
+                    .selection(Selection::Roulette)
+                    .crossover(Crossover::OnePoint),
+            ),
+        ),
+        (
+            GenomeLayout::bounded_integers(49, 7).unwrap(),
+            base.clone().mutation_rate(1.0 / 49.0),
+        ),
+        (
+            GenomeLayout::new(vec![
+                Gene::Integer { count: 3 },
+                Gene::Bits { width: 5 },
+                Gene::Integer { count: 1000 },
+                Gene::Bits { width: 32 },
+            ])
+            .unwrap(),
+            base.clone()
+                .population_size(33)
+                .selection(Selection::Tournament { size: 3 })
+                .mutation_rate(0.2)
+                .elitism(3),
+        ),
+    ];
+    #[rustfmt::skip]
+    let expected: [(&[u32], f64, u64, f64, f64); 5] = [
+        (&[2030, 1695, 4884], 99997.0, 989, 92451.92, 0.07666666666666666),
+        (&[4545, 43053, 16151], 99969.0, 2723, 53905.05, 0.9633333333333334),
+        (&[33280, 40957, 61872], 99985.0, 2785, 54281.41584158416, 0.9273927392739274),
+        (&[5, 5, 0, 1, 2, 0, 5, 1, 2, 1, 1, 5, 5, 6, 1, 5, 1, 1, 2, 2, 5, 0, 1, 3, 6, 2, 3, 3, 0,
+           3, 0, 1, 6, 3, 5, 4, 4, 5, 6, 3, 6, 6, 1, 1, 1, 5, 5, 5, 0],
+         99956.0, 2820, 49271.49, 0.6863265306122449),
+        (&[2, 12, 901, 3463352606], 99981.0, 790, 62091.90909090909, 0.6742424242424242),
+    ];
+    for ((layout, cfg), (genome, best, evaluations, mean, diversity)) in
+        cases.into_iter().zip(expected)
+    {
+        let p = FnProblem::new(layout, mix);
+        let out = evolve(&p, &cfg.max_generations(30).seed(7)).unwrap();
+        let last = out.history.last().unwrap();
+        assert_eq!(
+            (&out.best_genome[..], out.best_fitness, out.evaluations),
+            (genome, best, evaluations)
+        );
+        assert_eq!((last.mean, last.diversity), (mean, diversity));
+    }
+}
+
+/// A fitness slow enough that the engine hands evaluation to the thread pool (cheap ones stay
+/// sequential): the outcome must not depend on it.
+#[test]
+fn slow_fitness_runs_in_parallel_with_the_same_outcome() {
+    let slow = FnProblem::new(
+        GenomeLayout::bounded_integers(4, 1000).unwrap(),
+        |g: &[u32]| {
+            // About 20 µs of dependent arithmetic, opaque to the optimiser.
+            let mut h = u64::from(g[0]) | (u64::from(g[1]) << 16);
+            for i in 0..20_000u64 {
+                h = std::hint::black_box(h.rotate_left(7) ^ i.wrapping_mul(0x9E37_79B9));
+            }
+            f64::from(g[2] + g[3]) + (h % 7) as f64 * 1e-3
+        },
+    );
+    let cfg = GaConfig::default()
+        .population_size(24)
+        .max_generations(6)
+        .seed(3);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| evolve(&slow, &cfg).unwrap())
+    };
+    let four = run(4);
+    assert_eq!(four, run(1));
+    assert_eq!(four, evolve(&slow, &cfg.clone().parallel(false)).unwrap());
+}
