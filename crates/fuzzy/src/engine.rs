@@ -549,7 +549,7 @@ impl Engine {
         }
         if let Some(f) = &self.fast {
             // NaN check up front (cheap, vectorised), so the kernel has no error path
-            if let Some(k) = inputs.iter().position(|v| v.is_nan()) {
+            if let Some(k) = first_nan(inputs) {
                 return Err(Error::NanInput {
                     variable: self.inputs[k % ni].name.clone(),
                 });
@@ -1046,6 +1046,18 @@ impl Engine {
     }
 }
 
+/// The index of the first NaN. `position` alone stops at each value to test it; checking
+/// blocks without an early exit first vectorises (the batch kernels are fast enough for a
+/// scalar scan of the inputs to cost several percent).
+fn first_nan(xs: &[f64]) -> Option<usize> {
+    const BLOCK: usize = 256;
+    let (k, block) = xs
+        .chunks(BLOCK)
+        .enumerate()
+        .find(|(_, c)| c.iter().fold(false, |any, v| any | v.is_nan()))?;
+    Some(k * BLOCK + block.iter().position(|v| v.is_nan())?)
+}
+
 /// A finite triangle with `left < top < right` (the general path's inline form; the fast path
 /// calls the same function so both agree bit for bit).
 #[inline(always)]
@@ -1492,6 +1504,21 @@ mod tests {
         }
         plain.fast = None;
         plain
+    }
+
+    #[test]
+    fn first_nan_finds_the_first_of_several_in_any_block() {
+        let mut xs = vec![0.0; 1000];
+        assert_eq!(first_nan(&xs), None);
+        assert_eq!(first_nan(&[]), None);
+        for (at, also) in [(0, 999), (255, 256), (256, 300), (999, 999), (600, 601)] {
+            let mut ys = xs.clone();
+            ys[at] = f64::NAN;
+            ys[also] = f64::NAN;
+            assert_eq!(first_nan(&ys), Some(at));
+        }
+        xs[999] = f64::NAN;
+        assert_eq!(first_nan(&xs[..999]), None);
     }
 
     #[test]

@@ -811,7 +811,10 @@ const LANES: usize = 4;
 /// A segment's record for the block kernels, as pairs (so four records transpose into lanes
 /// with 128-bit loads): `[start, wide]` (`wide` is −1 for segments with more than two
 /// candidates, 0 otherwise), then `at_start`, `height`, `sign`, `offset`, `denominator` of the
-/// segment's first two candidates ([`GridCandidate`]).
+/// segment's first two candidates ([`GridCandidate`]). Denominators are positive, except in a
+/// wide segment, where they are −1 (the SIMD kernel tests their sign, not `wide`). Here
+/// "wide" also covers a one-double segment whose single point needs `at_start`
+/// ([`Blocks::start_check`]): both send a step to the scalar kernel.
 type Record = [[f64; 2]; 6];
 
 /// Per pair of segments: the rule weights of cells (0, 0), (0, 1), (1, 0), (1, 1) of their
@@ -829,6 +832,8 @@ struct BlockInput {
     first: f64,
     last: f64,
     records: Vec<Record>,
+    /// Whether some segment's first point needs its `at_start` (see [`Blocks::start_check`]).
+    start_check: bool,
 }
 
 /// The four-rows-at-a-time form of a two-input [`Grid`]: the same candidates and cells, laid
@@ -845,6 +850,18 @@ struct Blocks {
     product: bool,
     /// Column of a row holding grid input 0 and 1.
     pivot: [usize; 2],
+    /// Every candidate that can be non-zero has height 1, so `height × y` is `y` and the
+    /// SIMD kernel skips it (pad and zero candidates compute `+0` either way).
+    unit_height: bool,
+    /// Every cell of two real terms holds a rule of weight 1 (a full table, unit weights), so
+    /// `weight × degree` is `degree`; the other cells involve a padding candidate, whose
+    /// membership is exactly `+0`, so their degree is `+0` and they do not fire either way.
+    unit_weight: bool,
+    /// Some segment's first point has a candidate whose linear piece there is not its
+    /// `at_start` to the bit (a peak of height below 1, a rectangle's edge…), so the SIMD
+    /// kernel must test each lane for that point; when no segment has one, the piece alone
+    /// gives the scalar kernel's value everywhere.
+    start_check: bool,
 }
 
 /// Largest segment count the block kernel compares an input with, and largest segment-pair
@@ -866,21 +883,42 @@ impl BlockInput {
         if compare.len() > MAX_COMPARE {
             return None;
         }
-        let records = (0..=b.len())
-            .map(|s| {
-                let c = &g.candidates[s * GRID_CANDIDATES..s * GRID_CANDIDATES + 2];
-                let start = if s == 0 { f64::NAN } else { b[s - 1] };
-                let wide = if g.wide[s] { -1.0 } else { 0.0 };
-                [
-                    [start, wide],
-                    [c[0].at_start, c[1].at_start],
-                    [c[0].height, c[1].height],
-                    [c[0].sign, c[1].sign],
-                    [c[0].offset, c[1].offset],
-                    [c[0].denominator, c[1].denominator],
-                ]
-            })
-            .collect();
+        let mut start_check = false;
+        let mut records = Vec::with_capacity(b.len() + 1);
+        for s in 0..=b.len() {
+            let c = &g.candidates[s * GRID_CANDIDATES..s * GRID_CANDIDATES + 2];
+            let start = if s == 0 { f64::NAN } else { b[s - 1] };
+            // the linear piece at the segment's first point, computed as the kernels do
+            // (`x' = start` there); where it is `at_start` to the bit, the kernels need not
+            // test for that point
+            let check = s > 0
+                && c.iter().all(|c| c.denominator > 0.0)
+                && c.iter().any(|c| {
+                    let inside = (c.height * (c.sign * start + c.offset)) / c.denominator;
+                    inside.to_bits() != c.at_start.to_bits()
+                });
+            // a segment whose only double is its first point (between breakpoints one ulp
+            // apart) goes to the scalar kernel rather than costing every step the test
+            let point = s > 0 && s < b.len() && start.next_up() >= b[s];
+            let (wide, denominators) = if g.wide[s] || (check && point) {
+                (-1.0, [-1.0; 2])
+            } else {
+                // a positive denominator everywhere else is what makes the sign test sound
+                if !c.iter().all(|c| c.denominator > 0.0) {
+                    return None;
+                }
+                start_check |= check;
+                (0.0, [c[0].denominator, c[1].denominator])
+            };
+            records.push([
+                [start, wide],
+                [c[0].at_start, c[1].at_start],
+                [c[0].height, c[1].height],
+                [c[0].sign, c[1].sign],
+                [c[0].offset, c[1].offset],
+                denominators,
+            ]);
+        }
         Some(BlockInput {
             lock: g.lock,
             base,
@@ -888,6 +926,7 @@ impl BlockInput {
             first: g.first,
             last: g.last,
             records,
+            start_check,
         })
     }
 
@@ -954,12 +993,25 @@ impl Blocks {
                 ]);
             }
         }
+        let unit_height = [a, b].iter().all(|g| {
+            g.candidates
+                .iter()
+                .all(|c| c.height == 1.0 || (c.sign == 0.0 && c.offset == 0.0))
+        });
+        let rows = weight.len() / columns.max(1);
+        let unit_weight = (0..rows.saturating_sub(1))
+            .all(|i| (0..columns - 1).all(|j| weight[i * columns + j] == 1.0));
+        let inputs = [BlockInput::new(a)?, BlockInput::new(b)?];
+        let start_check = inputs.iter().any(|i| i.start_check);
         Some(Blocks {
-            inputs: [BlockInput::new(a)?, BlockInput::new(b)?],
+            inputs,
             segments1: n1,
             cells,
             product,
             pivot,
+            unit_height,
+            unit_weight,
+            start_check,
         })
     }
 
@@ -1375,20 +1427,46 @@ mod tests {
         if super::simd::avx2_available() {
             kernels.push(BlockKernel::Avx2);
         }
+        // the shortcuts are valid only where they are on; turning one off is always valid
+        let mut variants = vec![];
+        for unit_height in [false, blocks.unit_height] {
+            for unit_weight in [false, blocks.unit_weight] {
+                for start_check in [true, blocks.start_check] {
+                    let mut b = blocks.clone();
+                    (b.unit_height, b.unit_weight) = (unit_height, unit_weight);
+                    b.start_check = start_check;
+                    variants.push(b);
+                }
+            }
+        }
         for kernel in kernels {
-            let mut out = vec![f64::NAN; rows];
-            grid.evaluate_blocks(blocks, kernel, &xs, &mut out, o);
-            for (k, ((a, b), c)) in out.iter().zip(&scalar).zip(&general).enumerate() {
-                let row = &xs[2 * k..2 * k + 2];
-                assert_eq!(a.to_bits(), b.to_bits(), "{kernel:?} vs scalar: {row:?}");
-                assert_eq!(a.to_bits(), c.to_bits(), "{kernel:?} vs general: {row:?}");
+            for b in &variants {
+                let mut out = vec![f64::NAN; rows];
+                grid.evaluate_blocks(b, kernel, &xs, &mut out, o);
+                let what = (kernel, b.unit_height, b.unit_weight, b.start_check);
+                for (k, ((a, b), c)) in out.iter().zip(&scalar).zip(&general).enumerate() {
+                    let row = &xs[2 * k..2 * k + 2];
+                    assert_eq!(a.to_bits(), b.to_bits(), "{what:?} vs scalar: {row:?}");
+                    assert_eq!(a.to_bits(), c.to_bits(), "{what:?} vs general: {row:?}");
+                }
             }
         }
     }
 
     #[test]
     fn block_kernels_are_bit_identical_to_the_scalar_and_general_paths() {
-        check_blocks(&paper_servo_controller().unwrap(), 50_001, 7);
+        let paper = paper_servo_controller().unwrap();
+        let blocks = paper
+            .fast
+            .as_ref()
+            .unwrap()
+            .grid
+            .as_ref()
+            .unwrap()
+            .blocks
+            .as_ref();
+        assert!(blocks.is_some_and(|b| b.unit_height && b.unit_weight && !b.start_check));
+        check_blocks(&paper, 50_001, 7);
         for conjunction in [TNorm::Minimum, TNorm::AlgebraicProduct] {
             for lock in [false, true] {
                 check_blocks(&table(conjunction, lock), 20_003, 8);

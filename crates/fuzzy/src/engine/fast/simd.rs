@@ -55,8 +55,31 @@ fn steps(
     o: &FastOutput,
     scalar: impl Fn(&[[f64; 2]; LANES], &mut [f64; LANES]),
 ) {
+    // the shortcuts the tables allow (see `Blocks`), fixed per monomorphised loop
+    let b = blocks;
+    match (b.unit_height, b.unit_weight, b.start_check) {
+        (false, false, false) => run::<false, false, false>(b, rows, out, o, scalar),
+        (false, false, true) => run::<false, false, true>(b, rows, out, o, scalar),
+        (false, true, false) => run::<false, true, false>(b, rows, out, o, scalar),
+        (false, true, true) => run::<false, true, true>(b, rows, out, o, scalar),
+        (true, false, false) => run::<true, false, false>(b, rows, out, o, scalar),
+        (true, false, true) => run::<true, false, true>(b, rows, out, o, scalar),
+        (true, true, false) => run::<true, true, false>(b, rows, out, o, scalar),
+        (true, true, true) => run::<true, true, true>(b, rows, out, o, scalar),
+    }
+}
+
+#[inline]
+#[target_feature(enable = "avx2")]
+fn run<const UNIT_HEIGHT: bool, const UNIT_WEIGHT: bool, const START_CHECK: bool>(
+    blocks: &Blocks,
+    rows: &[[[f64; 2]; LANES]],
+    out: &mut [[f64; LANES]],
+    o: &FastOutput,
+    scalar: impl Fn(&[[f64; 2]; LANES], &mut [f64; LANES]),
+) {
     for (r, y) in rows.iter().zip(out) {
-        if !step(blocks, r, o, y) {
+        if !step::<UNIT_HEIGHT, UNIT_WEIGHT, START_CHECK>(blocks, r, o, y) {
             scalar(r, y);
         }
     }
@@ -111,37 +134,56 @@ fn segments(base: usize, compare: &[f64], x: __m256d) -> [usize; LANES] {
 /// The first two candidates' memberships (`GridInput::fuzzify`): `at_start` on the segment's
 /// first point, else `(height × (sign × x' + offset)) / denominator` with `x'` clamped to
 /// `[first, last]` (`f64::clamp`: `max(first, x)` keeps `x` when equal, then `min(last, ·)`).
+/// `d` are the lanes' denominators (loaded by the caller for the wide test).
 #[inline]
 #[target_feature(enable = "avx2")]
-fn memberships(
+fn memberships<const UNIT_HEIGHT: bool, const START_CHECK: bool>(
     first: f64,
     last: f64,
     x: __m256d,
     r: [&Record; LANES],
-    start: __m256d,
+    (d0, d1): (__m256d, __m256d),
 ) -> [__m256d; 2] {
     let field = |f: usize| transpose(r.map(|r| &r[f]));
     let xf = _mm256_min_pd(
         _mm256_set1_pd(last),
         _mm256_max_pd(_mm256_set1_pd(first), x),
     );
-    let on_start = _mm256_cmp_pd::<_CMP_EQ_OQ>(x, start);
-    let (a0, a1) = field(1);
-    let (h0, h1) = field(2);
+    let (h0, h1) = if UNIT_HEIGHT {
+        (_mm256_setzero_pd(), _mm256_setzero_pd())
+    } else {
+        field(2)
+    };
     let (s0, s1) = field(3);
     let (o0, o1) = field(4);
-    let (d0, d1) = field(5);
-    let m = |h, s, o, d, a| {
-        let inside = _mm256_div_pd(_mm256_mul_pd(h, _mm256_add_pd(_mm256_mul_pd(s, xf), o)), d);
-        _mm256_blendv_pd(inside, a, on_start)
+    let piece = |h, s, o, d| {
+        let y = _mm256_add_pd(_mm256_mul_pd(s, xf), o);
+        let y = if UNIT_HEIGHT { y } else { _mm256_mul_pd(h, y) };
+        _mm256_div_pd(y, d)
     };
-    [m(h0, s0, o0, d0, a0), m(h1, s1, o1, d1, a1)]
+    let m = [piece(h0, s0, o0, d0), piece(h1, s1, o1, d1)];
+    if START_CHECK {
+        let (start, _) = field(0);
+        let on_start = _mm256_cmp_pd::<_CMP_EQ_OQ>(x, start);
+        let (a0, a1) = field(1);
+        [
+            _mm256_blendv_pd(m[0], a0, on_start),
+            _mm256_blendv_pd(m[1], a1, on_start),
+        ]
+    } else {
+        m
+    }
 }
 
 /// [`Blocks::step_portable`] in lanes.
 #[inline]
 #[target_feature(enable = "avx2")]
-fn step(b: &Blocks, rows: &[[f64; 2]; LANES], o: &FastOutput, y: &mut [f64; LANES]) -> bool {
+fn step<const UNIT_HEIGHT: bool, const UNIT_WEIGHT: bool, const START_CHECK: bool>(
+    b: &Blocks,
+    rows: &[[f64; 2]; LANES],
+    o: &FastOutput,
+    y: &mut [f64; LANES],
+) -> bool {
     let (c0, c1) = transpose([&rows[0], &rows[1], &rows[2], &rows[3]]);
     let column = |k: usize| if b.pivot[k] == 0 { c0 } else { c1 };
     let [i0, i1] = &b.inputs;
@@ -153,17 +195,25 @@ fn step(b: &Blocks, rows: &[[f64; 2]; LANES], o: &FastOutput, y: &mut [f64; LANE
     ];
     let r0 = s[0].map(|s| &i0.records[s]);
     let r1 = s[1].map(|s| &i1.records[s]);
-    let (start0, wide0) = transpose(r0.map(|r| &r[0]));
-    let (start1, wide1) = transpose(r1.map(|r| &r[0]));
-    // `wide` is −1 (sign bit set) for a wide segment, +0 otherwise
-    if _mm256_movemask_pd(_mm256_or_pd(wide0, wide1)) != 0 {
+    let d0 = transpose(r0.map(|r| &r[5]));
+    let d1 = transpose(r1.map(|r| &r[5]));
+    // the denominators are −1 (sign bit set) in a wide segment, positive elsewhere
+    let signs = _mm256_or_pd(_mm256_or_pd(d0.0, d0.1), _mm256_or_pd(d1.0, d1.1));
+    if _mm256_movemask_pd(signs) != 0 {
         return false;
     }
-    let [m00, m01] = memberships(i0.first, i0.last, x0, r0, start0);
-    let [m10, m11] = memberships(i1.first, i1.last, x1, r1, start1);
+    let [m00, m01] = memberships::<UNIT_HEIGHT, START_CHECK>(i0.first, i0.last, x0, r0, d0);
+    let [m10, m11] = memberships::<UNIT_HEIGHT, START_CHECK>(i1.first, i1.last, x1, r1, d1);
     let cells: [&Cells; LANES] = b.cells(s);
-    let (w00, w01) = transpose(cells.map(|c| &c[0]));
-    let (w10, w11) = transpose(cells.map(|c| &c[1]));
+    let ((w00, w01), (w10, w11)) = if UNIT_WEIGHT {
+        let one = _mm256_set1_pd(1.0);
+        ((one, one), (one, one))
+    } else {
+        (
+            transpose(cells.map(|c| &c[0])),
+            transpose(cells.map(|c| &c[1])),
+        )
+    };
     let (v00, v01) = transpose(cells.map(|c| &c[2]));
     let (v10, v11) = transpose(cells.map(|c| &c[3]));
     let tolerance = _mm256_set1_pd(crate::formula::TOLERANCE);
@@ -184,7 +234,7 @@ fn step(b: &Blocks, rows: &[[f64; 2]; LANES], o: &FastOutput, y: &mut [f64; LANE
         } else {
             _mm256_min_pd(c, a)
         };
-        let d = _mm256_mul_pd(w, t);
+        let d = if UNIT_WEIGHT { t } else { _mm256_mul_pd(w, t) };
         // `d >= TOLERANCE` (false for NaN); unfired cells add +0.0, as the scalar select does
         let fired = _mm256_cmp_pd::<_CMP_GE_OQ>(d, tolerance);
         sum = _mm256_add_pd(sum, _mm256_and_pd(fired, _mm256_mul_pd(d, v)));
