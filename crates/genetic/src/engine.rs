@@ -402,6 +402,8 @@ struct Population {
     fitness: Vec<f64>,
     /// Whether `fitness[i]` holds the fitness of genome `i` (false: evaluate it).
     evaluated: Vec<bool>,
+    /// Scratch for evaluation: the indices of the individuals to evaluate.
+    pending: Vec<usize>,
 }
 
 impl Population {
@@ -410,6 +412,7 @@ impl Population {
             genes: vec![0u32; pop * len],
             fitness: vec![f64::NEG_INFINITY; pop],
             evaluated: vec![false; pop],
+            pending: Vec::with_capacity(pop),
         }
     }
 }
@@ -477,10 +480,7 @@ impl Breeder<'_> {
             operators::roulette_wheel(fitness, &mut scratch.wheel);
         }
         let wheel = &scratch.wheel;
-        let select = |rng: &mut ChaCha8Rng| match config.selection {
-            Selection::Tournament { size } => operators::tournament(fitness, size, rng),
-            Selection::Roulette => operators::spin(wheel, rng),
-        };
+        let selection = config.selection;
         select_elites(fitness, config.elitism, &mut scratch.elites);
         let mut filled = 0;
         for &e in &scratch.elites {
@@ -490,8 +490,8 @@ impl Breeder<'_> {
             filled += 1;
         }
         while filled < pop {
-            let pa = select(rng);
-            let pb = select(rng);
+            let pa = select(selection, fitness, wheel, rng);
+            let pb = select(selection, fitness, wheel, rng);
             let (a, b) = (genome(pa), genome(pb));
             let two = filled + 1 < pop;
             let (c1, tail) = next.genes[filled * len..].split_at_mut(len);
@@ -507,28 +507,17 @@ impl Breeder<'_> {
                 c1.copy_from_slice(a);
                 c2.copy_from_slice(b);
             }
-            // A child that was neither recombined nor mutated is its parent: it inherits the
-            // parent's fitness without a comparison (fitness is a pure function of the genome).
-            let changed = self.mutation.apply(c1, rng) || crossed;
+            self.mutation.apply(c1, rng);
+            let parents = ((a, pa), (b, pb));
             let (slot_f, slot_e) = (&mut next.fitness[filled], &mut next.evaluated[filled]);
-            let from = if changed {
-                inherited(c1, (a, pa), (b, pb))
-            } else {
-                Some(pa)
-            };
-            inherit(from, fitness, evaluated, slot_f, slot_e);
+            inherit(c1, parents, fitness, slot_f, slot_e);
             if two {
-                let changed = self.mutation.apply(c2, rng) || crossed;
-                let from = if changed {
-                    inherited(c2, (a, pa), (b, pb))
-                } else {
-                    Some(pb)
-                };
+                self.mutation.apply(c2, rng);
                 let (slot_f, slot_e) = (
                     &mut next.fitness[filled + 1],
                     &mut next.evaluated[filled + 1],
                 );
-                inherit(from, fitness, evaluated, slot_f, slot_e);
+                inherit(c2, parents, fitness, slot_f, slot_e);
             }
             filled += if two { 2 } else { 1 };
         }
@@ -542,42 +531,43 @@ fn generation_rng(seed: u64, generation: u64) -> ChaCha8Rng {
     rng
 }
 
-/// The fitness cache: the parent a child is identical to (first `a`, then `b`), if any.
+/// One parent. (A function rather than a closure so it can be forced inline: called twice per
+/// pair, a call costs as much as the tournament itself.)
 #[inline(always)]
-fn inherited(child: &[u32], (a, pa): (&[u32], usize), (b, pb): (&[u32], usize)) -> Option<usize> {
-    // Whether a child equals a parent is close to a coin flip, so both comparisons run in one
-    // pass without early exits: an OR of XORs that unrolls for short genomes and vectorises for
-    // long ones, at no branch mispredictions.
+fn select(selection: Selection, fitness: &[f64], wheel: &[f64], rng: &mut ChaCha8Rng) -> usize {
+    match selection {
+        Selection::Tournament { size } => operators::tournament(fitness, size, rng),
+        Selection::Roulette => operators::spin(wheel, rng),
+    }
+}
+
+/// A parent's genome and index.
+type Parent<'a> = (&'a [u32], usize);
+
+/// The fitness cache: a child identical to a parent (first `a`, then `b`) takes that parent's
+/// fitness; any other child is marked for evaluation.
+///
+/// Whether a child equals a parent is close to a coin flip, so this runs without branches: both
+/// comparisons in one pass without early exits (an OR of XORs that unrolls for short genomes and
+/// vectorises for long ones) and the outcome by selects. A child marked for evaluation gets a
+/// placeholder fitness that evaluation overwrites.
+#[inline(always)]
+fn inherit(
+    child: &[u32],
+    ((a, pa), (b, pb)): (Parent<'_>, Parent<'_>),
+    fitness: &[f64],
+    slot_fitness: &mut f64,
+    slot_evaluated: &mut bool,
+) {
     let (mut diff_a, mut diff_b) = (0u32, 0u32);
     for ((&c, &x), &y) in child.iter().zip(a).zip(b) {
         diff_a |= c ^ x;
         diff_b |= c ^ y;
     }
-    if diff_a == 0 {
-        Some(pa)
-    } else if diff_b == 0 {
-        Some(pb)
-    } else {
-        None
-    }
-}
-
-/// Give a child the fitness of the parent it copies, or mark it for evaluation.
-#[inline(always)]
-fn inherit(
-    from: Option<usize>,
-    fitness: &[f64],
-    evaluated: &[bool],
-    slot_fitness: &mut f64,
-    slot_evaluated: &mut bool,
-) {
-    match from {
-        Some(p) if evaluated[p] => {
-            *slot_fitness = fitness[p];
-            *slot_evaluated = true;
-        }
-        _ => *slot_evaluated = false,
-    }
+    // Breeding follows evaluation, so every parent has its fitness: no `evaluated` check.
+    let (from_a, from_b) = (diff_a == 0, diff_b == 0);
+    *slot_fitness = std::hint::select_unpredictable(from_a, fitness[pa], fitness[pb]);
+    *slot_evaluated = from_a | from_b;
 }
 
 fn evaluate<P: Problem>(
@@ -590,6 +580,7 @@ fn evaluate<P: Problem>(
         genes,
         fitness,
         evaluated,
+        pending,
     } = population;
     let (genes, fitness, evaluated) = (&genes[..], &mut fitness[..], &mut evaluated[..]);
     let eval = |(genome, (f, done)): (&[u32], (&mut f64, &mut bool))| {
@@ -602,12 +593,23 @@ fn evaluate<P: Problem>(
             0
         }
     };
-    let sequential = |genes: &[u32], fitness: &mut [f64], evaluated: &mut [bool]| -> u64 {
-        genes
-            .chunks_exact(len)
-            .zip(fitness.iter_mut().zip(evaluated.iter_mut()))
-            .map(eval)
-            .sum()
+    // Sequentially: list the pending individuals first (branch-free), then evaluate the list.
+    // Which individuals are cached is close to random, so a test per individual in the loop
+    // that calls the fitness would be a coin flip to the branch predictor.
+    let mut sequential = |genes: &[u32], fitness: &mut [f64], evaluated: &mut [bool]| -> u64 {
+        pending.clear();
+        pending.resize(evaluated.len(), 0);
+        let mut n = 0;
+        for (i, &done) in evaluated.iter().enumerate() {
+            pending[n] = i;
+            n += usize::from(!done);
+        }
+        for &i in &pending[..n] {
+            let v = problem.fitness(&genes[i * len..(i + 1) * len]);
+            fitness[i] = if v.is_nan() { f64::NEG_INFINITY } else { v };
+            evaluated[i] = true;
+        }
+        n as u64
     };
     if !parallel || rayon::current_num_threads() < 2 {
         return sequential(genes, fitness, evaluated);
@@ -706,22 +708,7 @@ fn statistics(
         0.0
     };
     let best = &genes[best_i * len..(best_i + 1) * len];
-    let differing = match len {
-        1 => differing_genes::<1>(genes, best),
-        2 => differing_genes::<2>(genes, best),
-        3 => differing_genes::<3>(genes, best),
-        4 => differing_genes::<4>(genes, best),
-        _ => genes
-            .chunks_exact(len)
-            .map(|g| {
-                // A sum of 0/1 rather than `filter().count()`: it vectorises.
-                g.iter()
-                    .zip(best)
-                    .map(|(x, y)| u32::from(x != y) as usize)
-                    .sum::<usize>()
-            })
-            .sum(),
-    };
+    let differing = differing_genes(genes, best);
     let record = GenerationRecord {
         generation,
         best: fitness[best_i],
@@ -733,15 +720,29 @@ fn statistics(
     (record, best_i)
 }
 
-/// Genes differing from `best`, for a genome length known at compile time (unrolled).
-fn differing_genes<const N: usize>(genes: &[u32], best: &[u32]) -> usize {
-    let Ok(best) = <[u32; N]>::try_from(best) else {
-        return 0;
+/// Genes (over all genomes) differing from the same gene of `best`.
+fn differing_genes(genes: &[u32], best: &[u32]) -> usize {
+    let len = best.len();
+    let count = |g: &[u32], b: &[u32]| -> usize {
+        // A sum of 0/1 rather than `filter().count()`: it vectorises.
+        g.iter()
+            .zip(b)
+            .map(|(x, y)| u32::from(x != y) as usize)
+            .sum()
     };
-    genes
-        .chunks_exact(N)
-        .map(|g| g.iter().zip(&best).filter(|(x, y)| x != y).count())
-        .sum()
+    if len > 16 {
+        return genes.chunks_exact(len).map(|g| count(g, best)).sum();
+    }
+    // Short genomes: compare four genomes at a time against `best` repeated four times, so the
+    // comparison runs over vector-friendly blocks instead of a loop of `len` per genome.
+    let mut pattern = [0u32; 64];
+    for (k, p) in pattern[..4 * len].iter_mut().enumerate() {
+        *p = best[k % len];
+    }
+    let pattern = &pattern[..4 * len];
+    let blocks = genes.chunks_exact(4 * len);
+    let rest = blocks.remainder();
+    blocks.map(|g| count(g, pattern)).sum::<usize>() + count(rest, pattern)
 }
 
 #[cfg(test)]

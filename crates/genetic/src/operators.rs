@@ -100,6 +100,8 @@ pub(crate) struct MutationPlan {
     hits: Vec<(u32, u32)>,
     /// The genes, for resets.
     genes: Vec<Gene>,
+    /// Whether every hit is a bit flip (bit-flip mutation on binary fields only).
+    flips_only: bool,
 }
 
 /// Buckets of the guide table.
@@ -151,6 +153,7 @@ impl MutationPlan {
         Self {
             below,
             guide,
+            flips_only: hits.iter().all(|&(_, flip)| flip != 0),
             hits,
             genes: layout.genes().to_vec(),
         }
@@ -185,11 +188,35 @@ impl MutationPlan {
         if u64::from(x) < all_miss {
             return false;
         }
-        self.apply_from(genome, x, rng);
+        if self.flips_only {
+            self.flip_from(genome, x, rng);
+        } else {
+            self.hit_from(genome, x, rng);
+        }
         true
     }
 
-    fn apply_from(&self, genome: &mut [u32], mut x: u32, rng: &mut impl Rng) {
+    /// The walk when every hit is a bit flip: no gene is redrawn, so the loop makes no call but
+    /// the generator's refill, and stays in registers.
+    fn flip_from(&self, genome: &mut [u32], mut x: u32, rng: &mut impl Rng) {
+        let total = self.below.len() - 1;
+        let mut pos = 0usize;
+        loop {
+            let locus = pos + self.gap(x, total - pos);
+            let (g, flip) = self.hits[locus];
+            genome[g as usize] ^= flip;
+            pos = locus + 1;
+            if pos >= total {
+                return;
+            }
+            x = rng.next_u32();
+            if u64::from(x) < self.below[total - pos] {
+                return;
+            }
+        }
+    }
+
+    fn hit_from(&self, genome: &mut [u32], mut x: u32, rng: &mut impl Rng) {
         let total = self.below.len() - 1;
         let mut pos = 0usize;
         loop {
@@ -218,6 +245,11 @@ impl MutationPlan {
 pub(crate) fn tournament(fitness: &[f64], size: usize, rng: &mut impl Rng) -> usize {
     let n = fitness.len() as u32;
     let mut best = below(rng, n) as usize;
+    if size == 2 {
+        // The usual size, without the loop.
+        let c = below(rng, n) as usize;
+        return std::hint::select_unpredictable(fitness[c] > fitness[best], c, best);
+    }
     for _ in 1..size {
         let c = below(rng, n) as usize;
         // Which contestant wins is a coin flip to the branch predictor: select without a branch.
