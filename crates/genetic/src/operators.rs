@@ -134,20 +134,23 @@ impl MutationPlan {
                 })
                 .collect()
         };
-        let gap = |u: f64| miss.partition_point(|&m| m >= u).saturating_sub(1) as u32;
+        // guide[j] = K(j / G) = max{k : miss[k] >= j / G} (u = 0 maps to the largest gap),
+        // by one walk down the non-increasing table as u grows: a binary search per bucket
+        // cost as much as a few generations of a small run.
         let guide = if miss.is_empty() {
             Vec::new()
         } else {
-            // guide[j] = K(j / G) (u = 0 maps to the largest gap).
-            (0..=GUIDE_BUCKETS)
-                .map(|j| {
-                    if j == 0 {
-                        (miss.len() - 1) as u32
-                    } else {
-                        gap(j as f64 / GUIDE_BUCKETS as f64)
-                    }
-                })
-                .collect()
+            let mut k = miss.len() - 1;
+            let mut guide = Vec::with_capacity(GUIDE_BUCKETS + 1);
+            guide.push(k as u32);
+            for j in 1..=GUIDE_BUCKETS {
+                let u = j as f64 / GUIDE_BUCKETS as f64;
+                while k > 0 && miss[k] < u {
+                    k -= 1;
+                }
+                guide.push(k as u32);
+            }
+            guide
         };
         let below = miss.iter().map(|&m| (m * 4_294_967_296.0) as u64).collect();
         Self {
@@ -798,6 +801,35 @@ mod tests {
                 _ => genome[g] = gene.random(rng),
             }
             pos = locus + 1;
+        }
+    }
+
+    #[test]
+    fn guide_walk_matches_a_search_per_bucket() {
+        for layout in layouts() {
+            for p in [1e-6, 1e-3, 0.01, 1.0 / 48.0, 0.3, 0.5, 0.99, 1.0] {
+                let plan = MutationPlan::new(&layout, Mutation::BitFlip, p);
+                let miss: Vec<f64> = plan
+                    .below
+                    .iter()
+                    .scan(1.0, |acc, _| {
+                        let v = *acc;
+                        *acc *= 1.0 - p;
+                        Some(v)
+                    })
+                    .collect();
+                let gap = |u: f64| miss.partition_point(|&m| m >= u).saturating_sub(1) as u32;
+                let searched: Vec<u32> = (0..=GUIDE_BUCKETS)
+                    .map(|j| {
+                        if j == 0 {
+                            (miss.len() - 1) as u32
+                        } else {
+                            gap(j as f64 / GUIDE_BUCKETS as f64)
+                        }
+                    })
+                    .collect();
+                assert_eq!(plan.guide, searched, "p {p} on {layout:?}");
+            }
         }
     }
 
