@@ -18,9 +18,16 @@
 //! each candidate is one linear piece with precomputed coefficients; a bucketed lookup instead of
 //! the binary search; fixed-size candidate loops with no branch on whether a rule fired.
 //!
+//! Two-input grids also get a four-rows-at-a-time form ([`Blocks`]): a branch-free segment
+//! count, the rows' segment records transposed into lanes, and the grid kernel's operations per
+//! lane — AVX2 (the `simd` module, chosen at run time) or plain code otherwise.
+//!
 //! [`Engine::evaluate`] keeps every piece of the state (rule degrees, fired flags, activated
-//! terms, `lock_previous`) and uses the generic kernel; [`Engine::evaluate_many`], whose rows are
-//! independent and expose only outputs, uses the grid kernel when there is one.
+//! terms, `lock_previous`): through the grid's location and memberships when every rule weight
+//! is positive (a rule outside the candidate cells then has degree `+0` whichever kernel
+//! computes it), else through the generic kernel. [`Engine::evaluate_many`], whose rows are
+//! independent and expose only outputs, uses the grid kernel when there is one, four rows at a
+//! time when it can.
 //!
 //! Results are bit-for-bit the general path's: memberships use the same formulas, a rule's
 //! degree is the same left fold times its weight, fired rules (`op_gt(degree, 0)`) are summed in
@@ -436,35 +443,15 @@ impl FastPath {
             state.values[k] = clamp(xv, input.lock);
         }
         state.memberships.fill(0.0);
-        let mut segments = std::mem::take(&mut state.segments);
-        segments.resize(ni, (0, 0));
-        self.fuzzify(x, &mut state.memberships, &mut segments);
         state.degrees.fill(0.0);
         state.triggered.fill(false);
         for a in &mut state.activated {
             a.clear();
         }
-        let mut fired = std::mem::take(&mut state.fired);
-        let State {
-            memberships,
-            degrees,
-            triggered,
-            activated,
-            ..
-        } = state;
-        self.rules(memberships, &segments, &mut fired, |r, d| {
-            degrees[r] = d;
-            if op_gt(d, 0.0) {
-                triggered[r] = true;
-                activated[self.output[r]].push(Activated {
-                    term: self.term[r],
-                    degree: d,
-                    implication: self.implication,
-                });
-            }
-        });
-        state.fired = fired;
-        state.segments = segments;
+        match &self.grid {
+            Some(grid) if grid.lean => grid.process(self, x, state),
+            _ => self.process_rules(x, state),
+        }
         for (k, o) in self.outputs.iter().enumerate() {
             let slot = ni + k;
             if state.values[slot].is_finite() {
@@ -493,7 +480,38 @@ impl FastPath {
             state.values[slot] = clamp(result, o.lock);
         }
     }
+
+    /// Memberships, rule degrees, fired flags and activated terms by the generic kernel.
+    fn process_rules(&self, x: &[f64], state: &mut State) {
+        let mut segments = std::mem::take(&mut state.segments);
+        segments.resize(self.inputs.len(), (0, 0));
+        self.fuzzify(x, &mut state.memberships, &mut segments);
+        let mut fired = std::mem::take(&mut state.fired);
+        let State {
+            memberships,
+            degrees,
+            triggered,
+            activated,
+            ..
+        } = state;
+        self.rules(memberships, &segments, &mut fired, |r, d| {
+            degrees[r] = d;
+            if op_gt(d, 0.0) {
+                triggered[r] = true;
+                activated[self.output[r]].push(Activated {
+                    term: self.term[r],
+                    degree: d,
+                    implication: self.implication,
+                });
+            }
+        });
+        state.fired = fired;
+        state.segments = segments;
+    }
 }
+
+/// Up to this many breakpoints, [`GridInput::locate`] counts instead of looking up.
+const FEW_BREAKPOINTS: usize = 32;
 
 /// Most candidate terms per segment the grid kernel handles (a partition needs two).
 const GRID_CANDIDATES: usize = 4;
@@ -537,6 +555,11 @@ impl GridInput {
     fn locate(&self, x: f64) -> (f64, usize) {
         let x = clamp(x, self.lock);
         let b = &self.breakpoints;
+        if b.len() <= FEW_BREAKPOINTS {
+            // a count with no early exit vectorises and never mispredicts, where the scans
+            // below stop after a data-dependent number of steps
+            return (x, b.iter().map(|&v| usize::from(v <= x)).sum());
+        }
         // truncation (casts saturate, so ±∞ land in the end buckets); the scans below correct
         // any rounding, so the guess only has to be close
         let j = (((x - self.first) * self.inverse_width) as isize)
@@ -714,6 +737,14 @@ struct Grid {
     pivot: [usize; 2],
     /// The tables of the four-rows-at-a-time kernel (two-input grids whose tables are small).
     blocks: Option<Blocks>,
+    /// Per cell: its rule's index, `u32::MAX` for none.
+    rule: Vec<u32>,
+    /// Per grid input: its first membership index and its number of terms (the padding
+    /// candidate's term).
+    terms: [(usize, usize); 2],
+    /// Every weight is positive, so a rule outside the candidate cells has degree `+0`
+    /// whichever kernel computes it: [`Engine::evaluate`] can use this kernel too.
+    lean: bool,
 }
 
 impl Grid {
@@ -802,6 +833,95 @@ impl Grid {
             }
         }
         any.then_some((sum, weights))
+    }
+}
+
+impl Grid {
+    /// [`FastPath::process_rules`] for a grid: the located segments' candidate memberships,
+    /// and the rules of their cells in rule order (cells in key order are rules in order).
+    fn process(&self, path: &FastPath, x: &[f64], state: &mut State) {
+        let (x0, s0) = self.inputs[0].locate(x[self.pivot[0]]);
+        if self.inputs.len() == 2 {
+            let (x1, s1) = self.inputs[1].locate(x[self.pivot[1]]);
+            if self.inputs[0].wide[s0] || self.inputs[1].wide[s1] {
+                self.process_cells::<GRID_CANDIDATES, GRID_CANDIDATES>(
+                    path,
+                    [x0, x1],
+                    [s0, s1],
+                    state,
+                )
+            } else {
+                self.process_cells::<2, 2>(path, [x0, x1], [s0, s1], state)
+            }
+        } else if self.inputs[0].wide[s0] {
+            self.process_cells::<GRID_CANDIDATES, 0>(path, [x0, 0.0], [s0, 0], state)
+        } else {
+            self.process_cells::<2, 0>(path, [x0, 0.0], [s0, 0], state)
+        }
+    }
+
+    /// The `W0 × W1` candidate cells (`W1 = 0`: one input), as [`Grid::cells`] computes them.
+    #[inline(always)]
+    fn process_cells<const W0: usize, const W1: usize>(
+        &self,
+        path: &FastPath,
+        x: [f64; 2],
+        s: [usize; 2],
+        state: &mut State,
+    ) {
+        let (mut t0, mut m0) = ([0; W0], [0.0; W0]);
+        let (mut t1, mut m1) = ([0; W1], [0.0; W1]);
+        self.inputs[0].fuzzify(x[0], s[0], &mut t0, &mut m0);
+        if W1 > 0 {
+            self.inputs[1].fuzzify(x[1], s[1], &mut t1, &mut m1);
+        }
+        let State {
+            memberships,
+            degrees,
+            triggered,
+            activated,
+            ..
+        } = state;
+        let ((o0, n0), (o1, n1)) = (self.terms[0], self.terms[1]);
+        for (&t, &m) in t0.iter().zip(&m0) {
+            if t < n0 {
+                memberships[o0 + t] = m;
+            }
+        }
+        for (&t, &m) in t1.iter().zip(&m1) {
+            if t < n1 {
+                memberships[o1 + t] = m;
+            }
+        }
+        let mut rule = |cell: usize, v: f64| {
+            let Some(&r) = self.rule.get(cell).filter(|&&r| r != u32::MAX) else {
+                return;
+            };
+            let r = r as usize;
+            let d = path.weight[r] * v;
+            degrees[r] = d;
+            if op_gt(d, 0.0) {
+                triggered[r] = true;
+                activated[0].push(Activated {
+                    term: path.term[r],
+                    degree: d,
+                    implication: path.implication,
+                });
+            }
+        };
+        for i in 0..W0 {
+            if W1 == 0 {
+                rule(t0[i] * self.columns, m0[i]);
+            }
+            for j in 0..W1 {
+                let v = if self.product {
+                    m0[i] * m1[j]
+                } else {
+                    TNorm::Minimum.compute(m0[i], m1[j])
+                };
+                rule(t0[i] * self.columns + t1[j], v);
+            }
+        }
     }
 }
 
@@ -1160,6 +1280,7 @@ fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
     };
     let mut weight = vec![0.0; rows * columns];
     let mut value = vec![0.0; rows * columns];
+    let mut rule = vec![u32::MAX; rows * columns];
     for (r, ks) in path.members.iter().enumerate() {
         if ks.len() != path.pivots.len() {
             return None;
@@ -1182,19 +1303,27 @@ fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
         }
         weight[cell] = path.weight[r];
         value[cell] = path.value[r];
+        rule[cell] = u32::try_from(r).ok()?;
     }
     let blocks = match inputs.as_slice() {
         [a, b] => Blocks::new([a, b], columns, &weight, &value, path.product, pivot),
         _ => None,
     };
+    let terms = [0, 1].map(|k| {
+        let p = pivot[k];
+        (offsets[p], engine.inputs[p].terms.len())
+    });
     Some(Grid {
         inputs,
         columns,
+        lean: path.weight.iter().all(|&w| w > 0.0),
         weight,
         value,
         product: path.product,
         pivot,
         blocks,
+        rule,
+        terms,
     })
 }
 
@@ -1323,7 +1452,7 @@ mod tests {
     #[test]
     fn the_paper_controller_takes_the_fast_path_with_identical_results() {
         let e = paper_servo_controller().unwrap();
-        assert!(e.fast.as_ref().unwrap().grid.is_some());
+        assert!(e.fast.as_ref().unwrap().grid.as_ref().unwrap().lean);
         check(&e, 10_000, 1);
     }
 
