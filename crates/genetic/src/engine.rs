@@ -102,8 +102,10 @@ pub struct GaConfig {
     /// An improvement of the best fitness by at most this much counts as no improvement for
     /// `stall_generations` (≥ 0). The default is `1e-12`.
     pub stall_tolerance: f64,
-    /// Evaluate fitness on the rayon thread pool. Results are identical either way; sequential is
-    /// faster when one fitness call costs less than a few microseconds. The default is `true`.
+    /// Evaluate fitness on the rayon thread pool when a generation is worth it: the engine times
+    /// the first fitness call of each generation and stays sequential when the generation would
+    /// take less than about 50 µs (fork-join costs more than it saves there). Results are
+    /// identical either way. The default is `true`.
     pub parallel: bool,
     /// Seed of every random draw. The default is 0.
     pub seed: u64,

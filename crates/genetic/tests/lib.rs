@@ -219,7 +219,7 @@ fn bad_parameters_are_errors() {
     assert!(GenomeLayout::bounded_integers(2, 0).is_err());
 }
 
-/// Seeded outcomes recorded from the engine before its speed work (commit 356b5b0): the
+/// Seeded outcomes recorded from the engine before its speed work (commit 5f0a071): the
 /// specialised operators, integer mutation thresholds and cache shortcuts draw exactly what the
 /// general code drew, so the circle detector's and the tuner's seeded results do not move.
 #[test]
