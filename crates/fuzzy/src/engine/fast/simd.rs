@@ -106,6 +106,11 @@ fn transpose(p: [&[f64; 2]; LANES]) -> (__m256d, __m256d) {
 #[target_feature(enable = "avx2")]
 fn bound(x: __m256d, lock: Option<(f64, f64)>) -> __m256d {
     match lock {
+        // `min(hi, x)` is `hi` if `hi < x`, else `x` (NaN too); then `max(lo, ·)` is `lo` if
+        // `lo > ·`: the same choice when `lo <= hi`
+        Some((lo, hi)) if lo <= hi => {
+            _mm256_max_pd(_mm256_set1_pd(lo), _mm256_min_pd(_mm256_set1_pd(hi), x))
+        }
         Some((lo, hi)) => {
             let (lo, hi) = (_mm256_set1_pd(lo), _mm256_set1_pd(hi));
             let r = _mm256_blendv_pd(x, lo, _mm256_cmp_pd::<_CMP_LT_OQ>(x, lo));
