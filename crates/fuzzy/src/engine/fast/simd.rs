@@ -15,8 +15,8 @@
 //! One step: the two input columns of four rows are transposed into lanes, clamped, and each
 //! lane's segment counted with one compare per breakpoint; the four rows' segment records and
 //! cell tables are transposed into lanes two fields at a time (a 128-bit load per row, one
-//! unpack per pair of fields — gathers are slow on the AMD cores this runs on); then the
-//! candidates' memberships, the four cells and the weighted average in lanes.
+//! unpack per pair of fields; AVX2 gathers were not tried); then the candidates' memberships,
+//! the four cells and the weighted average in lanes.
 
 use super::{Blocks, Cells, FastOutput, Record, LANES};
 use std::arch::x86_64::*;
