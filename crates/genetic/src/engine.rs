@@ -738,8 +738,8 @@ fn differing_genes(genes: &[u32], best: &[u32]) -> usize {
     // Short genomes: compare four genomes at a time against `best` repeated four times, so the
     // comparison runs over vector-friendly blocks instead of a loop of `len` per genome.
     let mut pattern = [0u32; 64];
-    for (k, p) in pattern[..4 * len].iter_mut().enumerate() {
-        *p = best[k % len];
+    for (p, &b) in pattern[..4 * len].iter_mut().zip(best.iter().cycle()) {
+        *p = b;
     }
     let pattern = &pattern[..4 * len];
     let blocks = genes.chunks_exact(4 * len);
