@@ -1,43 +1,51 @@
 //! The fused fast path: sRGB → Lab, membership, α-cut and moments in one pass over a window.
 //!
-//! Three observations make a pass cheap enough for 640×480 in well under a millisecond:
+//! Four observations make a pass cheap enough for 640×480 in well under a millisecond, and a
+//! tracking window in a few tens of microseconds:
 //!
 //! 1. **The α-cut of a min is a box.** Every membership shape here is unimodal, so
 //!    `min(μ_L, μ_a, μ_b) ≥ λ` holds exactly when each channel lies in its own λ-level interval:
 //!    the cut of one colour is a box in Lab, of a model the union of its colours' boxes. The level
 //!    λ on `C_p` is where the region set `μ_R` reaches α.
-//! 2. **Most pixels can be rejected from their RGB bits.** RGB space is split into 32³ cells of
-//!    8 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's Lab values lie
-//!    between bounds computed once from its two extreme corners. A per-cell flag (one bit of a
-//!    4-KB set) says whether the cell can touch any box; a pixel in an unflagged cell costs one
-//!    table load. (On frame 0 of the generated sequence 3.3 k pixels reach the Lab path; with the
-//!    16³ cells of 16 levels it was 45 k.) The flags are
-//!    built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only when adaptation has moved a
-//!    box out of what they were built for.
-//! 3. **Lab without `cbrt`.** For the pixels that remain, X/Xn, Y/Yn, Z/Zn are sums of three rows
-//!    of per-channel tables, and `f(t)` (the CIE cube root with its linear toe) is read from a
-//!    2048-segment piecewise-linear table: within 2·10⁻⁵ of `f`, i.e. about 0.01 in a or b.
-//!    The per-channel tables are derived from the public reference conversion
-//!    [`crate::lab::srgb_pixel_to_lab_f64`] (a pixel with two channels at 0 *is* the third
-//!    channel's contribution), so this path and the reference share one definition of Lab.
+//! 2. **Most pixels of a whole frame can be rejected from their RGB bits.** RGB space is split
+//!    into 32³ cells of 8 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's
+//!    Lab values lie between bounds computed once from its two extreme corners. A per-cell flag
+//!    (one byte of a 32-KB table) says whether the cell can touch any box; a pixel in an unflagged
+//!    cell costs one table load. (On frame 0 of the generated sequence 3.3 k of 307 k pixels pass.)
+//!    The flags are built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only
+//!    when adaptation has moved a box out of what they were built for.
+//! 3. **Everything after the filter runs in 64-pixel blocks, branch-free.** A row's passing
+//!    pixels are packed into blocks; Lab comes from the crate's SIMD conversion, written as
+//!    planes ([`crate::lab::LabKernel::srgb_to_lab_planar`] on [`crate::lab::LabKernel::best`]:
+//!    the same numbers [`crate::lab::srgb_to_lab_slice`] gives, within 1e-3 of the reference);
+//!    memberships of triangles and trapezoids are `min(1, up side, down side)` of straight lines
+//!    (no division, no branch); the moments are summed in 16 f32 lanes per block relative to the
+//!    block's first column, then added to f64 totals.
+//! 4. **The block loops are compiled for the widest unit present** ([`crate::lab::simd::Widest`]):
+//!    plain Rust, auto-vectorised for AVX2 (or AVX-512) when the CPU has it, with results
+//!    identical to the baseline build because the operations and their order are the same.
 //!
-//! Only pixels that pass the exact test touch the accumulators, which are plain sums on the
-//! stack (`Moments`); nothing here allocates.
+//! Measured (BENCHMARKS.md): converting every pixel of a tracking window instead of only the
+//! passing ones was slower on the AVX2 machine this was tuned on, so every row is packed.
+//!
+//! Only the blocks' stack arrays are used; nothing here allocates.
 
-use crate::lab::srgb_pixel_to_lab_f64;
+use crate::lab::{srgb_pixel_to_lab_f64, LabKernel};
 use crate::model::{Blob, FuzzyColorModel, MAX_COLORS};
 use crate::Rect;
-use fuzzy::membership::{Membership, Shape, Triangular};
+use fuzzy::membership::{Membership, Shape};
 use std::sync::OnceLock;
 
 /// Lab units by which the cell flags' boxes exceed the boxes they were built for.
 pub(crate) const CELL_MARGIN: f32 = 3.0;
-/// Segments of the piecewise-linear `f(t)` table over t in [0, 1].
-const F_SEGMENTS: usize = 2048;
 /// Side, in pixels, of the coarse grid of α-cut counts used to re-acquire a lost target.
 pub(crate) const GRID_CELL: u32 = 16;
 /// Number of fine RGB cells (8 levels a channel).
 const FINE_CELLS: usize = 32 * 32 * 32;
+/// Pixels per block of the classifier.
+const BLOCK: usize = 64;
+/// Lanes of the blocks' partial sums (a multiple of every SIMD width the compiler may choose).
+const LANES: usize = 16;
 
 const EPSILON: f64 = 216.0 / 24389.0;
 const LINEAR_SLOPE: f64 = 841.0 / 108.0;
@@ -58,13 +66,9 @@ fn lab_f_inverse(f: f64) -> f64 {
     }
 }
 
-/// The tables of the fused conversion, built once per process.
+/// The conservative Lab bounds of the RGB cells, built once per process.
 struct Tables {
-    /// `xyz[c][v]`: channel `c` at value `v`'s contribution to (X/Xn, Y/Yn, Z/Zn).
-    xyz: [[[f32; 3]; 256]; 3],
-    /// `f[i] = (f(tᵢ), f(tᵢ₊₁) − f(tᵢ))` at `tᵢ = i / F_SEGMENTS`.
-    f: Vec<[f32; 2]>,
-    /// Conservative Lab bounds `(lo, hi)` of each RGB cell (see the module docs).
+    /// Bounds `(lo, hi)` of each 16³ cell (see the module docs).
     cells: Vec<([f32; 3], [f32; 3])>,
     /// The same for the 32³ cells of 8 levels a channel (index `(r>>3)<<10 | (g>>3)<<5 | b>>3`).
     fine: Vec<([f32; 3], [f32; 3])>,
@@ -101,8 +105,9 @@ fn cell_bounds(exact: &[[[f64; 3]; 256]; 3], index: usize, side: usize) -> ([f32
     };
     let (tlo, thi) = (sum(lo_idx), sum(hi_idx));
     let (flo, fhi) = (tlo.map(lab_f), thi.map(lab_f));
-    // L grows with Y; a = 500 (fX − fY) and b = 200 (fY − fZ) are bounded by
-    // pairing each term's extremes. The 0.05 margin covers the f32 tables.
+    // L grows with Y; a = 500 (fX − fY) and b = 200 (fY − fZ) are bounded by pairing each
+    // term's extremes. The 0.05 margin covers the SIMD conversion (within 1e-3 of the
+    // reference) with room to spare.
     let m = 0.05;
     let lo = [
         116.0 * flo[1] - 16.0 - m,
@@ -121,57 +126,25 @@ fn tables() -> &'static Tables {
     static TABLES: OnceLock<Tables> = OnceLock::new();
     TABLES.get_or_init(|| {
         let mut exact = [[[0f64; 3]; 256]; 3];
-        let mut xyz = [[[0f32; 3]; 256]; 3];
-        for c in 0..3 {
-            for v in 0..256 {
-                exact[c][v] = contribution(c, v as u8);
-                xyz[c][v] = exact[c][v].map(|t| t as f32);
+        for (c, channel) in exact.iter_mut().enumerate() {
+            for (v, e) in channel.iter_mut().enumerate() {
+                *e = contribution(c, v as u8);
             }
         }
-        let f = (0..F_SEGMENTS)
-            .map(|i| {
-                let t0 = i as f64 / F_SEGMENTS as f64;
-                let t1 = (i + 1) as f64 / F_SEGMENTS as f64;
-                [lab_f(t0) as f32, (lab_f(t1) - lab_f(t0)) as f32]
-            })
-            .collect();
         let cells = (0..4096).map(|i| cell_bounds(&exact, i, 16)).collect();
         let fine = (0..FINE_CELLS).map(|i| cell_bounds(&exact, i, 8)).collect();
-        Tables {
-            xyz,
-            f,
-            cells,
-            fine,
-        }
+        Tables { cells, fine }
     })
 }
 
-#[inline(always)]
-fn f_table(f: &[[f32; 2]], t: f32) -> f32 {
-    let s = t * F_SEGMENTS as f32;
-    // `as usize` saturates (negative → 0); t ≤ 1 up to rounding, so the clamp only guards the
-    // last segment, which then extrapolates linearly.
-    let i = (s as usize).min(F_SEGMENTS - 1);
-    let [v, d] = f[i];
-    v + d * (s - i as f32)
-}
-
-#[inline(always)]
-fn lab_fast(t: &Tables, r: u8, g: u8, b: u8) -> [f32; 3] {
-    let (tr, tg, tb) = (
-        &t.xyz[0][r as usize],
-        &t.xyz[1][g as usize],
-        &t.xyz[2][b as usize],
-    );
-    let fx = f_table(&t.f, tr[0] + tg[0] + tb[0]);
-    let fy = f_table(&t.f, tr[1] + tg[1] + tb[1]);
-    let fz = f_table(&t.f, tr[2] + tg[2] + tb[2]);
-    [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)]
-}
-
-/// The fused conversion of one pixel (what the tracker sees); exposed for tests and benches.
+/// The Lab conversion the tracker and [`FuzzyColorModel::alpha_cut`] see, for one pixel: the
+/// widest SIMD path of [`crate::lab`] (so it equals [`crate::lab::srgb_to_lab_slice`] on this
+/// CPU, and lies within 1e-3 of [`srgb_pixel_to_lab_f64`]). Exposed for tests and benches.
 pub fn srgb_pixel_to_lab_fused(rgb: [u8; 3]) -> [f32; 3] {
-    lab_fast(tables(), rgb[0], rgb[1], rgb[2])
+    let mut lab = [0f32; 3];
+    // Lengths 3 and 3 always pass the kernel's check.
+    let _ = LabKernel::best().srgb_to_lab_slice(&rgb, &mut lab);
+    lab
 }
 
 /// The interval of `x` where `shape`'s membership is at least `level` (> 0), widened by a hair
@@ -229,36 +202,28 @@ fn linear_sides(shape: &Shape) -> Option<[f32; 4]> {
 }
 
 impl ColorKernel {
-    #[inline(always)]
-    fn truth(&self, lab: [f32; 3]) -> f32 {
-        match &self.linear {
-            Some(s) => {
-                let mut m = 1f32;
-                for k in 0..3 {
-                    let [su, ou, sd, od] = s[k];
-                    m = m.min(su * lab[k] + ou).min(sd * lab[k] + od);
-                }
-                m.max(0.0)
-            }
-            None => self.shapes[0]
-                .membership(lab[0])
-                .min(self.shapes[1].membership(lab[1]))
-                .min(self.shapes[2].membership(lab[2])),
-        }
+    /// `C_p` of one colour at `lab` through its shapes' own membership functions: the path for
+    /// Gaussian channels, which have no straight sides.
+    fn truth_general(&self, lab: [f32; 3]) -> f32 {
+        self.shapes[0]
+            .membership(lab[0])
+            .min(self.shapes[1].membership(lab[1]))
+            .min(self.shapes[2].membership(lab[2]))
     }
 }
 
-/// A model prepared for one α: per-colour boxes, the region set and the level. Built per frame
-/// on the stack.
+/// A model prepared for one α: per-colour boxes and sides, the region set and the level. Built
+/// per frame on the stack.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Prepared {
     colors: [ColorKernel; MAX_COLORS],
     n: usize,
-    /// Y/Yn range of the union of the boxes' L ranges: pixels outside need no cube root.
-    y_lo: f32,
-    y_hi: f32,
-    region: Triangular,
+    /// Every colour has straight sides on every channel (the branch-free classifier applies).
+    all_linear: bool,
+    /// The region set's sides, as [`linear_sides`] gives them.
+    region: [f32; 4],
     alpha: f32,
+    lab: LabKernel,
 }
 
 impl Prepared {
@@ -295,37 +260,368 @@ impl Prepared {
             *o = kernel(c);
         }
         let n = colors.len().min(MAX_COLORS);
-        let l_lo = out[..n]
-            .iter()
-            .map(|c| c.lo[0])
-            .fold(f32::INFINITY, f32::min);
-        let l_hi = out[..n]
-            .iter()
-            .map(|c| c.hi[0])
-            .fold(f32::NEG_INFINITY, f32::max);
-        // Y = f⁻¹((L + 16) / 116), padded for the f table's 2·10⁻⁵ and f32 sums.
-        let y_of = |l: f32| lab_f_inverse((f64::from(l) + 16.0) / 116.0) as f32;
+        let region_sides = linear_sides(&Shape::Triangular(region)).unwrap_or([0.0, 1.0, 0.0, 1.0]);
         Self {
             colors: out,
             n,
-            y_lo: y_of(l_lo - 0.05) - 1e-5,
-            y_hi: y_of(l_hi + 0.05) + 1e-5,
-            region,
+            all_linear: out[..n].iter().all(|c| c.linear.is_some()),
+            region: region_sides,
             alpha,
+            lab: LabKernel::best(),
         }
     }
 }
 
+/// `a < b ? a : b` — what `minps` computes; Lab values are never NaN, so `f32::min`'s NaN care
+/// (three instructions a lane instead of one) buys nothing here.
+#[inline(always)]
+fn lesser(a: f32, b: f32) -> f32 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn greater(a: f32, b: f32) -> f32 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// One block of up to [`BLOCK`] pixels on one row, as the classifier sees them.
+struct Block {
+    /// Packed RGB of the block's pixels.
+    rgb: [u8; 3 * BLOCK],
+    /// L, a and b of the block's pixels, one plane each.
+    planar: [[f32; BLOCK]; 3],
+    /// Each pixel's column, relative to the block's first pixel.
+    dx: [f32; BLOCK],
+    /// `μ_R(C_p)` where it reaches α, else 0 (also 0 past the block's pixels).
+    weight: [f32; BLOCK],
+    /// Index of the colour with the largest `C_p`.
+    winner: [u8; BLOCK],
+    /// Best `C_p` so far.
+    best: [f32; BLOCK],
+}
+
+impl Block {
+    fn new() -> Self {
+        Self {
+            rgb: [0; 3 * BLOCK],
+            planar: [[0.0; BLOCK]; 3],
+            dx: [0.0; BLOCK],
+            weight: [0.0; BLOCK],
+            winner: [0; BLOCK],
+            best: [0.0; BLOCK],
+        }
+    }
+
+    /// Converts the `px.len() / 3` pixels of `px` into the planes.
+    #[inline(always)]
+    fn convert(&mut self, kernel: LabKernel, px: &[u8]) {
+        let n = px.len() / 3;
+        let [l, a, b] = &mut self.planar;
+        // Whole pixels and planes of exactly `n`: the kernel's checks always pass.
+        let _ = kernel.srgb_to_lab_planar(px, &mut l[..n], &mut a[..n], &mut b[..n]);
+    }
+
+    /// Converts, classifies and adds the first `n` packed pixels (block at column `bx` of row
+    /// `y` of a frame `width` pixels wide), marking the cut ones in `mask` and `grid`.
+    ///
+    /// Out of line, so the packing loop around it stays small; the block work inside is
+    /// compiled for the widest unit present ([`crate::lab::simd::Widest`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn finish(
+        &mut self,
+        p: &Prepared,
+        n: usize,
+        bx: u32,
+        y: u32,
+        width: usize,
+        m: &mut Moments,
+        mask: Option<&mut [u8]>,
+        grid: Option<&mut Grid>,
+    ) {
+        let packed = self.rgb;
+        self.convert(p.lab, &packed[..3 * n]);
+        let job = ProcessJob {
+            block: self,
+            p,
+            n,
+            bx,
+            y,
+            m,
+        };
+        crate::lab::simd::run_widest(p.lab.instruction_set(), job);
+        if mask.is_none() && grid.is_none() {
+            return;
+        }
+        let (mut mask, mut grid) = (mask, grid);
+        for (&wi, &dx) in self.weight[..n].iter().zip(&self.dx[..n]) {
+            if wi <= 0.0 {
+                continue;
+            }
+            let x = bx + dx as u32;
+            if let Some(mk) = mask.as_deref_mut() {
+                if let Some(v) = mk.get_mut(y as usize * width + x as usize) {
+                    *v = 255;
+                }
+            }
+            if let Some(g) = grid.as_deref_mut() {
+                let gi = (y / GRID_CELL) as usize * g.cols + (x / GRID_CELL) as usize;
+                if let Some(c) = g.counts.get_mut(gi) {
+                    *c += 1;
+                }
+            }
+        }
+    }
+
+    /// Classifies the first `n` pixels (their Lab in the planes) and adds those in the cut to
+    /// `m`, the block starting at column `x0` of row `y`. Leaves `weight` set for the first `n`.
+    ///
+    /// Everything here is `inline(always)` so that it is compiled into [`scan`]'s body for the
+    /// widest instruction set (see [`crate::lab::simd::Widest`]).
+    #[inline(always)]
+    fn process(&mut self, p: &Prepared, n: usize, x0: u32, y: u32, m: &mut Moments) {
+        let len = n.next_multiple_of(LANES).min(BLOCK);
+        match (p.n, p.colors[0].linear) {
+            (1, Some(sides)) => self.single_linear(p, sides, n, len, x0, y, m),
+            _ => {
+                if p.all_linear {
+                    self.classify_linear(p, len);
+                } else {
+                    self.classify_general(p, len);
+                }
+                self.weigh(p, n, len);
+                self.accumulate(p, len, x0, y, m);
+            }
+        }
+    }
+
+    /// The common case: one colour with straight sides, as element-wise passes over the block
+    /// (each a plain loop the compiler vectorises) and lane sums.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn single_linear(
+        &mut self,
+        p: &Prepared,
+        sides: [[f32; 4]; 3],
+        n: usize,
+        len: usize,
+        x0: u32,
+        y: u32,
+        m: &mut Moments,
+    ) {
+        let best = &mut self.best[..len];
+        best.fill(1.0);
+        for (ch, [su, ou, sd, od]) in sides.into_iter().enumerate() {
+            for (t, &x) in best.iter_mut().zip(&self.planar[ch][..len]) {
+                *t = lesser(lesser(*t, su * x + ou), sd * x + od);
+            }
+        }
+        self.weigh(p, n, len);
+        let Some(count) = self.moment_sums(len, x0, y, m) else {
+            return;
+        };
+        let pc = &mut m.per_color[0];
+        pc[0] += f64::from(count);
+        for k in 0..3 {
+            let mut masked = [0f32; BLOCK];
+            for ((o, &w), &v) in masked[..len]
+                .iter_mut()
+                .zip(&self.weight[..len])
+                .zip(&self.planar[k][..len])
+            {
+                *o = if w > 0.0 { v } else { 0.0 };
+            }
+            pc[k + 1] += lane_total(&masked[..len]);
+        }
+    }
+
+    /// The position sums of the first `len` weighed entries, added to `m` (block at column `x0`
+    /// of row `y`); the block's pixel count, or `None` when it has none.
+    #[inline(always)]
+    fn moment_sums(&self, len: usize, x0: u32, y: u32, m: &mut Moments) -> Option<u32> {
+        let (w, dx) = (&self.weight[..len], &self.dx[..len]);
+        let mut hits = [0f32; BLOCK];
+        for (h, &wi) in hits[..len].iter_mut().zip(w) {
+            *h = if wi > 0.0 { 1.0 } else { 0.0 };
+        }
+        let count = lane_total(&hits[..len]) as u32;
+        if count == 0 {
+            return None;
+        }
+        let mut wx = [0f32; BLOCK];
+        let mut wxx = [0f32; BLOCK];
+        let mut lo = [f32::INFINITY; BLOCK];
+        let mut hi = [f32::NEG_INFINITY; BLOCK];
+        for i in 0..len {
+            wx[i] = w[i] * dx[i];
+            wxx[i] = wx[i] * dx[i];
+            lo[i] = if w[i] > 0.0 { dx[i] } else { f32::INFINITY };
+            hi[i] = if w[i] > 0.0 { dx[i] } else { f32::NEG_INFINITY };
+        }
+        let sw = lane_total(w);
+        let swx = lane_total(&wx[..len]);
+        let swxx = lane_total(&wxx[..len]);
+        let lo = lo[..len].iter().copied().fold(f32::INFINITY, lesser);
+        let hi = hi[..len].iter().copied().fold(f32::NEG_INFINITY, greater);
+        // Back from block-relative columns to pixel centres: x = X + dx with X = x0 + ½.
+        let cx = f64::from(x0) + 0.5;
+        let cy = f64::from(y) + 0.5;
+        m.count += count;
+        m.sum_w += sw;
+        m.sum_wx += swx + cx * sw;
+        m.sum_wxx += swxx + 2.0 * cx * swx + cx * cx * sw;
+        m.sum_wy += cy * sw;
+        m.sum_wyy += cy * cy * sw;
+        m.min_x = m.min_x.min(x0 + lo as u32);
+        m.max_x = m.max_x.max(x0 + hi as u32);
+        m.min_y = m.min_y.min(y);
+        m.max_y = m.max_y.max(y);
+        Some(count)
+    }
+
+    /// `best` and `winner` over several colours with straight sides, colour by colour so the
+    /// inner loops run over pixels.
+    #[inline(always)]
+    fn classify_linear(&mut self, p: &Prepared, len: usize) {
+        let best = &mut self.best[..len];
+        let winner = &mut self.winner[..len];
+        best.fill(0.0);
+        winner.fill(0);
+        for (k, c) in p.colors[..p.n].iter().enumerate() {
+            let sides = c.linear.unwrap_or([[0.0, 1.0, 0.0, 1.0]; 3]);
+            let mut t = [1f32; BLOCK];
+            let t = &mut t[..len];
+            for (ch, [su, ou, sd, od]) in sides.into_iter().enumerate() {
+                for (ti, &x) in t.iter_mut().zip(&self.planar[ch][..len]) {
+                    *ti = lesser(lesser(*ti, su * x + ou), sd * x + od);
+                }
+            }
+            for ((bi, wi), &ti) in best.iter_mut().zip(winner.iter_mut()).zip(t.iter()) {
+                let better = ti > *bi;
+                *bi = if better { ti } else { *bi };
+                *wi = if better { k as u8 } else { *wi };
+            }
+        }
+    }
+
+    /// `best` and `winner` through the shapes' own membership functions (Gaussian channels).
+    #[inline(always)]
+    fn classify_general(&mut self, p: &Prepared, len: usize) {
+        for i in 0..len {
+            let lab = [self.planar[0][i], self.planar[1][i], self.planar[2][i]];
+            let (mut best, mut winner) = (0f32, 0u8);
+            for (k, c) in p.colors[..p.n].iter().enumerate() {
+                let inside = (0..3).all(|j| lab[j] >= c.lo[j] && lab[j] <= c.hi[j]);
+                let cp = if inside { c.truth_general(lab) } else { 0.0 };
+                if cp > best {
+                    best = cp;
+                    winner = k as u8;
+                }
+            }
+            self.best[i] = best;
+            self.winner[i] = winner;
+        }
+    }
+
+    /// `weight` from `best`: `μ_R(C_p)` where it reaches α, else 0, and 0 past `n`.
+    #[inline(always)]
+    fn weigh(&mut self, p: &Prepared, n: usize, len: usize) {
+        let [su, ou, sd, od] = p.region;
+        for (wi, &bi) in self.weight[..len].iter_mut().zip(&self.best[..len]) {
+            let mu = lesser(lesser(1.0, su * bi + ou), sd * bi + od);
+            *wi = if bi > 0.0 && mu >= p.alpha { mu } else { 0.0 };
+        }
+        self.weight[n..len].fill(0.0);
+    }
+
+    /// Adds the first `len` weighed entries to `m`, with the per-colour sums.
+    #[inline(always)]
+    fn accumulate(&self, p: &Prepared, len: usize, x0: u32, y: u32, m: &mut Moments) {
+        if self.moment_sums(len, x0, y, m).is_none() {
+            return;
+        }
+        for k in 0..p.n {
+            let mut on = [0f32; BLOCK];
+            for ((o, &w), &c) in on[..len]
+                .iter_mut()
+                .zip(&self.weight[..len])
+                .zip(&self.winner[..len])
+            {
+                *o = if w > 0.0 && usize::from(c) == k {
+                    1.0
+                } else {
+                    0.0
+                };
+            }
+            let pc = &mut m.per_color[k];
+            pc[0] += lane_total(&on[..len]);
+            for ch in 0..3 {
+                let mut masked = [0f32; BLOCK];
+                for ((o, &f), &v) in masked[..len]
+                    .iter_mut()
+                    .zip(&on[..len])
+                    .zip(&self.planar[ch][..len])
+                {
+                    *o = f * v;
+                }
+                pc[ch + 1] += lane_total(&masked[..len]);
+            }
+        }
+    }
+}
+
+/// [`Block::process`]'s arguments, so that it can be compiled per instruction set.
+struct ProcessJob<'a> {
+    block: &'a mut Block,
+    p: &'a Prepared,
+    n: usize,
+    bx: u32,
+    y: u32,
+    m: &'a mut Moments,
+}
+
+impl crate::lab::simd::Widest for ProcessJob<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn run(self) {
+        self.block.process(self.p, self.n, self.bx, self.y, self.m);
+    }
+}
+
+/// The f64 total of `a` (a multiple of [`LANES`] long), summed in [`LANES`] f32 lanes first: a
+/// fixed order, so every instruction set gives the same result.
+#[inline(always)]
+fn lane_total(a: &[f32]) -> f64 {
+    let mut lanes = [0f32; LANES];
+    for c in a.chunks_exact(LANES) {
+        for j in 0..LANES {
+            lanes[j] += c[j];
+        }
+    }
+    lanes.iter().map(|&v| f64::from(v)).sum()
+}
+
 /// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
 ///
-/// The flags are kept for the fine 32³ cells (8 levels a channel) as a 4-KB bit set, which stays
-/// in L1 beside the frame being streamed: on frame 0 of the generated sequence they let 3.3 k
-/// pixels through to the Lab path where the 16³ cells let 45 k. They are built
+/// The flags are kept for the fine 32³ cells (8 levels a channel), one byte each: on frame 0 of
+/// the generated sequence they let 3.3 k pixels through to the Lab path where the 16³ cells let
+/// 45 k. A byte per cell (32 KB), not a bit (4 KB): a lookup is then one load and no shifts, and
+/// measured 17 % faster on a whole frame, although the table no longer fits L1 beside the
+/// frame on every CPU. They are built
 /// hierarchically — a fine cell lies inside its 16³ parent, so only the children of a parent
 /// that touches a box are tested.
 #[derive(Debug, Clone)]
 pub(crate) struct CellFilter {
-    bits: Box<[u64; FINE_CELLS / 64]>,
+    flags: Box<[u8; FINE_CELLS]>,
     built: [([f32; 3], [f32; 3]); MAX_COLORS],
     n: usize,
 }
@@ -339,7 +635,7 @@ fn fine_cell(r: u8, g: u8, b: u8) -> usize {
 impl CellFilter {
     pub(crate) fn new(p: &Prepared) -> Self {
         let mut f = Self {
-            bits: Box::new([0; FINE_CELLS / 64]),
+            flags: Box::new([0; FINE_CELLS]),
             built: [([0.0; 3], [0.0; 3]); MAX_COLORS],
             n: 0,
         };
@@ -372,7 +668,7 @@ impl CellFilter {
                 .any(|(lo, hi)| (0..3).all(|k| chi[k] >= lo[k] && clo[k] <= hi[k]))
         };
         let t = tables();
-        self.bits.fill(0);
+        self.flags.fill(0);
         for (coarse, bounds) in t.cells.iter().enumerate() {
             if !touches(bounds) {
                 continue;
@@ -383,7 +679,7 @@ impl CellFilter {
                     | ((2 * gi + ((child >> 1) & 1)) << 5)
                     | (2 * bi + (child & 1));
                 if touches(&t.fine[fine]) {
-                    self.bits[fine >> 6] |= 1 << (fine & 63);
+                    self.flags[fine] = 1;
                 }
             }
         }
@@ -393,13 +689,13 @@ impl CellFilter {
     #[inline(always)]
     fn may_pass(&self, r: u8, g: u8, b: u8) -> bool {
         let cell = fine_cell(r, g, b);
-        (self.bits[cell >> 6] >> (cell & 63)) & 1 != 0
+        self.flags[cell] != 0
     }
 
     /// Fraction of fine RGB cells flagged (for diagnostics).
     #[cfg(test)]
     pub(crate) fn flagged_fraction(&self) -> f32 {
-        self.bits.iter().map(|w| w.count_ones()).sum::<u32>() as f32 / FINE_CELLS as f32
+        self.flags.iter().map(|&w| u32::from(w)).sum::<u32>() as f32 / FINE_CELLS as f32
     }
 }
 
@@ -535,7 +831,6 @@ pub(crate) fn scan(
     mut mask: Option<&mut [u8]>,
     mut grid: Option<&mut Grid>,
 ) {
-    let t = tables();
     let w = width as usize;
     let (x0, x1) = (window.x as usize, window.right() as usize);
     if let Some(m) = mask.as_deref_mut() {
@@ -545,7 +840,7 @@ pub(crate) fn scan(
             }
         }
     }
-    let colors = &p.colors[..p.n];
+    let mut block = Block::new();
     // A local copy, written back at the end: through `&mut` every `+=` could be a load and a
     // store on the chain of the next one.
     let mut m = *moments;
@@ -554,71 +849,47 @@ pub(crate) fn scan(
         let Some(row) = rgb.get(start..start + (x1 - x0) * 3) else {
             break;
         };
-        for (i, px) in row.chunks_exact(3).enumerate() {
-            let (r, g, b) = (px[0], px[1], px[2]);
-            if !cells.may_pass(r, g, b) {
-                continue;
+        // Pack the pixels whose cell may pass, across the row, into blocks of [`BLOCK`]. A
+        // branch per pixel: on most rows of a frame almost every pixel fails, which the
+        // predictor learns, and the failing pixels then cost nothing but the lookup. (Measured
+        // slower, in the tracking window too: branch-free packing, and cell tests of 64 pixels
+        // into a bit mask whose set bits are then visited.)
+        let (mut n, mut bx) = (0usize, 0u32);
+        for (i, c) in row.chunks_exact(3).enumerate() {
+            if cells.may_pass(c[0], c[1], c[2]) {
+                let x = (x0 + i) as u32;
+                if n == 0 {
+                    bx = x;
+                }
+                block.rgb[3 * n..3 * n + 3].copy_from_slice(c);
+                block.dx[n] = (x - bx) as f32;
+                n += 1;
+                if n == BLOCK {
+                    block.finish(
+                        p,
+                        n,
+                        bx,
+                        y,
+                        w,
+                        &mut m,
+                        mask.as_deref_mut(),
+                        grid.as_deref_mut(),
+                    );
+                    n = 0;
+                }
             }
-            let (tr, tg, tb) = (
-                &t.xyz[0][r as usize],
-                &t.xyz[1][g as usize],
-                &t.xyz[2][b as usize],
+        }
+        if n > 0 {
+            block.finish(
+                p,
+                n,
+                bx,
+                y,
+                w,
+                &mut m,
+                mask.as_deref_mut(),
+                grid.as_deref_mut(),
             );
-            let yy = tr[1] + tg[1] + tb[1];
-            if yy < p.y_lo || yy > p.y_hi {
-                continue;
-            }
-            let fy = f_table(&t.f, yy);
-            let fx = f_table(&t.f, tr[0] + tg[0] + tb[0]);
-            let fz = f_table(&t.f, tr[2] + tg[2] + tb[2]);
-            let lab = [116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)];
-            let mut best = 0f32;
-            let mut best_k = 0usize;
-            for (k, c) in colors.iter().enumerate() {
-                if (0..3).all(|j| lab[j] >= c.lo[j] && lab[j] <= c.hi[j]) {
-                    let cp = c.truth(lab);
-                    if cp > best {
-                        best = cp;
-                        best_k = k;
-                    }
-                }
-            }
-            if best <= 0.0 {
-                continue;
-            }
-            let mu = p.region.membership(best);
-            if mu < p.alpha {
-                continue;
-            }
-            let x = x0 as u32 + i as u32;
-            let (fx, fy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
-            let wgt = f64::from(mu);
-            m.count += 1;
-            m.sum_w += wgt;
-            m.sum_wx += wgt * fx;
-            m.sum_wy += wgt * fy;
-            m.sum_wxx += wgt * fx * fx;
-            m.sum_wyy += wgt * fy * fy;
-            m.min_x = m.min_x.min(x);
-            m.max_x = m.max_x.max(x);
-            m.min_y = m.min_y.min(y);
-            m.max_y = m.max_y.max(y);
-            let pc = &mut m.per_color[best_k];
-            pc[0] += 1.0;
-            pc[1] += f64::from(lab[0]);
-            pc[2] += f64::from(lab[1]);
-            pc[3] += f64::from(lab[2]);
-            if let Some(mk) = mask.as_deref_mut() {
-                if let Some(v) = mk.get_mut(y as usize * w + x as usize) {
-                    *v = 255;
-                }
-            }
-            if let Some(g) = grid.as_deref_mut() {
-                let gi = (y / GRID_CELL) as usize * g.cols + (x / GRID_CELL) as usize;
-                if let Some(c) = g.counts.get_mut(gi) {
-                    *c += 1;
-                }
-            }
         }
     }
     *moments = m;
@@ -657,7 +928,7 @@ mod tests {
                     let cell = (usize::from(r >> 4) << 8)
                         | (usize::from(g >> 4) << 4)
                         | usize::from(b >> 4);
-                    let lab = lab_fast(t, r, g, b);
+                    let lab = srgb_pixel_to_lab_fused([r, g, b]);
                     let (flo, fhi) = t.fine[fine_cell(r, g, b)];
                     for (lo, hi) in [t.cells[cell], (flo, fhi)] {
                         for k in 0..3 {
@@ -694,5 +965,107 @@ mod tests {
         assert!(expected > 100);
         let p = Prepared::new(&model, 0.3);
         assert!(CellFilter::new(&p).flagged_fraction() < 0.2);
+    }
+
+    /// Runs [`scan`] over the whole of `img` but a thin border, with a mask and a grid.
+    fn cut_with(
+        img: &image::RgbImage,
+        model: &FuzzyColorModel,
+        alpha: f32,
+    ) -> (Vec<u8>, Moments, Grid) {
+        let (w, h) = img.dimensions();
+        let p = Prepared::new(model, alpha);
+        let cells = CellFilter::new(&p);
+        let mut m = Moments::default();
+        let mut mask = vec![7u8; (w * h) as usize];
+        let mut grid = Grid::for_frame(w, h);
+        let window = crate::Rect::new(3, 2, w - 5, h - 4);
+        scan(
+            img.as_raw(),
+            w,
+            window,
+            &p,
+            &cells,
+            &mut m,
+            Some(&mut mask),
+            Some(&mut grid),
+        );
+        (mask, m, grid)
+    }
+
+    #[test]
+    fn block_moments_match_per_pixel_sums() {
+        // The lane sums relative to each block against plain f64 sums over every pixel, with
+        // the weights computed one pixel at a time through the model's public functions.
+        let scene = crate::BallScene::new(crate::BallSceneConfig::default()).unwrap();
+        let (frame, t) = scene.render(5);
+        let roi = t.roi(frame.width(), frame.height());
+        let one = FuzzyColorModel::fit(&frame, Selection::Roi(roi), &ModelOptions::default());
+        // And a many-coloured model (the ball's shading and its surround): the per-colour path.
+        let wide = crate::Rect::new(roi.x.saturating_sub(20), roi.y.saturating_sub(20), 100, 100);
+        let many =
+            FuzzyColorModel::fit_multicolor(&frame, Selection::Roi(wide), &ModelOptions::default())
+                .unwrap();
+        assert!(many.colors().len() > 1);
+        for model in [one.unwrap(), many] {
+            check_block_moments(&frame, &model);
+        }
+    }
+
+    fn check_block_moments(frame: &image::RgbImage, model: &FuzzyColorModel) {
+        let alpha = 0.3;
+        let (mask, m, grid) = cut_with(frame, model, alpha);
+        assert_eq!(grid.counts.iter().sum::<u32>(), m.count);
+        let (mut n, mut sw, mut sx, mut sy, mut sxx) = (0u32, 0f64, 0f64, 0f64, 0f64);
+        for (x, y, px) in frame.enumerate_pixels() {
+            let inside_window = x >= 3 && y >= 2 && x < frame.width() - 2 && y < frame.height() - 2;
+            if !inside_window {
+                assert_eq!(
+                    mask[(y * frame.width() + x) as usize],
+                    7,
+                    "outside the window"
+                );
+                continue;
+            }
+            let mu = model.region_membership(srgb_pixel_to_lab_fused(px.0));
+            let cut = inside_window && mu >= alpha && mu > 0.0;
+            assert_eq!(
+                mask[(y * frame.width() + x) as usize] == 255,
+                cut,
+                "{x},{y}"
+            );
+            if cut {
+                let (fx, fy, w) = (f64::from(x) + 0.5, f64::from(y) + 0.5, f64::from(mu));
+                n += 1;
+                sw += w;
+                sx += w * fx;
+                sy += w * fy;
+                sxx += w * fx * fx;
+            }
+        }
+        assert!(n > 1000, "{n}");
+        assert_eq!(n, m.count);
+        let b = m.blob().unwrap();
+        let (cx, cy) = (sx / sw, sy / sw);
+        assert!(
+            (f64::from(b.center_x) - cx).abs() < 1e-3,
+            "{} {cx}",
+            b.center_x
+        );
+        assert!(
+            (f64::from(b.center_y) - cy).abs() < 1e-3,
+            "{} {cy}",
+            b.center_y
+        );
+        let sigma_x = (sxx / sw - cx * cx).sqrt();
+        assert!(
+            (f64::from(b.sigma_x) - sigma_x).abs() < 1e-3,
+            "{} {sigma_x}",
+            b.sigma_x
+        );
+        assert!((f64::from(b.confidence) - sw / f64::from(n)).abs() < 1e-5);
+        // Every cut pixel is won by exactly one colour.
+        let won: f64 = m.per_color.iter().map(|pc| pc[0]).sum();
+        assert_eq!(won as u32, n);
     }
 }

@@ -403,13 +403,25 @@ impl FuzzyColorModel {
         self.region.membership(self.truth(lab))
     }
 
-    /// `C_p` (eq. 5) for every pixel of `image`, computed with the reference Lab conversion.
+    /// `C_p` (eq. 5) for every pixel of `image`, with Lab from [`crate::srgb_to_lab_slice`] (the
+    /// widest SIMD path, the conversion [`Self::alpha_cut`] and the tracker use) and the
+    /// membership functions evaluated as written.
     pub fn membership(&self, image: &RgbImage) -> ImageBuffer<Luma<f32>, Vec<f32>> {
         let (w, h) = image.dimensions();
-        let data: Vec<f32> = image
-            .pixels()
-            .map(|p| self.truth(srgb_pixel_to_lab(p.0)))
-            .collect();
+        let mut data = vec![0f32; w as usize * h as usize];
+        // Row by row: one row of Lab at a time stays in cache, and no frame-sized buffer is made.
+        let mut lab = vec![0f32; 3 * w as usize];
+        for (row, out) in image
+            .as_raw()
+            .chunks_exact(3 * w as usize)
+            .zip(data.chunks_exact_mut(w as usize))
+        {
+            // Equal lengths, whole pixels: the conversion's checks always pass.
+            let _ = crate::srgb_to_lab_slice(row, &mut lab);
+            for (o, px) in out.iter_mut().zip(lab.chunks_exact(3)) {
+                *o = self.truth([px[0], px[1], px[2]]);
+            }
+        }
         // `data` has exactly w*h values, so `from_raw` cannot fail.
         ImageBuffer::from_raw(w, h, data).unwrap_or_else(|| ImageBuffer::new(w, h))
     }
@@ -417,9 +429,10 @@ impl FuzzyColorModel {
     /// The α-cut of the region set over the whole image: pixels with `μ_R(C_p) ≥ alpha`,
     /// `alpha` in (0, 1].
     ///
-    /// This runs the fused kernel the tracker uses (per-channel tables for Lab, the cut tested
-    /// as a box in Lab first); its Lab agrees with [`srgb_pixel_to_lab`] to ~0.01, so a pixel
-    /// within that of the cut's border can fall on the other side than in [`Self::membership`].
+    /// This runs the fused kernel the tracker uses (RGB cells that cannot reach the cut skipped
+    /// first, then the same Lab as [`Self::membership`]); its memberships are computed as
+    /// straight lines `slope·x + offset` rather than by division, so a pixel within float
+    /// rounding of the cut's border can fall on the other side than `membership` puts it.
     pub fn alpha_cut(&self, image: &RgbImage, alpha: f32) -> Result<Region, Error> {
         check_alpha(alpha)?;
         let (w, h) = image.dimensions();

@@ -34,7 +34,7 @@ use std::mem::MaybeUninit;
 use std::sync::OnceLock;
 
 #[allow(unsafe_code)]
-mod simd;
+pub(crate) mod simd;
 
 /// An image of f32 CIELab pixels: channel 0 is L in [0, 100], channels 1 and 2 are a and b.
 pub type LabImage = ImageBuffer<Rgb<f32>, Vec<f32>>;
@@ -257,6 +257,14 @@ fn srgb_to_lab_portable(rgb: &[u8], lab: &mut [MaybeUninit<f32>]) {
     }
 }
 
+fn srgb_to_lab_planar_portable(rgb: &[u8], out: [&mut [f32]; 3]) {
+    let t = tables();
+    let [l, a, b] = out;
+    for (((p, l), a), b) in rgb.chunks_exact(3).zip(l).zip(a).zip(b) {
+        [*l, *a, *b] = convert_pixel_portable(t, p[0], p[1], p[2]);
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Choosing and naming the path.
 
@@ -370,6 +378,54 @@ impl LabKernel {
     pub fn srgb_to_lab_slice_parallel(self, rgb: &[u8], lab: &mut [f32]) -> Result<(), Error> {
         check_lengths(rgb.len(), lab.len())?;
         self.run_parallel(rgb, simd::as_uninit(lab));
+        Ok(())
+    }
+
+    /// Converts interleaved sRGB bytes into planar Lab: `l[i]`, `a[i]`, `b[i]` for pixel `i`,
+    /// the same numbers [`LabKernel::srgb_to_lab_slice`] gives. Planar output suits code that
+    /// works on one channel at a time (the fused classifier does).
+    ///
+    /// `rgb.len()` must be a multiple of 3 and each output must hold `rgb.len() / 3` floats;
+    /// otherwise [`Error::BufferSize`] and nothing is written.
+    ///
+    /// ```
+    /// use fuzzy_color::LabKernel;
+    /// let rgb = [255u8, 0, 0, 0, 0, 255];
+    /// let (mut l, mut a, mut b) = ([0f32; 2], [0f32; 2], [0f32; 2]);
+    /// LabKernel::best().srgb_to_lab_planar(&rgb, &mut l, &mut a, &mut b)?;
+    /// assert!((l[0] - 53.24).abs() < 0.01 && b[1] < -100.0);
+    /// # Ok::<(), fuzzy_color::Error>(())
+    /// ```
+    pub fn srgb_to_lab_planar(
+        self,
+        rgb: &[u8],
+        l: &mut [f32],
+        a: &mut [f32],
+        b: &mut [f32],
+    ) -> Result<(), Error> {
+        check_lengths(rgb.len(), rgb.len())?;
+        let n = rgb.len() / 3;
+        for (what, got) in [
+            ("L plane", l.len()),
+            ("a plane", a.len()),
+            ("b plane", b.len()),
+        ] {
+            if got != n {
+                return Err(Error::BufferSize {
+                    what,
+                    expected: n,
+                    got,
+                });
+            }
+        }
+        let out = [l, a, b];
+        match self.isa {
+            #[cfg(target_arch = "x86_64")]
+            InstructionSet::Avx512 => simd::srgb_to_lab_planar_avx512(tables(), rgb, out),
+            #[cfg(target_arch = "x86_64")]
+            InstructionSet::Avx2 => simd::srgb_to_lab_planar_avx2(tables(), rgb, out),
+            _ => srgb_to_lab_planar_portable(rgb, out),
+        }
         Ok(())
     }
 

@@ -3,6 +3,9 @@
 //! into memory that is not initialised yet (so a new Lab buffer is not zeroed only to be
 //! overwritten: on a VGA frame zeroing costs a third of the conversion).
 //!
+//! It also holds [`run_widest`], which runs other modules' plain-Rust loops (the fused
+//! classifier's) compiled for the widest unit present.
+//!
 //! `unsafe` is used for four things only: calling a `#[target_feature]` function after checking
 //! the CPU at run time, loading and storing through a pointer into a slice, gathering from the
 //! 256-entry decoding table, and declaring a fully written buffer initialised. Everything else —
@@ -60,16 +63,92 @@ pub(super) fn new_lab_buffer(kernel: LabKernel, rgb: &[u8], parallel: bool) -> V
 }
 
 #[cfg(target_arch = "x86_64")]
-pub(super) use x86::{avx2_available, avx512_available, srgb_to_lab_avx2, srgb_to_lab_avx512};
+pub(super) use x86::{
+    avx2_available, avx512_available, srgb_to_lab_avx2, srgb_to_lab_avx512,
+    srgb_to_lab_planar_avx2, srgb_to_lab_planar_avx512,
+};
+
+/// Work whose code is compiled once per instruction set: [`run_widest`] calls [`Widest::run`]
+/// from inside a function compiled for AVX-512 or AVX2, so whatever `run` inlines is
+/// auto-vectorised for that unit. Implementations mark `run` and everything it calls
+/// `#[inline(always)]` (code that is not inlined keeps the baseline instruction set).
+///
+/// The code stays plain Rust, and Rust never fuses a multiply and an add on its own, so every
+/// path performs the same IEEE operations in the same order: the results are identical, only
+/// the vector width differs.
+pub(crate) trait Widest {
+    type Output;
+    fn run(self) -> Self::Output;
+}
+
+/// Runs `work` compiled for `isa` if this CPU has it, else for the baseline.
+#[inline]
+pub(crate) fn run_widest<W: Widest>(isa: super::InstructionSet, work: W) -> W::Output {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        super::InstructionSet::Avx512 if avx512_available() => {
+            // SAFETY: `x86::widest_avx512` needs AVX-512 F + BW (and what they imply), detected
+            // just above.
+            unsafe { x86::widest_avx512(work) }
+        }
+        #[cfg(target_arch = "x86_64")]
+        super::InstructionSet::Avx2 if avx2_available() => {
+            // SAFETY: `x86::widest_avx2` needs AVX2 and FMA, detected just above.
+            unsafe { x86::widest_avx2(work) }
+        }
+        _ => work.run(),
+    }
+}
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::{
-        srgb_to_lab_portable, Tables, CORRECTION, EPSILON_F32, OFFSET_F32, SLOPE_F32,
+        srgb_to_lab_planar_portable, srgb_to_lab_portable, Tables, CORRECTION, EPSILON_F32,
+        OFFSET_F32, SLOPE_F32,
     };
     use super::as_uninit_array;
     use std::arch::x86_64::*;
     use std::mem::MaybeUninit;
+
+    /// The planar AVX-512 path; the portable one if the CPU lacks AVX-512 F + BW.
+    pub(in crate::lab) fn srgb_to_lab_planar_avx512(
+        tables: &Tables,
+        rgb: &[u8],
+        out: [&mut [f32]; 3],
+    ) {
+        if avx512_available() {
+            // SAFETY: `avx512::convert_planar` needs AVX-512F and AVX-512BW, detected just above.
+            unsafe { avx512::convert_planar(tables, rgb, out) }
+        } else {
+            srgb_to_lab_planar_portable(rgb, out)
+        }
+    }
+
+    /// The planar AVX2 path; the portable one if the CPU lacks AVX2 + FMA.
+    pub(in crate::lab) fn srgb_to_lab_planar_avx2(
+        tables: &Tables,
+        rgb: &[u8],
+        out: [&mut [f32]; 3],
+    ) {
+        if avx2_available() {
+            // SAFETY: `avx2::convert_planar` needs AVX2 and FMA, detected just above.
+            unsafe { avx2::convert_planar(tables, rgb, out) }
+        } else {
+            srgb_to_lab_planar_portable(rgb, out)
+        }
+    }
+
+    /// [`super::Widest::run`] compiled for AVX-512 F + BW.
+    #[target_feature(enable = "avx512f,avx512bw,avx2,fma")]
+    pub(super) unsafe fn widest_avx512<W: super::Widest>(work: W) -> W::Output {
+        work.run()
+    }
+
+    /// [`super::Widest::run`] compiled for AVX2 + FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn widest_avx2<W: super::Widest>(work: W) -> W::Output {
+        work.run()
+    }
 
     /// Whether the AVX-512 path can run here.
     pub(in crate::lab) fn avx512_available() -> bool {
@@ -243,9 +322,10 @@ mod x86 {
             _mm512_mask_blend_ps(above, linear, cbrt)
         }
 
+        /// L, a, b of the 16 pixels of `src`, one vector each.
         #[inline]
         #[target_feature(enable = "avx512f,avx512bw")]
-        fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 48], dst: &mut [MaybeUninit<f32>; 48]) {
+        fn vectors(c: &Consts, linear: &[f32; 256], src: &[u8; 48]) -> [__m512; 3] {
             // SAFETY: the mask selects dwords 0..12, i.e. exactly the 48 bytes of `src`.
             let raw = unsafe { _mm512_maskz_loadu_epi32(0x0fff, src.as_ptr().cast()) };
             let lanes = _mm512_permutexvar_epi32(c.spread, raw);
@@ -278,6 +358,13 @@ mod x86 {
             );
             let a = _mm512_mul_ps(_mm512_sub_ps(fx, fy), c.k500);
             let bb = _mm512_mul_ps(_mm512_sub_ps(fy, fz), c.k200);
+            [lum, a, bb]
+        }
+
+        #[inline]
+        #[target_feature(enable = "avx512f,avx512bw")]
+        fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 48], dst: &mut [MaybeUninit<f32>; 48]) {
+            let [lum, a, bb] = vectors(c, linear, src);
             for o in 0..3 {
                 let v = _mm512_permutex2var_ps(lum, c.first[o], a);
                 let v = _mm512_permutex2var_ps(v, c.second[o], bb);
@@ -303,6 +390,36 @@ mod x86 {
                 step(&c, &tables.linear, &s, as_uninit_array(&mut d));
                 for (o, v) in dst_tail.iter_mut().zip(d) {
                     o.write(v);
+                }
+            }
+        }
+
+        /// Converts `rgb` into planar `out` (each of `out` holds `rgb.len() / 3` floats, checked by
+        /// the caller); callable once the CPU is known to support AVX-512F and AVX-512BW.
+        #[target_feature(enable = "avx512f,avx512bw")]
+        pub(super) fn convert_planar(tables: &Tables, rgb: &[u8], out: [&mut [f32]; 3]) {
+            let c = Consts::new(tables);
+            let (src, src_tail) = rgb.as_chunks::<48>();
+            let [l, a, b] = out;
+            let (l, l_tail) = l.as_chunks_mut::<16>();
+            let (a, a_tail) = a.as_chunks_mut::<16>();
+            let (b, b_tail) = b.as_chunks_mut::<16>();
+            for (i, s) in src.iter().enumerate() {
+                let v = vectors(&c, &tables.linear, s);
+                for (k, d) in [&mut l[i], &mut a[i], &mut b[i]].into_iter().enumerate() {
+                    // SAFETY: writes exactly the 16 floats of `d`.
+                    unsafe { _mm512_storeu_ps(d.as_mut_ptr(), v[k]) };
+                }
+            }
+            if !src_tail.is_empty() {
+                let mut s = [0u8; 48];
+                s[..src_tail.len()].copy_from_slice(src_tail);
+                let v = vectors(&c, &tables.linear, &s);
+                for (k, d) in [l_tail, a_tail, b_tail].into_iter().enumerate() {
+                    let mut full = [0f32; 16];
+                    // SAFETY: writes exactly the 16 floats of `full`.
+                    unsafe { _mm512_storeu_ps(full.as_mut_ptr(), v[k]) };
+                    d.copy_from_slice(&full[..d.len()]);
                 }
             }
         }
@@ -403,9 +520,10 @@ mod x86 {
             _mm256_blendv_ps(linear, cbrt, above)
         }
 
+        /// L, a, b of the 8 pixels of `src`, one vector each.
         #[inline]
         #[target_feature(enable = "avx2,fma")]
-        fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 24], dst: &mut [MaybeUninit<f32>; 24]) {
+        fn vectors(c: &Consts, linear: &[f32; 256], src: &[u8; 24]) -> [__m256; 3] {
             // SAFETY: the mask selects dwords 0..6, i.e. exactly the 24 bytes of `src`; masked-off
             // lanes are not accessed.
             let raw = unsafe { _mm256_maskload_epi32(src.as_ptr().cast(), c.load_mask) };
@@ -439,6 +557,13 @@ mod x86 {
             );
             let a = _mm256_mul_ps(_mm256_sub_ps(fx, fy), c.k500);
             let bb = _mm256_mul_ps(_mm256_sub_ps(fy, fz), c.k200);
+            [lum, a, bb]
+        }
+
+        #[inline]
+        #[target_feature(enable = "avx2,fma")]
+        fn step(c: &Consts, linear: &[f32; 256], src: &[u8; 24], dst: &mut [MaybeUninit<f32>; 24]) {
+            let [lum, a, bb] = vectors(c, linear, src);
             // Position p of output vector o is component (8o + p) % 3 of pixel (8o + p) / 3.
             let parts = |o: usize| {
                 (
@@ -479,6 +604,36 @@ mod x86 {
                 step(&c, &tables.linear, &s, as_uninit_array(&mut d));
                 for (o, v) in dst_tail.iter_mut().zip(d) {
                     o.write(v);
+                }
+            }
+        }
+
+        /// Converts `rgb` into planar `out` (each of `out` holds `rgb.len() / 3` floats, checked by
+        /// the caller); callable once the CPU is known to support AVX2 and FMA.
+        #[target_feature(enable = "avx2,fma")]
+        pub(super) fn convert_planar(tables: &Tables, rgb: &[u8], out: [&mut [f32]; 3]) {
+            let c = Consts::new(tables);
+            let (src, src_tail) = rgb.as_chunks::<24>();
+            let [l, a, b] = out;
+            let (l, l_tail) = l.as_chunks_mut::<8>();
+            let (a, a_tail) = a.as_chunks_mut::<8>();
+            let (b, b_tail) = b.as_chunks_mut::<8>();
+            for (i, s) in src.iter().enumerate() {
+                let v = vectors(&c, &tables.linear, s);
+                for (k, d) in [&mut l[i], &mut a[i], &mut b[i]].into_iter().enumerate() {
+                    // SAFETY: writes exactly the 8 floats of `d`.
+                    unsafe { _mm256_storeu_ps(d.as_mut_ptr(), v[k]) };
+                }
+            }
+            if !src_tail.is_empty() {
+                let mut s = [0u8; 24];
+                s[..src_tail.len()].copy_from_slice(src_tail);
+                let v = vectors(&c, &tables.linear, &s);
+                for (k, d) in [l_tail, a_tail, b_tail].into_iter().enumerate() {
+                    let mut full = [0f32; 8];
+                    // SAFETY: writes exactly the 8 floats of `full`.
+                    unsafe { _mm256_storeu_ps(full.as_mut_ptr(), v[k]) };
+                    d.copy_from_slice(&full[..d.len()]);
                 }
             }
         }

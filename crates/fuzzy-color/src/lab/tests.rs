@@ -298,3 +298,39 @@ fn instruction_sets_are_consistent() {
         assert_eq!(best, InstructionSet::Avx512);
     }
 }
+
+#[test]
+fn planar_output_equals_interleaved_on_every_path() {
+    // Every 7th colour of a sweep, at lengths that exercise whole steps and padded tails.
+    let rgb: Vec<u8> = (0..3 * 4099u32).map(|i| (i * 37 % 251) as u8).collect();
+    for kernel in LabKernel::available() {
+        for n in [0usize, 1, 5, 8, 15, 16, 17, 64, 4099] {
+            let rgb = &rgb[..3 * n];
+            let mut lab = vec![0f32; 3 * n];
+            kernel.srgb_to_lab_slice(rgb, &mut lab).unwrap();
+            let (mut l, mut a, mut b) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+            kernel
+                .srgb_to_lab_planar(rgb, &mut l, &mut a, &mut b)
+                .unwrap();
+            for i in 0..n {
+                assert_eq!(
+                    [l[i], a[i], b[i]],
+                    [lab[3 * i], lab[3 * i + 1], lab[3 * i + 2]],
+                    "{:?} pixel {i} of {n}",
+                    kernel.instruction_set()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn planar_output_checks_every_length() {
+    let k = LabKernel::best();
+    let (mut l, mut a, mut b) = ([0f32; 2], [0f32; 2], [0f32; 1]);
+    let err = k.srgb_to_lab_planar(&[1, 2, 3, 4, 5, 6], &mut l, &mut a, &mut b);
+    assert!(err.unwrap_err().to_string().contains("b plane"));
+    let err = k.srgb_to_lab_planar(&[1, 2, 3, 4], &mut l, &mut a, &mut b);
+    assert!(err.is_err());
+    assert_eq!(l, [0.0; 2], "nothing written on error");
+}
