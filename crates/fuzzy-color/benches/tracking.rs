@@ -3,7 +3,9 @@
 //! - `fuzzy-color/alpha_cut/640x480`: the whole frame classified (fused Lab + membership + α-cut)
 //!   and the region's centroid, pixel count and box measured — what a re-acquisition costs.
 //! - `fuzzy-color/track_cycle/60px`: one `ColorTracker::update` in its search window around the
-//!   60-px ball (prediction, classification, blob, adaptation).
+//!   60-px ball (prediction, classification, blob, adaptation): `update` on the 100 frames in
+//!   turn (each fresh from memory, as a camera's would be), `update_same_frame` on one frame
+//!   again and again (its window stays in cache: the compute alone).
 //! - `fuzzy-color/membership/640x480`: `C_p` of every pixel with the reference Lab conversion (the
 //!   unfused path, for comparison).
 //!
@@ -26,6 +28,7 @@ use std::hint::black_box;
 
 struct Setup {
     first: RgbImage,
+    roi: fuzzy_color::Rect,
     frames: Vec<RgbImage>,
     model: FuzzyColorModel,
     tracker: ColorTracker,
@@ -50,6 +53,7 @@ fn setup() -> Setup {
     .expect("the ROI is inside the frame");
     Setup {
         first,
+        roi,
         frames,
         model,
         tracker,
@@ -61,6 +65,7 @@ fn setup() -> Setup {
 fn cut_and_cycle<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
     let Setup {
         first,
+        roi,
         frames,
         model,
         mut tracker,
@@ -81,6 +86,18 @@ fn cut_and_cycle<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
             next = (next + 1) % frames.len();
             black_box(t)
         })
+    });
+    // The same cycle on one frame over and over: its window stays in cache, so this is the
+    // compute alone; the difference to `update` is the cost of reading a fresh frame.
+    let mut warm = ColorTracker::from_selection(
+        &first,
+        Selection::Roi(roi),
+        &ModelOptions::default(),
+        TrackerConfig::default(),
+    )
+    .expect("the ROI is inside the frame");
+    g.bench_function("update_same_frame", |b| {
+        b.iter(|| black_box(warm.update(&first).expect("same-size frames")))
     });
     g.finish();
 }

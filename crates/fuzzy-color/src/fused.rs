@@ -14,13 +14,13 @@
 //!    cell costs one table load. (On frame 0 of the generated sequence 3.3 k of 307 k pixels pass.)
 //!    The flags are built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only
 //!    when adaptation has moved a box out of what they were built for.
-//! 3. **Everything after the filter runs in 64-pixel blocks, branch-free.** A row's passing
-//!    pixels are packed into blocks; Lab comes from the crate's SIMD conversion, written as
+//! 3. **Everything after the filter runs in 64-pixel blocks, branch-free.** The passing pixels
+//!    are packed into blocks, which run on across rows; Lab comes from the crate's SIMD conversion, written as
 //!    planes ([`crate::lab::LabKernel::srgb_to_lab_planar`] on [`crate::lab::LabKernel::best`]:
 //!    the same numbers [`crate::lab::srgb_to_lab_slice`] gives, within 1e-3 of the reference);
 //!    memberships of triangles and trapezoids are `min(1, up side, down side)` of straight lines
-//!    (no division, no branch); the moments are summed in 16 f32 lanes per block relative to the
-//!    block's first column, then added to f64 totals.
+//!    (no division, no branch); the moments are summed in 16 f32 lanes per block, as offsets from
+//!    the window's first column and the block's first row, then added to f64 totals.
 //! 4. **The block loops are compiled for the widest unit present** ([`crate::lab::simd::Widest`]):
 //!    plain Rust, auto-vectorised for AVX2 (or AVX-512) when the CPU has it, with results
 //!    identical to the baseline build because the operations and their order are the same.
@@ -42,6 +42,8 @@ pub(crate) const CELL_MARGIN: f32 = 3.0;
 pub(crate) const GRID_CELL: u32 = 16;
 /// Number of fine RGB cells (8 levels a channel).
 const FINE_CELLS: usize = 32 * 32 * 32;
+/// How many rows ahead of the current one the scan asks for the frame's bytes.
+const PREFETCH_ROWS: usize = 3;
 /// Pixels per block of the classifier.
 const BLOCK: usize = 64;
 /// Lanes of the blocks' partial sums (a multiple of every SIMD width the compiler may choose).
@@ -298,8 +300,10 @@ struct Block {
     rgb: [u8; 3 * BLOCK],
     /// L, a and b of the block's pixels, one plane each.
     planar: [[f32; BLOCK]; 3],
-    /// Each pixel's column, relative to the block's first pixel.
+    /// Each pixel's column, relative to the window's first column.
     dx: [f32; BLOCK],
+    /// Each pixel's row, relative to the block's first row.
+    dy: [f32; BLOCK],
     /// `μ_R(C_p)` where it reaches α, else 0 (also 0 past the block's pixels).
     weight: [f32; BLOCK],
     /// Index of the colour with the largest `C_p`.
@@ -314,6 +318,7 @@ impl Block {
             rgb: [0; 3 * BLOCK],
             planar: [[0.0; BLOCK]; 3],
             dx: [0.0; BLOCK],
+            dy: [0.0; BLOCK],
             weight: [0.0; BLOCK],
             winner: [0; BLOCK],
             best: [0.0; BLOCK],
@@ -329,8 +334,8 @@ impl Block {
         let _ = kernel.srgb_to_lab_planar(px, &mut l[..n], &mut a[..n], &mut b[..n]);
     }
 
-    /// Converts, classifies and adds the first `n` packed pixels (block at column `bx` of row
-    /// `y` of a frame `width` pixels wide), marking the cut ones in `mask` and `grid`.
+    /// Converts, classifies and adds the first `n` packed pixels (offsets from column `bx` and
+    /// row `by` of a frame `width` pixels wide), marking the cut ones in `mask` and `grid`.
     ///
     /// Out of line, so the packing loop around it stays small; the block work inside is
     /// compiled for the widest unit present ([`crate::lab::simd::Widest`]).
@@ -341,7 +346,7 @@ impl Block {
         p: &Prepared,
         n: usize,
         bx: u32,
-        y: u32,
+        by: u32,
         width: usize,
         m: &mut Moments,
         mask: Option<&mut [u8]>,
@@ -354,7 +359,7 @@ impl Block {
             p,
             n,
             bx,
-            y,
+            y: by,
             m,
         };
         crate::lab::simd::run_widest(p.lab.instruction_set(), job);
@@ -362,11 +367,12 @@ impl Block {
             return;
         }
         let (mut mask, mut grid) = (mask, grid);
-        for (&wi, &dx) in self.weight[..n].iter().zip(&self.dx[..n]) {
+        let offsets = self.dx[..n].iter().zip(&self.dy[..n]);
+        for (&wi, (&dx, &dy)) in self.weight[..n].iter().zip(offsets) {
             if wi <= 0.0 {
                 continue;
             }
-            let x = bx + dx as u32;
+            let (x, y) = (bx + dx as u32, by + dy as u32);
             if let Some(mk) = mask.as_deref_mut() {
                 if let Some(v) = mk.get_mut(y as usize * width + x as usize) {
                     *v = 255;
@@ -443,11 +449,11 @@ impl Block {
         }
     }
 
-    /// The position sums of the first `len` weighed entries, added to `m` (block at column `x0`
-    /// of row `y`); the block's pixel count, or `None` when it has none.
+    /// The position sums of the first `len` weighed entries, added to `m` (offsets relative to
+    /// column `x0` and row `y0`); the block's pixel count, or `None` when it has none.
     #[inline(always)]
-    fn moment_sums(&self, len: usize, x0: u32, y: u32, m: &mut Moments) -> Option<u32> {
-        let (w, dx) = (&self.weight[..len], &self.dx[..len]);
+    fn moment_sums(&self, len: usize, x0: u32, y0: u32, m: &mut Moments) -> Option<u32> {
+        let (w, dx, dy) = (&self.weight[..len], &self.dx[..len], &self.dy[..len]);
         let mut hits = [0f32; BLOCK];
         for (h, &wi) in hits[..len].iter_mut().zip(w) {
             *h = if wi > 0.0 { 1.0 } else { 0.0 };
@@ -458,32 +464,39 @@ impl Block {
         }
         let mut wx = [0f32; BLOCK];
         let mut wxx = [0f32; BLOCK];
-        let mut lo = [f32::INFINITY; BLOCK];
-        let mut hi = [f32::NEG_INFINITY; BLOCK];
+        let mut wy = [0f32; BLOCK];
+        let mut wyy = [0f32; BLOCK];
+        let mut lo = [[f32::INFINITY; BLOCK]; 2];
+        let mut hi = [[f32::NEG_INFINITY; BLOCK]; 2];
         for i in 0..len {
             wx[i] = w[i] * dx[i];
             wxx[i] = wx[i] * dx[i];
-            lo[i] = if w[i] > 0.0 { dx[i] } else { f32::INFINITY };
-            hi[i] = if w[i] > 0.0 { dx[i] } else { f32::NEG_INFINITY };
+            wy[i] = w[i] * dy[i];
+            wyy[i] = wy[i] * dy[i];
+            let hit = w[i] > 0.0;
+            lo[0][i] = if hit { dx[i] } else { f32::INFINITY };
+            hi[0][i] = if hit { dx[i] } else { f32::NEG_INFINITY };
+            lo[1][i] = if hit { dy[i] } else { f32::INFINITY };
+            hi[1][i] = if hit { dy[i] } else { f32::NEG_INFINITY };
         }
         let sw = lane_total(w);
-        let swx = lane_total(&wx[..len]);
-        let swxx = lane_total(&wxx[..len]);
-        let lo = lo[..len].iter().copied().fold(f32::INFINITY, lesser);
-        let hi = hi[..len].iter().copied().fold(f32::NEG_INFINITY, greater);
-        // Back from block-relative columns to pixel centres: x = X + dx with X = x0 + ½.
+        let (swx, swxx) = (lane_total(&wx[..len]), lane_total(&wxx[..len]));
+        let (swy, swyy) = (lane_total(&wy[..len]), lane_total(&wyy[..len]));
+        let lo = lo.map(|v| v[..len].iter().copied().fold(f32::INFINITY, lesser));
+        let hi = hi.map(|v| v[..len].iter().copied().fold(f32::NEG_INFINITY, greater));
+        // Back from offsets to pixel centres: x = X + dx with X = x0 + ½, likewise y.
         let cx = f64::from(x0) + 0.5;
-        let cy = f64::from(y) + 0.5;
+        let cy = f64::from(y0) + 0.5;
         m.count += count;
         m.sum_w += sw;
         m.sum_wx += swx + cx * sw;
         m.sum_wxx += swxx + 2.0 * cx * swx + cx * cx * sw;
-        m.sum_wy += cy * sw;
-        m.sum_wyy += cy * cy * sw;
-        m.min_x = m.min_x.min(x0 + lo as u32);
-        m.max_x = m.max_x.max(x0 + hi as u32);
-        m.min_y = m.min_y.min(y);
-        m.max_y = m.max_y.max(y);
+        m.sum_wy += swy + cy * sw;
+        m.sum_wyy += swyy + 2.0 * cy * swy + cy * cy * sw;
+        m.min_x = m.min_x.min(x0 + lo[0] as u32);
+        m.max_x = m.max_x.max(x0 + hi[0] as u32);
+        m.min_y = m.min_y.min(y0 + lo[1] as u32);
+        m.max_y = m.max_y.max(y0 + hi[1] as u32);
         Some(count)
     }
 
@@ -844,32 +857,44 @@ pub(crate) fn scan(
     // A local copy, written back at the end: through `&mut` every `+=` could be a load and a
     // store on the chain of the next one.
     let mut m = *moments;
+    // Blocks run on across rows, so that a window whose rows each pass a few dozen pixels
+    // still fills them: offsets are from the window's first column and the block's first row.
+    let bx = window.x;
+    let (mut n, mut by) = (0usize, window.y);
     for y in window.y..window.bottom() as u32 {
         let start = (y as usize * w + x0) * 3;
         let Some(row) = rgb.get(start..start + (x1 - x0) * 3) else {
             break;
         };
-        // Pack the pixels whose cell may pass, across the row, into blocks of [`BLOCK`]. A
-        // branch per pixel: on most rows of a frame almost every pixel fails, which the
-        // predictor learns, and the failing pixels then cost nothing but the lookup. (Measured
-        // slower, in the tracking window too: branch-free packing, and cell tests of 64 pixels
-        // into a bit mask whose set bits are then visited.)
-        let (mut n, mut bx) = (0usize, 0u32);
+        // A window narrower than the frame reads short runs a row apart, which the hardware
+        // prefetcher does not follow in time; whole rows it streams well without hints
+        // (measured: the hints cost 7 % on a full frame and save 7 % on a tracking window).
+        let ahead = start + PREFETCH_ROWS * w * 3;
+        if x1 - x0 < w {
+            if let Some(next) = rgb.get(ahead..ahead + (x1 - x0) * 3) {
+                crate::lab::simd::prefetch(next);
+            }
+        }
+        // Pack the pixels whose RGB cell may reach the cut. A branch per pixel: on most rows of
+        // a frame almost every pixel fails, which the predictor learns, and the failing pixels
+        // then cost nothing but the lookup. (Measured slower, in the tracking window too:
+        // branch-free packing, and cell tests of 64 pixels into a bit mask whose set bits are
+        // then visited.)
         for (i, c) in row.chunks_exact(3).enumerate() {
             if cells.may_pass(c[0], c[1], c[2]) {
-                let x = (x0 + i) as u32;
                 if n == 0 {
-                    bx = x;
+                    by = y;
                 }
                 block.rgb[3 * n..3 * n + 3].copy_from_slice(c);
-                block.dx[n] = (x - bx) as f32;
+                block.dx[n] = i as f32;
+                block.dy[n] = (y - by) as f32;
                 n += 1;
                 if n == BLOCK {
                     block.finish(
                         p,
                         n,
                         bx,
-                        y,
+                        by,
                         w,
                         &mut m,
                         mask.as_deref_mut(),
@@ -879,18 +904,9 @@ pub(crate) fn scan(
                 }
             }
         }
-        if n > 0 {
-            block.finish(
-                p,
-                n,
-                bx,
-                y,
-                w,
-                &mut m,
-                mask.as_deref_mut(),
-                grid.as_deref_mut(),
-            );
-        }
+    }
+    if n > 0 {
+        block.finish(p, n, bx, by, w, &mut m, mask, grid);
     }
     *moments = m;
 }

@@ -68,6 +68,26 @@ pub(super) use x86::{
     srgb_to_lab_planar_avx2, srgb_to_lab_planar_avx512,
 };
 
+/// Asks the CPU to start loading `bytes` into cache (one hint per 64-byte line); no effect on
+/// results, a no-op off x86-64. The fused cut calls it for rows ahead of the one it is on: a
+/// tracking window's rows are short runs 1–2 KB apart in a frame fresh from memory, which the
+/// hardware prefetcher does not follow in time.
+#[inline(always)]
+pub(crate) fn prefetch(bytes: &[u8]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in bytes.chunks(64) {
+        // SAFETY: SSE is part of the x86-64 baseline, so the instruction exists; a prefetch
+        // never faults and only reads, and the address lies inside `bytes`.
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                line.as_ptr().cast(),
+            )
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = bytes;
+}
+
 /// Work whose code is compiled once per instruction set: [`run_widest`] calls [`Widest::run`]
 /// from inside a function compiled for AVX-512 or AVX2, so whatever `run` inlines is
 /// auto-vectorised for that unit. Implementations mark `run` and everything it calls
