@@ -5,7 +5,7 @@
 //! - `fuzzy-color/track_cycle/60px`: one `ColorTracker::update` in its search window around the
 //!   60-px ball (prediction, classification, blob, adaptation): `update` on the 100 frames in
 //!   turn (each fresh from memory, as a camera's would be), `update_same_frame` on one frame
-//!   again and again (its window stays in cache: the compute alone).
+//!   again and again (its window in cache, the model converged).
 //! - `fuzzy-color/membership/640x480`: `C_p` of every pixel with the reference Lab conversion (the
 //!   unfused path, for comparison).
 //!
@@ -87,8 +87,9 @@ fn cut_and_cycle<M: Measurement>(c: &mut Criterion<M>, prefix: &str) {
             black_box(t)
         })
     });
-    // The same cycle on one frame over and over: its window stays in cache, so this is the
-    // compute alone; the difference to `update` is the cost of reading a fresh frame.
+    // The same cycle on one frame over and over: its window stays in cache and the model
+    // converges, so the difference to `update` is reading fresh frames plus the adaptation a
+    // changing light causes (cell-flag rebuilds, re-classification).
     let mut warm = ColorTracker::from_selection(
         &first,
         Selection::Roi(roi),
