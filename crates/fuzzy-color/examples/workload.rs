@@ -2,11 +2,12 @@
 //! quick per-update report: the search windows' sizes, the rows converted whole, the time.
 //!
 //! ```text
-//! cargo run --release -p fuzzy-color --example workload -- [updates] [alpha_cuts]
+//! cargo run --release -p fuzzy-color --example workload -- [updates] [alpha_cuts] [same]
 //! ```
 //!
-//! Runs `updates` tracker updates through the generated ball sequence (default 200), then
-//! `alpha_cuts` full-frame α-cuts of frame 0 (default 20), and prints the mean wall time of each.
+//! Runs `updates` tracker updates through the generated ball sequence (default 200; with `same`,
+//! on frame 0 every time), then `alpha_cuts` full-frame α-cuts of frame 0 (default 20), and
+//! prints the mean wall time of each.
 
 use fuzzy_color::{
     BallScene, BallSceneConfig, ColorTracker, FuzzyColorModel, ModelOptions, Selection,
@@ -19,6 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let updates: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(200);
     let cuts: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(20);
+    let same = args.next().is_some_and(|a| a == "same");
     let scene = BallScene::new(BallSceneConfig::default())?;
     let frames: Vec<_> = (0..scene.len()).map(|i| scene.render(i).0).collect();
     let roi = scene.truth(0).roi(640, 480);
@@ -34,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t0 = Instant::now();
     let mut window_pixels = 0u64;
     for i in 0..updates {
-        let t = tracker.update(&frames[i % frames.len()])?;
+        let t = tracker.update(&frames[if same { 0 } else { i % frames.len() }])?;
         window_pixels += u64::from(t.search_window.width) * u64::from(t.search_window.height);
         black_box(t);
     }
@@ -53,6 +55,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         per_update * 1e6,
         window_pixels / updates.max(1) as u64,
         per_cut * 1e3
+    );
+    // The planar Lab conversion alone, on the whole frame and in the 64-pixel calls the fused
+    // cut makes.
+    let kernel = fuzzy_color::LabKernel::best();
+    let rgb = frames[0].as_raw();
+    let n = rgb.len() / 3;
+    let (mut l, mut a, mut b) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
+    let t2 = Instant::now();
+    for _ in 0..20 {
+        kernel.srgb_to_lab_planar(rgb, &mut l, &mut a, &mut b)?;
+    }
+    let whole = t2.elapsed().as_secs_f64() / (20 * n) as f64;
+    let t3 = Instant::now();
+    for _ in 0..20 {
+        for (i, px) in rgb.chunks(3 * 64).enumerate() {
+            let k = px.len() / 3;
+            let r = 64 * i..64 * i + k;
+            kernel.srgb_to_lab_planar(px, &mut l[r.clone()], &mut a[r.clone()], &mut b[r])?;
+        }
+    }
+    let blocks = t3.elapsed().as_secs_f64() / (20 * n) as f64;
+    println!(
+        "planar Lab ({:?}): {:.2} ns/pixel whole frame, {:.2} ns/pixel in 64-pixel calls",
+        kernel.instruction_set(),
+        whole * 1e9,
+        blocks * 1e9
     );
     Ok(())
 }

@@ -13,12 +13,14 @@
 //! `#[target_feature]` functions.
 //!
 //! One SIMD step, for N = 8 or 16 pixels:
-//! 1. load 3N bytes, spread them so each 128-bit lane holds four whole pixels (12 bytes), and
-//!    pick R, G, B out as 32-bit indices with one in-lane byte shuffle each;
-//! 2. gather the decoded (linear) values from the 256-entry table;
-//! 3. nine FMAs for the matrix, three cube roots (seed from a register-resident table with a
+//! 1. the decoded (linear) R, G, B of the N pixels from the 256-entry table, as three vectors.
+//!    AVX-512 loads 3N bytes, spreads them so each 128-bit lane holds four whole pixels (12
+//!    bytes), picks R, G, B out as 32-bit indices with one in-lane byte shuffle each and
+//!    gathers; AVX2 reads the 3N entries with plain loads and inserts (a `vpgatherdd` is
+//!    microcoded on AMD Zen 1 and measured slower there; the values are the same);
+//! 2. nine FMAs for the matrix, three cube roots (seed from a register-resident table with a
 //!    permute, then the correction series), blend in the linear segment below ε;
-//! 4. L, a, b, re-interleaved with permutes and stored.
+//! 3. L, a, b, re-interleaved with permutes and stored (or stored as planes).
 //!
 //! A tail shorter than N pixels is copied to a padded buffer and run through the same step, so
 //! every pixel gets exactly the same instructions wherever it sits.
@@ -463,9 +465,6 @@ mod x86 {
         }
 
         struct Consts {
-            load_mask: __m256i,
-            spread: __m256i,
-            pick: [__m256i; 3],
             matrix: [[__m256; 3]; 3],
             parabola: [__m256; 3],
             epsilon: __m256,
@@ -486,17 +485,8 @@ mod x86 {
         impl Consts {
             #[target_feature(enable = "avx2,fma")]
             fn new(t: &Tables) -> Self {
-                let pick = [0, 1, 2].map(|c| {
-                    let lane = pick_channel(c);
-                    let bytes: [i8; 32] = std::array::from_fn(|i| lane[i % 16]);
-                    // SAFETY: reads exactly the 32 bytes of `bytes`.
-                    unsafe { _mm256_loadu_si256(bytes.as_ptr().cast()) }
-                });
                 let s = |v: f32| _mm256_set1_ps(v);
                 Consts {
-                    load_mask: load_epi32(&[-1, -1, -1, -1, -1, -1, 0, 0]),
-                    spread: load_epi32(&[0, 1, 2, 0, 3, 4, 5, 0]),
-                    pick,
                     matrix: t.matrix.map(|row| row.map(s)),
                     parabola: t.parabola.map(|row| load_ps(&row)),
                     epsilon: s(EPSILON_F32),
@@ -544,22 +534,15 @@ mod x86 {
         #[inline]
         #[target_feature(enable = "avx2,fma")]
         fn vectors(c: &Consts, linear: &[f32; 256], src: &[u8; 24]) -> [__m256; 3] {
-            // SAFETY: the mask selects dwords 0..6, i.e. exactly the 24 bytes of `src`; masked-off
-            // lanes are not accessed.
-            let raw = unsafe { _mm256_maskload_epi32(src.as_ptr().cast(), c.load_mask) };
-            let lanes = _mm256_permutevar8x32_epi32(raw, c.spread);
-            let r = _mm256_shuffle_epi8(lanes, c.pick[0]);
-            let g = _mm256_shuffle_epi8(lanes, c.pick[1]);
-            let b = _mm256_shuffle_epi8(lanes, c.pick[2]);
-            // SAFETY: each index is one byte zero-extended to 32 bits, so in 0..256: inside
-            // `linear`.
-            let (lr, lg, lb) = unsafe {
-                (
-                    _mm256_i32gather_ps::<4>(linear.as_ptr(), r),
-                    _mm256_i32gather_ps::<4>(linear.as_ptr(), g),
-                    _mm256_i32gather_ps::<4>(linear.as_ptr(), b),
-                )
+            // The decoded channels from the table by plain loads, not `vpgatherdd`: on AMD Zen 1
+            // a gather of eight is microcoded and costs more than the eight loads and inserts
+            // (measured: BENCHMARKS.md, fuzzy colour tracking). The values, hence the results,
+            // are the same either way.
+            let channel = |k: usize| {
+                let v = |p: usize| linear[usize::from(src[3 * p + k])];
+                _mm256_setr_ps(v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7))
             };
+            let (lr, lg, lb) = (channel(0), channel(1), channel(2));
             let m = &c.matrix;
             let xyz = |i: usize| {
                 _mm256_fmadd_ps(
