@@ -17,7 +17,8 @@
 //!    AVX-512 loads 3N bytes, spreads them so each 128-bit lane holds four whole pixels (12
 //!    bytes), picks R, G, B out as 32-bit indices with one in-lane byte shuffle each and
 //!    gathers; AVX2 reads the 3N entries with plain loads and inserts (a `vpgatherdd` is
-//!    microcoded on AMD Zen 1 and measured slower there; the values are the same);
+//!    microcoded on AMD Zen 1 and measured slower there; the values are the same; not measured
+//!    on an Intel CPU without AVX-512, where a gather is cheaper);
 //! 2. nine FMAs for the matrix, three cube roots (seed from a register-resident table with a
 //!    permute, then the correction series), blend in the linear segment below ε;
 //! 3. L, a, b, re-interleaved with permutes and stored (or stored as planes).
