@@ -140,13 +140,10 @@ fn tables() -> &'static Tables {
 }
 
 /// The Lab conversion the tracker and [`FuzzyColorModel::alpha_cut`] see, for one pixel: the
-/// widest SIMD path of [`crate::lab`] (so it equals [`crate::lab::srgb_to_lab_slice`] on this
-/// CPU, and lies within 1e-3 of [`srgb_pixel_to_lab_f64`]). Exposed for tests and benches.
+/// widest SIMD path of [`crate::lab`], i.e. the same as [`crate::lab::srgb_pixel_to_lab`] (kept
+/// under this name for code that called it when the fused path had its own tables).
 pub fn srgb_pixel_to_lab_fused(rgb: [u8; 3]) -> [f32; 3] {
-    let mut lab = [0f32; 3];
-    // Lengths 3 and 3 always pass the kernel's check.
-    let _ = LabKernel::best().srgb_to_lab_slice(&rgb, &mut lab);
-    lab
+    crate::lab::srgb_pixel_to_lab(rgb)
 }
 
 /// The interval of `x` where `shape`'s membership is at least `level` (> 0), widened by a hair

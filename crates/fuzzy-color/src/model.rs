@@ -25,7 +25,7 @@
 //!   as one colour.
 
 use crate::fused::{self, Moments, Prepared};
-use crate::{srgb_pixel_to_lab, Error, Rect};
+use crate::{Error, Rect};
 use fuzzy::fit::{FitOptions, Histogram, ShapeKind};
 use fuzzy::membership::{Gaussian, Membership, Shape, Trapezoidal, Triangular};
 use image::{GrayImage, ImageBuffer, Luma, RgbImage};
@@ -191,10 +191,13 @@ pub enum Selection<'a> {
     Mask(&'a GrayImage),
 }
 
-/// The Lab values of the selected pixels, in row-major order.
+/// The Lab values of the selected pixels, in row-major order, from [`crate::srgb_to_lab_slice`]:
+/// the conversion [`FuzzyColorModel::membership`], [`FuzzyColorModel::alpha_cut`] and the
+/// tracker use, so that a pixel of exactly a fitted colour gets exactly its peak membership.
 pub fn selected_lab(image: &RgbImage, selection: Selection<'_>) -> Result<Vec<[f32; 3]>, Error> {
     let (w, h) = image.dimensions();
-    let mut out = Vec::new();
+    // The selected pixels' bytes first, then one conversion call for all of them.
+    let mut out: Vec<u8> = Vec::new();
     match selection {
         Selection::Roi(roi) => {
             roi.check_inside(w, h)?;
@@ -208,7 +211,7 @@ pub fn selected_lab(image: &RgbImage, selection: Selection<'_>) -> Result<Vec<[f
                     let dx = (x as f32 + 0.5 - cx) / rx;
                     let dy = (y as f32 + 0.5 - cy) / ry;
                     if dx * dx + dy * dy <= 1.0 {
-                        out.push(srgb_pixel_to_lab(image.get_pixel(x, y).0));
+                        out.extend_from_slice(&image.get_pixel(x, y).0);
                     }
                 }
             }
@@ -224,7 +227,7 @@ pub fn selected_lab(image: &RgbImage, selection: Selection<'_>) -> Result<Vec<[f
             }
             for (p, m) in image.pixels().zip(mask.pixels()) {
                 if m.0[0] != 0 {
-                    out.push(srgb_pixel_to_lab(p.0));
+                    out.extend_from_slice(&p.0);
                 }
             }
         }
@@ -237,7 +240,9 @@ pub fn selected_lab(image: &RgbImage, selection: Selection<'_>) -> Result<Vec<[f
             },
         });
     }
-    Ok(out)
+    let mut lab = vec![0f32; out.len()];
+    crate::srgb_to_lab_slice(&out, &mut lab)?;
+    Ok(lab.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
 }
 
 /// The region an α-cut forms: the mask and, when it is not empty, its blob.
@@ -651,6 +656,7 @@ pub fn mean_shift_clusters(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::srgb_pixel_to_lab;
     use image::Rgb;
 
     fn two_colour_image() -> RgbImage {

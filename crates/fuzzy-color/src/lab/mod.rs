@@ -475,10 +475,15 @@ impl LabKernel {
 // ---------------------------------------------------------------------------------------------
 // The public forward API.
 
-/// Converts one sRGB pixel to Lab (the portable path; for many pixels use a slice or image
-/// function, which take the SIMD paths and agree with this to within 1e-3).
+/// Converts one sRGB pixel to Lab with the widest path this CPU has, so that it equals what
+/// [`srgb_to_lab_slice`] and the image functions give for the same pixel (and what the fuzzy
+/// colour models are fitted and evaluated with). For many pixels use those: this pays a whole
+/// SIMD step for one pixel.
 pub fn srgb_pixel_to_lab(rgb: [u8; 3]) -> [f32; 3] {
-    convert_pixel_portable(tables(), rgb[0], rgb[1], rgb[2])
+    let mut lab = [0f32; 3];
+    // Lengths 3 and 3 always pass the kernel's check.
+    let _ = LabKernel::best().srgb_to_lab_slice(&rgb, &mut lab);
+    lab
 }
 
 /// Converts interleaved sRGB bytes (`R G B R G B …`) into interleaved Lab floats.
