@@ -291,7 +291,7 @@ fn greater(a: f32, b: f32) -> f32 {
     }
 }
 
-/// One block of up to [`BLOCK`] pixels on one row, as the classifier sees them.
+/// Up to [`BLOCK`] packed pixels (from one row or several), as the classifier sees them.
 struct Block {
     /// Packed RGB of the block's pixels.
     rgb: [u8; 3 * BLOCK],
@@ -385,10 +385,11 @@ impl Block {
     }
 
     /// Classifies the first `n` pixels (their Lab in the planes) and adds those in the cut to
-    /// `m`, the block starting at column `x0` of row `y`. Leaves `weight` set for the first `n`.
+    /// `m`, their offsets counted from column `x0` and row `y`. Leaves `weight` set for the
+    /// first `n`.
     ///
-    /// Everything here is `inline(always)` so that it is compiled into [`scan`]'s body for the
-    /// widest instruction set (see [`crate::lab::simd::Widest`]).
+    /// Everything here is `inline(always)` so that it is compiled into [`ProcessJob`]'s `run`
+    /// for the widest instruction set (see [`crate::lab::simd::Widest`]).
     #[inline(always)]
     fn process(&mut self, p: &Prepared, n: usize, x0: u32, y: u32, m: &mut Moments) {
         let len = n.next_multiple_of(LANES).min(BLOCK);
