@@ -30,6 +30,7 @@
 //!
 //! Only the blocks' stack arrays are used; nothing here allocates.
 
+use crate::lab::simd::{rgb_box_groups, GROUP};
 use crate::lab::{srgb_pixel_to_lab_f64, LabKernel};
 use crate::model::{Blob, FuzzyColorModel, MAX_COLORS};
 use crate::Rect;
@@ -44,6 +45,8 @@ pub(crate) const GRID_CELL: u32 = 16;
 const FINE_CELLS: usize = 32 * 32 * 32;
 /// How many rows ahead of the current one the scan asks for the frame's bytes.
 const PREFETCH_ROWS: usize = 3;
+/// Pixels of a row handed to the group filter at once (a multiple of [`GROUP`]).
+const PIECE: usize = 256;
 /// Pixels per block of the classifier.
 const BLOCK: usize = 64;
 /// Lanes of the blocks' partial sums (a multiple of every SIMD width the compiler may choose).
@@ -293,14 +296,14 @@ fn greater(a: f32, b: f32) -> f32 {
 
 /// Up to [`BLOCK`] packed pixels (from one row or several), as the classifier sees them.
 struct Block {
-    /// Packed RGB of the block's pixels.
-    rgb: [u8; 3 * BLOCK],
+    /// Packed RGB of the block's pixels (room for one more group: see [`scan`]).
+    rgb: [u8; 3 * (BLOCK + GROUP)],
     /// L, a and b of the block's pixels, one plane each.
     planar: [[f32; BLOCK]; 3],
     /// Each pixel's column, relative to the window's first column.
-    dx: [f32; BLOCK],
+    dx: [f32; BLOCK + GROUP],
     /// Each pixel's row, relative to the block's first row.
-    dy: [f32; BLOCK],
+    dy: [f32; BLOCK + GROUP],
     /// `μ_R(C_p)` where it reaches α, else 0 (also 0 past the block's pixels).
     weight: [f32; BLOCK],
     /// Index of the colour with the largest `C_p`.
@@ -312,10 +315,10 @@ struct Block {
 impl Block {
     fn new() -> Self {
         Self {
-            rgb: [0; 3 * BLOCK],
+            rgb: [0; 3 * (BLOCK + GROUP)],
             planar: [[0.0; BLOCK]; 3],
-            dx: [0.0; BLOCK],
-            dy: [0.0; BLOCK],
+            dx: [0.0; BLOCK + GROUP],
+            dy: [0.0; BLOCK + GROUP],
             weight: [0.0; BLOCK],
             winner: [0; BLOCK],
             best: [0.0; BLOCK],
@@ -480,8 +483,8 @@ impl Block {
         let sw = lane_total(w);
         let (swx, swxx) = (lane_total(&wx[..len]), lane_total(&wxx[..len]));
         let (swy, swyy) = (lane_total(&wy[..len]), lane_total(&wyy[..len]));
-        let lo = lo.map(|v| v[..len].iter().copied().fold(f32::INFINITY, lesser));
-        let hi = hi.map(|v| v[..len].iter().copied().fold(f32::NEG_INFINITY, greater));
+        let lo = [lane_min(&lo[0][..len]), lane_min(&lo[1][..len])];
+        let hi = [lane_max(&hi[0][..len]), lane_max(&hi[1][..len])];
         // Back from offsets to pixel centres: x = X + dx with X = x0 + ½, likewise y.
         let cx = f64::from(x0) + 0.5;
         let cy = f64::from(y0) + 0.5;
@@ -621,6 +624,44 @@ fn lane_total(a: &[f32]) -> f64 {
     lanes.iter().map(|&v| f64::from(v)).sum()
 }
 
+/// The least of `a` (a multiple of [`LANES`] long), folded lane by lane first.
+#[inline(always)]
+fn lane_min(a: &[f32]) -> f32 {
+    let mut lanes = [f32::INFINITY; LANES];
+    for c in a.chunks_exact(LANES) {
+        for j in 0..LANES {
+            lanes[j] = lesser(lanes[j], c[j]);
+        }
+    }
+    lane_fold(&lanes, lesser)
+}
+
+/// The greatest of `a` (a multiple of [`LANES`] long), folded lane by lane first.
+#[inline(always)]
+fn lane_max(a: &[f32]) -> f32 {
+    let mut lanes = [f32::NEG_INFINITY; LANES];
+    for c in a.chunks_exact(LANES) {
+        for j in 0..LANES {
+            lanes[j] = greater(lanes[j], c[j]);
+        }
+    }
+    lane_fold(&lanes, greater)
+}
+
+/// `op` folded over the lanes, pairwise.
+#[inline(always)]
+fn lane_fold(a: &[f32; LANES], op: fn(f32, f32) -> f32) -> f32 {
+    let mut v = *a;
+    let mut width = LANES / 2;
+    while width > 0 {
+        for j in 0..width {
+            v[j] = op(v[j], v[j + width]);
+        }
+        width /= 2;
+    }
+    v[0]
+}
+
 /// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
 ///
 /// The flags are kept for the fine 32³ cells (8 levels a channel), one byte each: on frame 0 of
@@ -633,12 +674,15 @@ fn lane_total(a: &[f32]) -> f64 {
 #[derive(Debug, Clone)]
 pub(crate) struct CellFilter {
     flags: Box<[u8; FINE_CELLS]>,
+    /// The RGB box around every flagged cell, `None` when no cell is flagged.
+    rgb_box: Option<([u8; 3], [u8; 3])>,
     built: [([f32; 3], [f32; 3]); MAX_COLORS],
     n: usize,
 }
 
-/// The fine cell of a pixel.
-#[inline(always)]
+/// The fine cell of a pixel: `(r >> 3) << 10 | (g >> 3) << 5 | b >> 3`, as
+/// [`crate::lab::simd::rgb_box_groups`] computes it sixteen at a time.
+#[cfg(test)]
 fn fine_cell(r: u8, g: u8, b: u8) -> usize {
     (usize::from(r >> 3) << 10) | (usize::from(g >> 3) << 5) | usize::from(b >> 3)
 }
@@ -647,6 +691,7 @@ impl CellFilter {
     pub(crate) fn new(p: &Prepared) -> Self {
         let mut f = Self {
             flags: Box::new([0; FINE_CELLS]),
+            rgb_box: None,
             built: [([0.0; 3], [0.0; 3]); MAX_COLORS],
             n: 0,
         };
@@ -680,6 +725,7 @@ impl CellFilter {
         };
         let t = tables();
         self.flags.fill(0);
+        let (mut lo, mut hi) = ([31usize; 3], [0usize; 3]);
         for (coarse, bounds) in t.cells.iter().enumerate() {
             if !touches(bounds) {
                 continue;
@@ -691,16 +737,24 @@ impl CellFilter {
                     | (2 * bi + (child & 1));
                 if touches(&t.fine[fine]) {
                     self.flags[fine] = 1;
+                    let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(cell[k]);
+                        hi[k] = hi[k].max(cell[k]);
+                    }
                 }
             }
         }
+        // Cell i of a channel holds levels 8i..=8i+7.
+        self.rgb_box = (0..3)
+            .all(|k| lo[k] <= hi[k])
+            .then(|| (lo.map(|v| (8 * v) as u8), hi.map(|v| (8 * v + 7) as u8)));
     }
 
-    /// Whether the pixel's fine cell may touch a box.
+    /// 1 if fine cell `cell` (`(r >> 3) << 10 | (g >> 3) << 5 | b >> 3`) may touch a box, else 0.
     #[inline(always)]
-    fn may_pass(&self, r: u8, g: u8, b: u8) -> bool {
-        let cell = fine_cell(r, g, b);
-        self.flags[cell] != 0
+    fn flag(&self, cell: u16) -> u16 {
+        u16::from(self.flags[usize::from(cell) & (FINE_CELLS - 1)])
     }
 
     /// Fraction of fine RGB cells flagged (for diagnostics).
@@ -851,6 +905,12 @@ pub(crate) fn scan(
             }
         }
     }
+    let Some((lo, hi)) = cells.rgb_box else {
+        return;
+    };
+    let isa = p.lab.instruction_set();
+    let mut masks = [0u16; PIECE / GROUP];
+    let mut cell_ids = [0u16; PIECE];
     let mut block = Block::new();
     // A local copy, written back at the end: through `&mut` every `+=` could be a load and a
     // store on the chain of the next one.
@@ -873,24 +933,65 @@ pub(crate) fn scan(
                 crate::lab::simd::prefetch(next);
             }
         }
-        // Pack the pixels whose RGB cell may reach the cut. A branch per pixel: on most rows of
-        // a frame almost every pixel fails, which the predictor learns, and the failing pixels
-        // then cost nothing but the lookup. (Measured slower, in the tracking window too:
-        // branch-free packing, and cell tests of 64 pixels into a bit mask whose set bits are
-        // then visited.)
-        for (i, c) in row.chunks_exact(3).enumerate() {
-            if cells.may_pass(c[0], c[1], c[2]) {
+        // Pack the pixels whose RGB cell may reach the cut, a group of 16 at a time: the RGB
+        // box test rejects most of a frame's groups outright; in the others every pixel's
+        // cell flag is looked up without a branch, and only the passing pixels are visited.
+        // (Measured: a branch per pixel mispredicts on the scattered pixels of a textured
+        // background near the target's colour; a branch-free append of every pixel is slower
+        // still on AMD Zen 1.)
+        for (piece_index, piece) in row.chunks(3 * PIECE).enumerate() {
+            let groups = (piece.len() / 3).div_ceil(GROUP);
+            rgb_box_groups(
+                isa,
+                piece,
+                lo,
+                hi,
+                &mut masks[..groups],
+                &mut cell_ids[..GROUP * groups],
+            );
+            for (g, (&inside, ids)) in masks[..groups]
+                .iter()
+                .zip(cell_ids.chunks_exact(GROUP))
+                .enumerate()
+            {
+                if inside == 0 {
+                    continue;
+                }
+                let mut pass = 0u16;
+                for (k, &id) in ids.iter().enumerate() {
+                    pass |= cells.flag(id) << k;
+                }
+                pass &= inside;
+                if pass == 0 {
+                    continue;
+                }
                 if n == 0 {
                     by = y;
                 }
-                block.rgb[3 * n..3 * n + 3].copy_from_slice(c);
-                block.dx[n] = i as f32;
-                block.dy[n] = (y - by) as f32;
-                n += 1;
-                if n == BLOCK {
+                let first = piece_index * PIECE + g * GROUP;
+                let dy = (y - by) as f32;
+                let px = &piece[3 * g * GROUP..];
+                if pass == u16::MAX {
+                    block.rgb[3 * n..3 * n + 3 * GROUP].copy_from_slice(&px[..3 * GROUP]);
+                    for k in 0..GROUP {
+                        block.dx[n + k] = (first + k) as f32;
+                        block.dy[n + k] = dy;
+                    }
+                    n += GROUP;
+                } else {
+                    while pass != 0 {
+                        let k = pass.trailing_zeros() as usize;
+                        pass &= pass - 1;
+                        block.rgb[3 * n..3 * n + 3].copy_from_slice(&px[3 * k..3 * k + 3]);
+                        block.dx[n] = (first + k) as f32;
+                        block.dy[n] = dy;
+                        n += 1;
+                    }
+                }
+                if n >= BLOCK {
                     block.finish(
                         p,
-                        n,
+                        BLOCK,
                         bx,
                         by,
                         w,
@@ -898,7 +999,12 @@ pub(crate) fn scan(
                         mask.as_deref_mut(),
                         grid.as_deref_mut(),
                     );
-                    n = 0;
+                    // The pixels past the block, all of this group, start the next one.
+                    n -= BLOCK;
+                    block.rgb.copy_within(3 * BLOCK..3 * (BLOCK + n), 0);
+                    block.dx.copy_within(BLOCK..BLOCK + n, 0);
+                    block.dy[..n].fill(0.0);
+                    by = y;
                 }
             }
         }
@@ -930,6 +1036,47 @@ mod tests {
             }
         }
         assert!(worst.iter().all(|w| *w < 0.015), "{worst:?}");
+    }
+
+    #[test]
+    fn group_filter_paths_agree_with_the_definition() {
+        use crate::lab::simd::rgb_box_groups_portable;
+        use crate::InstructionSet;
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut byte = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 32) as u8
+        };
+        let boxes = [
+            ([0, 0, 0], [255, 255, 255]),
+            ([40, 0, 10], [199, 95, 255]),
+            ([128, 128, 128], [128, 128, 128]),
+            ([0, 200, 0], [7, 255, 63]),
+        ];
+        for pixels in [1usize, 15, 16, 17, 33, 100, 255, 256] {
+            let mut row: Vec<u8> = (0..3 * pixels).map(|_| byte()).collect();
+            // Some pixels exactly on the boxes' edges.
+            row[..3].copy_from_slice(&[40, 95, 10]);
+            let groups = pixels.div_ceil(GROUP);
+            for (lo, hi) in boxes {
+                let mut expected = (vec![0u16; groups], vec![0u16; GROUP * groups]);
+                for (i, c) in row.chunks_exact(3).enumerate() {
+                    let inside = (0..3).all(|k| c[k] >= lo[k] && c[k] <= hi[k]);
+                    expected.0[i / GROUP] |= u16::from(inside) << (i % GROUP);
+                    expected.1[i] = fine_cell(c[0], c[1], c[2]) as u16;
+                }
+                let mut portable = (vec![0u16; groups], vec![0u16; GROUP * groups]);
+                rgb_box_groups_portable(&row, lo, hi, &mut portable.0, &mut portable.1);
+                let mut best = (vec![0u16; groups], vec![0u16; GROUP * groups]);
+                rgb_box_groups(InstructionSet::detect(), &row, lo, hi, &mut best.0, &mut best.1);
+                assert_eq!(portable.0, expected.0, "{pixels} px, box {lo:?}..{hi:?}");
+                assert_eq!(best.0, expected.0, "{pixels} px, box {lo:?}..{hi:?}");
+                assert_eq!(portable.1[..pixels], expected.1[..pixels]);
+                assert_eq!(best.1[..pixels], expected.1[..pixels]);
+            }
+        }
     }
 
     #[test]

@@ -123,6 +123,55 @@ pub(crate) fn run_widest<W: Widest>(isa: super::InstructionSet, work: W) -> W::O
     }
 }
 
+/// Pixels per group of [`rgb_box_groups`].
+pub(crate) const GROUP: usize = 16;
+
+/// The fused cut's first filter, over interleaved RGB `row` (whole pixels) in groups of
+/// [`GROUP`] pixels: bit k of `masks[g]` is set when pixel `16g + k` lies inside the RGB box
+/// `lo..=hi` in all three channels, and `cells[16g + k]` is that pixel's fine RGB cell
+/// `(r >> 3) << 10 | (g >> 3) << 5 | b >> 3` (for every pixel, inside the box or not).
+///
+/// `masks` holds at least `row.len() / 3` divided by [`GROUP`] rounded up, `cells` 16 entries
+/// per mask; a last partial group has its bits past the row's end cleared. With `isa` AVX2 or
+/// AVX-512 (and the CPU having AVX2) sixteen pixels are split into channels with byte shuffles
+/// and tested at once; otherwise pixel by pixel. Both give the same masks and cells.
+pub(crate) fn rgb_box_groups(
+    isa: super::InstructionSet,
+    row: &[u8],
+    lo: [u8; 3],
+    hi: [u8; 3],
+    masks: &mut [u16],
+    cells: &mut [u16],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if isa != super::InstructionSet::Portable && avx2_available() {
+        // SAFETY: `x86::rgb_box_groups_avx2` needs AVX2, detected just above.
+        return unsafe { x86::rgb_box_groups_avx2(row, lo, hi, masks, cells) };
+    }
+    let _ = isa;
+    rgb_box_groups_portable(row, lo, hi, masks, cells)
+}
+
+/// [`rgb_box_groups`] one pixel at a time.
+pub(crate) fn rgb_box_groups_portable(
+    row: &[u8],
+    lo: [u8; 3],
+    hi: [u8; 3],
+    masks: &mut [u16],
+    cells: &mut [u16],
+) {
+    let groups = row.chunks(3 * GROUP).zip(masks.iter_mut());
+    for ((px, mask), cell) in groups.zip(cells.chunks_mut(GROUP)) {
+        *mask = 0;
+        for (k, (c, cell)) in px.chunks_exact(3).zip(cell.iter_mut()).enumerate() {
+            let inside = (0..3).all(|ch| c[ch] >= lo[ch] && c[ch] <= hi[ch]);
+            *mask |= u16::from(inside) << k;
+            *cell =
+                (u16::from(c[0] >> 3) << 10) | (u16::from(c[1] >> 3) << 5) | u16::from(c[2] >> 3);
+        }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::{
@@ -209,6 +258,161 @@ mod x86 {
             unsafe { avx2::convert(tables, rgb, lab) }
         } else {
             srgb_to_lab_portable(rgb, lab)
+        }
+    }
+
+    /// The `pshufb` control that moves channel `c` of pixels 0..16 (48 interleaved bytes) out of
+    /// their 16-byte part `part` into bytes 0..16, zero where a pixel's byte lies in another part.
+    const fn deinterleave(c: usize, part: usize) -> [i8; 16] {
+        let mut ctrl = [-1i8; 16];
+        let mut p = 0;
+        while p < 16 {
+            let byte = 3 * p + c;
+            if byte >= 16 * part && byte < 16 * part + 16 {
+                ctrl[p] = (byte - 16 * part) as i8;
+            }
+            p += 1;
+        }
+        ctrl
+    }
+
+    /// [`super::rgb_box_groups`] for CPUs with AVX2 (128-bit VEX code: on AMD Zen 1 a 256-bit
+    /// shuffle is two, and the groups need no more width).
+    #[target_feature(enable = "avx2")]
+    pub(super) fn rgb_box_groups_avx2(
+        row: &[u8],
+        lo: [u8; 3],
+        hi: [u8; 3],
+        masks: &mut [u16],
+        cells: &mut [u16],
+    ) {
+        /// The nine shuffle controls, built at compile time.
+        static CONTROLS: [[[i8; 16]; 3]; 3] = {
+            let mut t = [[[0i8; 16]; 3]; 3];
+            let mut c = 0;
+            while c < 3 {
+                let mut part = 0;
+                while part < 3 {
+                    t[c][part] = deinterleave(c, part);
+                    part += 1;
+                }
+                c += 1;
+            }
+            t
+        };
+        let load = |b: &[i8; 16]| {
+            // SAFETY: reads the 16 bytes of `b`.
+            unsafe { _mm_loadu_si128(b.as_ptr().cast()) }
+        };
+        let ctrl = [
+            [
+                load(&CONTROLS[0][0]),
+                load(&CONTROLS[0][1]),
+                load(&CONTROLS[0][2]),
+            ],
+            [
+                load(&CONTROLS[1][0]),
+                load(&CONTROLS[1][1]),
+                load(&CONTROLS[1][2]),
+            ],
+            [
+                load(&CONTROLS[2][0]),
+                load(&CONTROLS[2][1]),
+                load(&CONTROLS[2][2]),
+            ],
+        ];
+        let low = [
+            _mm_set1_epi8(lo[0] as i8),
+            _mm_set1_epi8(lo[1] as i8),
+            _mm_set1_epi8(lo[2] as i8),
+        ];
+        let span = |c: usize| _mm_set1_epi8(hi[c].wrapping_sub(lo[c]) as i8);
+        let range = [span(0), span(1), span(2)];
+        let consts = GroupConsts {
+            ctrl,
+            low,
+            range,
+            five_bits: _mm_set1_epi8(0x1f),
+        };
+        let (whole, tail) = row.as_chunks::<48>();
+        let (cell_groups, _) = cells.as_chunks_mut::<16>();
+        let mut groups = masks.iter_mut().zip(cell_groups.iter_mut());
+        for (px, (mask, cell)) in whole.iter().zip(groups.by_ref()) {
+            *mask = box_group(&consts, px, cell);
+        }
+        if !tail.is_empty() {
+            if let Some((mask, cell)) = groups.next() {
+                let mut px = [0u8; 48];
+                px[..tail.len()].copy_from_slice(tail);
+                *mask = box_group(&consts, &px, cell) & ((1u16 << (tail.len() / 3)) - 1);
+            }
+        }
+    }
+
+    struct GroupConsts {
+        ctrl: [[__m128i; 3]; 3],
+        low: [__m128i; 3],
+        range: [__m128i; 3],
+        five_bits: __m128i,
+    }
+
+    /// One group of [`rgb_box_groups_avx2`]: the box mask, and the cells into `cell`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn box_group(c: &GroupConsts, px: &[u8; 48], cell: &mut [u16; 16]) -> u16 {
+        let GroupConsts {
+            ctrl,
+            low,
+            range,
+            five_bits,
+        } = c;
+        let zero = _mm_setzero_si128();
+        {
+            // SAFETY: the three loads read bytes 0..16, 16..32 and 32..48 of `px`, which has 48.
+            let parts = unsafe {
+                let p = px.as_ptr().cast::<__m128i>();
+                [
+                    _mm_loadu_si128(p),
+                    _mm_loadu_si128(p.add(1)),
+                    _mm_loadu_si128(p.add(2)),
+                ]
+            };
+            let channel = |c: usize| {
+                let pick = |part: usize| _mm_shuffle_epi8(parts[part], ctrl[c][part]);
+                _mm_or_si128(_mm_or_si128(pick(0), pick(1)), pick(2))
+            };
+            let rgb = [channel(0), channel(1), channel(2)];
+            // v − lo (wrapping) ≤ hi − lo, unsigned: lo ≤ v ≤ hi in two byte operations.
+            let inside = |c: usize| {
+                let x = _mm_sub_epi8(rgb[c], low[c]);
+                _mm_cmpeq_epi8(_mm_min_epu8(x, range[c]), x)
+            };
+            let all = _mm_and_si128(_mm_and_si128(inside(0), inside(1)), inside(2));
+            // Per byte v >> 3: a 16-bit shift, then clear the bits shifted in from the next byte.
+            let q = rgb.map(|v| _mm_and_si128(_mm_srli_epi16::<3>(v), *five_bits));
+            let index = |r: __m128i, g: __m128i, b: __m128i| {
+                _mm_or_si128(
+                    _mm_or_si128(_mm_slli_epi16::<10>(r), _mm_slli_epi16::<5>(g)),
+                    b,
+                )
+            };
+            let low_half = index(
+                _mm_unpacklo_epi8(q[0], zero),
+                _mm_unpacklo_epi8(q[1], zero),
+                _mm_unpacklo_epi8(q[2], zero),
+            );
+            let high_half = index(
+                _mm_unpackhi_epi8(q[0], zero),
+                _mm_unpackhi_epi8(q[1], zero),
+                _mm_unpackhi_epi8(q[2], zero),
+            );
+            // SAFETY: the two stores write entries 0..8 and 8..16 of `cell`, which has 16.
+            unsafe {
+                let p = cell.as_mut_ptr().cast::<__m128i>();
+                _mm_storeu_si128(p, low_half);
+                _mm_storeu_si128(p.add(1), high_half);
+            }
+            _mm_movemask_epi8(all) as u16
         }
     }
 
