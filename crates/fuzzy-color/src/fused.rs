@@ -38,7 +38,7 @@ use fuzzy::membership::{Membership, Shape};
 use std::sync::OnceLock;
 
 /// Lab units by which the cell flags' boxes exceed the boxes they were built for.
-pub(crate) const CELL_MARGIN: f32 = 3.0;
+pub(crate) const CELL_MARGIN: f32 = 1.0;
 /// Side, in pixels, of the coarse grid of α-cut counts used to re-acquire a lost target.
 pub(crate) const GRID_CELL: u32 = 16;
 /// Number of fine RGB cells (8 levels a channel).
@@ -71,12 +71,25 @@ fn lab_f_inverse(f: f64) -> f64 {
     }
 }
 
-/// The conservative Lab bounds of the RGB cells, built once per process.
+/// The conservative Lab bounds of the RGB cells, built once per process, laid out for the
+/// rebuild of [`CellFilter`]: one array per bound, so a bound of many cells is tested at once.
 struct Tables {
-    /// Bounds `(lo, hi)` of each 16³ cell (see the module docs).
-    cells: Vec<([f32; 3], [f32; 3])>,
-    /// The same for the 32³ cells of 8 levels a channel (index `(r>>3)<<10 | (g>>3)<<5 | b>>3`).
-    fine: Vec<([f32; 3], [f32; 3])>,
+    /// `coarse[k][i]`: bound `k` (lo L, lo a, lo b, hi L, hi a, hi b) of 16³ cell `i` (index
+    /// `(r>>4)<<8 | (g>>4)<<4 | b>>4`).
+    coarse: Box<[[f32; COARSE_CELLS]; 6]>,
+    /// `children[i][k][child]`: bound `k` of the eight 32³ cells inside 16³ cell `i`, child
+    /// `(dr << 2) | (dg << 1) | db` being fine cell [`child_cell`]`(i, child)`.
+    children: Vec<[[f32; 8]; 6]>,
+}
+
+/// Number of coarse RGB cells (16 levels a channel).
+const COARSE_CELLS: usize = 16 * 16 * 16;
+
+/// The fine cell (index `(r>>3)<<10 | (g>>3)<<5 | b>>3`) that is child `child` of coarse cell
+/// `coarse`.
+fn child_cell(coarse: usize, child: usize) -> usize {
+    let (ri, gi, bi) = (coarse >> 8, (coarse >> 4) & 15, coarse & 15);
+    ((2 * ri + (child >> 2)) << 10) | ((2 * gi + ((child >> 1) & 1)) << 5) | (2 * bi + (child & 1))
 }
 
 /// Channel `c` at value `v`'s contribution to (X/Xn, Y/Yn, Z/Zn), from the reference conversion.
@@ -136,9 +149,22 @@ fn tables() -> &'static Tables {
                 *e = contribution(c, v as u8);
             }
         }
-        let cells = (0..4096).map(|i| cell_bounds(&exact, i, 16)).collect();
-        let fine = (0..FINE_CELLS).map(|i| cell_bounds(&exact, i, 8)).collect();
-        Tables { cells, fine }
+        let mut coarse = Box::new([[0f32; COARSE_CELLS]; 6]);
+        let mut children = vec![[[0f32; 8]; 6]; COARSE_CELLS];
+        for (i, kids) in children.iter_mut().enumerate() {
+            let (lo, hi) = cell_bounds(&exact, i, 16);
+            for k in 0..3 {
+                coarse[k][i] = lo[k];
+                coarse[k + 3][i] = hi[k];
+            }
+            let bounds: [_; 8] =
+                std::array::from_fn(|child| cell_bounds(&exact, child_cell(i, child), 8));
+            for k in 0..3 {
+                kids[k] = bounds.map(|(lo, _)| lo[k]);
+                kids[k + 3] = bounds.map(|(_, hi)| hi[k]);
+            }
+        }
+        Tables { coarse, children }
     })
 }
 
@@ -285,15 +311,6 @@ fn lesser(a: f32, b: f32) -> f32 {
     }
 }
 
-#[inline(always)]
-fn greater(a: f32, b: f32) -> f32 {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
 /// Up to [`BLOCK`] packed pixels (from one row or several), as the classifier sees them.
 struct Block {
     /// Packed RGB of the block's pixels (room for one more group: see [`scan`]).
@@ -302,7 +319,7 @@ struct Block {
     planar: [[f32; BLOCK]; 3],
     /// Each pixel's column, relative to the window's first column.
     dx: [f32; BLOCK + GROUP],
-    /// Each pixel's row, relative to the block's first row.
+    /// Each pixel's row, relative to the window's first row.
     dy: [f32; BLOCK + GROUP],
     /// `μ_R(C_p)` where it reaches α, else 0 (also 0 past the block's pixels).
     weight: [f32; BLOCK],
@@ -334,8 +351,9 @@ impl Block {
         let _ = kernel.srgb_to_lab_planar(px, &mut l[..n], &mut a[..n], &mut b[..n]);
     }
 
-    /// Converts, classifies and adds the first `n` packed pixels (offsets from column `bx` and
-    /// row `by` of a frame `width` pixels wide), marking the cut ones in `mask` and `grid`.
+    /// Converts, classifies and adds the first `n` packed pixels (offsets from the window's
+    /// corner `(x0, y0)` in a frame `width` pixels wide) to `sums`, marking the cut ones in
+    /// `mask` and `grid`.
     ///
     /// Out of line, so the packing loop around it stays small; the block work inside is
     /// compiled for the widest unit present ([`crate::lab::simd::Widest`]).
@@ -345,10 +363,10 @@ impl Block {
         &mut self,
         p: &Prepared,
         n: usize,
-        bx: u32,
-        by: u32,
+        x0: u32,
+        y0: u32,
         width: usize,
-        m: &mut Moments,
+        sums: &mut LaneSums,
         mask: Option<&mut [u8]>,
         grid: Option<&mut Grid>,
     ) {
@@ -358,9 +376,7 @@ impl Block {
             block: self,
             p,
             n,
-            bx,
-            y: by,
-            m,
+            sums,
         };
         crate::lab::simd::run_widest(p.lab.instruction_set(), job);
         if mask.is_none() && grid.is_none() {
@@ -372,7 +388,7 @@ impl Block {
             if wi <= 0.0 {
                 continue;
             }
-            let (x, y) = (bx + dx as u32, by + dy as u32);
+            let (x, y) = (x0 + dx as u32, y0 + dy as u32);
             if let Some(mk) = mask.as_deref_mut() {
                 if let Some(v) = mk.get_mut(y as usize * width + x as usize) {
                     *v = 255;
@@ -388,16 +404,27 @@ impl Block {
     }
 
     /// Classifies the first `n` pixels (their Lab in the planes) and adds those in the cut to
-    /// `m`, their offsets counted from column `x0` and row `y`. Leaves `weight` set for the
-    /// first `n`.
+    /// `sums`. Leaves `weight` set for the first `n`.
     ///
     /// Everything here is `inline(always)` so that it is compiled into [`ProcessJob`]'s `run`
     /// for the widest instruction set (see [`crate::lab::simd::Widest`]).
     #[inline(always)]
-    fn process(&mut self, p: &Prepared, n: usize, x0: u32, y: u32, m: &mut Moments) {
+    fn process(&mut self, p: &Prepared, n: usize, sums: &mut LaneSums) {
         let len = n.next_multiple_of(LANES).min(BLOCK);
         match (p.n, p.colors[0].linear) {
-            (1, Some(sides)) => self.single_linear(p, sides, n, len, x0, y, m),
+            (1, Some(sides)) => {
+                let best = &mut self.best[..len];
+                best.fill(1.0);
+                for (ch, [su, ou, sd, od]) in sides.into_iter().enumerate() {
+                    for (t, &x) in best.iter_mut().zip(&self.planar[ch][..len]) {
+                        *t = lesser(lesser(*t, su * x + ou), sd * x + od);
+                    }
+                }
+                self.weigh(p, n, len);
+                if self.position_sums(len, sums) {
+                    self.color_sums(len, None, &mut sums.per_color[0]);
+                }
+            }
             _ => {
                 if p.all_linear {
                     self.classify_linear(p, len);
@@ -405,100 +432,99 @@ impl Block {
                     self.classify_general(p, len);
                 }
                 self.weigh(p, n, len);
-                self.accumulate(p, len, x0, y, m);
+                if self.position_sums(len, sums) {
+                    for (k, pc) in sums.per_color[..p.n].iter_mut().enumerate() {
+                        self.color_sums(len, Some(k as u8), pc);
+                    }
+                }
             }
         }
     }
 
-    /// The common case: one colour with straight sides, as element-wise passes over the block
-    /// (each a plain loop the compiler vectorises) and lane sums.
-    #[allow(clippy::too_many_arguments)]
+    /// Adds the counts, weights, position moments and bounding box of the first `len` weighed
+    /// entries to `sums`, lane by lane; `false` when none of them is in the cut.
+    ///
+    /// Each quantity is summed in [`LANES`] f32 lanes over the block (in block order) and the
+    /// lanes are then added to f64 lanes: no horizontal sum per block. Two passes: the ten
+    /// accumulators of one would not fit AVX2's sixteen registers.
     #[inline(always)]
-    fn single_linear(
-        &mut self,
-        p: &Prepared,
-        sides: [[f32; 4]; 3],
-        n: usize,
-        len: usize,
-        x0: u32,
-        y: u32,
-        m: &mut Moments,
-    ) {
-        let best = &mut self.best[..len];
-        best.fill(1.0);
-        for (ch, [su, ou, sd, od]) in sides.into_iter().enumerate() {
-            for (t, &x) in best.iter_mut().zip(&self.planar[ch][..len]) {
-                *t = lesser(lesser(*t, su * x + ou), sd * x + od);
-            }
-        }
-        self.weigh(p, n, len);
-        let Some(count) = self.moment_sums(len, x0, y, m) else {
-            return;
-        };
-        let pc = &mut m.per_color[0];
-        pc[0] += f64::from(count);
-        for k in 0..3 {
-            let mut masked = [0f32; BLOCK];
-            for ((o, &w), &v) in masked[..len]
-                .iter_mut()
-                .zip(&self.weight[..len])
-                .zip(&self.planar[k][..len])
-            {
-                *o = if w > 0.0 { v } else { 0.0 };
-            }
-            pc[k + 1] += lane_total(&masked[..len]);
-        }
-    }
-
-    /// The position sums of the first `len` weighed entries, added to `m` (offsets relative to
-    /// column `x0` and row `y0`); the block's pixel count, or `None` when it has none.
-    #[inline(always)]
-    fn moment_sums(&self, len: usize, x0: u32, y0: u32, m: &mut Moments) -> Option<u32> {
+    fn position_sums(&self, len: usize, sums: &mut LaneSums) -> bool {
         let (w, dx, dy) = (&self.weight[..len], &self.dx[..len], &self.dy[..len]);
-        let mut hits = [0f32; BLOCK];
-        for (h, &wi) in hits[..len].iter_mut().zip(w) {
-            *h = if wi > 0.0 { 1.0 } else { 0.0 };
+        let mut acc = [[0f32; LANES]; 6];
+        for ((w, dx), dy) in w
+            .chunks_exact(LANES)
+            .zip(dx.chunks_exact(LANES))
+            .zip(dy.chunks_exact(LANES))
+        {
+            for j in 0..LANES {
+                let (wx, wy) = (w[j] * dx[j], w[j] * dy[j]);
+                acc[0][j] += if w[j] > 0.0 { 1.0 } else { 0.0 };
+                acc[1][j] += w[j];
+                acc[2][j] += wx;
+                acc[3][j] += wx * dx[j];
+                acc[4][j] += wy;
+                acc[5][j] += wy * dy[j];
+            }
         }
-        let count = lane_total(&hits[..len]) as u32;
-        if count == 0 {
-            return None;
+        if acc[0].iter().all(|&c| c == 0.0) {
+            return false;
         }
-        let mut wx = [0f32; BLOCK];
-        let mut wxx = [0f32; BLOCK];
-        let mut wy = [0f32; BLOCK];
-        let mut wyy = [0f32; BLOCK];
-        let mut lo = [[f32::INFINITY; BLOCK]; 2];
-        let mut hi = [[f32::NEG_INFINITY; BLOCK]; 2];
-        for i in 0..len {
-            wx[i] = w[i] * dx[i];
-            wxx[i] = wx[i] * dx[i];
-            wy[i] = w[i] * dy[i];
-            wyy[i] = wy[i] * dy[i];
-            let hit = w[i] > 0.0;
-            lo[0][i] = if hit { dx[i] } else { f32::INFINITY };
-            hi[0][i] = if hit { dx[i] } else { f32::NEG_INFINITY };
-            lo[1][i] = if hit { dy[i] } else { f32::INFINITY };
-            hi[1][i] = if hit { dy[i] } else { f32::NEG_INFINITY };
+        for (total, a) in sums.position.iter_mut().zip(&acc) {
+            add_lanes(total, a);
         }
-        let sw = lane_total(w);
-        let (swx, swxx) = (lane_total(&wx[..len]), lane_total(&wxx[..len]));
-        let (swy, swyy) = (lane_total(&wy[..len]), lane_total(&wyy[..len]));
-        let lo = [lane_min(&lo[0][..len]), lane_min(&lo[1][..len])];
-        let hi = [lane_max(&hi[0][..len]), lane_max(&hi[1][..len])];
-        // Back from offsets to pixel centres: x = X + dx with X = x0 + ½, likewise y.
-        let cx = f64::from(x0) + 0.5;
-        let cy = f64::from(y0) + 0.5;
-        m.count += count;
-        m.sum_w += sw;
-        m.sum_wx += swx + cx * sw;
-        m.sum_wxx += swxx + 2.0 * cx * swx + cx * cx * sw;
-        m.sum_wy += swy + cy * sw;
-        m.sum_wyy += swyy + 2.0 * cy * swy + cy * cy * sw;
-        m.min_x = m.min_x.min(x0 + lo[0] as u32);
-        m.max_x = m.max_x.max(x0 + hi[0] as u32);
-        m.min_y = m.min_y.min(y0 + lo[1] as u32);
-        m.max_y = m.max_y.max(y0 + hi[1] as u32);
-        Some(count)
+        let mut lo = [[f32::INFINITY; LANES]; 2];
+        let mut hi = [[f32::NEG_INFINITY; LANES]; 2];
+        for ((w, dx), dy) in w
+            .chunks_exact(LANES)
+            .zip(dx.chunks_exact(LANES))
+            .zip(dy.chunks_exact(LANES))
+        {
+            for j in 0..LANES {
+                let (x, y) = (dx[j], dy[j]);
+                let hit = w[j] > 0.0;
+                // `f32::min`, not `lesser`: LLVM turns `lo = if lo < v { lo } else { v }` on an
+                // array into masked stores (measured: slow on AMD Zen 1), but keeps `minnum`
+                // in registers.
+                lo[0][j] = lo[0][j].min(if hit { x } else { f32::INFINITY });
+                hi[0][j] = hi[0][j].max(if hit { x } else { f32::NEG_INFINITY });
+                lo[1][j] = lo[1][j].min(if hit { y } else { f32::INFINITY });
+                hi[1][j] = hi[1][j].max(if hit { y } else { f32::NEG_INFINITY });
+            }
+        }
+        for k in 0..2 {
+            for j in 0..LANES {
+                sums.lo[k][j] = sums.lo[k][j].min(lo[k][j]);
+                sums.hi[k][j] = sums.hi[k][j].max(hi[k][j]);
+            }
+        }
+        true
+    }
+
+    /// Adds the pixel count and Σ L, Σ a, Σ b of the first `len` cut entries — of those won by
+    /// colour `only`, if given — to one colour's lanes.
+    #[inline(always)]
+    fn color_sums(&self, len: usize, only: Option<u8>, lanes: &mut [[f64; LANES]; 4]) {
+        let mut on = [0f32; BLOCK];
+        for ((o, &w), &c) in on[..len]
+            .iter_mut()
+            .zip(&self.weight[..len])
+            .zip(&self.winner[..len])
+        {
+            let mine = only.is_none_or(|k| c == k);
+            *o = if w > 0.0 && mine { 1.0 } else { 0.0 };
+        }
+        add_lanes(&mut lanes[0], &lane_sums(&on[..len]));
+        for ch in 0..3 {
+            let mut masked = [0f32; BLOCK];
+            for ((o, &f), &v) in masked[..len]
+                .iter_mut()
+                .zip(&on[..len])
+                .zip(&self.planar[ch][..len])
+            {
+                *o = if f > 0.0 { v } else { 0.0 };
+            }
+            add_lanes(&mut lanes[ch + 1], &lane_sums(&masked[..len]));
+        }
     }
 
     /// `best` and `winner` over several colours with straight sides, colour by colour so the
@@ -555,41 +581,6 @@ impl Block {
         }
         self.weight[n..len].fill(0.0);
     }
-
-    /// Adds the first `len` weighed entries to `m`, with the per-colour sums.
-    #[inline(always)]
-    fn accumulate(&self, p: &Prepared, len: usize, x0: u32, y: u32, m: &mut Moments) {
-        if self.moment_sums(len, x0, y, m).is_none() {
-            return;
-        }
-        for k in 0..p.n {
-            let mut on = [0f32; BLOCK];
-            for ((o, &w), &c) in on[..len]
-                .iter_mut()
-                .zip(&self.weight[..len])
-                .zip(&self.winner[..len])
-            {
-                *o = if w > 0.0 && usize::from(c) == k {
-                    1.0
-                } else {
-                    0.0
-                };
-            }
-            let pc = &mut m.per_color[k];
-            pc[0] += lane_total(&on[..len]);
-            for ch in 0..3 {
-                let mut masked = [0f32; BLOCK];
-                for ((o, &f), &v) in masked[..len]
-                    .iter_mut()
-                    .zip(&on[..len])
-                    .zip(&self.planar[ch][..len])
-                {
-                    *o = f * v;
-                }
-                pc[ch + 1] += lane_total(&masked[..len]);
-            }
-        }
-    }
 }
 
 /// [`Block::process`]'s arguments, so that it can be compiled per instruction set.
@@ -597,9 +588,7 @@ struct ProcessJob<'a> {
     block: &'a mut Block,
     p: &'a Prepared,
     n: usize,
-    bx: u32,
-    y: u32,
-    m: &'a mut Moments,
+    sums: &'a mut LaneSums,
 }
 
 impl crate::lab::simd::Widest for ProcessJob<'_> {
@@ -607,59 +596,84 @@ impl crate::lab::simd::Widest for ProcessJob<'_> {
 
     #[inline(always)]
     fn run(self) {
-        self.block.process(self.p, self.n, self.bx, self.y, self.m);
+        self.block.process(self.p, self.n, self.sums);
     }
 }
 
-/// The f64 total of `a` (a multiple of [`LANES`] long), summed in [`LANES`] f32 lanes first: a
-/// fixed order, so every instruction set gives the same result.
+/// The running sums of one [`scan`], kept in [`LANES`] lanes so that a block adds its lanes
+/// without a horizontal sum; [`LaneSums::add_to`] totals them at the end of the scan.
+///
+/// Positions are offsets from the window's corner, so the f32 block sums stay small; every
+/// lane adds its values in pixel order, so the totals are the same on every instruction set.
+struct LaneSums {
+    /// Count, Σw, Σw·dx, Σw·dx², Σw·dy, Σw·dy².
+    position: [[f64; LANES]; 6],
+    /// Least and greatest dx and dy of the cut pixels.
+    lo: [[f32; LANES]; 2],
+    hi: [[f32; LANES]; 2],
+    /// Per colour: pixels won, Σ L, Σ a, Σ b.
+    per_color: [[[f64; LANES]; 4]; MAX_COLORS],
+}
+
+impl LaneSums {
+    fn new() -> Self {
+        Self {
+            position: [[0.0; LANES]; 6],
+            lo: [[f32::INFINITY; LANES]; 2],
+            hi: [[f32::NEG_INFINITY; LANES]; 2],
+            per_color: [[[0.0; LANES]; 4]; MAX_COLORS],
+        }
+    }
+
+    /// Adds the totals to `m`, back from offsets to pixel centres (`x = x0 + ½ + dx`).
+    fn add_to(&self, m: &mut Moments, x0: u32, y0: u32) {
+        let total = |a: &[f64; LANES]| a.iter().sum::<f64>();
+        let [count, sw, swx, swxx, swy, swyy] = self.position.each_ref().map(total);
+        if count == 0.0 {
+            return;
+        }
+        let cx = f64::from(x0) + 0.5;
+        let cy = f64::from(y0) + 0.5;
+        m.count += count as u32;
+        m.sum_w += sw;
+        m.sum_wx += swx + cx * sw;
+        m.sum_wxx += swxx + 2.0 * cx * swx + cx * cx * sw;
+        m.sum_wy += swy + cy * sw;
+        m.sum_wyy += swyy + 2.0 * cy * swy + cy * cy * sw;
+        let lo = self.lo.map(|l| l.into_iter().fold(f32::INFINITY, f32::min));
+        let hi = self
+            .hi
+            .map(|h| h.into_iter().fold(f32::NEG_INFINITY, f32::max));
+        m.min_x = m.min_x.min(x0 + lo[0] as u32);
+        m.max_x = m.max_x.max(x0 + hi[0] as u32);
+        m.min_y = m.min_y.min(y0 + lo[1] as u32);
+        m.max_y = m.max_y.max(y0 + hi[1] as u32);
+        for (pc, lanes) in m.per_color.iter_mut().zip(&self.per_color) {
+            for (v, l) in pc.iter_mut().zip(lanes) {
+                *v += total(l);
+            }
+        }
+    }
+}
+
+/// `a` (a multiple of [`LANES`] long) summed into [`LANES`] f32 lanes, in order.
 #[inline(always)]
-fn lane_total(a: &[f32]) -> f64 {
+fn lane_sums(a: &[f32]) -> [f32; LANES] {
     let mut lanes = [0f32; LANES];
     for c in a.chunks_exact(LANES) {
         for j in 0..LANES {
             lanes[j] += c[j];
         }
     }
-    lanes.iter().map(|&v| f64::from(v)).sum()
+    lanes
 }
 
-/// The least of `a` (a multiple of [`LANES`] long), folded lane by lane first.
+/// `total[j] += a[j]` in f64.
 #[inline(always)]
-fn lane_min(a: &[f32]) -> f32 {
-    let mut lanes = [f32::INFINITY; LANES];
-    for c in a.chunks_exact(LANES) {
-        for j in 0..LANES {
-            lanes[j] = lesser(lanes[j], c[j]);
-        }
+fn add_lanes(total: &mut [f64; LANES], a: &[f32; LANES]) {
+    for j in 0..LANES {
+        total[j] += f64::from(a[j]);
     }
-    lane_fold(&lanes, lesser)
-}
-
-/// The greatest of `a` (a multiple of [`LANES`] long), folded lane by lane first.
-#[inline(always)]
-fn lane_max(a: &[f32]) -> f32 {
-    let mut lanes = [f32::NEG_INFINITY; LANES];
-    for c in a.chunks_exact(LANES) {
-        for j in 0..LANES {
-            lanes[j] = greater(lanes[j], c[j]);
-        }
-    }
-    lane_fold(&lanes, greater)
-}
-
-/// `op` folded over the lanes, pairwise.
-#[inline(always)]
-fn lane_fold(a: &[f32; LANES], op: fn(f32, f32) -> f32) -> f32 {
-    let mut v = *a;
-    let mut width = LANES / 2;
-    while width > 0 {
-        for j in 0..width {
-            v[j] = op(v[j], v[j + width]);
-        }
-        width /= 2;
-    }
-    v[0]
 }
 
 /// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
@@ -676,6 +690,8 @@ pub(crate) struct CellFilter {
     flags: Box<[u8; FINE_CELLS]>,
     /// The RGB box around every flagged cell, `None` when no cell is flagged.
     rgb_box: Option<([u8; 3], [u8; 3])>,
+    /// The flagged cells, so that a rebuild clears only those (room for all, reserved once).
+    flagged: Vec<u16>,
     built: [([f32; 3], [f32; 3]); MAX_COLORS],
     n: usize,
 }
@@ -692,6 +708,7 @@ impl CellFilter {
         let mut f = Self {
             flags: Box::new([0; FINE_CELLS]),
             rgb_box: None,
+            flagged: Vec::with_capacity(FINE_CELLS),
             built: [([0.0; 3], [0.0; 3]); MAX_COLORS],
             n: 0,
         };
@@ -712,36 +729,54 @@ impl CellFilter {
         }
     }
 
+    /// Flags the fine cells whose bounds touch a box of `p` widened by [`CELL_MARGIN`]: first
+    /// every coarse cell against every box, bound by bound over all cells at once, then the
+    /// eight children of each coarse cell that touches one. Allocation-free.
     fn rebuild(&mut self, p: &Prepared) {
         self.n = p.n;
         for (b, c) in self.built.iter_mut().zip(&p.colors[..p.n]) {
             *b = (c.lo.map(|v| v - CELL_MARGIN), c.hi.map(|v| v + CELL_MARGIN));
         }
-        let built = &self.built[..self.n];
-        let touches = |(clo, chi): &([f32; 3], [f32; 3])| {
-            built
-                .iter()
-                .any(|(lo, hi)| (0..3).all(|k| chi[k] >= lo[k] && clo[k] <= hi[k]))
-        };
         let t = tables();
-        self.flags.fill(0);
-        let (mut lo, mut hi) = ([31usize; 3], [0usize; 3]);
-        for (coarse, bounds) in t.cells.iter().enumerate() {
-            if !touches(bounds) {
-                continue;
+        let mut touching = [false; COARSE_CELLS];
+        for (lo, hi) in &self.built[..self.n] {
+            let c = &t.coarse;
+            for (i, hit) in touching.iter_mut().enumerate() {
+                // `&`, not `&&`: every test of every cell, without branches.
+                *hit |= (c[3][i] >= lo[0])
+                    & (c[4][i] >= lo[1])
+                    & (c[5][i] >= lo[2])
+                    & (c[0][i] <= hi[0])
+                    & (c[1][i] <= hi[1])
+                    & (c[2][i] <= hi[2]);
             }
-            let (ri, gi, bi) = (coarse >> 8, (coarse >> 4) & 15, coarse & 15);
-            for child in 0..8 {
-                let fine = ((2 * ri + (child >> 2)) << 10)
-                    | ((2 * gi + ((child >> 1) & 1)) << 5)
-                    | (2 * bi + (child & 1));
-                if touches(&t.fine[fine]) {
-                    self.flags[fine] = 1;
-                    let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(cell[k]);
-                        hi[k] = hi[k].max(cell[k]);
-                    }
+        }
+        for &cell in &self.flagged {
+            self.flags[usize::from(cell)] = 0;
+        }
+        self.flagged.clear();
+        let (mut lo, mut hi) = ([31usize; 3], [0usize; 3]);
+        for (coarse, _) in touching.iter().enumerate().filter(|(_, &hit)| hit) {
+            let kids = &t.children[coarse];
+            let mut hits = [false; 8];
+            for (blo, bhi) in &self.built[..self.n] {
+                for (child, hit) in hits.iter_mut().enumerate() {
+                    *hit |= (kids[3][child] >= blo[0])
+                        & (kids[4][child] >= blo[1])
+                        & (kids[5][child] >= blo[2])
+                        & (kids[0][child] <= bhi[0])
+                        & (kids[1][child] <= bhi[1])
+                        & (kids[2][child] <= bhi[2]);
+                }
+            }
+            for (child, _) in hits.iter().enumerate().filter(|(_, &hit)| hit) {
+                let fine = child_cell(coarse, child);
+                self.flags[fine] = 1;
+                self.flagged.push(fine as u16);
+                let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
+                for k in 0..3 {
+                    lo[k] = lo[k].min(cell[k]);
+                    hi[k] = hi[k].max(cell[k]);
                 }
             }
         }
@@ -912,13 +947,11 @@ pub(crate) fn scan(
     let mut masks = [0u16; PIECE / GROUP];
     let mut cell_ids = [0u16; PIECE];
     let mut block = Block::new();
-    // A local copy, written back at the end: through `&mut` every `+=` could be a load and a
-    // store on the chain of the next one.
-    let mut m = *moments;
+    let mut sums = LaneSums::new();
     // Blocks run on across rows, so that a window whose rows each pass a few dozen pixels
-    // still fills them: offsets are from the window's first column and the block's first row.
-    let bx = window.x;
-    let (mut n, mut by) = (0usize, window.y);
+    // still fills them: offsets are from the window's corner.
+    let (wx, wy) = (window.x, window.y);
+    let mut n = 0usize;
     for y in window.y..window.bottom() as u32 {
         let start = (y as usize * w + x0) * 3;
         let Some(row) = rgb.get(start..start + (x1 - x0) * 3) else {
@@ -965,11 +998,8 @@ pub(crate) fn scan(
                 if pass == 0 {
                     continue;
                 }
-                if n == 0 {
-                    by = y;
-                }
                 let first = piece_index * PIECE + g * GROUP;
-                let dy = (y - by) as f32;
+                let dy = (y - wy) as f32;
                 let px = &piece[3 * g * GROUP..];
                 if pass == u16::MAX {
                     block.rgb[3 * n..3 * n + 3 * GROUP].copy_from_slice(&px[..3 * GROUP]);
@@ -992,10 +1022,10 @@ pub(crate) fn scan(
                     block.finish(
                         p,
                         BLOCK,
-                        bx,
-                        by,
+                        wx,
+                        wy,
                         w,
-                        &mut m,
+                        &mut sums,
                         mask.as_deref_mut(),
                         grid.as_deref_mut(),
                     );
@@ -1003,16 +1033,15 @@ pub(crate) fn scan(
                     n -= BLOCK;
                     block.rgb.copy_within(3 * BLOCK..3 * (BLOCK + n), 0);
                     block.dx.copy_within(BLOCK..BLOCK + n, 0);
-                    block.dy[..n].fill(0.0);
-                    by = y;
+                    block.dy.copy_within(BLOCK..BLOCK + n, 0);
                 }
             }
         }
     }
     if n > 0 {
-        block.finish(p, n, bx, by, w, &mut m, mask, grid);
+        block.finish(p, n, wx, wy, w, &mut sums, mask, grid);
     }
-    *moments = m;
+    sums.add_to(moments, wx, wy);
 }
 
 #[cfg(test)]
@@ -1070,7 +1099,14 @@ mod tests {
                 let mut portable = (vec![0u16; groups], vec![0u16; GROUP * groups]);
                 rgb_box_groups_portable(&row, lo, hi, &mut portable.0, &mut portable.1);
                 let mut best = (vec![0u16; groups], vec![0u16; GROUP * groups]);
-                rgb_box_groups(InstructionSet::detect(), &row, lo, hi, &mut best.0, &mut best.1);
+                rgb_box_groups(
+                    InstructionSet::detect(),
+                    &row,
+                    lo,
+                    hi,
+                    &mut best.0,
+                    &mut best.1,
+                );
                 assert_eq!(portable.0, expected.0, "{pixels} px, box {lo:?}..{hi:?}");
                 assert_eq!(best.0, expected.0, "{pixels} px, box {lo:?}..{hi:?}");
                 assert_eq!(portable.1[..pixels], expected.1[..pixels]);
@@ -1082,6 +1118,16 @@ mod tests {
     #[test]
     fn cell_bounds_contain_every_pixel_of_the_cell() {
         let t = tables();
+        let bounds = |b: &[[f32; 8]; 6], child: usize| {
+            (
+                [b[0][child], b[1][child], b[2][child]],
+                [b[3][child], b[4][child], b[5][child]],
+            )
+        };
+        let coarse = |i: usize| {
+            let c = &t.coarse;
+            ([c[0][i], c[1][i], c[2][i]], [c[3][i], c[4][i], c[5][i]])
+        };
         for r in (0..256).step_by(3) {
             for g in (0..256).step_by(5) {
                 for b in (0..256).step_by(7) {
@@ -1089,9 +1135,13 @@ mod tests {
                     let cell = (usize::from(r >> 4) << 8)
                         | (usize::from(g >> 4) << 4)
                         | usize::from(b >> 4);
+                    let child = (usize::from((r >> 3) & 1) << 2)
+                        | (usize::from((g >> 3) & 1) << 1)
+                        | usize::from((b >> 3) & 1);
+                    assert_eq!(child_cell(cell, child), fine_cell(r, g, b));
                     let lab = srgb_pixel_to_lab_fused([r, g, b]);
-                    let (flo, fhi) = t.fine[fine_cell(r, g, b)];
-                    for (lo, hi) in [t.cells[cell], (flo, fhi)] {
+                    let (flo, fhi) = bounds(&t.children[cell], child);
+                    for (lo, hi) in [coarse(cell), (flo, fhi)] {
                         for k in 0..3 {
                             assert!(
                                 lab[k] >= lo[k] && lab[k] <= hi[k],
@@ -1100,7 +1150,7 @@ mod tests {
                         }
                     }
                     // A fine cell lies inside its coarse parent (the hierarchical build).
-                    let (clo, chi) = t.cells[cell];
+                    let (clo, chi) = coarse(cell);
                     assert!((0..3).all(|k| flo[k] >= clo[k] - 1e-4 && fhi[k] <= chi[k] + 1e-4));
                 }
             }

@@ -735,10 +735,10 @@ mod x86 {
             _mm256_blendv_ps(linear, cbrt, above)
         }
 
-        /// L, a, b of the 8 pixels of `src`, one vector each.
+        /// The linear R, G, B of the 8 pixels of `src`, one vector each.
         #[inline]
         #[target_feature(enable = "avx2,fma")]
-        fn vectors(c: &Consts, linear: &[f32; 256], src: &[u8; 24]) -> [__m256; 3] {
+        fn decoded(linear: &[f32; 256], src: &[u8; 24]) -> [__m256; 3] {
             // The decoded channels from the table by plain loads, not `vpgatherdd`: on AMD Zen 1
             // a gather of eight is microcoded and costs more than the eight loads and inserts
             // (measured: BENCHMARKS.md, fuzzy colour tracking). The values, hence the results,
@@ -747,18 +747,28 @@ mod x86 {
                 let v = |p: usize| linear[usize::from(src[3 * p + k])];
                 _mm256_setr_ps(v(0), v(1), v(2), v(3), v(4), v(5), v(6), v(7))
             };
-            let (lr, lg, lb) = (channel(0), channel(1), channel(2));
+            [channel(0), channel(1), channel(2)]
+        }
+
+        /// X/Xn, Y/Yn, Z/Zn of linear R, G, B.
+        #[inline]
+        #[target_feature(enable = "avx2,fma")]
+        fn xyz(c: &Consts, [lr, lg, lb]: [__m256; 3]) -> [__m256; 3] {
             let m = &c.matrix;
-            let xyz = |i: usize| {
+            let row = |i: usize| {
                 _mm256_fmadd_ps(
                     lb,
                     m[i][2],
                     _mm256_fmadd_ps(lg, m[i][1], _mm256_mul_ps(lr, m[i][0])),
                 )
             };
-            let fx = lab_f(c, xyz(0));
-            let fy = lab_f(c, xyz(1));
-            let fz = lab_f(c, xyz(2));
+            [row(0), row(1), row(2)]
+        }
+
+        /// L, a, b from f(X/Xn), f(Y/Yn), f(Z/Zn).
+        #[inline]
+        #[target_feature(enable = "avx2,fma")]
+        fn lab(c: &Consts, [fx, fy, fz]: [__m256; 3]) -> [__m256; 3] {
             let lum = _mm256_min_ps(
                 _mm256_max_ps(_mm256_fmsub_ps(fy, c.k116, c.k16), c.zero),
                 c.hundred,
@@ -766,6 +776,27 @@ mod x86 {
             let a = _mm256_mul_ps(_mm256_sub_ps(fx, fy), c.k500);
             let bb = _mm256_mul_ps(_mm256_sub_ps(fy, fz), c.k200);
             [lum, a, bb]
+        }
+
+        /// L, a, b of the 8 pixels of `src`, one vector each.
+        #[inline]
+        #[target_feature(enable = "avx2,fma")]
+        fn vectors(c: &Consts, linear: &[f32; 256], src: &[u8; 24]) -> [__m256; 3] {
+            let t = xyz(c, decoded(linear, src));
+            lab(c, [lab_f(c, t[0]), lab_f(c, t[1]), lab_f(c, t[2])])
+        }
+
+        /// [`vectors`] of the two 8-pixel halves of `src` in one body: the six cube roots are
+        /// long dependent chains, and side by side the core overlaps them (measured on AMD Zen
+        /// 1: BENCHMARKS.md). The same operations per pixel, so the same results.
+        #[inline]
+        #[target_feature(enable = "avx2,fma")]
+        fn vectors_pair(c: &Consts, linear: &[f32; 256], src: &[u8; 48]) -> [[__m256; 3]; 2] {
+            let (halves, _) = src.as_chunks::<24>();
+            let t0 = xyz(c, decoded(linear, &halves[0]));
+            let t1 = xyz(c, decoded(linear, &halves[1]));
+            let f = [t0[0], t1[0], t0[1], t1[1], t0[2], t1[2]].map(|t| lab_f(c, t));
+            [lab(c, [f[0], f[2], f[4]]), lab(c, [f[1], f[3], f[5]])]
         }
 
         #[inline]
@@ -826,12 +857,24 @@ mod x86 {
             let (l, l_tail) = l.as_chunks_mut::<8>();
             let (a, a_tail) = a.as_chunks_mut::<8>();
             let (b, b_tail) = b.as_chunks_mut::<8>();
-            for (i, s) in src.iter().enumerate() {
-                let v = vectors(&c, &tables.linear, s);
+            let store = |i: usize,
+                         v: [__m256; 3],
+                         l: &mut [[f32; 8]],
+                         a: &mut [[f32; 8]],
+                         b: &mut [[f32; 8]]| {
                 for (k, d) in [&mut l[i], &mut a[i], &mut b[i]].into_iter().enumerate() {
                     // SAFETY: writes exactly the 8 floats of `d`.
                     unsafe { _mm256_storeu_ps(d.as_mut_ptr(), v[k]) };
                 }
+            };
+            let (pairs, single) = rgb[..24 * src.len()].as_chunks::<48>();
+            for (i, s) in pairs.iter().enumerate() {
+                let [v0, v1] = vectors_pair(&c, &tables.linear, s);
+                store(2 * i, v0, l, a, b);
+                store(2 * i + 1, v1, l, a, b);
+            }
+            if let Ok(s) = <&[u8; 24]>::try_from(single) {
+                store(2 * pairs.len(), vectors(&c, &tables.linear, s), l, a, b);
             }
             if !src_tail.is_empty() {
                 let mut s = [0u8; 24];
