@@ -30,8 +30,8 @@
 //!
 //! Only the blocks' stack arrays are used; nothing here allocates.
 
-use crate::lab::simd::{rgb_box_groups, GROUP};
-use crate::lab::{srgb_pixel_to_lab_f64, LabKernel};
+use crate::lab::simd::{rgb_box_groups, single_linear_block_avx2, BlockSums, SingleLinear, GROUP};
+use crate::lab::{srgb_pixel_to_lab_f64, InstructionSet, LabKernel};
 use crate::model::{Blob, FuzzyColorModel, MAX_COLORS};
 use crate::Rect;
 use fuzzy::membership::{Membership, Shape};
@@ -123,19 +123,61 @@ fn cell_bounds(exact: &[[[f64; 3]; 256]; 3], index: usize, side: usize) -> ([f32
     };
     let (tlo, thi) = (sum(lo_idx), sum(hi_idx));
     let (flo, fhi) = (tlo.map(lab_f), thi.map(lab_f));
-    // L grows with Y; a = 500 (fX − fY) and b = 200 (fY − fZ) are bounded by pairing each
-    // term's extremes. The 0.05 margin covers the SIMD conversion (within 1e-3 of the
-    // reference) with room to spare.
+    // L grows with Y, so its bounds are exact. a = 500 (fX − fY) and b = 200 (fY − fZ) are
+    // bounded twice, and the tighter of each bound kept:
+    // - pairing each term's extremes (loose: on a red cell 3.7 times a's true range, since
+    //   fX and fY rise together);
+    // - by the mean value theorem about the cell's centre: each channel c moves t by at
+    //   most `half[c]` either way, so a moves by at most Σ_c max |500 (f'(tX) half[c]X −
+    //   f'(tY) half[c]Y)|, the maximum over f' at the ends of each t interval (f' does not
+    //   increase, and the expression is linear in the two f').
+    // The 0.05 margin covers the SIMD conversion (within 1e-3 of the reference) with room
+    // to spare.
+    let mut centre = [0f64; 3];
+    let mut half = [[0f64; 3]; 3];
+    for c in 0..3 {
+        for k in 0..3 {
+            let (lo, hi) = (exact[c][lo_idx[c]][k], exact[c][hi_idx[c]][k]);
+            centre[k] += (lo + hi) / 2.0;
+            half[c][k] = (hi - lo) / 2.0;
+        }
+    }
+    let slope = |t: f64| {
+        if t > EPSILON {
+            1.0 / (3.0 * t.cbrt().powi(2))
+        } else {
+            LINEAR_SLOPE
+        }
+    };
+    // f' over each t interval: (least, greatest).
+    let slopes: [(f64, f64); 3] = std::array::from_fn(|k| (slope(thi[k]), slope(tlo[k])));
+    let fc = centre.map(lab_f);
+    let spread = |scale: f64, p: usize, q: usize| -> f64 {
+        (0..3)
+            .map(|c| {
+                let ends = |(a, b): (f64, f64)| [a, b];
+                let mut worst = 0f64;
+                for up in ends(slopes[p]) {
+                    for down in ends(slopes[q]) {
+                        worst = worst.max((scale * (up * half[c][p] - down * half[c][q])).abs());
+                    }
+                }
+                worst
+            })
+            .sum()
+    };
+    let (a_mid, a_spread) = (500.0 * (fc[0] - fc[1]), spread(500.0, 0, 1));
+    let (b_mid, b_spread) = (200.0 * (fc[1] - fc[2]), spread(200.0, 1, 2));
     let m = 0.05;
     let lo = [
         116.0 * flo[1] - 16.0 - m,
-        500.0 * (flo[0] - fhi[1]) - m,
-        200.0 * (flo[1] - fhi[2]) - m,
+        (500.0 * (flo[0] - fhi[1])).max(a_mid - a_spread) - m,
+        (200.0 * (flo[1] - fhi[2])).max(b_mid - b_spread) - m,
     ];
     let hi = [
         116.0 * fhi[1] - 16.0 + m,
-        500.0 * (fhi[0] - flo[1]) + m,
-        200.0 * (fhi[1] - flo[2]) + m,
+        (500.0 * (fhi[0] - flo[1])).min(a_mid + a_spread) + m,
+        (200.0 * (fhi[1] - flo[2])).min(b_mid + b_spread) + m,
     ];
     (lo.map(|v| v as f32), hi.map(|v| v as f32))
 }
@@ -159,9 +201,11 @@ fn tables() -> &'static Tables {
             }
             let bounds: [_; 8] =
                 std::array::from_fn(|child| cell_bounds(&exact, child_cell(i, child), 8));
+            // Clamped into the parent's bounds (which hold every pixel too), so the rebuild's
+            // hierarchy never misses a child: a child touching a box means its parent does.
             for k in 0..3 {
-                kids[k] = bounds.map(|(lo, _)| lo[k]);
-                kids[k + 3] = bounds.map(|(_, hi)| hi[k]);
+                kids[k] = bounds.map(|(l, _)| l[k].max(lo[k]));
+                kids[k + 3] = bounds.map(|(_, h)| h[k].min(hi[k]));
             }
         }
         Tables { coarse, children }
@@ -330,6 +374,19 @@ struct Block {
 }
 
 impl Block {
+    #[cfg(test)]
+    fn clone_for_test(&self) -> Self {
+        Self {
+            rgb: self.rgb,
+            planar: self.planar,
+            dx: self.dx,
+            dy: self.dy,
+            weight: self.weight,
+            winner: self.winner,
+            best: self.best,
+        }
+    }
+
     fn new() -> Self {
         Self {
             rgb: [0; 3 * (BLOCK + GROUP)],
@@ -370,15 +427,17 @@ impl Block {
         mask: Option<&mut [u8]>,
         grid: Option<&mut Grid>,
     ) {
-        let packed = self.rgb;
-        self.convert(p.lab, &packed[..3 * n]);
-        let job = ProcessJob {
-            block: self,
-            p,
-            n,
-            sums,
-        };
-        crate::lab::simd::run_widest(p.lab.instruction_set(), job);
+        if !self.single_linear_avx2(p, n, sums) {
+            let packed = self.rgb;
+            self.convert(p.lab, &packed[..3 * n]);
+            let job = ProcessJob {
+                block: self,
+                p,
+                n,
+                sums,
+            };
+            crate::lab::simd::run_widest(p.lab.instruction_set(), job);
+        }
         if mask.is_none() && grid.is_none() {
             return;
         }
@@ -401,6 +460,45 @@ impl Block {
                 }
             }
         }
+    }
+
+    /// The common case — one colour with straight sides, AVX2 the widest Lab path — through
+    /// the hand-written kernel that keeps Lab in registers
+    /// ([`crate::lab::simd::single_linear_block_avx2`]: the same numbers as [`Self::process`],
+    /// tested bit for bit); `false` when it does not apply.
+    fn single_linear_avx2(&mut self, p: &Prepared, n: usize, sums: &mut LaneSums) -> bool {
+        let (1, Some(sides), InstructionSet::Avx2) =
+            (p.n, p.colors[0].linear, p.lab.instruction_set())
+        else {
+            return false;
+        };
+        let kernel = SingleLinear {
+            sides,
+            region: p.region,
+            alpha: p.alpha,
+        };
+        let (Some(rgb), Some(dx), Some(dy)) = (
+            self.rgb.first_chunk::<{ 3 * BLOCK }>(),
+            self.dx.first_chunk::<BLOCK>(),
+            self.dy.first_chunk::<BLOCK>(),
+        ) else {
+            return false;
+        };
+        let [color, ..] = &mut sums.per_color;
+        single_linear_block_avx2(
+            &kernel,
+            rgb,
+            n,
+            dx,
+            dy,
+            &mut self.weight,
+            BlockSums {
+                position: &mut sums.position,
+                lo: &mut sums.lo,
+                hi: &mut sums.hi,
+                color,
+            },
+        )
     }
 
     /// Classifies the first `n` pixels (their Lab in the planes) and adds those in the cut to
@@ -1116,43 +1214,97 @@ mod tests {
     }
 
     #[test]
+    fn the_single_colour_kernel_matches_the_block_code_bit_for_bit() {
+        let scene = crate::BallScene::new(crate::BallSceneConfig::default()).unwrap();
+        let (frame, t) = scene.render(3);
+        let roi = t.roi(frame.width(), frame.height());
+        let model =
+            FuzzyColorModel::fit(&frame, Selection::Roi(roi), &ModelOptions::default()).unwrap();
+        let p = Prepared::new(&model, 0.3);
+        if p.lab.instruction_set() != InstructionSet::Avx2 {
+            println!("no AVX2 as the widest path here: the kernel does not run");
+            return;
+        }
+        // Pixels from around the ball (some cut, some not), offsets like a window's.
+        let pixels: Vec<[u8; 3]> = (0..2000)
+            .map(|i| {
+                let (x, y) = (
+                    roi.x + (i * 7) % (roi.width + 20),
+                    roi.y + (i * 3) % roi.height,
+                );
+                frame.get_pixel(x.min(639), y.min(479)).0
+            })
+            .collect();
+        let mut cut = 0;
+        for (round, n) in [64, 1, 15, 16, 17, 33, 40, 63, 64, 64]
+            .into_iter()
+            .enumerate()
+        {
+            let mut fast = Block::new();
+            for j in 0..BLOCK + GROUP {
+                let px = pixels[(round * 97 + j * 13) % pixels.len()];
+                fast.rgb[3 * j..3 * j + 3].copy_from_slice(&px);
+                fast.dx[j] = ((j * 5 + round) % 120) as f32;
+                fast.dy[j] = ((j / 3 + round * 11) % 90) as f32;
+            }
+            let mut plain = fast.clone_for_test();
+            let (mut a, mut b) = (LaneSums::new(), LaneSums::new());
+            assert!(fast.single_linear_avx2(&p, n, &mut a));
+            let packed = plain.rgb;
+            plain.convert(p.lab, &packed[..3 * n]);
+            plain.process(&p, n, &mut b);
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&fast.weight[..n]), bits(&plain.weight[..n]), "n = {n}");
+            let bits64 =
+                |v: &[[f64; LANES]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits64(&a.position), bits64(&b.position), "n = {n}");
+            assert_eq!(bits64(&a.per_color[0]), bits64(&b.per_color[0]), "n = {n}");
+            assert_eq!(bits(a.lo.as_flattened()), bits(b.lo.as_flattened()));
+            assert_eq!(bits(a.hi.as_flattened()), bits(b.hi.as_flattened()));
+            cut += fast.weight[..n].iter().filter(|&&w| w > 0.0).count();
+        }
+        assert!(cut > 20, "{cut} cut pixels: the test needs some");
+    }
+
+    #[test]
     fn cell_bounds_contain_every_pixel_of_the_cell() {
+        // All 2^24 colours, through the Lab kernel the cut uses, in slabs of one red value
+        // (over rayon's threads): the bounds are derived, not sampled, so a bound that is too
+        // tight anywhere would drop pixels from the cut.
+        use rayon::prelude::*;
         let t = tables();
-        let bounds = |b: &[[f32; 8]; 6], child: usize| {
-            (
-                [b[0][child], b[1][child], b[2][child]],
-                [b[3][child], b[4][child], b[5][child]],
-            )
-        };
-        let coarse = |i: usize| {
-            let c = &t.coarse;
-            ([c[0][i], c[1][i], c[2][i]], [c[3][i], c[4][i], c[5][i]])
-        };
-        for r in (0..256).step_by(3) {
-            for g in (0..256).step_by(5) {
-                for b in (0..256).step_by(7) {
-                    let (r, g, b) = (r as u8, g as u8, b as u8);
-                    let cell = (usize::from(r >> 4) << 8)
-                        | (usize::from(g >> 4) << 4)
-                        | usize::from(b >> 4);
-                    let child = (usize::from((r >> 3) & 1) << 2)
-                        | (usize::from((g >> 3) & 1) << 1)
-                        | usize::from((b >> 3) & 1);
-                    assert_eq!(child_cell(cell, child), fine_cell(r, g, b));
-                    let lab = srgb_pixel_to_lab_fused([r, g, b]);
-                    let (flo, fhi) = bounds(&t.children[cell], child);
-                    for (lo, hi) in [coarse(cell), (flo, fhi)] {
-                        for k in 0..3 {
-                            assert!(
-                                lab[k] >= lo[k] && lab[k] <= hi[k],
-                                "{r} {g} {b} ch {k}: {lab:?} vs {lo:?}..{hi:?}"
-                            );
-                        }
+        let kernel = LabKernel::best();
+        (0..256usize).into_par_iter().for_each(|r| {
+            let rgb: Vec<u8> = (0..65536usize)
+                .flat_map(|gb| [r as u8, (gb >> 8) as u8, gb as u8])
+                .collect();
+            let mut lab = vec![0f32; rgb.len()];
+            kernel.srgb_to_lab_slice(&rgb, &mut lab).unwrap();
+            for (px, lab) in rgb.chunks_exact(3).zip(lab.chunks_exact(3)) {
+                let (r, g, b) = (px[0], px[1], px[2]);
+                let coarse =
+                    (usize::from(r >> 4) << 8) | (usize::from(g >> 4) << 4) | usize::from(b >> 4);
+                let child = (usize::from((r >> 3) & 1) << 2)
+                    | (usize::from((g >> 3) & 1) << 1)
+                    | usize::from((b >> 3) & 1);
+                assert_eq!(child_cell(coarse, child), fine_cell(r, g, b));
+                let kids = &t.children[coarse];
+                let c = &t.coarse;
+                for k in 0..3 {
+                    let v = lab[k];
+                    let fine = (kids[k][child], kids[k + 3][child]);
+                    let parent = (c[k][coarse], c[k + 3][coarse]);
+                    for (lo, hi) in [fine, parent] {
+                        assert!(v >= lo && v <= hi, "{r} {g} {b} ch {k}: {v} vs {lo}..{hi}");
                     }
-                    // A fine cell lies inside its coarse parent (the hierarchical build).
-                    let (clo, chi) = coarse(cell);
-                    assert!((0..3).all(|k| flo[k] >= clo[k] - 1e-4 && fhi[k] <= chi[k] + 1e-4));
                 }
+            }
+        });
+        // A fine cell lies inside its coarse parent (the hierarchical build).
+        for (coarse, kids) in t.children.iter().enumerate() {
+            for k in 0..3 {
+                assert!(kids[k].iter().all(|&lo| lo >= t.coarse[k][coarse]));
+                assert!(kids[k + 3].iter().all(|&hi| hi <= t.coarse[k + 3][coarse]));
             }
         }
     }

@@ -172,6 +172,51 @@ pub(crate) fn rgb_box_groups_portable(
     }
 }
 
+/// What the fused cut's one-colour classifier needs (see `crate::fused`): the colour's straight
+/// sides per channel and the region set's, as `(up slope, up offset, down slope, down offset)`,
+/// and α.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SingleLinear {
+    pub(crate) sides: [[f32; 4]; 3],
+    pub(crate) region: [f32; 4],
+    pub(crate) alpha: f32,
+}
+
+/// The lane sums one block adds to (see `crate::fused::LaneSums`): count, Σw, Σw·dx, Σw·dx²,
+/// Σw·dy, Σw·dy²; least and greatest dx and dy; pixels, Σ L, Σ a, Σ b of the colour.
+pub(crate) struct BlockSums<'a> {
+    pub(crate) position: &'a mut [[f64; 16]; 6],
+    pub(crate) lo: &'a mut [[f32; 16]; 2],
+    pub(crate) hi: &'a mut [[f32; 16]; 2],
+    pub(crate) color: &'a mut [[f64; 16]; 4],
+}
+
+/// Converts the first `n` (≤ 64) pixels of `rgb` with the AVX2 Lab kernel, classifies them
+/// against one straight-sided colour and adds the cut ones to `sums`, leaving each pixel's
+/// weight in `weight` (0 past `n`): the same numbers as converting to planes and running the
+/// fused cut's plain-Rust block code, in one pass over registers. `false`, touching nothing,
+/// when the CPU lacks AVX2 + FMA.
+pub(crate) fn single_linear_block_avx2(
+    c: &SingleLinear,
+    rgb: &[u8; 3 * 64],
+    n: usize,
+    dx: &[f32; 64],
+    dy: &[f32; 64],
+    weight: &mut [f32; 64],
+    sums: BlockSums<'_>,
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if avx2_available() {
+        // SAFETY: `x86::avx2::single_linear_block` needs AVX2 and FMA, detected just above.
+        unsafe {
+            x86::avx2::single_linear_block(super::tables(), c, rgb, n.min(64), dx, dy, weight, sums)
+        };
+        return true;
+    }
+    let _ = (c, rgb, n, dx, dy, weight, sums);
+    false
+}
+
 #[cfg(target_arch = "x86_64")]
 mod x86 {
     use super::super::{
@@ -652,7 +697,7 @@ mod x86 {
         }
     }
 
-    mod avx2 {
+    pub(super) mod avx2 {
         use super::*;
 
         #[inline]
@@ -844,6 +889,156 @@ mod x86 {
                 for (o, v) in dst_tail.iter_mut().zip(d) {
                     o.write(v);
                 }
+            }
+        }
+
+        /// [`super::super::single_linear_block_avx2`]: eight pixels a step, Lab in registers,
+        /// then the block code of `crate::fused` written out lane by lane. Every operation is
+        /// the plain-Rust one (a multiply and an add, never an FMA; `minps` for `a < b ? a : b`),
+        /// and vector `v` feeds lanes `8 (v mod 2)..`, so each of the 16 lanes adds the same
+        /// values in the same order as there.
+        #[allow(clippy::too_many_arguments)]
+        #[target_feature(enable = "avx2,fma")]
+        pub(in crate::lab) fn single_linear_block(
+            tables: &Tables,
+            k: &super::super::SingleLinear,
+            rgb: &[u8; 3 * 64],
+            n: usize,
+            dx: &[f32; 64],
+            dy: &[f32; 64],
+            weight: &mut [f32; 64],
+            sums: super::super::BlockSums<'_>,
+        ) {
+            let c = Consts::new(tables);
+            let s = |v: f32| _mm256_set1_ps(v);
+            let side = |f: [f32; 4]| f.map(s);
+            let sides = k.sides.map(side);
+            let region = side(k.region);
+            let (alpha, one, zero) = (s(k.alpha), s(1.0), s(0.0));
+            let (inf, neg_inf) = (s(f32::INFINITY), s(f32::NEG_INFINITY));
+            let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+            let count = _mm256_set1_epi32(n as i32);
+            let vectors_used = n.next_multiple_of(16).min(64) / 8;
+            let load = |a: &[f32; 64], v: usize| {
+                // SAFETY: reads floats 8v..8v+8 of `a`, v < 8.
+                unsafe { _mm256_loadu_ps(a.as_ptr().add(8 * v)) }
+            };
+            // [count, Σw, Σw·dx, Σw·dx², Σw·dy, Σw·dy², Σ L, Σ a, Σ b] per half of the lanes.
+            let mut acc = [[zero; 2]; 9];
+            let mut lo = [[inf; 2]; 2];
+            let mut hi = [[neg_inf; 2]; 2];
+            let (pairs, _) = rgb.as_chunks::<48>();
+            for (pair, px) in pairs.iter().enumerate().take(vectors_used / 2) {
+                // `vectors_pair` spelt out, so that nothing here is a call (measured: a call
+                // to the Lab kernel sends every constant and accumulator through the stack).
+                let (halves, _) = px.as_chunks::<24>();
+                let t0 = xyz(&c, decoded(&tables.linear, &halves[0]));
+                let t1 = xyz(&c, decoded(&tables.linear, &halves[1]));
+                let f = [t0[0], t1[0], t0[1], t1[1], t0[2], t1[2]].map(|t| lab_f(&c, t));
+                let labs = [lab(&c, [f[0], f[2], f[4]]), lab(&c, [f[1], f[3], f[5]])];
+                for (h, lab) in labs.into_iter().enumerate() {
+                    let v = 2 * pair + h;
+                    let mut t = one;
+                    for (ch, [su, ou, sd, od]) in sides.iter().enumerate() {
+                        let up = _mm256_add_ps(_mm256_mul_ps(*su, lab[ch]), *ou);
+                        let down = _mm256_add_ps(_mm256_mul_ps(*sd, lab[ch]), *od);
+                        t = _mm256_min_ps(_mm256_min_ps(t, up), down);
+                    }
+                    let [su, ou, sd, od] = region;
+                    let mu = _mm256_min_ps(
+                        _mm256_min_ps(one, _mm256_add_ps(_mm256_mul_ps(su, t), ou)),
+                        _mm256_add_ps(_mm256_mul_ps(sd, t), od),
+                    );
+                    let inside = _mm256_castsi256_ps(_mm256_cmpgt_epi32(
+                        count,
+                        _mm256_add_epi32(lane, _mm256_set1_epi32(8 * v as i32)),
+                    ));
+                    let keep = _mm256_and_ps(
+                        _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_GT_OQ>(t, zero),
+                            _mm256_cmp_ps::<_CMP_GE_OQ>(mu, alpha),
+                        ),
+                        inside,
+                    );
+                    let w = _mm256_and_ps(keep, mu);
+                    // SAFETY: writes floats 8v..8v+8 of `weight`, v < 8.
+                    unsafe { _mm256_storeu_ps(weight.as_mut_ptr().add(8 * v), w) };
+                    let hit = _mm256_cmp_ps::<_CMP_GT_OQ>(w, zero);
+                    let (x, y) = (load(dx, v), load(dy, v));
+                    let (wx, wy) = (_mm256_mul_ps(w, x), _mm256_mul_ps(w, y));
+                    let terms = [
+                        _mm256_and_ps(hit, one),
+                        w,
+                        wx,
+                        _mm256_mul_ps(wx, x),
+                        wy,
+                        _mm256_mul_ps(wy, y),
+                        _mm256_and_ps(hit, lab[0]),
+                        _mm256_and_ps(hit, lab[1]),
+                        _mm256_and_ps(hit, lab[2]),
+                    ];
+                    for (a, term) in acc.iter_mut().zip(terms) {
+                        a[h] = _mm256_add_ps(a[h], term);
+                    }
+                    lo[0][h] = _mm256_min_ps(lo[0][h], _mm256_blendv_ps(inf, x, hit));
+                    hi[0][h] = _mm256_max_ps(hi[0][h], _mm256_blendv_ps(neg_inf, x, hit));
+                    lo[1][h] = _mm256_min_ps(lo[1][h], _mm256_blendv_ps(inf, y, hit));
+                    hi[1][h] = _mm256_max_ps(hi[1][h], _mm256_blendv_ps(neg_inf, y, hit));
+                }
+            }
+            for v in vectors_used..8 {
+                // SAFETY: writes floats 8v..8v+8 of `weight`, v < 8.
+                unsafe { _mm256_storeu_ps(weight.as_mut_ptr().add(8 * v), zero) };
+            }
+            let any = _mm256_or_ps(acc[0][0], acc[0][1]);
+            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_NEQ_OQ>(any, zero)) == 0 {
+                return;
+            }
+            // f32 lanes into f64 lanes: four at a time.
+            let add = |total: &mut [f64; 16], halves: [__m256; 2]| {
+                for (h, half) in halves.into_iter().enumerate() {
+                    let parts = [
+                        _mm256_castps256_ps128(half),
+                        _mm256_extractf128_ps::<1>(half),
+                    ];
+                    for (q, part) in parts.into_iter().enumerate() {
+                        let at = 8 * h + 4 * q;
+                        // SAFETY: reads and writes doubles at..at+4 of `total`, at ≤ 12.
+                        unsafe {
+                            let p = total.as_mut_ptr().add(at);
+                            _mm256_storeu_pd(
+                                p,
+                                _mm256_add_pd(_mm256_loadu_pd(p), _mm256_cvtps_pd(part)),
+                            );
+                        }
+                    }
+                }
+            };
+            for (total, a) in sums.position.iter_mut().zip(&acc[..6]) {
+                add(total, *a);
+            }
+            add(&mut sums.color[0], acc[0]);
+            for ch in 0..3 {
+                add(&mut sums.color[ch + 1], acc[6 + ch]);
+            }
+            let fold = |total: &mut [f32; 16], halves: [__m256; 2], least: bool| {
+                for (h, half) in halves.into_iter().enumerate() {
+                    // SAFETY: reads and writes floats 8h..8h+8 of `total`, h < 2.
+                    unsafe {
+                        let p = total.as_mut_ptr().add(8 * h);
+                        let old = _mm256_loadu_ps(p);
+                        let new = if least {
+                            _mm256_min_ps(old, half)
+                        } else {
+                            _mm256_max_ps(old, half)
+                        };
+                        _mm256_storeu_ps(p, new);
+                    }
+                }
+            };
+            for k in 0..2 {
+                fold(&mut sums.lo[k], lo[k], true);
+                fold(&mut sums.hi[k], hi[k], false);
             }
         }
 
