@@ -464,8 +464,8 @@ impl Block {
 
     /// The common case — one colour with straight sides, AVX2 the widest Lab path — through
     /// the hand-written kernel that keeps Lab in registers
-    /// ([`crate::lab::simd::single_linear_block_avx2`]: the same numbers as [`Self::process`],
-    /// tested bit for bit); `false` when it does not apply.
+    /// ([`crate::lab::simd::single_linear_block_avx2`]: the weights of [`Self::process`] bit
+    /// for bit, its sums to f32 rounding; tested); `false` when it does not apply.
     fn single_linear_avx2(&mut self, p: &Prepared, n: usize, sums: &mut LaneSums) -> bool {
         let (1, Some(sides), InstructionSet::Avx2) =
             (p.n, p.colors[0].linear, p.lab.instruction_set())
@@ -836,17 +836,27 @@ impl CellFilter {
             *b = (c.lo.map(|v| v - CELL_MARGIN), c.hi.map(|v| v + CELL_MARGIN));
         }
         let t = tables();
-        let mut touching = [false; COARSE_CELLS];
+        // One bit per coarse cell, 64 to a word, so the touching ones are found with a
+        // count of trailing zeros instead of a branch per cell.
+        let mut touching = [0u64; COARSE_CELLS / 64];
+        let c = &t.coarse;
         for (lo, hi) in &self.built[..self.n] {
-            let c = &t.coarse;
-            for (i, hit) in touching.iter_mut().enumerate() {
-                // `&`, not `&&`: every test of every cell, without branches.
-                *hit |= (c[3][i] >= lo[0])
-                    & (c[4][i] >= lo[1])
-                    & (c[5][i] >= lo[2])
-                    & (c[0][i] <= hi[0])
-                    & (c[1][i] <= hi[1])
-                    & (c[2][i] <= hi[2]);
+            for (w, word) in touching.iter_mut().enumerate() {
+                let mut hits = [false; 64];
+                for (j, hit) in hits.iter_mut().enumerate() {
+                    let i = 64 * w + j;
+                    // `&`, not `&&`: every test of every cell, without branches.
+                    *hit = (c[3][i] >= lo[0])
+                        & (c[4][i] >= lo[1])
+                        & (c[5][i] >= lo[2])
+                        & (c[0][i] <= hi[0])
+                        & (c[1][i] <= hi[1])
+                        & (c[2][i] <= hi[2]);
+                }
+                *word |= hits
+                    .iter()
+                    .enumerate()
+                    .fold(0u64, |acc, (j, &h)| acc | (u64::from(h) << j));
             }
         }
         for &cell in &self.flagged {
@@ -854,27 +864,35 @@ impl CellFilter {
         }
         self.flagged.clear();
         let (mut lo, mut hi) = ([31usize; 3], [0usize; 3]);
-        for (coarse, _) in touching.iter().enumerate().filter(|(_, &hit)| hit) {
-            let kids = &t.children[coarse];
-            let mut hits = [false; 8];
-            for (blo, bhi) in &self.built[..self.n] {
-                for (child, hit) in hits.iter_mut().enumerate() {
-                    *hit |= (kids[3][child] >= blo[0])
-                        & (kids[4][child] >= blo[1])
-                        & (kids[5][child] >= blo[2])
-                        & (kids[0][child] <= bhi[0])
-                        & (kids[1][child] <= bhi[1])
-                        & (kids[2][child] <= bhi[2]);
+        for (w, &word) in touching.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let coarse = 64 * w + bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let kids = &t.children[coarse];
+                let mut hits = 0u8;
+                for (blo, bhi) in &self.built[..self.n] {
+                    hits |= (0..8).fold(0u8, |acc, child| {
+                        let hit = (kids[3][child] >= blo[0])
+                            & (kids[4][child] >= blo[1])
+                            & (kids[5][child] >= blo[2])
+                            & (kids[0][child] <= bhi[0])
+                            & (kids[1][child] <= bhi[1])
+                            & (kids[2][child] <= bhi[2]);
+                        acc | (u8::from(hit) << child)
+                    });
                 }
-            }
-            for (child, _) in hits.iter().enumerate().filter(|(_, &hit)| hit) {
-                let fine = child_cell(coarse, child);
-                self.flags[fine] = 1;
-                self.flagged.push(fine as u16);
-                let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
-                for k in 0..3 {
-                    lo[k] = lo[k].min(cell[k]);
-                    hi[k] = hi[k].max(cell[k]);
+                while hits != 0 {
+                    let child = hits.trailing_zeros() as usize;
+                    hits &= hits - 1;
+                    let fine = child_cell(coarse, child);
+                    self.flags[fine] = 1;
+                    self.flagged.push(fine as u16);
+                    let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
+                    for k in 0..3 {
+                        lo[k] = lo[k].min(cell[k]);
+                        hi[k] = hi[k].max(cell[k]);
+                    }
                 }
             }
         }
@@ -1214,7 +1232,7 @@ mod tests {
     }
 
     #[test]
-    fn the_single_colour_kernel_matches_the_block_code_bit_for_bit() {
+    fn the_single_colour_kernel_matches_the_block_code() {
         let scene = crate::BallScene::new(crate::BallSceneConfig::default()).unwrap();
         let (frame, t) = scene.render(3);
         let roi = t.roi(frame.width(), frame.height());
@@ -1255,12 +1273,25 @@ mod tests {
             plain.process(&p, n, &mut b);
             let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&fast.weight[..n]), bits(&plain.weight[..n]), "n = {n}");
-            let bits64 =
-                |v: &[[f64; LANES]]| v.iter().flatten().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits64(&a.position), bits64(&b.position), "n = {n}");
-            assert_eq!(bits64(&a.per_color[0]), bits64(&b.per_color[0]), "n = {n}");
-            assert_eq!(bits(a.lo.as_flattened()), bits(b.lo.as_flattened()));
-            assert_eq!(bits(a.hi.as_flattened()), bits(b.hi.as_flattened()));
+            // The kernel sums in eight lanes, the block code in sixteen: the totals agree to
+            // f32 rounding, the extremes exactly.
+            let close = |x: &[[f64; LANES]], y: &[[f64; LANES]]| {
+                for (a, b) in x.iter().zip(y) {
+                    let (a, b) = (a.iter().sum::<f64>(), b.iter().sum::<f64>());
+                    assert!(
+                        (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                        "n = {n}: {a} vs {b}"
+                    );
+                }
+            };
+            close(&a.position, &b.position);
+            close(&a.per_color[0], &b.per_color[0]);
+            let least =
+                |v: &[[f32; LANES]; 2]| v.map(|l| l.into_iter().fold(f32::INFINITY, f32::min));
+            let most =
+                |v: &[[f32; LANES]; 2]| v.map(|l| l.into_iter().fold(f32::NEG_INFINITY, f32::max));
+            assert_eq!(least(&a.lo), least(&b.lo));
+            assert_eq!(most(&a.hi), most(&b.hi));
             cut += fast.weight[..n].iter().filter(|&&w| w > 0.0).count();
         }
         assert!(cut > 20, "{cut} cut pixels: the test needs some");

@@ -192,10 +192,10 @@ pub(crate) struct BlockSums<'a> {
 }
 
 /// Converts the first `n` (≤ 64) pixels of `rgb` with the AVX2 Lab kernel, classifies them
-/// against one straight-sided colour and adds the cut ones to `sums`, leaving each pixel's
-/// weight in `weight` (0 past `n`): the same numbers as converting to planes and running the
-/// fused cut's plain-Rust block code, in one pass over registers. `false`, touching nothing,
-/// when the CPU lacks AVX2 + FMA.
+/// against one straight-sided colour and adds the cut ones to `sums` (lanes 0..8), leaving each
+/// pixel's weight in `weight` (0 past `n`): the weights of converting to planes and running the
+/// fused cut's plain-Rust block code, bit for bit, and its sums to f32 rounding, in one pass over
+/// registers. `false`, touching nothing, when the CPU lacks AVX2 + FMA.
 pub(crate) fn single_linear_block_avx2(
     c: &SingleLinear,
     rgb: &[u8; 3 * 64],
@@ -893,10 +893,11 @@ mod x86 {
         }
 
         /// [`super::super::single_linear_block_avx2`]: eight pixels a step, Lab in registers,
-        /// then the block code of `crate::fused` written out lane by lane. Every operation is
-        /// the plain-Rust one (a multiply and an add, never an FMA; `minps` for `a < b ? a : b`),
-        /// and vector `v` feeds lanes `8 (v mod 2)..`, so each of the 16 lanes adds the same
-        /// values in the same order as there.
+        /// then the block code of `crate::fused` written out for eight lanes. Every per-pixel
+        /// operation is the plain-Rust one (a multiply and an add, never an FMA; `minps` for
+        /// `a < b ? a : b`), so the weights are bit for bit those of the block code; the sums
+        /// run in eight lanes rather than sixteen (fewer registers: the sixteen-lane version
+        /// spilled), so they agree to f32 rounding.
         #[allow(clippy::too_many_arguments)]
         #[target_feature(enable = "avx2,fma")]
         pub(in crate::lab) fn single_linear_block(
@@ -924,9 +925,9 @@ mod x86 {
                 unsafe { _mm256_loadu_ps(a.as_ptr().add(8 * v)) }
             };
             // [count, Σw, Σw·dx, Σw·dx², Σw·dy, Σw·dy², Σ L, Σ a, Σ b] per half of the lanes.
-            let mut acc = [[zero; 2]; 9];
-            let mut lo = [[inf; 2]; 2];
-            let mut hi = [[neg_inf; 2]; 2];
+            let mut acc = [zero; 9];
+            let mut lo = [inf; 2];
+            let mut hi = [neg_inf; 2];
             let (pairs, _) = rgb.as_chunks::<48>();
             for (pair, px) in pairs.iter().enumerate().take(vectors_used / 2) {
                 // `vectors_pair` spelt out, so that nothing here is a call (measured: a call
@@ -978,39 +979,32 @@ mod x86 {
                         _mm256_and_ps(hit, lab[2]),
                     ];
                     for (a, term) in acc.iter_mut().zip(terms) {
-                        a[h] = _mm256_add_ps(a[h], term);
+                        *a = _mm256_add_ps(*a, term);
                     }
-                    lo[0][h] = _mm256_min_ps(lo[0][h], _mm256_blendv_ps(inf, x, hit));
-                    hi[0][h] = _mm256_max_ps(hi[0][h], _mm256_blendv_ps(neg_inf, x, hit));
-                    lo[1][h] = _mm256_min_ps(lo[1][h], _mm256_blendv_ps(inf, y, hit));
-                    hi[1][h] = _mm256_max_ps(hi[1][h], _mm256_blendv_ps(neg_inf, y, hit));
+                    lo[0] = _mm256_min_ps(lo[0], _mm256_blendv_ps(inf, x, hit));
+                    hi[0] = _mm256_max_ps(hi[0], _mm256_blendv_ps(neg_inf, x, hit));
+                    lo[1] = _mm256_min_ps(lo[1], _mm256_blendv_ps(inf, y, hit));
+                    hi[1] = _mm256_max_ps(hi[1], _mm256_blendv_ps(neg_inf, y, hit));
                 }
             }
             for v in vectors_used..8 {
                 // SAFETY: writes floats 8v..8v+8 of `weight`, v < 8.
                 unsafe { _mm256_storeu_ps(weight.as_mut_ptr().add(8 * v), zero) };
             }
-            let any = _mm256_or_ps(acc[0][0], acc[0][1]);
-            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_NEQ_OQ>(any, zero)) == 0 {
+            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_NEQ_OQ>(acc[0], zero)) == 0 {
                 return;
             }
-            // f32 lanes into f64 lanes: four at a time.
-            let add = |total: &mut [f64; 16], halves: [__m256; 2]| {
-                for (h, half) in halves.into_iter().enumerate() {
-                    let parts = [
-                        _mm256_castps256_ps128(half),
-                        _mm256_extractf128_ps::<1>(half),
-                    ];
-                    for (q, part) in parts.into_iter().enumerate() {
-                        let at = 8 * h + 4 * q;
-                        // SAFETY: reads and writes doubles at..at+4 of `total`, at ≤ 12.
-                        unsafe {
-                            let p = total.as_mut_ptr().add(at);
-                            _mm256_storeu_pd(
-                                p,
-                                _mm256_add_pd(_mm256_loadu_pd(p), _mm256_cvtps_pd(part)),
-                            );
-                        }
+            // The eight f32 lanes into f64 lanes 0..8 of the sixteen.
+            let add = |total: &mut [f64; 16], sum: __m256| {
+                let parts = [_mm256_castps256_ps128(sum), _mm256_extractf128_ps::<1>(sum)];
+                for (q, part) in parts.into_iter().enumerate() {
+                    // SAFETY: reads and writes doubles 4q..4q+4 of `total`, q < 2.
+                    unsafe {
+                        let p = total.as_mut_ptr().add(4 * q);
+                        _mm256_storeu_pd(
+                            p,
+                            _mm256_add_pd(_mm256_loadu_pd(p), _mm256_cvtps_pd(part)),
+                        );
                     }
                 }
             };
@@ -1021,24 +1015,14 @@ mod x86 {
             for ch in 0..3 {
                 add(&mut sums.color[ch + 1], acc[6 + ch]);
             }
-            let fold = |total: &mut [f32; 16], halves: [__m256; 2], least: bool| {
-                for (h, half) in halves.into_iter().enumerate() {
-                    // SAFETY: reads and writes floats 8h..8h+8 of `total`, h < 2.
-                    unsafe {
-                        let p = total.as_mut_ptr().add(8 * h);
-                        let old = _mm256_loadu_ps(p);
-                        let new = if least {
-                            _mm256_min_ps(old, half)
-                        } else {
-                            _mm256_max_ps(old, half)
-                        };
-                        _mm256_storeu_ps(p, new);
-                    }
-                }
-            };
             for k in 0..2 {
-                fold(&mut sums.lo[k], lo[k], true);
-                fold(&mut sums.hi[k], hi[k], false);
+                // SAFETY: reads and writes floats 0..8 of `sums.lo[k]` and `sums.hi[k]`.
+                unsafe {
+                    let p = sums.lo[k].as_mut_ptr();
+                    _mm256_storeu_ps(p, _mm256_min_ps(_mm256_loadu_ps(p), lo[k]));
+                    let p = sums.hi[k].as_mut_ptr();
+                    _mm256_storeu_ps(p, _mm256_max_ps(_mm256_loadu_ps(p), hi[k]));
+                }
             }
         }
 
