@@ -1062,6 +1062,16 @@ pub(crate) fn scan(
     let isa = p.lab.instruction_set();
     let mut masks = [0u16; PIECE / GROUP];
     let mut cell_ids = [0u16; PIECE];
+    // The rows the loop's look-ahead does not cover.
+    if x1 - x0 < w {
+        for y in
+            window.y as usize..(window.y as usize + PREFETCH_ROWS).min(window.bottom() as usize)
+        {
+            if let Some(row) = rgb.get((y * w + x0) * 3..(y * w + x1) * 3) {
+                crate::lab::simd::prefetch(row);
+            }
+        }
+    }
     let mut block = Block::new();
     let mut sums = LaneSums::new();
     // Blocks run on across rows, so that a window whose rows each pass a few dozen pixels
@@ -1225,8 +1235,12 @@ mod tests {
                 );
                 assert_eq!(portable.0, expected.0, "{pixels} px, box {lo:?}..{hi:?}");
                 assert_eq!(best.0, expected.0, "{pixels} px, box {lo:?}..{hi:?}");
-                assert_eq!(portable.1[..pixels], expected.1[..pixels]);
-                assert_eq!(best.1[..pixels], expected.1[..pixels]);
+                for (i, &want) in expected.1[..pixels].iter().enumerate() {
+                    if expected.0[i / GROUP] != 0 {
+                        assert_eq!(portable.1[i], want, "pixel {i}");
+                        assert_eq!(best.1[i], want, "pixel {i}");
+                    }
+                }
             }
         }
     }

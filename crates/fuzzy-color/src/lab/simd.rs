@@ -128,8 +128,9 @@ pub(crate) const GROUP: usize = 16;
 
 /// The fused cut's first filter, over interleaved RGB `row` (whole pixels) in groups of
 /// [`GROUP`] pixels: bit k of `masks[g]` is set when pixel `16g + k` lies inside the RGB box
-/// `lo..=hi` in all three channels, and `cells[16g + k]` is that pixel's fine RGB cell
-/// `(r >> 3) << 10 | (g >> 3) << 5 | b >> 3` (for every pixel, inside the box or not).
+/// `lo..=hi` in all three channels, and, where `masks[g]` is not 0, `cells[16g + k]` is that
+/// pixel's fine RGB cell `(r >> 3) << 10 | (g >> 3) << 5 | b >> 3` (inside the box or not; the
+/// cells of a group with no pixel inside are left unspecified).
 ///
 /// `masks` holds at least `row.len() / 3` divided by [`GROUP`] rounded up, `cells` 16 entries
 /// per mask; a last partial group has its bits past the row's end cleared. With `isa` AVX2 or
@@ -433,6 +434,11 @@ mod x86 {
                 _mm_cmpeq_epi8(_mm_min_epu8(x, range[c]), x)
             };
             let all = _mm_and_si128(_mm_and_si128(inside(0), inside(1)), inside(2));
+            let mask = _mm_movemask_epi8(all) as u16;
+            if mask == 0 {
+                // Most groups of a frame: their cells are never looked at.
+                return 0;
+            }
             // Per byte v >> 3: a 16-bit shift, then clear the bits shifted in from the next byte.
             let q = rgb.map(|v| _mm_and_si128(_mm_srli_epi16::<3>(v), *five_bits));
             let index = |r: __m128i, g: __m128i, b: __m128i| {
@@ -457,7 +463,7 @@ mod x86 {
                 _mm_storeu_si128(p, low_half);
                 _mm_storeu_si128(p.add(1), high_half);
             }
-            _mm_movemask_epi8(all) as u16
+            mask
         }
     }
 
