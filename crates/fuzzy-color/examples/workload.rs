@@ -82,5 +82,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         whole * 1e9,
         blocks * 1e9
     );
+    let mut lab = vec![0f32; rgb.len()];
+    let t4 = Instant::now();
+    for _ in 0..20 {
+        kernel.srgb_to_lab_slice(rgb, &mut lab)?;
+    }
+    println!(
+        "interleaved Lab ({:?}): {:.2} ns/pixel whole frame",
+        kernel.instruction_set(),
+        t4.elapsed().as_secs_f64() / (20 * n) as f64 * 1e9
+    );
     Ok(())
 }
