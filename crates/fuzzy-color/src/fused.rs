@@ -1,34 +1,46 @@
 //! The fused fast path: sRGB → Lab, membership, α-cut and moments in one pass over a window.
 //!
-//! Four observations make a pass cheap enough for 640×480 in well under a millisecond, and a
+//! Five observations make a pass cheap enough for 640×480 in a quarter of a millisecond, and a
 //! tracking window in a few tens of microseconds:
 //!
 //! 1. **The α-cut of a min is a box.** Every membership shape here is unimodal, so
 //!    `min(μ_L, μ_a, μ_b) ≥ λ` holds exactly when each channel lies in its own λ-level interval:
 //!    the cut of one colour is a box in Lab, of a model the union of its colours' boxes. The level
 //!    λ on `C_p` is where the region set `μ_R` reaches α.
-//! 2. **Most pixels of a whole frame can be rejected from their RGB bits.** RGB space is split
-//!    into 32³ cells of 8 levels per channel; since X, Y and Z grow with each of R, G, B, a cell's
-//!    Lab values lie between bounds computed once from its two extreme corners. A per-cell flag
-//!    (one byte of a 32-KB table) says whether the cell can touch any box; a pixel in an unflagged
-//!    cell costs one table load. (On frame 0 of the generated sequence 3.3 k of 307 k pixels pass.)
-//!    The flags are built for the boxes widened by 3 Lab units (`CELL_MARGIN`) and rebuilt only
-//!    when adaptation has moved a box out of what they were built for.
-//! 3. **Everything after the filter runs in 64-pixel blocks, branch-free.** The passing pixels
-//!    are packed into blocks, which run on across rows; Lab comes from the crate's SIMD conversion, written as
-//!    planes ([`crate::lab::LabKernel::srgb_to_lab_planar`] on [`crate::lab::LabKernel::best`]:
-//!    the same numbers [`crate::lab::srgb_to_lab_slice`] gives, within 1e-3 of the reference);
-//!    memberships of triangles and trapezoids are `min(1, up side, down side)` of straight lines
-//!    (no division, no branch); the moments are summed in 16 f32 lanes per block, as offsets from
-//!    the window's first column and the block's first row, then added to f64 totals.
-//! 4. **The block loops are compiled for the widest unit present** ([`crate::lab::simd::Widest`]):
-//!    plain Rust, auto-vectorised for AVX2 (or AVX-512) when the CPU has it, with results
-//!    identical to the baseline build because the operations and their order are the same.
+//! 2. **Most pixels can be rejected from their RGB bits.** RGB space is split into 32³ cells of 8
+//!    levels per channel, each with conservative Lab bounds computed once: L from the cell's
+//!    extreme corners (X, Y and Z grow with each of R, G, B), a and b also by the mean value
+//!    theorem about the cell's centre, which is what keeps them tight (pairing extremes alone
+//!    gave a red cell an a-range 3.7 times its true one; now 1.15). A per-cell flag (one byte of
+//!    a 32-KB table) says whether the cell can touch any box widened by [`CELL_MARGIN`]; the
+//!    flags are rebuilt, hierarchically from 16³ cells and bound by bound over all cells at
+//!    once, only when adaptation moves a box out of what they were built for. All 2²⁴ colours
+//!    are tested to lie inside their cells' bounds.
+//! 3. **Sixteen pixels are filtered at once.** The flagged cells span an RGB box; a group of 16
+//!    pixels is split into channels with byte shuffles and tested against it
+//!    ([`crate::lab::simd::rgb_box_groups`]), which rejects most pixels outright (59 % of a
+//!    tracking window's on the moving sequence, 77 % on a still frame) and, for the groups with
+//!    any inside, gives the cells whose flags are then looked up without a branch. Passing pixels are packed into 64-pixel
+//!    blocks that run on across rows (a group that passes whole is copied whole).
+//! 4. **A block is classified without branches or divisions.** Memberships of triangles and
+//!    trapezoids are `min(1, up side, down side)` of straight lines; the moments are summed in
+//!    f32 lanes as offsets from the window's corner and added to f64 lanes ([`LaneSums`]),
+//!    totalled once per scan. The common case — one colour, straight sides, AVX2 the widest Lab
+//!    path — runs a hand-written kernel that keeps Lab in registers
+//!    ([`crate::lab::simd::single_linear_block_avx2`]); every other case converts into planes
+//!    with [`crate::lab::LabKernel::srgb_to_lab_planar`] and runs the plain-Rust block code,
+//!    compiled for the widest unit present ([`crate::lab::simd::Widest`]).
+//! 5. **The Lab is everyone's.** Both routes use [`crate::lab::LabKernel::best`], the conversion
+//!    [`FuzzyColorModel::membership`] and the model fit use, so a cut pixel is one whose
+//!    membership reaches α (to float rounding: the cut's straight sides against `membership`'s
+//!    division).
 //!
-//! Measured (BENCHMARKS.md): converting every pixel of a tracking window instead of only the
-//! passing ones was slower on the AVX2 machine this was tuned on, so every row is packed.
+//! Measured on AMD Zen 1 (BENCHMARKS.md): a branch per pixel mispredicts on the scattered
+//! near-colour pixels of a textured background, and a branch-free append of every pixel is
+//! slower still there; converting every pixel of a window instead of the passing ones is slower
+//! too.
 //!
-//! Only the blocks' stack arrays are used; nothing here allocates.
+//! Only stack arrays are used; nothing here allocates.
 
 use crate::lab::simd::{rgb_box_groups, single_linear_block_avx2, BlockSums, SingleLinear, GROUP};
 use crate::lab::{srgb_pixel_to_lab_f64, InstructionSet, LabKernel};
@@ -37,7 +49,9 @@ use crate::Rect;
 use fuzzy::membership::{Membership, Shape};
 use std::sync::OnceLock;
 
-/// Lab units by which the cell flags' boxes exceed the boxes they were built for.
+/// Lab units by which the cell flags' boxes exceed the boxes they were built for: the fewer, the
+/// fewer pixels pass the filter only to fail the cut, the more often a moving box forces a
+/// rebuild (a sweep of 0–3 on the workload example: 1 was fastest).
 pub(crate) const CELL_MARGIN: f32 = 1.0;
 /// Side, in pixels, of the coarse grid of α-cut counts used to re-acquire a lost target.
 pub(crate) const GRID_CELL: u32 = 16;
@@ -355,7 +369,8 @@ fn lesser(a: f32, b: f32) -> f32 {
     }
 }
 
-/// Up to [`BLOCK`] packed pixels (from one row or several), as the classifier sees them.
+/// Up to [`BLOCK`] packed pixels (from one row or several), as the classifier sees them; while
+/// packing, up to one group more, which [`scan`] carries into the next block.
 struct Block {
     /// Packed RGB of the block's pixels (room for one more group: see [`scan`]).
     rgb: [u8; 3 * (BLOCK + GROUP)],
@@ -365,7 +380,8 @@ struct Block {
     dx: [f32; BLOCK + GROUP],
     /// Each pixel's row, relative to the window's first row.
     dy: [f32; BLOCK + GROUP],
-    /// `μ_R(C_p)` where it reaches α, else 0 (also 0 past the block's pixels).
+    /// `μ_R(C_p)` where it reaches α, else 0 (also 0 past the block's pixels, up to the
+    /// multiple of [`LANES`] the block code runs to; only the first `n` are read).
     weight: [f32; BLOCK],
     /// Index of the colour with the largest `C_p`.
     winner: [u8; BLOCK],
@@ -701,8 +717,10 @@ impl crate::lab::simd::Widest for ProcessJob<'_> {
 /// The running sums of one [`scan`], kept in [`LANES`] lanes so that a block adds its lanes
 /// without a horizontal sum; [`LaneSums::add_to`] totals them at the end of the scan.
 ///
-/// Positions are offsets from the window's corner, so the f32 block sums stay small; every
-/// lane adds its values in pixel order, so the totals are the same on every instruction set.
+/// Positions are offsets from the window's corner (exact in f32 below 2²⁴), summed per block in
+/// f32 and then in f64, so even a 4K frame's Σw·dy² loses nothing that matters. The plain-Rust
+/// block code fills all sixteen lanes in pixel order, the AVX2 one-colour kernel eight: totals
+/// agree to f32 rounding across instruction sets, counts and extremes exactly.
 struct LaneSums {
     /// Count, Σw, Σw·dx, Σw·dx², Σw·dy, Σw·dy².
     position: [[f64; LANES]; 6],
@@ -776,14 +794,12 @@ fn add_lanes(total: &mut [f64; LANES], a: &[f32; LANES]) {
 
 /// The per-RGB-cell "may pass" flags (see the module docs), with the boxes they were built for.
 ///
-/// The flags are kept for the fine 32³ cells (8 levels a channel), one byte each: on frame 0 of
-/// the generated sequence they let 3.3 k pixels through to the Lab path where the 16³ cells let
-/// 45 k. A byte per cell (32 KB), not a bit (4 KB): a lookup is then one load and no shifts, and
-/// measured 17 % faster on a whole frame, although the table no longer fits L1 beside the
-/// frame on every CPU. They are built
-/// hierarchically — a fine cell lies inside its 16³ parent, so only the children of a parent
-/// that touches a box are tested.
-#[derive(Debug, Clone)]
+/// The flags are kept for the fine 32³ cells (8 levels a channel), one byte each: far fewer
+/// pixels pass than with 16³ cells. A byte per cell (32 KB), not a bit (4 KB): a lookup is then
+/// one load and no shifts, and measured 17 % faster on a whole frame, although the table no
+/// longer fits L1 beside the frame on every CPU. They are built hierarchically — a fine cell
+/// lies inside its 16³ parent, so only the children of a parent that touches a box are tested.
+#[derive(Debug)]
 pub(crate) struct CellFilter {
     flags: Box<[u8; FINE_CELLS]>,
     /// The RGB box around every flagged cell, `None` when no cell is flagged.
@@ -792,6 +808,22 @@ pub(crate) struct CellFilter {
     flagged: Vec<u16>,
     built: [([f32; 3], [f32; 3]); MAX_COLORS],
     n: usize,
+}
+
+/// By hand, not derived: a derived clone of `flagged` would not keep its reserved room, and the
+/// clone's first rebuild would allocate.
+impl Clone for CellFilter {
+    fn clone(&self) -> Self {
+        let mut flagged = Vec::with_capacity(FINE_CELLS);
+        flagged.extend_from_slice(&self.flagged);
+        Self {
+            flags: self.flags.clone(),
+            rgb_box: self.rgb_box,
+            flagged,
+            built: self.built,
+            n: self.n,
+        }
+    }
 }
 
 /// The fine cell of a pixel: `(r >> 3) << 10 | (g >> 3) << 5 | b >> 3`, as
@@ -1357,7 +1389,8 @@ mod tests {
     #[test]
     fn the_box_prefilter_never_changes_the_cut() {
         // Every pixel colour of a sweep: the fused cut equals the exact test on fused Lab.
-        let img = image::RgbImage::from_fn(256, 64, |x, y| {
+        // 263 wide: a row is one whole piece of 256 and a partial group of 7.
+        let img = image::RgbImage::from_fn(263, 64, |x, y| {
             image::Rgb([x as u8, (y * 4) as u8, ((x + 3 * y) % 256) as u8])
         });
         let sel = Selection::Roi(crate::Rect::new(100, 10, 30, 30));
@@ -1403,7 +1436,7 @@ mod tests {
 
     #[test]
     fn block_moments_match_per_pixel_sums() {
-        // The lane sums relative to each block against plain f64 sums over every pixel, with
+        // The lane sums of the blocks against plain f64 sums over every pixel, with
         // the weights computed one pixel at a time through the model's public functions.
         let scene = crate::BallScene::new(crate::BallSceneConfig::default()).unwrap();
         let (frame, t) = scene.render(5);
@@ -1425,6 +1458,8 @@ mod tests {
         let (mask, m, grid) = cut_with(frame, model, alpha);
         assert_eq!(grid.counts.iter().sum::<u32>(), m.count);
         let (mut n, mut sw, mut sx, mut sy, mut sxx) = (0u32, 0f64, 0f64, 0f64, 0f64);
+        let mut syy = 0f64;
+        let (mut lo, mut hi) = ((u32::MAX, u32::MAX), (0u32, 0u32));
         for (x, y, px) in frame.enumerate_pixels() {
             let inside_window = x >= 3 && y >= 2 && x < frame.width() - 2 && y < frame.height() - 2;
             if !inside_window {
@@ -1449,6 +1484,9 @@ mod tests {
                 sx += w * fx;
                 sy += w * fy;
                 sxx += w * fx * fx;
+                syy += w * fy * fy;
+                lo = (lo.0.min(x), lo.1.min(y));
+                hi = (hi.0.max(x), hi.1.max(y));
             }
         }
         assert!(n > 1000, "{n}");
@@ -1471,6 +1509,14 @@ mod tests {
             "{} {sigma_x}",
             b.sigma_x
         );
+        let sigma_y = (syy / sw - cy * cy).sqrt();
+        assert!(
+            (f64::from(b.sigma_y) - sigma_y).abs() < 1e-3,
+            "{} {sigma_y}",
+            b.sigma_y
+        );
+        let bbox = crate::Rect::new(lo.0, lo.1, hi.0 - lo.0 + 1, hi.1 - lo.1 + 1);
+        assert_eq!(b.bbox, bbox);
         assert!((f64::from(b.confidence) - sw / f64::from(n)).abs() < 1e-5);
         // Every cut pixel is won by exactly one colour.
         let won: f64 = m.per_color.iter().map(|pc| pc[0]).sum();

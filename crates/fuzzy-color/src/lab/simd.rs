@@ -3,8 +3,10 @@
 //! into memory that is not initialised yet (so a new Lab buffer is not zeroed only to be
 //! overwritten: on a VGA frame zeroing costs a third of the conversion).
 //!
-//! It also holds [`run_widest`], which runs other modules' plain-Rust loops (the fused
-//! classifier's) compiled for the widest unit present.
+//! It also holds the fused cut's two SIMD pieces (see `crate::fused`): [`rgb_box_groups`], the
+//! 16-pixel RGB-box filter with byte shuffles, and [`single_linear_block_avx2`], the one-colour
+//! classifier that keeps Lab in registers; and [`run_widest`], which runs other modules'
+//! plain-Rust loops (the fused classifier's) compiled for the widest unit present.
 //!
 //! `unsafe` is used for four things only: calling a `#[target_feature]` function after checking
 //! the CPU at run time, loading and storing through a pointer into a slice, gathering from the
@@ -22,6 +24,10 @@
 //! 2. nine FMAs for the matrix, three cube roots (seed from a register-resident table with a
 //!    permute, then the correction series), blend in the linear segment below ε;
 //! 3. L, a, b, re-interleaved with permutes and stored (or stored as planes).
+//!
+//! The planar AVX2 path runs two steps in one body (`vectors_pair`): the six cube roots are long
+//! dependent chains, and side by side the core overlaps them (on AMD Zen 1, 5.6 → 4.9 ns/pixel;
+//! three or four steps spilled registers and were slower).
 //!
 //! A tail shorter than N pixels is copied to a padded buffer and run through the same step, so
 //! every pixel gets exactly the same instructions wherever it sits.
@@ -899,9 +905,10 @@ mod x86 {
         }
 
         /// [`super::super::single_linear_block_avx2`]: eight pixels a step, Lab in registers,
-        /// then the block code of `crate::fused` written out for eight lanes. Every per-pixel
-        /// operation is the plain-Rust one (a multiply and an add, never an FMA; `minps` for
-        /// `a < b ? a : b`), so the weights are bit for bit those of the block code; the sums
+        /// then the block code of `crate::fused` written out for eight lanes. The Lab is
+        /// `vectors_pair`'s (with its FMAs); after it every per-pixel operation is the
+        /// plain-Rust one (a multiply and an add, never an FMA; `minps` for `a < b ? a : b`),
+        /// so the weights are bit for bit those of the block code; the sums
         /// run in eight lanes rather than sixteen (fewer registers: the sixteen-lane version
         /// spilled), so they agree to f32 rounding.
         #[allow(clippy::too_many_arguments)]
