@@ -13,8 +13,8 @@
 //!    theorem about the cell's centre, which is what keeps them tight (pairing extremes alone
 //!    gave a red cell an a-range 3.7 times its true one; now 1.15). A per-cell flag (one byte of
 //!    a 32-KB table) says whether the cell can touch any box widened by [`CELL_MARGIN`]; the
-//!    flags are rebuilt, hierarchically from 16³ cells and bound by bound over all cells at
-//!    once, only when adaptation moves a box out of what they were built for. All 2²⁴ colours
+//!    flags are rebuilt, down a hierarchy of 8³, 16³ and 32³ cells and four cells a test, only
+//!    when adaptation moves a box out of what they were built for. All 2²⁴ colours
 //!    are tested to lie inside their cells' bounds.
 //! 3. **Sixteen pixels are filtered at once.** The flagged cells span an RGB box; a group of 16
 //!    pixels is split into channels with byte shuffles and tested against it
@@ -42,7 +42,9 @@
 //!
 //! Only stack arrays are used; nothing here allocates.
 
-use crate::lab::simd::{rgb_box_groups, single_linear_block_avx2, BlockSums, SingleLinear, GROUP};
+use crate::lab::simd::{
+    rgb_box_groups, single_linear_block_avx2, touching_eight, BlockSums, SingleLinear, GROUP,
+};
 use crate::lab::{srgb_pixel_to_lab_f64, InstructionSet, LabKernel};
 use crate::model::{Blob, FuzzyColorModel, MAX_COLORS};
 use crate::Rect;
@@ -88,22 +90,33 @@ fn lab_f_inverse(f: f64) -> f64 {
 /// The conservative Lab bounds of the RGB cells, built once per process, laid out for the
 /// rebuild of [`CellFilter`]: one array per bound, so a bound of many cells is tested at once.
 struct Tables {
-    /// `coarse[k][i]`: bound `k` (lo L, lo a, lo b, hi L, hi a, hi b) of 16³ cell `i` (index
-    /// `(r>>4)<<8 | (g>>4)<<4 | b>>4`).
-    coarse: Box<[[f32; COARSE_CELLS]; 6]>,
-    /// `children[i][k][child]`: bound `k` of the eight 32³ cells inside 16³ cell `i`, child
-    /// `(dr << 2) | (dg << 1) | db` being fine cell [`child_cell`]`(i, child)`.
+    /// `top[k][i / 8][i % 8]`: bound `k` (lo L, lo a, lo b, hi L, hi a, hi b) of 8³ cell `i`
+    /// (index `(r>>5)<<6 | (g>>5)<<3 | b>>5`): the union of its eight 16³ cells' bounds, in
+    /// eights as [`touching_eight`] takes them.
+    top: Box<[[[f32; 8]; TOP_CELLS / 8]; 6]>,
+    /// `top_children[i][k][child]`: bound `k` of the eight 16³ cells inside 8³ cell `i`, child
+    /// `(dr << 2) | (dg << 1) | db` being 16³ cell [`child_of`]`(i, child, 8)`.
+    top_children: Vec<[[f32; 8]; 6]>,
+    /// `children[i][k][child]`: bound `k` of the eight 32³ cells inside 16³ cell `i` (index
+    /// `(r>>4)<<8 | (g>>4)<<4 | b>>4`), child `(dr << 2) | (dg << 1) | db` being fine cell
+    /// [`child_of`]`(i, child, 16)`.
     children: Vec<[[f32; 8]; 6]>,
 }
 
+/// Number of top-level RGB cells (8 levels a channel).
+const TOP_CELLS: usize = 8 * 8 * 8;
 /// Number of coarse RGB cells (16 levels a channel).
 const COARSE_CELLS: usize = 16 * 16 * 16;
 
-/// The fine cell (index `(r>>3)<<10 | (g>>3)<<5 | b>>3`) that is child `child` of coarse cell
-/// `coarse`.
-fn child_cell(coarse: usize, child: usize) -> usize {
-    let (ri, gi, bi) = (coarse >> 8, (coarse >> 4) & 15, coarse & 15);
-    ((2 * ri + (child >> 2)) << 10) | ((2 * gi + ((child >> 1) & 1)) << 5) | (2 * bi + (child & 1))
+/// The cell one level finer (index packed R, G, B high to low, `2 · per` cells a channel) that
+/// is child `child` of cell `parent` of a grid of `per` cells a channel.
+fn child_of(parent: usize, child: usize, per: usize) -> usize {
+    let (ri, gi, bi) = (parent / (per * per), parent / per % per, parent % per);
+    let fine = 2 * per;
+    (2 * ri + (child >> 2)) * fine * fine
+        + (2 * gi + ((child >> 1) & 1)) * fine
+        + 2 * bi
+        + (child & 1)
 }
 
 /// Channel `c` at value `v`'s contribution to (X/Xn, Y/Yn, Z/Zn), from the reference conversion.
@@ -205,24 +218,38 @@ fn tables() -> &'static Tables {
                 *e = contribution(c, v as u8);
             }
         }
-        let mut coarse = Box::new([[0f32; COARSE_CELLS]; 6]);
+        let mut coarse = vec![([0f32; 3], [0f32; 3]); COARSE_CELLS];
         let mut children = vec![[[0f32; 8]; 6]; COARSE_CELLS];
-        for (i, kids) in children.iter_mut().enumerate() {
+        for (i, (kids, bounds)) in children.iter_mut().zip(coarse.iter_mut()).enumerate() {
             let (lo, hi) = cell_bounds(&exact, i, 16);
-            for k in 0..3 {
-                coarse[k][i] = lo[k];
-                coarse[k + 3][i] = hi[k];
-            }
-            let bounds: [_; 8] =
-                std::array::from_fn(|child| cell_bounds(&exact, child_cell(i, child), 8));
+            *bounds = (lo, hi);
+            let fine: [_; 8] =
+                std::array::from_fn(|child| cell_bounds(&exact, child_of(i, child, 16), 8));
             // Clamped into the parent's bounds (which hold every pixel too), so the rebuild's
             // hierarchy never misses a child: a child touching a box means its parent does.
             for k in 0..3 {
-                kids[k] = bounds.map(|(l, _)| l[k].max(lo[k]));
-                kids[k + 3] = bounds.map(|(_, h)| h[k].min(hi[k]));
+                kids[k] = fine.map(|(l, _)| l[k].max(lo[k]));
+                kids[k + 3] = fine.map(|(_, h)| h[k].min(hi[k]));
             }
         }
-        Tables { coarse, children }
+        // The top level holds the union of its children, so the same holds one level up.
+        let mut top = Box::new([[[0f32; 8]; TOP_CELLS / 8]; 6]);
+        let mut top_children = vec![[[0f32; 8]; 6]; TOP_CELLS];
+        for (i, kids) in top_children.iter_mut().enumerate() {
+            let bounds: [_; 8] = std::array::from_fn(|child| coarse[child_of(i, child, 8)]);
+            for k in 0..3 {
+                kids[k] = bounds.map(|(l, _)| l[k]);
+                kids[k + 3] = bounds.map(|(_, h)| h[k]);
+                top[k][i / 8][i % 8] = kids[k].into_iter().fold(f32::INFINITY, f32::min);
+                top[k + 3][i / 8][i % 8] =
+                    kids[k + 3].into_iter().fold(f32::NEG_INFINITY, f32::max);
+            }
+        }
+        Tables {
+            top,
+            top_children,
+            children,
+        }
     })
 }
 
@@ -797,8 +824,9 @@ fn add_lanes(total: &mut [f64; LANES], a: &[f32; LANES]) {
 /// The flags are kept for the fine 32³ cells (8 levels a channel), one byte each: far fewer
 /// pixels pass than with 16³ cells. A byte per cell (32 KB), not a bit (4 KB): a lookup is then
 /// one load and no shifts, and measured 17 % faster on a whole frame, although the table no
-/// longer fits L1 beside the frame on every CPU. They are built hierarchically — a fine cell
-/// lies inside its 16³ parent, so only the children of a parent that touches a box are tested.
+/// longer fits L1 beside the frame on every CPU. They are built hierarchically — a cell lies
+/// inside its parent one level up (8³ → 16³ → 32³), so only the children of a parent that
+/// touches a box are tested.
 #[derive(Debug)]
 pub(crate) struct CellFilter {
     flags: Box<[u8; FINE_CELLS]>,
@@ -833,6 +861,15 @@ fn fine_cell(r: u8, g: u8, b: u8) -> usize {
     (usize::from(r >> 3) << 10) | (usize::from(g >> 3) << 5) | usize::from(b >> 3)
 }
 
+/// Bit `child` set when child `child`'s bounds (`kids[k][child]`) touch one of `boxes`.
+#[inline(always)]
+fn touching_children(kids: &[[f32; 8]; 6], boxes: &[([f32; 3], [f32; 3])]) -> u8 {
+    let bounds = [0, 1, 2, 3, 4, 5].map(|k| &kids[k]);
+    boxes
+        .iter()
+        .fold(0, |acc, (lo, hi)| acc | touching_eight(bounds, lo, hi))
+}
+
 impl CellFilter {
     pub(crate) fn new(p: &Prepared) -> Self {
         let mut f = Self {
@@ -859,36 +896,27 @@ impl CellFilter {
         }
     }
 
-    /// Flags the fine cells whose bounds touch a box of `p` widened by [`CELL_MARGIN`]: first
-    /// every coarse cell against every box, bound by bound over all cells at once, then the
-    /// eight children of each coarse cell that touches one. Allocation-free.
+    /// Flags the fine cells whose bounds touch a box of `p` widened by [`CELL_MARGIN`], down a
+    /// hierarchy of 8³, 16³ and 32³ cells: every top cell against every box, bound by bound over
+    /// all cells at once, then the eight children of each cell that touches one, twice.
+    /// Allocation-free. (Measured on the ball model: 10.1 µs a rebuild from the 16³ level with
+    /// scalar tests, 5.9 µs from the 8³ level with four-wide ones.)
     fn rebuild(&mut self, p: &Prepared) {
         self.n = p.n;
         for (b, c) in self.built.iter_mut().zip(&p.colors[..p.n]) {
             *b = (c.lo.map(|v| v - CELL_MARGIN), c.hi.map(|v| v + CELL_MARGIN));
         }
         let t = tables();
-        // One bit per coarse cell, 64 to a word, so the touching ones are found with a
-        // count of trailing zeros instead of a branch per cell.
-        let mut touching = [0u64; COARSE_CELLS / 64];
-        let c = &t.coarse;
-        for (lo, hi) in &self.built[..self.n] {
+        let boxes = &self.built[..self.n];
+        // One bit per top cell, 64 to a word, so the touching ones are found with a count of
+        // trailing zeros instead of a branch per cell.
+        let mut touching = [0u64; TOP_CELLS / 64];
+        for (lo, hi) in boxes {
             for (w, word) in touching.iter_mut().enumerate() {
-                let mut hits = [false; 64];
-                for (j, hit) in hits.iter_mut().enumerate() {
-                    let i = 64 * w + j;
-                    // `&`, not `&&`: every test of every cell, without branches.
-                    *hit = (c[3][i] >= lo[0])
-                        & (c[4][i] >= lo[1])
-                        & (c[5][i] >= lo[2])
-                        & (c[0][i] <= hi[0])
-                        & (c[1][i] <= hi[1])
-                        & (c[2][i] <= hi[2]);
+                for e in 0..8 {
+                    let bounds = [0, 1, 2, 3, 4, 5].map(|k| &t.top[k][8 * w + e]);
+                    *word |= u64::from(touching_eight(bounds, lo, hi)) << (8 * e);
                 }
-                *word |= hits
-                    .iter()
-                    .enumerate()
-                    .fold(0u64, |acc, (j, &h)| acc | (u64::from(h) << j));
             }
         }
         for &cell in &self.flagged {
@@ -899,31 +927,23 @@ impl CellFilter {
         for (w, &word) in touching.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
-                let coarse = 64 * w + bits.trailing_zeros() as usize;
+                let top = 64 * w + bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let kids = &t.children[coarse];
-                let mut hits = 0u8;
-                for (blo, bhi) in &self.built[..self.n] {
-                    hits |= (0..8).fold(0u8, |acc, child| {
-                        let hit = (kids[3][child] >= blo[0])
-                            & (kids[4][child] >= blo[1])
-                            & (kids[5][child] >= blo[2])
-                            & (kids[0][child] <= bhi[0])
-                            & (kids[1][child] <= bhi[1])
-                            & (kids[2][child] <= bhi[2]);
-                        acc | (u8::from(hit) << child)
-                    });
-                }
-                while hits != 0 {
-                    let child = hits.trailing_zeros() as usize;
-                    hits &= hits - 1;
-                    let fine = child_cell(coarse, child);
-                    self.flags[fine] = 1;
-                    self.flagged.push(fine as u16);
-                    let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
-                    for k in 0..3 {
-                        lo[k] = lo[k].min(cell[k]);
-                        hi[k] = hi[k].max(cell[k]);
+                let mut middle = touching_children(&t.top_children[top], boxes);
+                while middle != 0 {
+                    let coarse = child_of(top, middle.trailing_zeros() as usize, 8);
+                    middle &= middle - 1;
+                    let mut hits = touching_children(&t.children[coarse], boxes);
+                    while hits != 0 {
+                        let fine = child_of(coarse, hits.trailing_zeros() as usize, 16);
+                        hits &= hits - 1;
+                        self.flags[fine] = 1;
+                        self.flagged.push(fine as u16);
+                        let cell = [fine >> 10, (fine >> 5) & 31, fine & 31];
+                        for k in 0..3 {
+                            lo[k] = lo[k].min(cell[k]);
+                            hi[k] = hi[k].max(cell[k]);
+                        }
                     }
                 }
             }
@@ -1359,30 +1379,75 @@ mod tests {
             kernel.srgb_to_lab_slice(&rgb, &mut lab).unwrap();
             for (px, lab) in rgb.chunks_exact(3).zip(lab.chunks_exact(3)) {
                 let (r, g, b) = (px[0], px[1], px[2]);
-                let coarse =
-                    (usize::from(r >> 4) << 8) | (usize::from(g >> 4) << 4) | usize::from(b >> 4);
-                let child = (usize::from((r >> 3) & 1) << 2)
-                    | (usize::from((g >> 3) & 1) << 1)
-                    | usize::from((b >> 3) & 1);
-                assert_eq!(child_cell(coarse, child), fine_cell(r, g, b));
-                let kids = &t.children[coarse];
-                let c = &t.coarse;
+                let top =
+                    (usize::from(r >> 5) << 6) | (usize::from(g >> 5) << 3) | usize::from(b >> 5);
+                let octant = |shift: u8| {
+                    (usize::from((r >> shift) & 1) << 2)
+                        | (usize::from((g >> shift) & 1) << 1)
+                        | usize::from((b >> shift) & 1)
+                };
+                let (middle, child) = (octant(4), octant(3));
+                let coarse = child_of(top, middle, 8);
+                assert_eq!(child_of(coarse, child, 16), fine_cell(r, g, b));
+                let (kids, mids) = (&t.children[coarse], &t.top_children[top]);
                 for k in 0..3 {
                     let v = lab[k];
                     let fine = (kids[k][child], kids[k + 3][child]);
-                    let parent = (c[k][coarse], c[k + 3][coarse]);
-                    for (lo, hi) in [fine, parent] {
+                    let parent = (mids[k][middle], mids[k + 3][middle]);
+                    let root = (t.top[k][top / 8][top % 8], t.top[k + 3][top / 8][top % 8]);
+                    for (lo, hi) in [fine, parent, root] {
                         assert!(v >= lo && v <= hi, "{r} {g} {b} ch {k}: {v} vs {lo}..{hi}");
                     }
                 }
             }
         });
-        // A fine cell lies inside its coarse parent (the hierarchical build).
-        for (coarse, kids) in t.children.iter().enumerate() {
-            for k in 0..3 {
-                assert!(kids[k].iter().all(|&lo| lo >= t.coarse[k][coarse]));
-                assert!(kids[k + 3].iter().all(|&hi| hi <= t.coarse[k + 3][coarse]));
+        // A cell lies inside its parent (the hierarchical build).
+        for (top, mids) in t.top_children.iter().enumerate() {
+            for (middle, k) in (0..8).flat_map(|m| (0..3).map(move |k| (m, k))) {
+                let coarse = child_of(top, middle, 8);
+                let kids = &t.children[coarse];
+                assert!(mids[k][middle] >= t.top[k][top / 8][top % 8]);
+                assert!(mids[k + 3][middle] <= t.top[k + 3][top / 8][top % 8]);
+                assert!(kids[k].iter().all(|&lo| lo >= mids[k][middle]));
+                assert!(kids[k + 3].iter().all(|&hi| hi <= mids[k + 3][middle]));
             }
+        }
+    }
+
+    #[test]
+    fn the_hierarchical_rebuild_flags_every_touching_cell() {
+        // Against a flat test of all 32³ fine cells, for a one-colour and a two-colour model,
+        // and after the boxes move (the rebuild clears what it set before).
+        let scene = crate::BallScene::new(crate::BallSceneConfig::default()).unwrap();
+        let (frame, truth) = scene.render(0);
+        let roi = Selection::Roi(truth.roi(640, 480));
+        let one = FuzzyColorModel::fit(&frame, roi, &ModelOptions::default()).unwrap();
+        let two = FuzzyColorModel::new(vec![
+            one.colors()[0],
+            one.colors()[0].with_centers([60.0, -20.0, 30.0]),
+        ])
+        .unwrap();
+        let t = tables();
+        let mut filter = CellFilter::new(&Prepared::new(&two, 0.3));
+        for (model, alpha) in [(&one, 0.3), (&two, 0.5), (&one, 0.8)] {
+            let p = Prepared::new(model, alpha);
+            filter.rebuild(&p);
+            let mut expected = 0;
+            for fine in 0..FINE_CELLS {
+                let (coarse, child) = (
+                    ((fine >> 11) << 8) | (((fine >> 6) & 15) << 4) | ((fine >> 1) & 15),
+                    (((fine >> 10) & 1) << 2) | (((fine >> 5) & 1) << 1) | (fine & 1),
+                );
+                assert_eq!(child_of(coarse, child, 16), fine);
+                let kids = &t.children[coarse];
+                let touches = filter.built[..filter.n].iter().any(|(lo, hi)| {
+                    (0..3).all(|k| kids[k + 3][child] >= lo[k] && kids[k][child] <= hi[k])
+                });
+                assert_eq!(filter.flags[fine] == 1, touches, "cell {fine}");
+                expected += usize::from(touches);
+            }
+            assert!(expected > 0);
+            assert_eq!(filter.flagged.len(), expected);
         }
     }
 

@@ -97,6 +97,44 @@ pub(crate) fn prefetch(bytes: &[u8]) {
     let _ = bytes;
 }
 
+/// The cell-flag rebuild's test (see `crate::fused`): bit `j` set when cell `j` of eight (`bounds[k][j]`, bound `k`: least L, a, b, then greatest L, a, b) touches the
+/// box `lo..=hi`.
+#[inline(always)]
+pub(crate) fn touching_eight(bounds: [&[f32; 8]; 6], lo: &[f32; 3], hi: &[f32; 3]) -> u8 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let half = |h: usize| {
+            // SAFETY: SSE is part of the x86-64 baseline; each load reads floats 4h..4h+4 of
+            // an array of eight, h < 2.
+            unsafe {
+                let at = |k: usize| _mm_loadu_ps(bounds[k].as_ptr().add(4 * h));
+                let ge = |k: usize, v: f32| _mm_cmpge_ps(at(k), _mm_set1_ps(v));
+                let le = |k: usize, v: f32| _mm_cmple_ps(at(k), _mm_set1_ps(v));
+                let all = _mm_and_ps(
+                    _mm_and_ps(
+                        _mm_and_ps(ge(3, lo[0]), ge(4, lo[1])),
+                        _mm_and_ps(ge(5, lo[2]), le(0, hi[0])),
+                    ),
+                    _mm_and_ps(le(1, hi[1]), le(2, hi[2])),
+                );
+                _mm_movemask_ps(all) as u8
+            }
+        };
+        half(0) | (half(1) << 4)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    (0..8).fold(0u8, |acc, j| {
+        let hit = (bounds[3][j] >= lo[0])
+            & (bounds[4][j] >= lo[1])
+            & (bounds[5][j] >= lo[2])
+            & (bounds[0][j] <= hi[0])
+            & (bounds[1][j] <= hi[1])
+            & (bounds[2][j] <= hi[2]);
+        acc | (u8::from(hit) << j)
+    })
+}
+
 /// Work whose code is compiled once per instruction set: [`run_widest`] calls [`Widest::run`]
 /// from inside a function compiled for AVX-512 or AVX2, so whatever `run` inlines is
 /// auto-vectorised for that unit. Implementations mark `run` and everything it calls
