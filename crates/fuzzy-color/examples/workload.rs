@@ -2,12 +2,14 @@
 //! quick per-update report: the search windows' sizes, the rows converted whole, the time.
 //!
 //! ```text
-//! cargo run --release -p fuzzy-color --example workload -- [updates] [alpha_cuts] [same]
+//! cargo run --release -p fuzzy-color --example workload -- [updates] [alpha_cuts] [same|warm|copies]
 //! ```
 //!
-//! Runs `updates` tracker updates through the generated ball sequence (default 200; with `same`,
-//! on frame 0 every time), then `alpha_cuts` full-frame α-cuts of frame 0 (default 20), and
-//! prints the mean wall time of each.
+//! Runs `updates` tracker updates through the generated ball sequence (default 200), then
+//! `alpha_cuts` full-frame α-cuts of frame 0 (default 20), and prints the mean wall time of
+//! each (of the updates alone). The third argument separates what a fresh frame costs:
+//! `same` runs on frame 0 every time; `warm` reads each frame before its (timed) update, so it
+//! is in cache; `copies` runs on 100 copies of frame 0 (fresh memory, the same pixels).
 
 use fuzzy_color::{
     BallScene, BallSceneConfig, ColorTracker, FuzzyColorModel, ModelOptions, Selection,
@@ -20,9 +22,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let updates: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(200);
     let cuts: usize = args.next().map(|a| a.parse()).transpose()?.unwrap_or(20);
-    let same = args.next().is_some_and(|a| a == "same");
+    let mode = args.next().unwrap_or_default();
+    let same = mode == "same";
+    let warm = mode == "warm";
+    let copies = mode == "copies";
     let scene = BallScene::new(BallSceneConfig::default())?;
-    let frames: Vec<_> = (0..scene.len()).map(|i| scene.render(i).0).collect();
+    let mut frames: Vec<_> = (0..scene.len()).map(|i| scene.render(i).0).collect();
+    if copies {
+        let f0 = frames[0].clone();
+        for f in frames.iter_mut() {
+            *f = f0.clone();
+        }
+    }
     let roi = scene.truth(0).roi(640, 480);
     let options = ModelOptions::default();
     let mut tracker = ColorTracker::from_selection(
@@ -33,14 +44,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let model = FuzzyColorModel::fit(&frames[0], Selection::Roi(roi), &options)?;
 
-    let t0 = Instant::now();
+    let mut elapsed = std::time::Duration::ZERO;
     let mut window_pixels = 0u64;
     for i in 0..updates {
-        let t = tracker.update(&frames[if same { 0 } else { i % frames.len() }])?;
+        let f = &frames[if same { 0 } else { i % frames.len() }];
+        if warm {
+            black_box(
+                f.as_raw()
+                    .iter()
+                    .step_by(64)
+                    .map(|&x| x as u64)
+                    .sum::<u64>(),
+            );
+        }
+        let t0 = Instant::now();
+        let t = tracker.update(f)?;
+        elapsed += t0.elapsed();
         window_pixels += u64::from(t.search_window.width) * u64::from(t.search_window.height);
         black_box(t);
     }
-    let per_update = t0.elapsed().as_secs_f64() / updates.max(1) as f64;
+
+    let per_update = elapsed.as_secs_f64() / updates.max(1) as f64;
     let t1 = Instant::now();
     for _ in 0..cuts {
         black_box(
