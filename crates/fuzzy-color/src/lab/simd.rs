@@ -80,7 +80,9 @@ pub(super) use x86::{
 /// Asks the CPU to start loading `bytes` into cache (one hint per 64-byte line); no effect on
 /// results, a no-op off x86-64. The fused cut calls it for rows ahead of the one it is on: a
 /// tracking window's rows are short runs 1–2 KB apart in a frame fresh from memory, which the
-/// hardware prefetcher does not follow in time.
+/// hardware prefetcher does not follow in time. The non-temporal hint, not T0: each row is read
+/// once, a few rows later, and on AMD Zen 1 the tracking cycle measured 1.5 µs (2.5 %) faster
+/// with it (`workload` example, three alternating runs).
 #[inline(always)]
 pub(crate) fn prefetch(bytes: &[u8]) {
     #[cfg(target_arch = "x86_64")]
@@ -88,7 +90,7 @@ pub(crate) fn prefetch(bytes: &[u8]) {
         // SAFETY: SSE is part of the x86-64 baseline, so the instruction exists; a prefetch
         // never faults and only reads, and the address lies inside `bytes`.
         unsafe {
-            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_NTA }>(
                 line.as_ptr().cast(),
             )
         };
