@@ -86,14 +86,20 @@ pub(super) use x86::{
 #[inline(always)]
 pub(crate) fn prefetch(bytes: &[u8]) {
     #[cfg(target_arch = "x86_64")]
-    for line in bytes.chunks(64) {
-        // SAFETY: SSE is part of the x86-64 baseline, so the instruction exists; a prefetch
-        // never faults and only reads, and the address lies inside `bytes`.
-        unsafe {
-            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_NTA }>(
-                line.as_ptr().cast(),
-            )
-        };
+    {
+        // The first byte, then the first byte of every later cache line: every line `bytes`
+        // touches, however it is aligned.
+        let next_line = bytes.as_ptr().align_offset(64).max(1);
+        let starts = std::iter::once(0).chain((next_line..bytes.len()).step_by(64));
+        for at in starts.filter(|&at| at < bytes.len()) {
+            // SAFETY: SSE is part of the x86-64 baseline, so the instruction exists; a
+            // prefetch never faults and only reads, and the address lies inside `bytes`.
+            unsafe {
+                std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_NTA }>(
+                    bytes.as_ptr().add(at).cast(),
+                )
+            };
+        }
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = bytes;
