@@ -1329,7 +1329,8 @@ mod tests {
                 let px = pixels[(round * 97 + j * 13) % pixels.len()];
                 fast.rgb[3 * j..3 * j + 3].copy_from_slice(&px);
                 fast.dx[j] = ((j * 5 + round) % 120) as f32;
-                fast.dy[j] = ((j / 3 + round * 11) % 90) as f32;
+                // Rows never decrease along a block, as the scan packs them.
+                fast.dy[j] = (j / 3 + round * 11) as f32;
             }
             let mut plain = fast.clone_for_test();
             let (mut a, mut b) = (LaneSums::new(), LaneSums::new());

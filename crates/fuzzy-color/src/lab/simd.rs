@@ -249,6 +249,9 @@ pub(crate) struct BlockSums<'a> {
 /// pixel's weight in `weight` (0 past `n`): the weights of converting to planes and running the
 /// fused cut's plain-Rust block code, bit for bit, and its sums to f32 rounding, in one pass over
 /// registers. `false`, touching nothing, when the CPU lacks AVX2 + FMA.
+///
+/// `dy` must not decrease over the first `n` pixels (the scan packs rows in order): the rows of
+/// the cut are read from its first and last cut pixels.
 pub(crate) fn single_linear_block_avx2(
     c: &SingleLinear,
     rgb: &[u8; 3 * 64],
@@ -258,6 +261,7 @@ pub(crate) fn single_linear_block_avx2(
     weight: &mut [f32; 64],
     sums: BlockSums<'_>,
 ) -> bool {
+    debug_assert!(dy[..n.min(64)].windows(2).all(|w| w[0] <= w[1]));
     #[cfg(target_arch = "x86_64")]
     if avx2_available() {
         // SAFETY: `x86::avx2::single_linear_block` needs AVX2 and FMA, detected just above.
@@ -983,10 +987,15 @@ mod x86 {
                 // SAFETY: reads floats 8v..8v+8 of `a`, v < 8.
                 unsafe { _mm256_loadu_ps(a.as_ptr().add(8 * v)) }
             };
-            // [count, Σw, Σw·dx, Σw·dx², Σw·dy, Σw·dy², Σ L, Σ a, Σ b] per half of the lanes.
-            let mut acc = [zero; 9];
-            let mut lo = [inf; 2];
-            let mut hi = [neg_inf; 2];
+            // [Σw, Σw·dx, Σw·dx², Σw·dy, Σw·dy², Σ L, Σ a, Σ b] per lane; the least and
+            // greatest dx. The count and the rows come from `hits`, bit i for pixel i: blocks are
+            // packed row after row, so dy never decreases along one and its first and last cut
+            // pixels hold the least and greatest (fewer live registers than two more pairs of
+            // lanes, measured faster on AMD Zen 1).
+            let mut acc = [zero; 8];
+            let mut lo = inf;
+            let mut hi = neg_inf;
+            let mut hits = 0u64;
             let (pairs, _) = rgb.as_chunks::<48>();
             for (pair, px) in pairs.iter().enumerate().take(vectors_used / 2) {
                 // `vectors_pair` spelt out, so that nothing here is a call (measured: a call
@@ -1024,10 +1033,10 @@ mod x86 {
                     // SAFETY: writes floats 8v..8v+8 of `weight`, v < 8.
                     unsafe { _mm256_storeu_ps(weight.as_mut_ptr().add(8 * v), w) };
                     let hit = _mm256_cmp_ps::<_CMP_GT_OQ>(w, zero);
+                    hits |= u64::from(_mm256_movemask_ps(hit) as u8) << (8 * v);
                     let (x, y) = (load(dx, v), load(dy, v));
                     let (wx, wy) = (_mm256_mul_ps(w, x), _mm256_mul_ps(w, y));
                     let terms = [
-                        _mm256_and_ps(hit, one),
                         w,
                         wx,
                         _mm256_mul_ps(wx, x),
@@ -1040,17 +1049,15 @@ mod x86 {
                     for (a, term) in acc.iter_mut().zip(terms) {
                         *a = _mm256_add_ps(*a, term);
                     }
-                    lo[0] = _mm256_min_ps(lo[0], _mm256_blendv_ps(inf, x, hit));
-                    hi[0] = _mm256_max_ps(hi[0], _mm256_blendv_ps(neg_inf, x, hit));
-                    lo[1] = _mm256_min_ps(lo[1], _mm256_blendv_ps(inf, y, hit));
-                    hi[1] = _mm256_max_ps(hi[1], _mm256_blendv_ps(neg_inf, y, hit));
+                    lo = _mm256_min_ps(lo, _mm256_blendv_ps(inf, x, hit));
+                    hi = _mm256_max_ps(hi, _mm256_blendv_ps(neg_inf, x, hit));
                 }
             }
             for v in vectors_used..8 {
                 // SAFETY: writes floats 8v..8v+8 of `weight`, v < 8.
                 unsafe { _mm256_storeu_ps(weight.as_mut_ptr().add(8 * v), zero) };
             }
-            if _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_NEQ_OQ>(acc[0], zero)) == 0 {
+            if hits == 0 {
                 return;
             }
             // The eight f32 lanes into f64 lanes 0..8 of the sixteen.
@@ -1067,22 +1074,25 @@ mod x86 {
                     }
                 }
             };
-            for (total, a) in sums.position.iter_mut().zip(&acc[..6]) {
+            let cut = f64::from(hits.count_ones());
+            sums.position[0][0] += cut;
+            for (total, a) in sums.position[1..].iter_mut().zip(&acc[..5]) {
                 add(total, *a);
             }
-            add(&mut sums.color[0], acc[0]);
+            sums.color[0][0] += cut;
             for ch in 0..3 {
-                add(&mut sums.color[ch + 1], acc[6 + ch]);
+                add(&mut sums.color[ch + 1], acc[5 + ch]);
             }
-            for k in 0..2 {
-                // SAFETY: reads and writes floats 0..8 of `sums.lo[k]` and `sums.hi[k]`.
-                unsafe {
-                    let p = sums.lo[k].as_mut_ptr();
-                    _mm256_storeu_ps(p, _mm256_min_ps(_mm256_loadu_ps(p), lo[k]));
-                    let p = sums.hi[k].as_mut_ptr();
-                    _mm256_storeu_ps(p, _mm256_max_ps(_mm256_loadu_ps(p), hi[k]));
-                }
+            // SAFETY: reads and writes floats 0..8 of `sums.lo[0]` and `sums.hi[0]`.
+            unsafe {
+                let p = sums.lo[0].as_mut_ptr();
+                _mm256_storeu_ps(p, _mm256_min_ps(_mm256_loadu_ps(p), lo));
+                let p = sums.hi[0].as_mut_ptr();
+                _mm256_storeu_ps(p, _mm256_max_ps(_mm256_loadu_ps(p), hi));
             }
+            let (first, last) = (hits.trailing_zeros(), 63 - hits.leading_zeros());
+            sums.lo[1][0] = sums.lo[1][0].min(dy[first as usize]);
+            sums.hi[1][0] = sums.hi[1][0].max(dy[last as usize]);
         }
 
         /// Converts `rgb` into planar `out` (each of `out` holds `rgb.len() / 3` floats, checked by
