@@ -10,6 +10,9 @@
 //! each (of the updates alone). The third argument separates what a fresh frame costs:
 //! `same` runs on frame 0 every time; `warm` reads each frame before its (timed) update, so it
 //! is in cache; `copies` runs on 100 copies of frame 0 (fresh memory, the same pixels).
+//! The updates' median and 10 % / 90 % quantiles are printed too, and with `PER_FRAME=1` in the
+//! environment the mean update time of each frame of the sequence: the frames where the ball
+//! crosses the brick wall of its own hue, and the cloud's, cost well above the median.
 
 use fuzzy_color::{
     BallScene, BallSceneConfig, ColorTracker, FuzzyColorModel, ModelOptions, Selection,
@@ -45,6 +48,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = FuzzyColorModel::fit(&frames[0], Selection::Roi(roi), &options)?;
 
     let mut elapsed = std::time::Duration::ZERO;
+    let mut each = Vec::with_capacity(updates);
     let mut window_pixels = 0u64;
     for i in 0..updates {
         let f = &frames[if same { 0 } else { i % frames.len() }];
@@ -59,7 +63,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let t0 = Instant::now();
         let t = tracker.update(f)?;
-        elapsed += t0.elapsed();
+        let took = t0.elapsed();
+        elapsed += took;
+        each.push(took.as_secs_f64() * 1e6);
         window_pixels += u64::from(t.search_window.width) * u64::from(t.search_window.height);
         black_box(t);
     }
@@ -74,6 +80,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     let per_cut = t1.elapsed().as_secs_f64() / cuts.max(1) as f64;
+    if std::env::var_os("PER_FRAME").is_some() {
+        let mut per = vec![(0f64, 0u32); frames.len()];
+        for (i, t) in each.iter().enumerate() {
+            per[i % frames.len()].0 += t;
+            per[i % frames.len()].1 += 1;
+        }
+        for (i, (t, n)) in per.iter().enumerate() {
+            print!("{i}:{:.0} ", t / f64::from((*n).max(1)));
+        }
+        println!();
+    }
+    each.sort_by(f64::total_cmp);
+    let quantile = |q: f64| {
+        each.get(((each.len() as f64 - 1.0) * q).round() as usize)
+            .copied()
+    };
+    if let (Some(p10), Some(median), Some(p90)) = (quantile(0.1), quantile(0.5), quantile(0.9)) {
+        println!("updates, µs: median {median:.1}, 10 % {p10:.1}, 90 % {p90:.1}");
+    }
     println!(
         "{updates} updates: {:.1} µs each, mean search window {} px; {cuts} full-frame α-cuts: {:.3} ms each",
         per_update * 1e6,
