@@ -12,24 +12,24 @@
 //!    extreme corners (X, Y and Z grow with each of R, G, B), a and b also by the mean value
 //!    theorem about the cell's centre, which is what keeps them tight (pairing extremes alone
 //!    gave a red cell an a-range 3.7 times its true one; now 1.15). A per-cell flag (one byte of
-//!    a 32-KB table) says whether the cell can touch any box widened by [`CELL_MARGIN`]; the
-//!    flags are rebuilt, down a hierarchy of 8³, 16³ and 32³ cells and four cells a test, only
+//!    a 32-KB table) says whether the cell can touch any box widened by `CELL_MARGIN`; the
+//!    flags are rebuilt, down a hierarchy of 8³, 16³ and 32³ cells, eight cells a call, only
 //!    when adaptation moves a box out of what they were built for. All 2²⁴ colours
 //!    are tested to lie inside their cells' bounds.
 //! 3. **Sixteen pixels are filtered at once.** The flagged cells span an RGB box; a group of 16
 //!    pixels is split into channels with byte shuffles and tested against it
-//!    ([`crate::lab::simd::rgb_box_groups`]), which rejects most pixels outright (59 % of a
+//!    (`crate::lab::simd::rgb_box_groups`), which rejects most pixels outright (59 % of a
 //!    tracking window's on the moving sequence, 77 % on a still frame) and, for the groups with
 //!    any inside, gives the cells whose flags are then looked up without a branch. Passing pixels are packed into 64-pixel
 //!    blocks that run on across rows (a group that passes whole is copied whole).
 //! 4. **A block is classified without branches or divisions.** Memberships of triangles and
 //!    trapezoids are `min(1, up side, down side)` of straight lines; the moments are summed in
-//!    f32 lanes as offsets from the window's corner and added to f64 lanes ([`LaneSums`]),
+//!    f32 lanes as offsets from the window's corner and added to f64 lanes (`LaneSums`),
 //!    totalled once per scan. The common case — one colour, straight sides, AVX2 the widest Lab
 //!    path — runs a hand-written kernel that keeps Lab in registers
-//!    ([`crate::lab::simd::single_linear_block_avx2`]); every other case converts into planes
+//!    (`crate::lab::simd::single_linear_block_avx2`); every other case converts into planes
 //!    with [`crate::lab::LabKernel::srgb_to_lab_planar`] and runs the plain-Rust block code,
-//!    compiled for the widest unit present ([`crate::lab::simd::Widest`]).
+//!    compiled for the widest unit present (`crate::lab::simd::Widest`).
 //! 5. **The Lab is everyone's.** Both routes use [`crate::lab::LabKernel::best`], the conversion
 //!    [`FuzzyColorModel::membership`] and the model fit use, so a cut pixel is one whose
 //!    membership reaches α (to float rounding: the cut's straight sides against `membership`'s
@@ -900,7 +900,7 @@ impl CellFilter {
     /// hierarchy of 8³, 16³ and 32³ cells: every top cell against every box, bound by bound over
     /// all cells at once, then the eight children of each cell that touches one, twice.
     /// Allocation-free. (Measured on the ball model: 10.1 µs a rebuild from the 16³ level with
-    /// scalar tests, 5.9 µs from the 8³ level with four-wide ones.)
+    /// scalar tests, 5.9 µs from the 8³ level with SSE ones.)
     fn rebuild(&mut self, p: &Prepared) {
         self.n = p.n;
         for (b, c) in self.built.iter_mut().zip(&p.colors[..p.n]) {

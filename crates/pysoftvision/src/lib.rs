@@ -2,7 +2,7 @@
 //!
 //! Rules of this crate: no algorithm code here (it lives in the core crates), one Rust module per
 //! area of the Python API, every heavy call inside `py.detach` so the GIL is released, and every
-//! core error mapped to a Python exception that says what to fix (see [`errors`]).
+//! core error mapped to a Python exception that says what to fix (see the `errors` module).
 
 use pyo3::prelude::*;
 

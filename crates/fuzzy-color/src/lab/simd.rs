@@ -105,8 +105,9 @@ pub(crate) fn prefetch(bytes: &[u8]) {
     let _ = bytes;
 }
 
-/// The cell-flag rebuild's test (see `crate::fused`): bit `j` set when cell `j` of eight (`bounds[k][j]`, bound `k`: least L, a, b, then greatest L, a, b) touches the
-/// box `lo..=hi`.
+/// The cell-flag rebuild's test (see `crate::fused`), eight cells a call in SSE compares of
+/// four: bit `j` set when cell `j` (`bounds[k][j]`, bound `k`: least L, a, b, then greatest L,
+/// a, b) touches the box `lo..=hi`.
 #[inline(always)]
 pub(crate) fn touching_eight(bounds: [&[f32; 8]; 6], lo: &[f32; 3], hi: &[f32; 3]) -> u8 {
     #[cfg(target_arch = "x86_64")]
