@@ -242,3 +242,199 @@ fn track_bad_input_is_a_clear_error() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn circles_finds_a_drawn_disc_with_sub_pixel_accuracy() {
+    let dir = scratch("circles");
+    let (cx, cy, r) = (100.0f32, 90.0f32, 40.0f32);
+    // A dark disc on white, sampled 4×4 per pixel so its edge is anti-aliased; pixel centres at
+    // integer coordinates, ga-circle's convention.
+    let img = image::GrayImage::from_fn(200, 200, |x, y| {
+        let inside = (0..16)
+            .filter(|k| {
+                let offset = |i: u32| i as f32 / 4.0 - 0.375;
+                let (sx, sy) = (x as f32 + offset(k % 4), y as f32 + offset(k / 4));
+                (sx - cx).hypot(sy - cy) < r
+            })
+            .count();
+        image::Luma([(255 - inside * 255 / 16) as u8])
+    });
+    let path = dir.join("disc.png");
+    img.save(&path).unwrap();
+    let overlay = dir.join("found.png");
+    let out = softvision()
+        .arg("circles")
+        .arg(&path)
+        .args([
+            "--min-radius",
+            "10",
+            "--max-radius",
+            "80",
+            "--json",
+            "--overlay",
+        ])
+        .arg(&overlay)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = &v.as_array().unwrap()[0];
+    let at = |k: &str| c[k].as_f64().unwrap() as f32;
+    assert!((at("center_x") - cx).abs() < 0.5, "{c}");
+    assert!((at("center_y") - cy).abs() < 0.5, "{c}");
+    assert!((at("radius") - r).abs() < 0.5, "{c}");
+    assert!(image::open(&overlay).is_ok());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn fuzzy_paper_controller_round_trips_through_eval() {
+    let dir = scratch("fuzzy");
+    let out = softvision().args(["fuzzy", "paper"]).output().unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let fll = dir.join("paper.fll");
+    std::fs::write(&fll, &out.stdout).unwrap();
+    let eval = |error: &str| {
+        let out = softvision()
+            .args(["fuzzy", "eval"])
+            .arg(&fll)
+            .args([
+                "--input",
+                &format!("Error={error}"),
+                "--input",
+                "Velocity=5",
+                "--json",
+            ])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr_of(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["outputs"]["Correction"].as_f64().unwrap()
+    };
+    // The BIOFAM is antisymmetric in the error: a correction of the opposite sign.
+    let (left, right) = (eval("-60"), eval("60"));
+    assert!(left < 0.0 && right > 0.0, "{left} {right}");
+    let out = softvision()
+        .args(["fuzzy", "eval"])
+        .arg(&fll)
+        .args(["--input", "Error=abc"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(stderr_of(&out).contains("not a number"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Starts `softvision emulate WHICH --tcp 127.0.0.1:0` for a few seconds and returns the child
+/// and the address it printed.
+fn emulator(which: &str) -> (std::process::Child, String) {
+    use std::io::BufRead;
+    let mut child = softvision()
+        .args(["emulate", which, "--tcp", "127.0.0.1:0", "--seconds", "20"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    let stdout = child.stdout.take().unwrap();
+    std::io::BufReader::new(stdout)
+        .read_line(&mut line)
+        .unwrap();
+    let address = line.trim().to_string();
+    assert!(address.starts_with("tcp://127.0.0.1:"), "{address:?}");
+    (child, address)
+}
+
+#[test]
+fn robot_and_camera_commands_drive_their_emulators() {
+    let (mut robot, address) = emulator("p3at");
+    let out = softvision()
+        .args(["robot", "status", &address, "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["class"], "Pioneer");
+    assert_eq!(v["sonar_mm"].as_array().unwrap().len(), 16);
+    let out = softvision()
+        .args([
+            "robot",
+            "drive",
+            &address,
+            "--velocity",
+            "200",
+            "--seconds",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    robot.kill().ok();
+    robot.wait().ok();
+
+    let (mut camera, address) = emulator("evi-d30");
+    let out = softvision()
+        .args(["camera", &address, "pan-tilt", "10", "5"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = softvision()
+        .args(["camera", &address, "position"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("pan 10.00°") && text.contains("tilt 5.00°"),
+        "{text}"
+    );
+    camera.kill().ok();
+    camera.wait().ok();
+
+    // Nobody listening: a clear error, not a hang.
+    let out = softvision()
+        .args(["robot", "status", "tcp://127.0.0.1:1"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(
+        stderr_of(&out).contains("127.0.0.1:1"),
+        "{}",
+        stderr_of(&out)
+    );
+}
+
+#[test]
+fn reproduce_tracking_quick_writes_its_results() {
+    let dir = scratch("reproduce");
+    let out = softvision()
+        .args(["reproduce", "tracking", "--quick", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    let written: Vec<String> = walk(&dir);
+    assert!(
+        written.iter().any(|p| p.ends_with("summary.json")),
+        "{written:?}"
+    );
+    assert!(written.iter().any(|p| p.ends_with(".png")), "{written:?}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Every file under `dir`, as paths relative to it.
+fn walk(dir: &std::path::Path) -> Vec<String> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if let Ok(rel) = p.strip_prefix(dir) {
+                files.push(rel.display().to_string());
+            }
+        }
+    }
+    files
+}
