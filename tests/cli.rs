@@ -87,15 +87,21 @@ fn stderr_of(out: &std::process::Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
+/// Runs `cmd` and returns its output, failing the test with its stderr if it did not succeed.
+fn succeeds(cmd: &mut Command) -> std::process::Output {
+    let out = cmd.output().unwrap();
+    assert!(out.status.success(), "{}", stderr_of(&out));
+    out
+}
+
 #[test]
 fn track_synthetic_reproduces_the_papers_error_and_writes_the_figures() {
     let dir = scratch("track-synthetic");
-    let out = softvision()
-        .args(["track", "--synthetic", "--json", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = succeeds(
+        softvision()
+            .args(["track", "--synthetic", "--json", "--out"])
+            .arg(&dir),
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["frames"], 100);
     let adaptive = &v["adaptive"];
@@ -122,16 +128,15 @@ fn track_frames_writes_a_json_line_per_frame_overlays_and_a_model() {
     // Not a frame: skipped by extension.
     std::fs::write(frames.join("notes.txt"), b"not a frame").unwrap();
     let model = dir.join("model.json");
-    let out = softvision()
-        .args(["track", "--frames"])
-        .arg(&frames)
-        .args(["--roi", &roi_arg(&truth[0]), "--json", "--overlay"])
-        .arg(&overlays)
-        .arg("--save-model")
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = succeeds(
+        softvision()
+            .args(["track", "--frames"])
+            .arg(&frames)
+            .args(["--roi", &roi_arg(&truth[0]), "--json", "--overlay"])
+            .arg(&overlays)
+            .arg("--save-model")
+            .arg(&model),
+    );
     let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout)
         .unwrap()
         .lines()
@@ -161,14 +166,13 @@ fn track_frames_writes_a_json_line_per_frame_overlays_and_a_model() {
     // The saved (adapted) model loads back and tracks without a ROI.
     let text = std::fs::read_to_string(&model).unwrap();
     fuzzy_color::FuzzyColorModel::from_json(&text).unwrap();
-    let out = softvision()
-        .args(["track", "--frames"])
-        .arg(&frames)
-        .arg("--model")
-        .arg(&model)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = succeeds(
+        softvision()
+            .args(["track", "--frames"])
+            .arg(&frames)
+            .arg("--model")
+            .arg(&model),
+    );
     let table = String::from_utf8(out.stdout).unwrap();
     assert!(table.starts_with("frame  found"), "{table}");
     assert_eq!(table.lines().count(), 7, "{table}");
@@ -262,21 +266,20 @@ fn circles_finds_a_drawn_disc_with_sub_pixel_accuracy() {
     let path = dir.join("disc.png");
     img.save(&path).unwrap();
     let overlay = dir.join("found.png");
-    let out = softvision()
-        .arg("circles")
-        .arg(&path)
-        .args([
-            "--min-radius",
-            "10",
-            "--max-radius",
-            "80",
-            "--json",
-            "--overlay",
-        ])
-        .arg(&overlay)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = succeeds(
+        softvision()
+            .arg("circles")
+            .arg(&path)
+            .args([
+                "--min-radius",
+                "10",
+                "--max-radius",
+                "80",
+                "--json",
+                "--overlay",
+            ])
+            .arg(&overlay),
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let c = &v.as_array().unwrap()[0];
     let at = |k: &str| c[k].as_f64().unwrap() as f32;
@@ -290,24 +293,17 @@ fn circles_finds_a_drawn_disc_with_sub_pixel_accuracy() {
 #[test]
 fn fuzzy_paper_controller_round_trips_through_eval() {
     let dir = scratch("fuzzy");
-    let out = softvision().args(["fuzzy", "paper"]).output().unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = succeeds(softvision().args(["fuzzy", "paper"]));
     let fll = dir.join("paper.fll");
     std::fs::write(&fll, &out.stdout).unwrap();
     let eval = |error: &str| {
-        let out = softvision()
-            .args(["fuzzy", "eval"])
-            .arg(&fll)
-            .args([
-                "--input",
-                &format!("Error={error}"),
-                "--input",
-                "Velocity=5",
-                "--json",
-            ])
-            .output()
-            .unwrap();
-        assert!(out.status.success(), "{}", stderr_of(&out));
+        let out = succeeds(softvision().args(["fuzzy", "eval"]).arg(&fll).args([
+            "--input",
+            &format!("Error={error}"),
+            "--input",
+            "Velocity=5",
+            "--json",
+        ]));
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         v["outputs"]["Correction"].as_f64().unwrap()
     };
@@ -348,41 +344,25 @@ fn emulator(which: &str) -> (std::process::Child, String) {
 #[test]
 fn robot_and_camera_commands_drive_their_emulators() {
     let (mut robot, address) = emulator("p3at");
-    let out = softvision()
-        .args(["robot", "status", &address, "--json"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    let out = succeeds(softvision().args(["robot", "status", &address, "--json"]));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["class"], "Pioneer");
     assert_eq!(v["sonar_mm"].as_array().unwrap().len(), 16);
-    let out = softvision()
-        .args([
-            "robot",
-            "drive",
-            &address,
-            "--velocity",
-            "200",
-            "--seconds",
-            "1",
-        ])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    succeeds(softvision().args([
+        "robot",
+        "drive",
+        &address,
+        "--velocity",
+        "200",
+        "--seconds",
+        "1",
+    ]));
     robot.kill().ok();
     robot.wait().ok();
 
     let (mut camera, address) = emulator("evi-d30");
-    let out = softvision()
-        .args(["camera", &address, "pan-tilt", "10", "5"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
-    let out = softvision()
-        .args(["camera", &address, "position"])
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    succeeds(softvision().args(["camera", &address, "pan-tilt", "10", "5"]));
+    let out = succeeds(softvision().args(["camera", &address, "position"]));
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains("pan 10.00°") && text.contains("tilt 5.00°"),
@@ -407,12 +387,11 @@ fn robot_and_camera_commands_drive_their_emulators() {
 #[test]
 fn reproduce_tracking_quick_writes_its_results() {
     let dir = scratch("reproduce");
-    let out = softvision()
-        .args(["reproduce", "tracking", "--quick", "--out"])
-        .arg(&dir)
-        .output()
-        .unwrap();
-    assert!(out.status.success(), "{}", stderr_of(&out));
+    succeeds(
+        softvision()
+            .args(["reproduce", "tracking", "--quick", "--out"])
+            .arg(&dir),
+    );
     let written: Vec<String> = walk(&dir);
     assert!(
         written.iter().any(|p| p.ends_with("summary.json")),
