@@ -40,7 +40,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(&e),
+    };
     let result = match cli.command {
         Command::Reproduce(args) => cli::reproduce::run(args),
         Command::Lab(args) => cli::lab::run(args),
@@ -52,10 +55,44 @@ fn main() -> ExitCode {
         Command::Camera(args) => cli::camera::run(args),
         Command::Fuzzy(args) => cli::fuzzy::run(args),
     };
+    // Output still in stdout's line buffer fails here, not silently at exit.
+    let result = result.and_then(|()| Ok(cli::output::flush()?));
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        // A subcommand that wrote stdout with a bare `writeln!` hands its closed pipe up as an
+        // `io::Error`; the output module's policy applies to it too (see `cli::output`).
+        Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("softvision: error: {e:#}");
+            cli::output::errln!("softvision: error: {}", cli::output::error_line(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `BrokenPipe` as the error itself, not as the cause of a context: a context means the
+/// subcommand was talking to something other than stdout (a robot's socket, a pty).
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.downcast_ref::<std::io::Error>()
+        .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+}
+
+/// `--help`, `--version` and usage errors. clap's own `exit` ignores a failing stdout, so help
+/// written to a full disk would exit 0 with nothing written; help and version go through the
+/// output policy instead. Usage errors go to stderr with clap's exit code (2).
+fn clap_exit(e: &clap::Error) -> ExitCode {
+    if e.use_stderr() {
+        e.exit();
+    }
+    let styled = e.render();
+    let text = if std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        styled.ansi().to_string()
+    } else {
+        styled.to_string()
+    };
+    match cli::output::out!("{text}").and_then(|()| cli::output::flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            cli::output::errln!("softvision: error: {e}");
             ExitCode::FAILURE
         }
     }

@@ -430,7 +430,7 @@ fn table1(out: &Path, quick: bool) -> anyhow::Result<()> {
         let case = experiment_case(ExperimentSet::Table1, 0);
         save_overlay(out, "table1", &case, &found)?;
     }
-    print!("{md}");
+    super::output::out!("{md}")?;
     Ok(())
 }
 
@@ -456,7 +456,7 @@ fn fig9(out: &Path, quick: bool) -> anyhow::Result<()> {
     }
     std::fs::write(out.join("fig9.csv"), csv)?;
     plot_fig9(&out.join("fig9.png"), &points)?;
-    println!("fig9: {}", out.join("fig9.png").display());
+    super::output::outln!("fig9: {}", out.join("fig9.png").display())?;
     Ok(())
 }
 
@@ -560,7 +560,7 @@ fn harder(out: &Path, name: &str, set: ExperimentSet, quick: bool) -> anyhow::Re
         median(&mut times)
     )?;
     write_outputs(out, name, &csv, &md)?;
-    print!("{md}\n\n");
+    super::output::out!("{md}\n\n")?;
     Ok(())
 }
 

@@ -1,5 +1,6 @@
 //! `softvision lab IMAGE`: the sRGB → CIELab kernel on a file.
 
+use super::output::outln;
 use anyhow::Context;
 use std::path::PathBuf;
 
@@ -35,14 +36,16 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             "width": lab.width(), "height": lab.height(),
             "mean": mean, "min": min, "max": max,
         });
-        println!("{v}");
+        outln!("{v}")?;
     } else {
-        println!("{}x{} pixels", lab.width(), lab.height());
+        outln!("{}x{} pixels", lab.width(), lab.height())?;
         for (c, name) in ["L", "a", "b"].iter().enumerate() {
-            println!(
+            outln!(
                 "{name}: mean {:8.3}  min {:8.3}  max {:8.3}",
-                mean[c], min[c], max[c]
-            );
+                mean[c],
+                min[c],
+                max[c]
+            )?;
         }
     }
     Ok(())

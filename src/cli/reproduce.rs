@@ -4,6 +4,7 @@
 //! `circles-experiment`); this
 //! module only runs them in order into one output directory and says where the results are.
 
+use super::output::errln;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -40,15 +41,15 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
     let started = Instant::now();
     if want(System::Tracking) {
         let dir = args.out.join("tracking");
-        eprintln!("== §2 fuzzy colour tracking → {}", dir.display());
+        errln!("== §2 fuzzy colour tracking → {}", dir.display());
         super::track::reproduce(&dir, args.quick)?;
     }
     if want(System::Circles) {
         let dir = args.out.join("circles");
-        eprintln!("== §3 GA circle detection → {}", dir.display());
+        errln!("== §3 GA circle detection → {}", dir.display());
         super::circles::reproduce(&dir, args.quick)?;
     }
-    eprintln!(
+    errln!(
         "== done in {:.1} s; results in {}",
         started.elapsed().as_secs_f64(),
         args.out.display()
