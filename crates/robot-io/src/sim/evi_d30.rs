@@ -6,18 +6,27 @@
 //! * Continuous drives (pan-tilt drive, zoom tele/wide/stop, focus) complete right after their
 //!   ACK; absolute/relative moves, Home, Reset and Zoom Direct hold their socket until the
 //!   motion ends (§4 rule 6).
-//! * A new pan-tilt command supersedes a running pan-tilt move: the old socket gets its
-//!   Completion at that moment (the head stops obeying it), so a Drive Stop always stops.
-//! * Absolute targets outside ±880 / ±300 units are syntax errors; targets inside the
-//!   mechanical range but outside a user limit window are clamped to the window; drives stop
-//!   at the window.
+//! * A new command for an axis group supersedes the running one of that group: pan-tilt
+//!   commands supersede a pan-tilt move, zoom commands (Tele, Wide, Stop, Direct) a Zoom
+//!   Direct. The old socket gets its Completion at that moment (the head stops obeying it), so
+//!   a Drive Stop or Zoom Stop always stops, and two moves can never hold both sockets for ever.
+//! * **Every ACKed command gets a Completion or an error**: Power Off ends running moves with
+//!   `6y 04` (cancelled) on their sockets before it completes.
+//! * Targets outside the mechanical range (±880 pan / ±300 tilt units) are syntax errors, for
+//!   absolute and relative moves alike (a relative move is checked against the position when
+//!   it arrives); targets inside the mechanical range but outside a user limit window are
+//!   clamped to the window (that is what the window is for); drives stop at the window.
+//! * Address Set takes any start number 1–7 and answers with the next one.
+//! * The decoder resynchronises on a header byte (bit 7 set) as well as on `FF`: every byte of
+//!   a controller's message is below 0x80, so garbage without a terminator cannot swallow the
+//!   command that follows it.
 //! * Speed bytes on an axis whose direction is "stop" are not checked (third-party clients
 //!   send 00 or 0x15 there, §4 rule 7); otherwise pan 1–0x18, tilt 1–0x14.
 //! * In standby only Power On, inquiries, IF_Clear, Address Set and Cancel work; other
 //!   commands get ACK then "not executable" (§4 rule 8).
 
 use super::server::{Device, Server};
-use crate::error::{Result, ViscaErrorCode};
+use crate::error::{Error, Result, ViscaErrorCode};
 use crate::visca::command::{
     Command, Corner, Inquiry, PanDirection, TiltDirection, MAX_PAN_SPEED, MAX_TILT_SPEED,
     PAN_LIMIT, TILT_LIMIT, ZOOM_MAX,
@@ -70,6 +79,23 @@ enum Job {
     },
 }
 
+/// The camera's ground truth, for tests and closed loops.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraTruth {
+    /// Pan, degrees (right positive), unrounded.
+    pub pan_deg: f64,
+    /// Tilt, degrees (up positive), unrounded.
+    pub tilt_deg: f64,
+    /// Zoom position 0 (wide) … 1023 (tele), unrounded.
+    pub zoom: f64,
+    /// Powered on (not in standby).
+    pub power: bool,
+    /// Sockets (1, 2) holding a running command.
+    pub busy_sockets: Vec<u8>,
+    /// Emulator clock, s.
+    pub time_s: f64,
+}
+
 /// The EVI-D30 as a state machine over bytes and time.
 #[derive(Debug, Clone)]
 pub struct CameraSim {
@@ -97,7 +123,7 @@ impl CameraSim {
     pub fn new(cfg: CameraConfig) -> Self {
         Self {
             cfg,
-            dec: FrameDecoder::new(),
+            dec: FrameDecoder::with_header_resync(),
             address: 1,
             now: 0.0,
             power: true,
@@ -123,6 +149,18 @@ impl CameraSim {
     /// Position now, raw units.
     pub fn position_units(&self) -> (i16, i16) {
         (self.pan.round() as i16, self.tilt.round() as i16)
+    }
+
+    /// The ground truth now.
+    pub fn truth(&self) -> CameraTruth {
+        CameraTruth {
+            pan_deg: self.pan / crate::visca::units::PAN_UNITS_PER_DEG,
+            tilt_deg: self.tilt / crate::visca::units::TILT_UNITS_PER_DEG,
+            zoom: self.zoom,
+            power: self.power,
+            busy_sockets: self.busy_sockets(),
+            time_s: self.now,
+        }
     }
 
     /// Zoom position 0–0x3FF.
@@ -198,15 +236,13 @@ impl CameraSim {
         };
         match cmd {
             Command::AddressSet => {
+                // The parser admits start numbers 1–7 only.
                 if let [_, n] = frame.message.as_slice() {
                     self.address = (*n).clamp(1, 7);
-                    let (wire, _) = (
-                        Reply::AddressSet {
-                            next: self.address + 1,
-                        },
-                        (),
-                    );
-                    // Broadcast reply header is 88; built directly.
+                    let wire = Reply::AddressSet {
+                        next: self.address + 1,
+                    };
+                    // The reply goes on along the chain as a broadcast (`88 30 0n FF`).
                     if let Ok(b) = wire.to_frame(0).encode() {
                         out.extend_from_slice(&b);
                     }
@@ -287,8 +323,20 @@ impl CameraSim {
 
     /// Ends a running pan-tilt job (superseded): its socket completes now.
     fn supersede_pan_tilt(&mut self, out: &mut Vec<u8>) {
+        self.supersede(out, |j| matches!(j, Job::PanTilt { .. }));
+    }
+
+    /// Ends a running zoom job (superseded): its socket completes now.
+    fn supersede_zoom(&mut self, out: &mut Vec<u8>) {
+        self.supersede(out, |j| matches!(j, Job::Zoom { .. }));
+    }
+
+    fn supersede(&mut self, out: &mut Vec<u8>, which: impl Fn(&Job) -> bool) {
         for y in 1..=2u8 {
-            if let Some(Job::PanTilt { .. }) = self.sockets[usize::from(y - 1)] {
+            if self.sockets[usize::from(y - 1)]
+                .as_ref()
+                .is_some_and(&which)
+            {
                 self.sockets[usize::from(y - 1)] = None;
                 self.reply(
                     out,
@@ -376,6 +424,7 @@ impl CameraSim {
                 pan,
                 tilt,
             } => {
+                // In the mechanical range (checked in `valid`); clamped to the user window.
                 let (tp, tt) = (
                     (self.pan + f64::from(pan)).clamp(pmin, pmax),
                     (self.tilt + f64::from(tilt)).clamp(tmin, tmax),
@@ -421,7 +470,17 @@ impl CameraSim {
             Command::Power(on) => {
                 self.power = on;
                 if !on {
-                    self.sockets = [None, None];
+                    for s in 1..=2u8 {
+                        if self.sockets[usize::from(s - 1)].take().is_some() {
+                            self.reply(
+                                out,
+                                Reply::Error {
+                                    socket: s,
+                                    code: ViscaErrorCode::Cancelled,
+                                },
+                            );
+                        }
+                    }
                     self.pan_vel = 0.0;
                     self.tilt_vel = 0.0;
                     self.zoom_vel = 0.0;
@@ -429,10 +488,12 @@ impl CameraSim {
                 None
             }
             Command::ZoomStop => {
+                self.supersede_zoom(out);
                 self.zoom_vel = 0.0;
                 None
             }
             Command::ZoomTele(p) | Command::ZoomWide(p) => {
+                self.supersede_zoom(out);
                 let rate = self.zoom_rate(p.unwrap_or(4));
                 self.zoom_vel = if matches!(cmd, Command::ZoomTele(_)) {
                     rate
@@ -441,10 +502,14 @@ impl CameraSim {
                 };
                 None
             }
-            Command::ZoomDirect(z) => Some(Job::Zoom {
-                target: f64::from(z),
-                rate: self.zoom_rate(7),
-            }),
+            Command::ZoomDirect(z) => {
+                self.supersede_zoom(out);
+                self.zoom_vel = 0.0;
+                Some(Job::Zoom {
+                    target: f64::from(z),
+                    rate: self.zoom_rate(7),
+                })
+            }
             Command::FocusAuto(on) => {
                 self.focus_auto = on;
                 None
@@ -503,8 +568,15 @@ impl CameraSim {
             Command::RelativePosition {
                 pan_speed,
                 tilt_speed,
-                ..
-            } => pan_ok(pan_speed) && tilt_ok(tilt_speed),
+                pan,
+                tilt,
+            } => {
+                let (tp, tt) = (self.pan + f64::from(pan), self.tilt + f64::from(tilt));
+                pan_ok(pan_speed)
+                    && tilt_ok(tilt_speed)
+                    && tp.abs() <= f64::from(PAN_LIMIT)
+                    && tt.abs() <= f64::from(TILT_LIMIT)
+            }
             Command::LimitSet { pan, tilt, .. } => in_range(pan, tilt),
             Command::ZoomTele(Some(p)) | Command::ZoomWide(Some(p)) => (2..=7).contains(&p),
             Command::ZoomDirect(z) => z <= ZOOM_MAX,
@@ -576,6 +648,29 @@ impl CameraSim {
     }
 }
 
+fn bind_udp(addr: &str) -> Result<std::net::UdpSocket> {
+    use std::net::ToSocketAddrs;
+    let ctx = || format!("binding udp://{addr}");
+    let target = addr
+        .to_socket_addrs()
+        .map_err(|e| Error::io(ctx(), e))?
+        .next()
+        .ok_or_else(|| Error::io(ctx(), std::io::Error::other("no address")))?;
+    let socket = socket2::Socket::new(
+        socket2::Domain::for_address(target),
+        socket2::Type::DGRAM,
+        Some(socket2::Protocol::UDP),
+    )
+    .map_err(|e| Error::io(ctx(), e))?;
+    socket
+        .set_reuse_address(true)
+        .map_err(|e| Error::io(ctx(), e))?;
+    socket
+        .bind(&target.into())
+        .map_err(|e| Error::io(ctx(), e))?;
+    Ok(socket.into())
+}
+
 fn full_limits() -> (f64, f64, f64, f64) {
     (
         -f64::from(PAN_LIMIT),
@@ -612,9 +707,17 @@ impl Device for CameraSim {
     }
     fn next_event_at(&self) -> Option<f64> {
         // Poll every 10 ms while something moves, so Completions are prompt.
-        (self.sockets.iter().any(Option::is_some)).then_some(self.now + 0.01)
+        (self.sockets.iter().any(Option::is_some)).then_some(self.now + TICK_S)
+    }
+    fn stale_after_s(&self) -> Option<f64> {
+        // A camera has no session to protect: the newest controller takes over.
+        None
     }
 }
+
+/// The served emulator's simulation step, s: Completions come at most this late, and unit
+/// tests of camera jobs step the state machine by it.
+pub const TICK_S: f64 = 0.01;
 
 /// A [`CameraSim`] served on a pty (as on its RS-232 port) or TCP.
 ///
@@ -646,9 +749,61 @@ impl Evid30Emulator {
         })
     }
 
-    /// The pty path or `tcp://host:port`.
+    /// Listens on UDP `addr` speaking Sony's VISCA over IP (8-byte header, sequence numbers,
+    /// control RESET; rules in the crate's `sim::visca_ip` source). Sony cameras use port
+    /// 52381; port 0 picks a free one. The socket is bound with `SO_REUSEADDR`, because some
+    /// clients (the `visca-over-ip` Python package) bind the camera's port number on their
+    /// side too: serve on a loopback address other than theirs (e.g. `127.0.0.2:52381`).
+    pub fn serve_udp(addr: &str, cfg: CameraConfig) -> Result<Self> {
+        let socket = bind_udp(addr)?;
+        let local = socket
+            .local_addr()
+            .map_err(|e| Error::io(format!("binding udp://{addr}"), e))?;
+        Ok(Self {
+            server: Server::spawn(
+                format!("udp://{local}"),
+                CameraSim::new(cfg),
+                "evi-d30-visca-ip",
+                move |s| super::visca_ip::serve(socket, s),
+            )?,
+        })
+    }
+
+    /// The pty path, `tcp://host:port` or `udp://host:port`.
     pub fn address(&self) -> String {
         self.server.address()
+    }
+
+    /// The camera's ground truth now (unrounded pan, tilt, zoom; power; busy sockets).
+    pub fn truth(&self) -> CameraTruth {
+        self.server.with(|c| c.truth())
+    }
+
+    /// Runs the emulator clock at `scale` times real time (0 pauses it, up to 1000); moves
+    /// and zooms follow it.
+    pub fn set_time_scale(&self, scale: f64) -> Result<()> {
+        self.server.set_time_scale(scale)
+    }
+
+    /// The clock's rate relative to real time.
+    pub fn time_scale(&self) -> f64 {
+        self.server.time_scale()
+    }
+
+    /// The emulator clock now, s.
+    pub fn clock_s(&self) -> f64 {
+        self.server.clock_s()
+    }
+
+    /// Moves the emulator clock forward by `seconds` at once (0–3600); Completions that came
+    /// due go out within the next tick.
+    pub fn step_clock(&self, seconds: f64) -> Result<()> {
+        self.server.step_clock(seconds)
+    }
+
+    /// Makes the camera fall silent (`true`): it keeps running but sends nothing.
+    pub fn set_silent(&self, silent: bool) {
+        self.server.set_silent(silent);
     }
 
     /// Runs `f` on the camera state.

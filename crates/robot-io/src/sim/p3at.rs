@@ -4,13 +4,21 @@
 //!
 //! [`P3atSim`] is the device as a pure state machine driven by bytes and a clock (seconds), so
 //! tests can step it deterministically; [`P3atEmulator`] serves it on TCP or a pty from a
-//! thread. The robot's body persists across connections, like a real robot whose cable is
-//! unplugged: a client that dies mid-motion leaves the robot moving until the watchdog stops it.
+//! thread.
+//!
+//! Safety rule: **a robot whose client goes away stops, whoever connects next.** When the link
+//! drops (TCP close, a pty nobody reads) the robot halts, disables its motors and zeroes its
+//! odometry, as MobileSim does; every OPEN starts a session with the robot halted and the
+//! motors disabled, so a new client never inherits a dead client's motion. On a line that
+//! cannot tell a client went away (a serial port whose peer just stops), the watchdog stops the
+//! robot [`EmulatorConfig::watchdog_ms`] after the last command.
 //!
 //! Choices where ARCOS.md leaves room (each one deliberate):
 //! * ESTOP and the watchdog stop the wheels at once (an instantaneous "maximum deceleration").
 //! * Motors start **disabled** after OPEN, as on a real P3-AT (MobileSim reports them enabled).
-//! * SIPs are type 0x33 while moving and 0x32 at rest (p2os's names; ARIA accepts both).
+//! * SIPs are always type 0x32, as MobileSim sends: ARIA's reconnect recovery (a SIP answering
+//!   its SYNC0 means "still open from an earlier session", so it sends CLOSE) recognises only
+//!   0x32, so a moving-type 0x33 would keep a restarting ARIA from ever closing the old session.
 //! * The body is a circle of [`EmulatorConfig::body_radius_mm`] for collisions.
 
 use super::world::World;
@@ -231,11 +239,14 @@ impl P3atSim {
         }
     }
 
-    /// The link dropped: back to waiting for SYNC0. The body keeps its motion; the watchdog
-    /// stops it.
+    /// The link dropped: the robot halts, its motors go off, its odometry returns to zero
+    /// (MobileSim's rule) and it waits for SYNC0.
     pub fn disconnect(&mut self) {
         self.session = Session::Sync;
         self.decoder.clear();
+        self.motors = false;
+        self.halt();
+        self.odo_origin = (self.x, self.y, self.th);
     }
 
     /// Feeds received bytes at time `now` (s); returns the bytes to send back.
@@ -290,6 +301,9 @@ impl P3atSim {
                         vec![Packet::new(cmd.number, Vec::new())]
                     }
                     n::OPEN => {
+                        // A new session never inherits an old one's motion or motors.
+                        self.motors = false;
+                        self.halt();
                         self.session = Session::Open;
                         self.last_command = self.now;
                         self.next_sip = self.now;
@@ -549,7 +563,8 @@ impl P3atSim {
         }
         let battery_x10 = (self.cfg.battery_volts * 10.0).round().clamp(0.0, 65535.0) as u16;
         Sip {
-            moving: self.v != 0.0 || self.w != 0.0,
+            // Always 0x32 (see the module doc: ARIA's reconnect needs it).
+            moving: false,
             x: counts(lx),
             y: counts(ly),
             theta: th_units as i16,
@@ -592,6 +607,10 @@ impl super::server::Device for P3atSim {
     }
     fn next_event_at(&self) -> Option<f64> {
         self.next_sip_at()
+    }
+    fn stale_after_s(&self) -> Option<f64> {
+        // A live ARIA or robot-io client sends at least a PULSE every 500 ms.
+        Some(f64::from(self.cfg.watchdog_ms.max(1000)) / 1000.0)
     }
 }
 
@@ -644,6 +663,34 @@ impl P3atEmulator {
     /// transmit line were cut. For testing client timeouts.
     pub fn set_silent(&self, silent: bool) {
         self.server.set_silent(silent);
+    }
+
+    /// Runs the emulator clock at `scale` times real time from now on: 0 pauses it (then move
+    /// it with [`P3atEmulator::step_clock`]), 10 runs ten times faster (SIPs come every 10 ms
+    /// of real time). Every emulated time — SIP cycle, watchdog, accelerations — follows the
+    /// clock; a client's keep-alive (500 ms real) does not, so above 4× give the emulator a
+    /// longer `watchdog_ms` (or 0) or the watchdog trips between keep-alives.
+    pub fn set_time_scale(&self, scale: f64) -> Result<()> {
+        self.server.set_time_scale(scale)
+    }
+
+    /// The clock's rate relative to real time (1 unless changed).
+    pub fn time_scale(&self) -> f64 {
+        self.server.time_scale()
+    }
+
+    /// The emulator clock now, s (the time [`Truth::time_s`] catches up to).
+    pub fn clock_s(&self) -> f64 {
+        self.server.clock_s()
+    }
+
+    /// Moves the emulator clock forward by `seconds` at once (0–3600); the robot moves (in
+    /// 10 ms physics steps) and, within 10 ms of real time, a SIP reports where it got to. With
+    /// the clock paused (`set_time_scale(0.0)`) this runs the robot in lock step with a
+    /// simulation; no SIP comes while paused, so give the client a long
+    /// [`crate::P3atConfig::silence_timeout`].
+    pub fn step_clock(&self, seconds: f64) -> Result<()> {
+        self.server.step_clock(seconds)
     }
 
     /// Stops serving and closes the listener / pty (the robot is "switched off").

@@ -71,7 +71,8 @@ pub struct Evid30 {
 }
 
 impl Evid30 {
-    /// Opens `tcp://host:port` or a serial path (9600 8N1) with the default config.
+    /// Opens a serial path (9600 8N1), `tcp://host:port` (raw VISCA bytes) or `udp://host:port`
+    /// (Sony's VISCA over IP, port 52381 on Sony cameras) with the default config.
     pub fn open(address: &str) -> Result<Self> {
         Self::open_with(address, Evid30Config::default())
     }
@@ -84,8 +85,39 @@ impl Evid30 {
                 format!("a VISCA address is 1–7, got {}", cfg.camera),
             ));
         }
+        if let Some(rest) = address.strip_prefix("udp://") {
+            // VISCA over IP: one camera per address, so no Address Set; the transport has
+            // sent control RESET; the addressed IF_Clear empties the sockets.
+            let t = super::ip::ViscaIpTransport::connect(rest, cfg.reply_timeout)?;
+            let initialize = cfg.initialize;
+            let mut cam = Self::from_transport(
+                Box::new(t),
+                Evid30Config {
+                    initialize: false,
+                    ..cfg
+                },
+            )?;
+            cam.cfg.initialize = initialize;
+            cam.cameras = 1;
+            if initialize {
+                cam.if_clear_addressed()?;
+            }
+            return Ok(cam);
+        }
         let t = transport::open(address, 9600, cfg.reply_timeout.max(Duration::from_secs(2)))?;
         Self::from_transport(t, cfg)
+    }
+
+    /// IF_Clear to this camera only (`8x 01 00 01 FF` → `z0 50 FF`).
+    fn if_clear_addressed(&mut self) -> Result<()> {
+        self.write(&Command::IfClear { broadcast: false })?;
+        let deadline = Instant::now() + self.cfg.reply_timeout;
+        self.read_until(deadline, "IF_Clear completion", |_, r| {
+            matches!(r, Reply::Completion { socket: 0, data } if data.is_empty()).then_some(Ok(()))
+        })?;
+        self.outstanding.clear();
+        self.finished.clear();
+        Ok(())
     }
 
     /// Uses an already open transport.

@@ -86,7 +86,8 @@ impl Inquiry {
 /// Everything a controller sends to an EVI-D30.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Command {
-    /// `88 30 01 FF` (always broadcast).
+    /// `88 30 01 FF` (always broadcast). The parser also accepts a start number 2–7 (`88 30 0n
+    /// FF`, a controller numbering a second chain); the camera then takes that address.
     AddressSet,
     /// `8x 01 00 01 FF`, or broadcast `88 01 00 01 FF`.
     IfClear {
@@ -315,7 +316,7 @@ impl Command {
             _ => None,
         };
         Some(match m {
-            [0x30, 0x01] => Self::AddressSet,
+            [0x30, n] if (1..=7).contains(n) => Self::AddressSet,
             [0x01, 0x00, 0x01] => Self::IfClear {
                 broadcast: frame.is_broadcast(),
             },

@@ -136,8 +136,14 @@ impl FrameStats {
 
 /// Splits a byte stream at `FF` terminators. Never panics; memory stays bounded (a run of
 /// more than 64 bytes without a terminator is dropped as one too-long candidate).
+///
+/// [`FrameDecoder::with_header_resync`] also starts a new candidate at every header byte
+/// (bit 7 set): right for the controller → camera direction, where no message byte reaches
+/// 0x80, so garbage without a terminator cannot swallow the next command. Replies may carry
+/// such bytes (a ROM version in CAM_VersionInq), so a client decodes with [`FrameDecoder::new`].
 #[derive(Debug, Clone, Default)]
 pub struct FrameDecoder {
+    header_resync: bool,
     buf: Vec<u8>,
     overflow: Option<u8>,
     overflow_len: usize,
@@ -148,9 +154,17 @@ pub struct FrameDecoder {
 const MAX_BUFFER: usize = 64;
 
 impl FrameDecoder {
-    /// An empty decoder.
+    /// An empty decoder that frames by `FF` only.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// An empty decoder that also resynchronises on header bytes (for a camera).
+    pub fn with_header_resync() -> Self {
+        Self {
+            header_resync: true,
+            ..Self::default()
+        }
     }
 
     /// Statistics so far.
@@ -172,6 +186,21 @@ impl FrameDecoder {
             if b == TERMINATOR {
                 let event = self.finish();
                 self.ready.push_back(event);
+            } else if self.header_resync
+                && b & 0x80 != 0
+                && (self.overflow.is_some() || !self.buf.is_empty())
+            {
+                // A header inside a candidate: what came before it is garbage.
+                let dropped = if self.overflow.take().is_some() {
+                    std::mem::take(&mut self.overflow_len)
+                } else {
+                    self.buf.len()
+                };
+                self.buf.clear();
+                self.stats.no_header += 1;
+                self.stats.discarded_bytes += dropped as u64;
+                self.ready.push_back(Err(FrameError::NoHeader));
+                self.buf.push(b);
             } else if self.overflow.is_some() {
                 self.overflow_len += 1;
             } else {
@@ -272,5 +301,23 @@ mod tests {
         );
         assert_eq!(d.next_frame().unwrap().message, vec![0x51]);
         assert_eq!(d.stats().bad_frames(), 3);
+    }
+
+    #[test]
+    fn header_resync_keeps_the_command_after_unterminated_garbage() {
+        // Garbage with no FF, then Home: the FF-only decoder loses Home inside one candidate.
+        let bytes = [0x12, 0x34, 0xA5, 0x5A, 0x81, 0x01, 0x06, 0x04, 0xFF];
+        let mut plain = FrameDecoder::new();
+        plain.push(&bytes);
+        assert_eq!(plain.next_frame(), None);
+        let mut d = FrameDecoder::with_header_resync();
+        d.push(&bytes);
+        let f = d.next_frame().expect("Home survives the garbage");
+        assert_eq!((f.header, f.message), (0x81, vec![0x01, 0x06, 0x04]));
+        assert_eq!(d.stats().discarded_bytes, 4);
+        // After an overflow run, too.
+        d.push(&[0x01; 80]);
+        d.push(&[0x81, 0x09, 0x06, 0x12, 0xFF]);
+        assert_eq!(d.next_frame().unwrap().message, vec![0x09, 0x06, 0x12]);
     }
 }

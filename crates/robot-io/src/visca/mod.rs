@@ -2,10 +2,11 @@
 //!
 //! [`frame`] splits bytes at `FF` terminators and does nibble encoding, [`command`] builds and
 //! parses controller messages, [`reply`] camera replies, [`units`] converts degrees and speeds.
-//! [`Evid30`] is the client.
+//! [`ip`] is Sony's VISCA over IP (UDP). [`Evid30`] is the client.
 
 pub mod command;
 pub mod frame;
+pub mod ip;
 pub mod reply;
 pub mod units;
 
