@@ -7,6 +7,9 @@ pub(crate) mod emulate;
 pub(crate) mod fuzzy;
 pub(crate) mod lab;
 pub(crate) mod output;
+// Wired into `reproduce` once every experiment returns its section.
+#[allow(dead_code)]
+pub(crate) mod report;
 pub(crate) mod reproduce;
 pub(crate) mod robot;
 pub(crate) mod track;
