@@ -46,8 +46,8 @@ b.plot([t.pixels for t in tracks]); b.set(xlabel="frame", ylabel="pixels in the 
 plt.tight_layout(); plt.show()"""),
     ("md", "The α-cut region of the last frame, drawn over it:"),
     ("code", """last = frames[-1]
-mask = model.alpha_cut(last, 0.2) if hasattr(model, "alpha_cut") else None
-plt.imshow(last); plt.contour(mask, levels=[0.5], colors="yellow") if mask is not None else None
+mask, blob = tracker.model.alpha_cut(last, 0.2)  # the adapted model
+plt.imshow(last); plt.contour(mask.astype(float), levels=[0.5], colors="yellow")
 plt.scatter([tracks[-1].center_x], [tracks[-1].center_y], marker="+", c="cyan", s=200)
 plt.title("last frame, α-cut outline and track centre"); plt.axis("off"); plt.show()"""),
 ]
