@@ -62,9 +62,42 @@ fn bench_engine(c: &mut Criterion, group_name: &str, engine: &Engine) {
     group.finish();
 }
 
+/// What a Pittsburgh GA pays to try one genome: a new BIOFAM's consequents or new gains on an
+/// already-built controller, against rebuilding it from rule text.
+fn bench_rebuild(c: &mut Criterion, engine: &Engine) {
+    let labels = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
+    let genome: Vec<usize> = (0..28).map(|k| (k * 5 + 3) % 7).collect();
+    let table: Vec<Vec<&str>> = genome
+        .chunks(4)
+        .map(|r| r.iter().map(|&t| labels[t]).collect())
+        .collect();
+    let (v, o) = (engine.inputs(), &engine.outputs()[0]);
+    let mut group = c.benchmark_group("fuzzy/paper_7x4_rebuild");
+    group.bench_function("with_consequents", |b| {
+        b.iter(|| engine.with_consequents(black_box(&genome)))
+    });
+    group.bench_function("with_gains", |b| {
+        b.iter(|| engine.with_gains(black_box(&[1.3, 0.7]), black_box(&[1.1])))
+    });
+    group.bench_function("biofam_from_text", |b| {
+        b.iter(|| {
+            fuzzy::biofam::biofam(
+                "paper_servo",
+                v[0].clone(),
+                v[1].clone(),
+                o.clone(),
+                black_box(&table),
+                fuzzy::TNorm::Minimum,
+            )
+        })
+    });
+    group.finish();
+}
+
 fn benches(c: &mut Criterion) {
     let paper = paper_servo_controller().expect("the paper's controller builds");
     bench_engine(c, "fuzzy/paper_7x4_center_of_average", &paper);
+    bench_rebuild(c, &paper);
     let mamdani = mamdani_5x5x5(100).expect("the 5x5x5 engine builds");
     bench_engine(c, "fuzzy/mamdani_5x5x5_centroid_100", &mamdani);
 }

@@ -393,6 +393,193 @@ impl Engine {
         Ok(engine)
     }
 
+    /// Rebuilds the compiled forms after `inputs`, `outputs` or the conclusions of `rules`
+    /// changed, without parsing rule text: the variables are validated again, the rules (which
+    /// refer to variables and terms by index) are kept.
+    fn recompiled(mut self) -> Result<Self, Error> {
+        for v in &self.inputs {
+            check_terms(&v.name, v.minimum, v.maximum, &v.terms)?;
+        }
+        for v in &self.outputs {
+            check_terms(&v.name, v.minimum, v.maximum, &v.terms)?;
+        }
+        self.compiled = compile(&self.inputs, &self.outputs, &self.blocks, &self.rules)?;
+        self.fast = fast::FastPath::compile(&self);
+        Ok(self)
+    }
+
+    /// A copy of everything but the compiled forms (which [`Engine::recompiled`] replaces).
+    fn clone_parts(&self) -> Self {
+        Self {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            inputs: self.inputs.clone(),
+            outputs: self.outputs.clone(),
+            blocks: self.blocks.clone(),
+            rules: self.rules.clone(),
+            compiled: Compiled {
+                n_input_terms: 0,
+                input_terms: Vec::new(),
+                rules: Vec::new(),
+                blocks: Vec::new(),
+                outputs: Vec::new(),
+                max_resolution: 0,
+                max_output_terms: 0,
+                max_input_terms: 0,
+                constants: Vec::new(),
+            },
+            fast: None,
+        }
+    }
+
+    /// The concluded term of every rule, all blocks in order (for a [`biofam`](crate::biofam)
+    /// table: the cells, row-major); `None` for a rule that does not conclude exactly one
+    /// unhedged term.
+    pub fn consequents(&self) -> Vec<Option<usize>> {
+        self.rules
+            .iter()
+            .flatten()
+            .map(|r| match r.consequent.as_slice() {
+                [c] if c.hedges.is_empty() => Some(c.term),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The same engine with rule `k` (all blocks in order) concluding term `terms[k]` of the
+    /// output it concludes: a Pittsburgh GA's chromosome applied without formatting or parsing
+    /// rules. Antecedents, weights, variables and blocks are unchanged; the rule text is
+    /// rewritten only for the rules whose term changed.
+    ///
+    /// # Errors
+    /// [`Error::WrongWidth`] if `terms` does not have one entry per rule;
+    /// [`Error::InvalidEngine`] for a rule that does not conclude exactly one unhedged term, or
+    /// a term index outside its output's terms.
+    ///
+    /// ```
+    /// let e = fuzzy::examples::paper_servo_controller()?;
+    /// let mut genes: Vec<usize> = e.consequents().into_iter().map(Option::unwrap).collect();
+    /// genes[3] = 0; // cell (NL, LA) keeps NL; cell (NM, ZE) becomes NL
+    /// genes[4] = 0;
+    /// let mutant = e.with_consequents(&genes)?;
+    /// assert_eq!(mutant.rule_blocks()[0].rules[4], "if Error is NM and Velocity is ZE then Correction is NL");
+    /// assert_eq!(mutant.evaluate_once(&[-320.0 / 3.0, 0.0])?, vec![-40.0]);
+    /// assert!(e.with_consequents(&[7; 28]).is_err()); // there is no 8th output term
+    /// # Ok::<(), fuzzy::Error>(())
+    /// ```
+    pub fn with_consequents(&self, terms: &[usize]) -> Result<Self, Error> {
+        let n = self.compiled.rules.len();
+        if terms.len() != n {
+            return Err(Error::WrongWidth {
+                what: "consequents (one term index per rule)",
+                expected: n,
+                got: terms.len(),
+            });
+        }
+        let mut engine = self.clone();
+        let mut k = 0;
+        for (b, rules) in engine.rules.iter_mut().enumerate() {
+            for (r, rule) in rules.iter_mut().enumerate() {
+                let t = terms[k];
+                let [c] = rule.consequent.as_mut_slice() else {
+                    return Err(Error::invalid_engine(format!(
+                        "rule {k} concludes {} terms, not one",
+                        rule.consequent.len()
+                    )));
+                };
+                let output = &self.outputs[c.output];
+                if !c.hedges.is_empty() || t >= output.terms.len() {
+                    return Err(Error::invalid_engine(format!(
+                        "rule {k}: cannot conclude term {t} of output '{}' ({} terms{})",
+                        output.name,
+                        output.terms.len(),
+                        if c.hedges.is_empty() {
+                            ""
+                        } else {
+                            "; the conclusion has hedges"
+                        }
+                    )));
+                }
+                if c.term != t {
+                    c.term = t;
+                    engine.compiled.rules[k].conclusions[0].term = t;
+                    engine.blocks[b].rules[r] = rule.to_text(&self.inputs, &self.outputs);
+                }
+                k += 1;
+            }
+        }
+        // the fast path's tables hold the conclusions too (its one block is all the rules);
+        // the general path reads them from `compiled.rules`, patched above
+        engine.fast = self.fast.as_ref().map(|f| f.with_consequents(terms));
+        Ok(engine)
+    }
+
+    /// The same engine with each input's and output's universe scaled by its gain about 0: the
+    /// range and every term are stretched (see [`Term::scaled`]), so input `i` read at
+    /// `input_gains[i] · x` fuzzifies as the original did at `x`, and an output of Constant or
+    /// Linear terms answers `output_gains[o]` times the original (the paper's §4.4 database
+    /// adaptation; its GA draws gains in [0, 2]).
+    ///
+    /// # Errors
+    /// [`Error::WrongWidth`] for a gain list of the wrong length; [`Error::InvalidEngine`] for
+    /// a negative or non-finite gain, or a term that cannot be scaled (see [`Term::scaled`]).
+    ///
+    /// ```
+    /// let e = fuzzy::examples::paper_servo_controller()?;
+    /// let g = e.with_gains(&[0.5, 1.0], &[2.0])?;
+    /// assert_eq!(g.inputs()[0].maximum, 80.0);
+    /// let (a, b) = (e.evaluate_once(&[-60.0, 5.0])?[0], g.evaluate_once(&[-30.0, 5.0])?[0]);
+    /// assert!((b - 2.0 * a).abs() < 1e-12);
+    /// # Ok::<(), fuzzy::Error>(())
+    /// ```
+    pub fn with_gains(&self, input_gains: &[f64], output_gains: &[f64]) -> Result<Self, Error> {
+        for (what, gains, n) in [
+            (
+                "input gains (one per input)",
+                input_gains,
+                self.inputs.len(),
+            ),
+            (
+                "output gains (one per output)",
+                output_gains,
+                self.outputs.len(),
+            ),
+        ] {
+            if gains.len() != n {
+                return Err(Error::WrongWidth {
+                    what,
+                    expected: n,
+                    got: gains.len(),
+                });
+            }
+        }
+        let mut engine = self.clone_parts();
+        let scale = |name: &str,
+                     g: f64,
+                     minimum: &mut f64,
+                     maximum: &mut f64,
+                     terms: &mut [crate::variable::NamedTerm]|
+         -> Result<(), Error> {
+            for t in terms.iter_mut() {
+                t.term = t.term.scaled(g).map_err(|reason| {
+                    Error::invalid_engine(format!("term '{name}.{}': {reason}", t.name))
+                })?;
+            }
+            // a range may be infinite; ∞ × 0 stays at the collapsed point
+            let s = |x: f64| if g == 0.0 { 0.0 } else { x * g };
+            (*minimum, *maximum) = (s(*minimum), s(*maximum));
+            Ok(())
+        };
+        for (v, &g) in engine.inputs.iter_mut().zip(input_gains) {
+            scale(&v.name, g, &mut v.minimum, &mut v.maximum, &mut v.terms)?;
+        }
+        for (v, &g) in engine.outputs.iter_mut().zip(output_gains) {
+            scale(&v.name, g, &mut v.minimum, &mut v.maximum, &mut v.terms)?;
+            v.default_value *= g;
+        }
+        engine.recompiled()
+    }
+
     /// Sets the description (FLL's `description:`).
     pub fn with_description(mut self, description: impl Into<String>) -> Self {
         self.description = description.into();
@@ -481,9 +668,19 @@ impl Engine {
     }
 
     fn check_state(&self, state: &State) -> Result<(), Error> {
+        // every buffer an evaluation indexes by this engine's sizes (an engine of the same
+        // shape at another resolution differs only in `buffer`)
+        let c = &self.compiled;
         if state.values.len() != self.inputs.len() + self.outputs.len()
-            || state.degrees.len() != self.compiled.rules.len()
-            || state.memberships.len() != self.compiled.n_input_terms
+            || state.previous.len() != self.outputs.len()
+            || state.degrees.len() != c.rules.len()
+            || state.triggered.len() != c.rules.len()
+            || state.memberships.len() != c.n_input_terms
+            || state.activated.len() != self.outputs.len()
+            || state.buffer.len() < c.max_resolution
+            || state.term_degree.len() < c.max_output_terms
+            || state.segments.len() != self.inputs.len()
+            || state.n_inputs != self.inputs.len()
         {
             return Err(Error::invalid_engine(
                 "the state was made by a different engine; use Engine::state()",
@@ -1545,6 +1742,158 @@ mod tests {
                 assert_eq!(a.rule_activations, b.rule_activations);
                 assert_eq!(a.triggered, b.triggered);
             }
+        }
+    }
+
+    #[test]
+    fn a_state_from_an_engine_of_another_resolution_is_an_error_not_a_panic() {
+        let (coarse, fine) = (mamdani_5x5x5(10).unwrap(), mamdani_5x5x5(1000).unwrap());
+        let mut small = coarse.state();
+        let e = fine.evaluate(&[0.1, 0.2, 0.3], &mut small).unwrap_err();
+        assert!(matches!(e, Error::InvalidEngine { .. }), "{e}");
+        // a larger sample buffer is fine: the engine uses only its own resolution
+        let mut large = fine.state();
+        let y = coarse
+            .evaluate(&[0.1, 0.2, 0.3], &mut large)
+            .unwrap()
+            .outputs[0];
+        assert_eq!(y, coarse.evaluate_once(&[0.1, 0.2, 0.3]).unwrap()[0]);
+        // every other engine's state, either way round, on every path
+        let engines = [
+            paper_servo_controller().unwrap(),
+            without_index(&paper_servo_controller().unwrap()),
+            coarse,
+            fine,
+            crate::examples::paper_servo_controller_for(&crate::examples::ServoRanges::for_frame(
+                640.0, 50.0,
+            ))
+            .unwrap(),
+        ];
+        for a in &engines {
+            for b in &engines {
+                let mut s = b.state();
+                let x = vec![0.25; a.inputs().len()];
+                if let Ok(e) = a.evaluate(&x, &mut s) {
+                    assert_eq!(e.outputs, a.evaluate_once(&x).unwrap().as_slice());
+                }
+            }
+        }
+    }
+
+    /// The paper's controller over a fixed set of inputs, through every path.
+    fn responses(e: &Engine) -> Vec<f64> {
+        let xs: Vec<f64> = (0..400)
+            .flat_map(|i| {
+                let u = ((i as f64 + 0.5) * 0.618_034).fract();
+                let v = ((i as f64 + 0.5) * 0.414_214).fract();
+                [-200.0 + 400.0 * u, -5.0 + 40.0 * v]
+            })
+            .collect();
+        let mut batch = vec![0.0; 400];
+        e.evaluate_many(&xs, &mut batch).unwrap();
+        let mut state = e.state();
+        for (row, b) in xs.chunks(2).zip(&batch) {
+            assert_eq!(e.evaluate(row, &mut state).unwrap().outputs[0], *b);
+            assert_eq!(without_index(e).evaluate_once(row).unwrap()[0], *b);
+        }
+        batch
+    }
+
+    #[test]
+    fn with_consequents_is_the_engine_built_from_the_changed_table() {
+        use crate::biofam::{biofam, PAPER_TABLE_2};
+        let base = paper_servo_controller().unwrap();
+        let labels = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
+        let genome: Vec<usize> = (0..28).map(|k| (k * 5 + 3) % 7).collect();
+        let mutant = base.with_consequents(&genome).unwrap();
+        let table: Vec<Vec<&str>> = genome
+            .chunks(4)
+            .map(|r| r.iter().map(|&t| labels[t]).collect())
+            .collect();
+        let v = base.inputs().to_vec();
+        let rebuilt = biofam(
+            "paper_servo",
+            v[0].clone(),
+            v[1].clone(),
+            base.outputs()[0].clone(),
+            &table,
+            TNorm::Minimum,
+        )
+        .unwrap();
+        assert_eq!(mutant.rule_blocks(), rebuilt.rule_blocks());
+        assert!(mutant.has_fast_path());
+        // the patched kernel tables are the ones a fresh compile makes
+        assert_eq!(format!("{:?}", mutant.fast), format!("{:?}", rebuilt.fast));
+        assert_eq!(
+            format!("{:?}", mutant.compiled),
+            format!("{:?}", rebuilt.compiled)
+        );
+        assert_eq!(responses(&mutant), responses(&rebuilt));
+        assert_ne!(responses(&mutant), responses(&base));
+        // and back: the original genome restores the original engine's behaviour
+        let table2: Vec<usize> = PAPER_TABLE_2
+            .iter()
+            .flatten()
+            .map(|l| labels.iter().position(|x| x == l).unwrap())
+            .collect();
+        assert_eq!(
+            base.consequents(),
+            table2.iter().map(|&t| Some(t)).collect::<Vec<_>>()
+        );
+        let back = mutant.with_consequents(&table2).unwrap();
+        assert_eq!(back.rule_blocks(), base.rule_blocks());
+        assert_eq!(responses(&back), responses(&base));
+        // bad genomes
+        assert!(matches!(
+            base.with_consequents(&genome[..27]),
+            Err(Error::WrongWidth { .. })
+        ));
+        let mut bad = genome.clone();
+        bad[9] = 7;
+        assert!(matches!(
+            base.with_consequents(&bad),
+            Err(Error::InvalidEngine { .. })
+        ));
+    }
+
+    #[test]
+    fn with_gains_scales_universes_and_outputs() {
+        let base = paper_servo_controller().unwrap();
+        let g = base.with_gains(&[2.0, 0.5], &[1.5]).unwrap();
+        assert_eq!(
+            (g.inputs()[0].minimum, g.inputs()[0].maximum),
+            (-320.0, 320.0)
+        );
+        assert_eq!(g.inputs()[1].maximum, 15.0);
+        assert_eq!(g.outputs()[0].maximum, 60.0);
+        assert!(g.has_fast_path());
+        for i in 0..300 {
+            let e = -200.0 + 400.0 * ((i as f64 + 0.5) * 0.618_034).fract();
+            let v = -5.0 + 40.0 * ((i as f64 + 0.5) * 0.414_214).fract();
+            let a = base.evaluate_once(&[e, v]).unwrap()[0];
+            let b = g.evaluate_once(&[2.0 * e, 0.5 * v]).unwrap()[0];
+            assert!((b - 1.5 * a).abs() < 1e-9, "{e} {v}: {a} {b}");
+        }
+        // unit gains change nothing
+        assert_eq!(
+            responses(&base.with_gains(&[1.0, 1.0], &[1.0]).unwrap()),
+            responses(&base)
+        );
+        // a zero gain collapses a universe without panicking; the GA's range [0, 2] is usable
+        for gains in [[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]] {
+            let z = base.with_gains(&gains, &[0.0]).unwrap();
+            assert_eq!(z.evaluate_once(&[50.0, 3.0]).unwrap(), vec![0.0]);
+            responses(&z);
+        }
+        assert!(matches!(
+            base.with_gains(&[1.0], &[1.0]),
+            Err(Error::WrongWidth { .. })
+        ));
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                base.with_gains(&[bad, 1.0], &[1.0]),
+                Err(Error::InvalidEngine { .. })
+            ));
         }
     }
 

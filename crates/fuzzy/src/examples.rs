@@ -1,4 +1,6 @@
-//! Ready-made engines: the BIOFAM table constructor and the paper's servo controller.
+//! Ready-made engines: the paper's servo controller and a Mamdani benchmark system.
+//!
+//! [`biofam`] and [`PAPER_TABLE_2`] live in [`crate::biofam`] and are re-exported here.
 //!
 //! # The paper's controller (§4.3, Table 2, Fig. 16)
 //!
@@ -28,91 +30,75 @@ use crate::term::Term;
 use crate::variable::{InputVariable, OutputVariable, RuleBlock};
 use crate::Error;
 
-/// Builds a two-input engine from a BIOFAM (decision) table, the paper's Table 2 form.
-///
-/// `table[i][j]` names the output term concluded when `row` is its i-th term and `column` its
-/// j-th: rule `if ROW is Rᵢ and COLUMN is Cⱼ then OUTPUT is table[i][j]`. An empty cell or `-`
-/// means no rule. The block uses `conjunction` for `and`, Maximum for `or`; it has an
-/// implication (Minimum) only if the output's defuzzifier is an integral one (Mamdani).
-///
-/// # Errors
-/// [`Error::WrongWidth`] if the table is not `row terms × column terms`; the errors of
-/// [`Engine::new`] otherwise (unknown output term, duplicate names, …).
-///
-/// ```
-/// use fuzzy::{examples::biofam, Defuzzifier, InputVariable, OutputVariable, Term, TNorm};
-/// let e = InputVariable::new("e", -1.0, 1.0)
-///     .term("N", Term::triangle(-2.0, -1.0, 1.0))
-///     .term("P", Term::triangle(-1.0, 1.0, 2.0));
-/// let v = InputVariable::new("v", 0.0, 1.0)
-///     .term("S", Term::triangle(-1.0, 0.0, 1.0))
-///     .term("L", Term::triangle(0.0, 1.0, 2.0));
-/// let u = OutputVariable::new("u", -1.0, 1.0)
-///     .term("N", Term::constant(-1.0))
-///     .term("P", Term::constant(1.0))
-///     .defuzzifier(Defuzzifier::CENTER_OF_AVERAGE)
-///     .aggregation(None);
-/// let engine = biofam("demo", e, v, u, &[["N", "N"], ["P", "P"]], TNorm::Minimum)?;
-/// assert_eq!(engine.evaluate_once(&[1.0, 0.5])?, vec![1.0]);
-/// # Ok::<(), fuzzy::Error>(())
-/// ```
-pub fn biofam<R, S>(
-    name: &str,
-    row: InputVariable,
-    column: InputVariable,
-    output: OutputVariable,
-    table: &[R],
-    conjunction: TNorm,
-) -> Result<Engine, Error>
-where
-    R: AsRef<[S]>,
-    S: AsRef<str>,
-{
-    if table.len() != row.terms.len() {
-        return Err(Error::WrongWidth {
-            what: "BIOFAM rows (one per term of the row variable)",
-            expected: row.terms.len(),
-            got: table.len(),
-        });
-    }
-    let mut block = RuleBlock::new(name).conjunction(Some(conjunction));
-    let integral = output.defuzzifier.and_then(|d| d.resolution()).is_some();
-    block.implication = if integral { Some(TNorm::Minimum) } else { None };
-    for (i, cells) in table.iter().enumerate() {
-        let cells = cells.as_ref();
-        if cells.len() != column.terms.len() {
-            return Err(Error::WrongWidth {
-                what: "BIOFAM cells in a row (one per term of the column variable)",
-                expected: column.terms.len(),
-                got: cells.len(),
-            });
-        }
-        for (j, cell) in cells.iter().enumerate() {
-            let cell = cell.as_ref().trim();
-            if cell.is_empty() || cell == "-" {
-                continue;
-            }
-            block.rules.push(format!(
-                "if {} is {} and {} is {} then {} is {}",
-                row.name, row.terms[i].name, column.name, column.terms[j].name, output.name, cell
-            ));
-        }
-    }
-    Engine::new(name, vec![row, column], vec![output], vec![block])
+// Kept here so callers of the old paths do not break; the home is [`crate::biofam`].
+pub use crate::biofam::{biofam, PAPER_TABLE_2};
+
+/// The universes of the paper's controller: the Error half-range, the Velocity range and the
+/// Correction half-range. The terms are laid out over them as the module docs describe (for
+/// [`ServoRanges::PAPER`], exactly the figures given there), so a scenario with another image
+/// size or speed limit gets the same controller drawn to its scale.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ServoRanges {
+    /// Error ∈ [−error_px, error_px] (half the frame along the controlled axis), px.
+    pub error_px: f64,
+    /// Velocity ∈ [0, velocity_px_per_frame], px per frame.
+    pub velocity_px_per_frame: f64,
+    /// Correction ∈ [−correction_deg_per_s, correction_deg_per_s], °/s.
+    pub correction_deg_per_s: f64,
 }
 
-/// The paper's Table 2 (rows Error NL…PL, columns Velocity ZE SM ME LA).
-pub const PAPER_TABLE_2: [[&str; 4]; 7] = [
-    ["NS", "NL", "NL", "NL"],
-    ["NS", "NS", "NS", "NL"],
-    ["NS", "NS", "NL", "NL"],
-    ["ZE", "ZE", "ZE", "ZE"],
-    ["PS", "PS", "PL", "PL"],
-    ["PS", "PS", "PS", "PL"],
-    ["PS", "PL", "PL", "PL"],
-];
+impl ServoRanges {
+    /// The module's choice for a 320-px frame and the EVI-D30: ±160 px, 0…30 px/frame, ±40 °/s.
+    pub const PAPER: Self = Self {
+        error_px: 160.0,
+        velocity_px_per_frame: 30.0,
+        correction_deg_per_s: 40.0,
+    };
 
-/// The paper's 7×4 servo controller (see the module docs for the chosen parameters).
+    /// The paper's proportions for a frame `image_size_px` long on the controlled axis and a
+    /// camera whose speed limit on that axis is `max_speed_deg_per_s`: Error over half the
+    /// frame, Velocity up to 3/32 of the frame per frame (30 px of 320), Correction up to half
+    /// the speed limit (40 of the EVI-D30's 80 °/s pan). `for_frame(320.0, 80.0)` is
+    /// [`ServoRanges::PAPER`].
+    ///
+    /// ```
+    /// use fuzzy::examples::ServoRanges;
+    /// assert_eq!(ServoRanges::for_frame(320.0, 80.0), ServoRanges::PAPER);
+    /// let tilt = ServoRanges::for_frame(240.0, 50.0); // a 240-px-high frame, tilt ≤ 50 °/s
+    /// assert_eq!((tilt.error_px, tilt.velocity_px_per_frame, tilt.correction_deg_per_s), (120.0, 22.5, 25.0));
+    /// ```
+    pub fn for_frame(image_size_px: f64, max_speed_deg_per_s: f64) -> Self {
+        Self {
+            error_px: image_size_px / 2.0,
+            velocity_px_per_frame: image_size_px * 3.0 / 32.0,
+            correction_deg_per_s: max_speed_deg_per_s / 2.0,
+        }
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        for (what, v) in [
+            ("error_px", self.error_px),
+            ("velocity_px_per_frame", self.velocity_px_per_frame),
+            ("correction_deg_per_s", self.correction_deg_per_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::invalid_engine(format!(
+                    "servo range {what} must be finite and positive, got {v}"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Default for ServoRanges {
+    fn default() -> Self {
+        Self::PAPER
+    }
+}
+
+/// The paper's 7×4 servo controller over [`ServoRanges::PAPER`] (see the module docs for the
+/// chosen parameters).
 ///
 /// ```
 /// let c = fuzzy::examples::paper_servo_controller()?;
@@ -121,24 +107,50 @@ pub const PAPER_TABLE_2: [[&str; 4]; 7] = [
 /// # Ok::<(), fuzzy::Error>(())
 /// ```
 pub fn paper_servo_controller() -> Result<Engine, Error> {
+    paper_servo_controller_for(&ServoRanges::PAPER)
+}
+
+/// The paper's 7×4 servo controller drawn over `ranges`: the same partitions and Table 2,
+/// scaled to a scenario's frame and speed limit.
+///
+/// # Errors
+/// [`Error::InvalidEngine`] if a range is not finite and positive.
+///
+/// ```
+/// use fuzzy::examples::{paper_servo_controller, paper_servo_controller_for, ServoRanges};
+/// let wide = paper_servo_controller_for(&ServoRanges::for_frame(640.0, 80.0))?;
+/// let paper = paper_servo_controller()?;
+/// // twice the frame: twice the error and velocity for the same correction
+/// assert_eq!(wide.evaluate_once(&[-90.0, 14.0])?, paper.evaluate_once(&[-45.0, 7.0])?);
+/// assert!(paper_servo_controller_for(&ServoRanges { error_px: 0.0, ..ServoRanges::PAPER }).is_err());
+/// # Ok::<(), fuzzy::Error>(())
+/// ```
+pub fn paper_servo_controller_for(ranges: &ServoRanges) -> Result<Engine, Error> {
+    ranges.check()?;
+    let ServoRanges {
+        error_px: e,
+        velocity_px_per_frame: v,
+        correction_deg_per_s: u,
+    } = *ranges;
     let labels = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
-    let step = 160.0 / 3.0;
-    let mut error = InputVariable::new("Error", -160.0, 160.0).lock_range(true);
+    let step = e / 3.0;
+    let mut error = InputVariable::new("Error", -e, e).lock_range(true);
     for (k, l) in labels.iter().enumerate() {
-        let c = -160.0 + k as f64 * step;
+        let c = -e + k as f64 * step;
         error = error.term(*l, Term::triangle(c - step, c, c + step));
     }
-    let mut velocity = InputVariable::new("Velocity", 0.0, 30.0).lock_range(true);
+    let step = v / 3.0;
+    let mut velocity = InputVariable::new("Velocity", 0.0, v).lock_range(true);
     for (k, l) in ["ZE", "SM", "ME", "LA"].iter().enumerate() {
-        let c = k as f64 * 10.0;
-        velocity = velocity.term(*l, Term::triangle(c - 10.0, c, c + 10.0));
+        let c = k as f64 * step;
+        velocity = velocity.term(*l, Term::triangle(c - step, c, c + step));
     }
-    let mut correction = OutputVariable::new("Correction", -40.0, 40.0)
+    let mut correction = OutputVariable::new("Correction", -u, u)
         .defuzzifier(crate::Defuzzifier::CENTER_OF_AVERAGE)
         .aggregation(None)
         .default_value(0.0);
     for (k, l) in labels.iter().enumerate() {
-        correction = correction.term(*l, Term::constant(-40.0 + k as f64 * 80.0 / 6.0));
+        correction = correction.term(*l, Term::constant(-u + k as f64 * 2.0 * u / 6.0));
     }
     let engine = biofam(
         "paper_servo",
@@ -239,25 +251,6 @@ mod tests {
             c.evaluate_once(&[-500.0, 100.0]).unwrap(),
             c.evaluate_once(&[-160.0, 30.0]).unwrap()
         );
-    }
-
-    #[test]
-    fn biofam_checks_the_table_shape() {
-        let r = InputVariable::new("r", 0.0, 1.0).term("A", Term::triangle(0.0, 0.0, 1.0));
-        let c = InputVariable::new("c", 0.0, 1.0).term("B", Term::triangle(0.0, 0.0, 1.0));
-        let o = OutputVariable::new("o", 0.0, 1.0).term("X", Term::triangle(0.0, 0.5, 1.0));
-        let e = biofam(
-            "t",
-            r.clone(),
-            c.clone(),
-            o.clone(),
-            &[["X", "X"]],
-            TNorm::Minimum,
-        )
-        .unwrap_err();
-        assert!(matches!(e, Error::WrongWidth { .. }));
-        let e = biofam("t", r, c, o, &[["Y"]], TNorm::Minimum).unwrap_err();
-        assert!(matches!(e, Error::UnknownTerm { .. }), "{e}");
     }
 
     #[test]

@@ -6,6 +6,7 @@
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 #![warn(missing_debug_implementations)]
 
+pub mod biofam;
 pub mod coverage;
 mod engine;
 mod error;

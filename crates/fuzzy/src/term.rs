@@ -930,6 +930,142 @@ impl Term {
             Term::Linear { .. } | Term::Function(_) => f64::NAN,
         }
     }
+
+    /// The term stretched by `gain` about 0 along its universe: `scaled(g).membership(g·x)` is
+    /// `membership(x)` (positions and widths × g, slopes ÷ g), and a Constant or Linear output
+    /// term's value is multiplied by `g`. This is what scaling a variable's range by a gain
+    /// does to its terms (the paper's database adaptation).
+    ///
+    /// # Errors
+    /// A message for a negative, NaN or infinite gain, a Function term (a formula cannot be
+    /// rescaled), and a zero gain on a shape with a slope (it would become a step of NaNs).
+    ///
+    /// ```
+    /// use fuzzy::Term;
+    /// let t = Term::triangle(-1.0, 0.0, 2.0).scaled(3.0).unwrap();
+    /// assert_eq!(t, Term::triangle(-3.0, 0.0, 6.0));
+    /// assert_eq!(t.membership_at(3.0), Term::triangle(-1.0, 0.0, 2.0).membership_at(1.0));
+    /// assert!(Term::gaussian(0.0, 1.0).scaled(-1.0).is_err());
+    /// ```
+    pub fn scaled(&self, gain: f64) -> Result<Term, String> {
+        if !(gain.is_finite() && gain >= 0.0) {
+            return Err(format!("a gain must be finite and >= 0, got {gain}"));
+        }
+        let g = gain;
+        let slope = |s: f64| -> Result<f64, String> {
+            if g == 0.0 {
+                Err(format!(
+                    "{} cannot be scaled by a zero gain",
+                    self.type_name()
+                ))
+            } else {
+                Ok(s / g)
+            }
+        };
+        let mut t = self.clone();
+        match &mut t {
+            Term::Triangle {
+                left, top, right, ..
+            } => {
+                *left *= g;
+                *top *= g;
+                *right *= g;
+            }
+            Term::Trapezoid { a, b, c, d, .. } | Term::PiShape { a, b, c, d, .. } => {
+                *a *= g;
+                *b *= g;
+                *c *= g;
+                *d *= g;
+            }
+            Term::Rectangle { start, end, .. }
+            | Term::Ramp { start, end, .. }
+            | Term::SShape { start, end, .. }
+            | Term::ZShape { start, end, .. } => {
+                *start *= g;
+                *end *= g;
+            }
+            Term::Discrete { points, .. } => {
+                for p in points {
+                    p.0 *= g;
+                }
+            }
+            Term::Bell { center, width, .. }
+            | Term::Cosine { center, width, .. }
+            | Term::Spike { center, width, .. } => {
+                *center *= g;
+                *width *= g;
+            }
+            Term::Gaussian { mean, sigma, .. } => {
+                *mean *= g;
+                *sigma *= g;
+            }
+            Term::GaussianProduct {
+                mean_a,
+                sigma_a,
+                mean_b,
+                sigma_b,
+                ..
+            } => {
+                *mean_a *= g;
+                *sigma_a *= g;
+                *mean_b *= g;
+                *sigma_b *= g;
+            }
+            Term::SigmoidDifference {
+                left,
+                rising,
+                falling,
+                right,
+                ..
+            }
+            | Term::SigmoidProduct {
+                left,
+                rising,
+                falling,
+                right,
+                ..
+            } => {
+                *left *= g;
+                *right *= g;
+                *rising = slope(*rising)?;
+                *falling = slope(*falling)?;
+            }
+            Term::Binary {
+                start, direction, ..
+            } => {
+                *start *= g;
+                // ±∞ says only which side is 1; ∞ × 0 would be NaN
+                if direction.is_finite() {
+                    *direction *= g;
+                }
+            }
+            Term::Concave {
+                inflection, end, ..
+            } => {
+                if g == 0.0 {
+                    return Err("Concave cannot be scaled by a zero gain".into());
+                }
+                *inflection *= g;
+                *end *= g;
+            }
+            Term::Sigmoid {
+                inflection,
+                slope: s,
+                ..
+            } => {
+                *inflection *= g;
+                *s = slope(*s)?;
+            }
+            Term::Constant { value } => *value *= g,
+            Term::Linear { coefficients } => {
+                for c in coefficients {
+                    *c *= g;
+                }
+            }
+            Term::Function(_) => return Err("a Function term cannot be scaled".into()),
+        }
+        Ok(t)
+    }
 }
 
 fn discrete(points: &[(f64, f64)], height: f64, x: f64) -> f64 {

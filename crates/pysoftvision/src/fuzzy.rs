@@ -214,7 +214,7 @@ impl PyFuzzyEngine {
             o = o.term(n, t);
         }
         let engine =
-            fuzzy::examples::biofam(name, r, c, o, &table, conj).map_err(|e| to_pyerr(py, e))?;
+            fuzzy::biofam::biofam(name, r, c, o, &table, conj).map_err(|e| to_pyerr(py, e))?;
         Ok(Self::wrap(py, engine))
     }
 

@@ -307,6 +307,28 @@ impl FastPath {
         Some(path)
     }
 
+    /// The same path with rule `r` concluding term `terms[r]` of the output it concludes
+    /// (indices already checked by [`Engine::with_consequents`]): only the per-rule values
+    /// and the grid's cell values change.
+    pub(super) fn with_consequents(&self, terms: &[usize]) -> FastPath {
+        let mut path = self.clone();
+        for (r, &t) in terms.iter().enumerate() {
+            path.term[r] = t;
+            path.value[r] = path.constants[path.output[r]][t];
+        }
+        if let Some(grid) = &mut path.grid {
+            for (cell, &r) in grid.rule.iter().enumerate() {
+                if r != u32::MAX {
+                    grid.value[cell] = path.value[r as usize];
+                }
+            }
+            if let (Some(blocks), [a, b]) = (&mut grid.blocks, grid.inputs.as_slice()) {
+                blocks.set_values([a, b], grid.columns, &grid.value);
+            }
+        }
+        path
+    }
+
     pub(super) fn scratch(&self) -> Scratch {
         Scratch {
             memberships: vec![0.0; self.n_terms],
@@ -1133,6 +1155,23 @@ impl Blocks {
             unit_weight,
             start_check,
         })
+    }
+
+    /// Rewrites the cells' output values from the grid's per-cell `value` (new consequents;
+    /// the segments, weights and candidates are unchanged), as [`Blocks::new`] lays them out.
+    fn set_values(&mut self, inputs: [&GridInput; 2], columns: usize, value: &[f64]) {
+        let [a, b] = inputs;
+        let terms = |g: &GridInput, s: usize| {
+            let c = &g.candidates[s * GRID_CANDIDATES..];
+            [c[0].term as usize, c[1].term as usize]
+        };
+        let n1 = self.segments1;
+        for (k, cells) in self.cells.iter_mut().enumerate() {
+            let (t0, t1) = (terms(a, k / n1), terms(b, k % n1));
+            let v = |i: usize, j: usize| value[t0[i] * columns + t1[j]];
+            cells[2] = [v(0, 0), v(0, 1)];
+            cells[3] = [v(1, 0), v(1, 1)];
+        }
     }
 
     /// The records of each lane's segments and their cells, `None` if a lane's segment is wide.
