@@ -20,6 +20,7 @@
 //! defuzzifiers aggregate a few short table rows instead of calling membership functions.
 
 use std::ops::Range;
+use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
@@ -47,17 +48,32 @@ pub(crate) const MAX_RESOLUTION: usize = 1 << 24;
 ///
 /// Immutable once built, `Send + Sync`: share one across threads and give each thread its own
 /// [`State`].
+///
+/// Cloning is cheap: what the variants of one engine share ([`Engine::with_consequents`]) is
+/// reference-counted.
 #[derive(Debug, Clone)]
 pub struct Engine {
     name: String,
     description: String,
-    inputs: Vec<InputVariable>,
-    outputs: Vec<OutputVariable>,
-    blocks: Vec<RuleBlock>,
-    rules: Vec<Vec<Rule>>,
-    compiled: Compiled,
+    inputs: Arc<[InputVariable]>,
+    outputs: Arc<[OutputVariable]>,
+    /// The rule base as built; with `consequents`, the rules' concluded terms are replaced.
+    base: Arc<RuleBase>,
+    /// One concluded term per rule (all blocks in order), overriding `base` and the conclusions
+    /// in `compiled`: set by [`Engine::with_consequents`], so trying a genome copies no rules.
+    consequents: Option<Arc<[usize]>>,
+    /// `base` with `consequents` applied, made on first read (rule text is only for people).
+    current: OnceLock<Arc<RuleBase>>,
+    compiled: Arc<Compiled>,
     /// The flat-table kernel, when the engine qualifies (see [`fast`]).
     fast: Option<fast::FastPath>,
+}
+
+/// Rule blocks with their rules as canonical text, and the same rules parsed.
+#[derive(Debug, Clone)]
+struct RuleBase {
+    blocks: Vec<RuleBlock>,
+    rules: Vec<Vec<Rule>>,
 }
 
 #[derive(Debug, Clone)]
@@ -382,11 +398,12 @@ impl Engine {
         let mut engine = Self {
             name,
             description: String::new(),
-            inputs,
-            outputs,
-            blocks,
-            rules,
-            compiled,
+            inputs: inputs.into(),
+            outputs: outputs.into(),
+            base: Arc::new(RuleBase { blocks, rules }),
+            consequents: None,
+            current: OnceLock::new(),
+            compiled: Arc::new(compiled),
             fast: None,
         };
         engine.fast = fast::FastPath::compile(&engine);
@@ -397,38 +414,71 @@ impl Engine {
     /// changed, without parsing rule text: the variables are validated again, the rules (which
     /// refer to variables and terms by index) are kept.
     fn recompiled(mut self) -> Result<Self, Error> {
-        for v in &self.inputs {
+        for v in self.inputs.iter() {
             check_terms(&v.name, v.minimum, v.maximum, &v.terms)?;
         }
-        for v in &self.outputs {
+        for v in self.outputs.iter() {
             check_terms(&v.name, v.minimum, v.maximum, &v.terms)?;
         }
-        self.compiled = compile(&self.inputs, &self.outputs, &self.blocks, &self.rules)?;
+        let base = self.rule_base().clone();
+        self.compiled = Arc::new(compile(
+            &self.inputs,
+            &self.outputs,
+            &base.blocks,
+            &base.rules,
+        )?);
+        self.base = base;
+        self.consequents = None;
+        self.current = OnceLock::new();
         self.fast = fast::FastPath::compile(&self);
         Ok(self)
     }
 
-    /// A copy of everything but the compiled forms (which [`Engine::recompiled`] replaces).
-    fn clone_parts(&self) -> Self {
+    /// A copy sharing everything but the fast path (which the caller replaces).
+    fn without_fast_path(&self) -> Self {
         Self {
             name: self.name.clone(),
             description: self.description.clone(),
-            inputs: self.inputs.clone(),
-            outputs: self.outputs.clone(),
-            blocks: self.blocks.clone(),
-            rules: self.rules.clone(),
-            compiled: Compiled {
-                n_input_terms: 0,
-                input_terms: Vec::new(),
-                rules: Vec::new(),
-                blocks: Vec::new(),
-                outputs: Vec::new(),
-                max_resolution: 0,
-                max_output_terms: 0,
-                max_input_terms: 0,
-                constants: Vec::new(),
-            },
+            inputs: Arc::clone(&self.inputs),
+            outputs: Arc::clone(&self.outputs),
+            base: Arc::clone(&self.base),
+            consequents: self.consequents.clone(),
+            current: OnceLock::new(),
+            compiled: Arc::clone(&self.compiled),
             fast: None,
+        }
+    }
+
+    /// The rule base with the consequents applied.
+    fn rule_base(&self) -> &Arc<RuleBase> {
+        let Some(terms) = &self.consequents else {
+            return &self.base;
+        };
+        self.current.get_or_init(|| {
+            let mut base = RuleBase::clone(&self.base);
+            let mut k = 0;
+            for (block, rules) in base.blocks.iter_mut().zip(&mut base.rules) {
+                for (text, rule) in block.rules.iter_mut().zip(rules) {
+                    // with_consequents checked: one unhedged conclusion per rule
+                    if let [c] = rule.consequent.as_mut_slice() {
+                        if c.term != terms[k] {
+                            c.term = terms[k];
+                            *text = rule.to_text(&self.inputs, &self.outputs);
+                        }
+                    }
+                    k += 1;
+                }
+            }
+            Arc::new(base)
+        })
+    }
+
+    /// The concluded term of rule `r` (all blocks in order) from its compiled conclusion.
+    #[inline]
+    fn term_of(&self, r: usize, c: &CompiledConclusion) -> usize {
+        match &self.consequents {
+            Some(terms) => terms[r],
+            None => c.term,
         }
     }
 
@@ -436,11 +486,15 @@ impl Engine {
     /// table: the cells, row-major); `None` for a rule that does not conclude exactly one
     /// unhedged term.
     pub fn consequents(&self) -> Vec<Option<usize>> {
-        self.rules
+        self.base
+            .rules
             .iter()
             .flatten()
-            .map(|r| match r.consequent.as_slice() {
-                [c] if c.hedges.is_empty() => Some(c.term),
+            .enumerate()
+            .map(|(k, r)| match r.consequent.as_slice() {
+                [c] if c.hedges.is_empty() => {
+                    Some(self.consequents.as_ref().map_or(c.term, |t| t[k]))
+                }
                 _ => None,
             })
             .collect()
@@ -476,40 +530,33 @@ impl Engine {
                 got: terms.len(),
             });
         }
-        let mut engine = self.clone();
-        let mut k = 0;
-        for (b, rules) in engine.rules.iter_mut().enumerate() {
-            for (r, rule) in rules.iter_mut().enumerate() {
-                let t = terms[k];
-                let [c] = rule.consequent.as_mut_slice() else {
-                    return Err(Error::invalid_engine(format!(
-                        "rule {k} concludes {} terms, not one",
-                        rule.consequent.len()
-                    )));
-                };
-                let output = &self.outputs[c.output];
-                if !c.hedges.is_empty() || t >= output.terms.len() {
-                    return Err(Error::invalid_engine(format!(
-                        "rule {k}: cannot conclude term {t} of output '{}' ({} terms{})",
-                        output.name,
-                        output.terms.len(),
-                        if c.hedges.is_empty() {
-                            ""
-                        } else {
-                            "; the conclusion has hedges"
-                        }
-                    )));
-                }
-                if c.term != t {
-                    c.term = t;
-                    engine.compiled.rules[k].conclusions[0].term = t;
-                    engine.blocks[b].rules[r] = rule.to_text(&self.inputs, &self.outputs);
-                }
-                k += 1;
+        for (k, (rule, &t)) in self.base.rules.iter().flatten().zip(terms).enumerate() {
+            let [c] = rule.consequent.as_slice() else {
+                return Err(Error::invalid_engine(format!(
+                    "rule {k} concludes {} terms, not one",
+                    rule.consequent.len()
+                )));
+            };
+            let output = &self.outputs[c.output];
+            if !c.hedges.is_empty() || t >= output.terms.len() {
+                return Err(Error::invalid_engine(format!(
+                    "rule {k}: cannot conclude term {t} of output '{}' ({} terms{})",
+                    output.name,
+                    output.terms.len(),
+                    if c.hedges.is_empty() {
+                        ""
+                    } else {
+                        "; the conclusion has hedges"
+                    }
+                )));
             }
         }
+        let mut engine = Self {
+            consequents: Some(terms.into()),
+            ..self.without_fast_path()
+        };
         // the fast path's tables hold the conclusions too (its one block is all the rules);
-        // the general path reads them from `compiled.rules`, patched above
+        // the general path reads them through `term_of`
         engine.fast = self.fast.as_ref().map(|f| f.with_consequents(terms));
         Ok(engine)
     }
@@ -519,6 +566,11 @@ impl Engine {
     /// `input_gains[i] · x` fuzzifies as the original did at `x`, and an output of Constant or
     /// Linear terms answers `output_gains[o]` times the original (the paper's §4.4 database
     /// adaptation; its GA draws gains in [0, 2]).
+    ///
+    /// This compiles the engine again (its terms move). A tuner that tries many gains on one
+    /// controller need not: for positive gains, evaluating the original at `x / gᵢ` and
+    /// multiplying the outputs by `gₒ` is the same function up to rounding (tested), with no
+    /// rebuild; this method makes the engine to save once the gains are chosen.
     ///
     /// # Errors
     /// [`Error::WrongWidth`] for a gain list of the wrong length; [`Error::InvalidEngine`] for
@@ -553,7 +605,8 @@ impl Engine {
                 });
             }
         }
-        let mut engine = self.clone_parts();
+        let mut inputs = self.inputs.to_vec();
+        let mut outputs = self.outputs.to_vec();
         let scale = |name: &str,
                      g: f64,
                      minimum: &mut f64,
@@ -570,14 +623,19 @@ impl Engine {
             (*minimum, *maximum) = (s(*minimum), s(*maximum));
             Ok(())
         };
-        for (v, &g) in engine.inputs.iter_mut().zip(input_gains) {
+        for (v, &g) in inputs.iter_mut().zip(input_gains) {
             scale(&v.name, g, &mut v.minimum, &mut v.maximum, &mut v.terms)?;
         }
-        for (v, &g) in engine.outputs.iter_mut().zip(output_gains) {
+        for (v, &g) in outputs.iter_mut().zip(output_gains) {
             scale(&v.name, g, &mut v.minimum, &mut v.maximum, &mut v.terms)?;
             v.default_value *= g;
         }
-        engine.recompiled()
+        Self {
+            inputs: inputs.into(),
+            outputs: outputs.into(),
+            ..self.without_fast_path()
+        }
+        .recompiled()
     }
 
     /// Sets the description (FLL's `description:`).
@@ -604,11 +662,11 @@ impl Engine {
     }
     /// The rule blocks (rules as canonical text).
     pub fn rule_blocks(&self) -> &[RuleBlock] {
-        &self.blocks
+        &self.rule_base().blocks
     }
     /// The parsed rules of block `block`.
     pub fn rules(&self, block: usize) -> &[Rule] {
-        self.rules.get(block).map_or(&[], Vec::as_slice)
+        self.rule_base().rules.get(block).map_or(&[], Vec::as_slice)
     }
     /// Whether this engine was compiled to the flat-table fast path (one block of plain
     /// conjunctions under Minimum or AlgebraicProduct, Constant output terms under a weighted
@@ -948,7 +1006,7 @@ impl Engine {
             if c.hedges.is_empty() {
                 if self.outputs[c.output].enabled {
                     state.activated[c.output].push(Activated {
-                        term: c.term,
+                        term: self.term_of(r, c),
                         degree,
                         implication: block.implication,
                     });
@@ -1696,7 +1754,7 @@ mod tests {
 
     fn without_index(e: &Engine) -> Engine {
         let mut plain = e.clone();
-        for b in &mut plain.compiled.blocks {
+        for b in &mut Arc::make_mut(&mut plain.compiled).blocks {
             b.sparse = None;
         }
         plain.fast = None;
@@ -1824,10 +1882,7 @@ mod tests {
         assert!(mutant.has_fast_path());
         // the patched kernel tables are the ones a fresh compile makes
         assert_eq!(format!("{:?}", mutant.fast), format!("{:?}", rebuilt.fast));
-        assert_eq!(
-            format!("{:?}", mutant.compiled),
-            format!("{:?}", rebuilt.compiled)
-        );
+        assert_eq!(mutant.rules(0), rebuilt.rules(0));
         assert_eq!(responses(&mutant), responses(&rebuilt));
         assert_ne!(responses(&mutant), responses(&base));
         // and back: the original genome restores the original engine's behaviour
@@ -1873,6 +1928,14 @@ mod tests {
             let a = base.evaluate_once(&[e, v]).unwrap()[0];
             let b = g.evaluate_once(&[2.0 * e, 0.5 * v]).unwrap()[0];
             assert!((b - 1.5 * a).abs() < 1e-9, "{e} {v}: {a} {b}");
+        }
+        // the rebuild-free equivalent a tuner can use: scale the signals instead
+        for i in 0..300 {
+            let e = -400.0 + 800.0 * ((i as f64 + 0.5) * 0.618_034).fract();
+            let v = -5.0 + 40.0 * ((i as f64 + 0.5) * 0.414_214).fract();
+            let a = g.evaluate_once(&[e, v]).unwrap()[0];
+            let b = 1.5 * base.evaluate_once(&[e / 2.0, v / 0.5]).unwrap()[0];
+            assert!((a - b).abs() < 1e-9, "{e} {v}: {a} {b}");
         }
         // unit gains change nothing
         assert_eq!(

@@ -35,6 +35,8 @@
 //! [`Engine::evaluate`], previous) value. Terms outside the candidate set are provably zero
 //! there: every term is zero outside its closed support, whose ends are breakpoints.
 
+use std::sync::Arc;
+
 use super::{Activated, CompiledBlock, Engine, InputTerm, SparseIndex, State};
 use crate::formula::op_gt;
 use crate::norm::TNorm;
@@ -109,27 +111,30 @@ struct FastOutput {
 }
 
 /// The compiled table of a qualifying engine (see the module docs).
+///
+/// What does not depend on the rules' conclusions is shared (`Arc`), so the variants
+/// [`Engine::with_consequents`] makes copy only `term`, `value` and the grid's cell values.
 #[derive(Debug, Clone)]
 pub(super) struct FastPath {
-    inputs: Vec<FastInput>,
+    inputs: Arc<[FastInput]>,
     n_terms: usize,
     /// Pivot inputs (one or two) and the second pivot's term count.
-    pivots: Vec<usize>,
+    pivots: Arc<[usize]>,
     n2: usize,
     product: bool,
     /// Walking buckets in key order visits rules in increasing order.
     ordered: bool,
     /// Per rule: membership indices of its conjunction, weight, output, output-term value.
-    members: Vec<Vec<usize>>,
-    weight: Vec<f64>,
-    output: Vec<usize>,
+    members: Arc<[Vec<usize>]>,
+    weight: Arc<[f64]>,
+    output: Arc<[usize]>,
     term: Vec<usize>,
     value: Vec<f64>,
     /// Per output: the Constant value of each term.
-    constants: Vec<Vec<f64>>,
-    starts: Vec<u32>,
-    bucket_rules: Vec<u32>,
-    outputs: Vec<FastOutput>,
+    constants: Arc<[Vec<f64>]>,
+    starts: Arc<[u32]>,
+    bucket_rules: Arc<[u32]>,
+    outputs: Arc<[FastOutput]>,
     implication: Option<TNorm>,
     /// The branch-light kernel for one- and two-input tables, when it applies.
     grid: Option<Grid>,
@@ -246,7 +251,7 @@ impl FastPath {
         }
         let mut offset = 0;
         let mut inputs = Vec::with_capacity(engine.inputs.len());
-        for v in &engine.inputs {
+        for v in engine.inputs.iter() {
             inputs.push(compile_input(v, offset, &c.input_terms)?);
             offset += v.terms.len();
         }
@@ -281,15 +286,15 @@ impl FastPath {
         }
         let ordered = index.rules.windows(2).all(|w| w[0] < w[1]);
         let mut path = FastPath {
-            inputs,
+            inputs: inputs.into(),
             n_terms: c.n_input_terms,
-            pivots,
+            pivots: pivots.into(),
             n2,
             product: block.conjunction == TNorm::AlgebraicProduct,
             ordered,
-            members: index.members.clone(),
-            weight,
-            output,
+            members: index.members.clone().into(),
+            weight: weight.into(),
+            output: output.into(),
             term,
             value,
             constants: c
@@ -297,9 +302,9 @@ impl FastPath {
                 .iter()
                 .map(|v| v.clone().unwrap_or_default())
                 .collect(),
-            starts: index.starts.clone(),
-            bucket_rules: index.rules.clone(),
-            outputs,
+            starts: index.starts.clone().into(),
+            bucket_rules: index.rules.clone().into(),
+            outputs: outputs.into(),
             implication: block.implication,
             grid: None,
         };
@@ -322,7 +327,7 @@ impl FastPath {
                     grid.value[cell] = path.value[r as usize];
                 }
             }
-            if let (Some(blocks), [a, b]) = (&mut grid.blocks, grid.inputs.as_slice()) {
+            if let (Some(blocks), [a, b]) = (&mut grid.blocks, &*grid.inputs) {
                 blocks.set_values([a, b], grid.columns, &grid.value);
             }
         }
@@ -747,12 +752,12 @@ fn grid_input(v: &InputVariable, offset: usize, input_terms: &[InputTerm]) -> Op
 /// rule names one term of each input, at most one rule per cell, rules in cell order.
 #[derive(Debug, Clone)]
 struct Grid {
-    inputs: Vec<GridInput>,
+    inputs: Arc<[GridInput]>,
     /// Input `k` of the engine is `inputs[order[k]]`: cells are keyed `(first, second)`.
     columns: usize,
     /// Per cell `(first term) × columns + (second term)`: the rule's weight (0 for no rule)
     /// and its output value; the padding term of each input has an empty row/column.
-    weight: Vec<f64>,
+    weight: Arc<[f64]>,
     value: Vec<f64>,
     product: bool,
     /// Engine input index of the first and second grid input.
@@ -760,7 +765,7 @@ struct Grid {
     /// The tables of the four-rows-at-a-time kernel (two-input grids whose tables are small).
     blocks: Option<Blocks>,
     /// Per cell: its rule's index, `u32::MAX` for none.
-    rule: Vec<u32>,
+    rule: Arc<[u32]>,
     /// Per grid input: its first membership index and its number of terms (the padding
     /// candidate's term).
     terms: [(usize, usize); 2],
@@ -985,7 +990,7 @@ struct BlockInput {
 /// breakpoint or a few ulps around one) is redone row by row by the scalar kernel.
 #[derive(Debug, Clone)]
 struct Blocks {
-    inputs: [BlockInput; 2],
+    inputs: Arc<[BlockInput; 2]>,
     /// Segments of the second input (`cells` is keyed `s0 × segments1 + s1`).
     segments1: usize,
     cells: Vec<Cells>,
@@ -1146,7 +1151,7 @@ impl Blocks {
         let inputs = [BlockInput::new(a)?, BlockInput::new(b)?];
         let start_check = inputs.iter().any(|i| i.start_check);
         Some(Blocks {
-            inputs,
+            inputs: Arc::new(inputs),
             segments1: n1,
             cells,
             product,
@@ -1301,7 +1306,7 @@ fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
     let mut offset = 0;
     let mut offsets = Vec::new();
     let mut inputs = Vec::new();
-    for v in &engine.inputs {
+    for v in engine.inputs.iter() {
         offsets.push(offset);
         inputs.push(grid_input(v, offset, &engine.compiled.input_terms)?);
         offset += v.terms.len();
@@ -1353,15 +1358,15 @@ fn compile_grid(engine: &Engine, path: &FastPath) -> Option<Grid> {
         (offsets[p], engine.inputs[p].terms.len())
     });
     Some(Grid {
-        inputs,
+        inputs: inputs.into(),
         columns,
         lean: path.weight.iter().all(|&w| w > 0.0),
-        weight,
+        weight: weight.into(),
         value,
         product: path.product,
         pivot,
         blocks,
-        rule,
+        rule: rule.into(),
         terms,
     })
 }

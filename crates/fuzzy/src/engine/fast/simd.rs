@@ -191,7 +191,7 @@ fn step<const UNIT_HEIGHT: bool, const UNIT_WEIGHT: bool, const START_CHECK: boo
 ) -> bool {
     let (c0, c1) = transpose([&rows[0], &rows[1], &rows[2], &rows[3]]);
     let column = |k: usize| if b.pivot[k] == 0 { c0 } else { c1 };
-    let [i0, i1] = &b.inputs;
+    let [i0, i1] = &*b.inputs;
     let x0 = bound(column(0), i0.lock);
     let x1 = bound(column(1), i1.lock);
     let s = [
