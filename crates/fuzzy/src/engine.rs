@@ -20,6 +20,7 @@
 //! defuzzifiers aggregate a few short table rows instead of calling membership functions.
 
 use std::ops::Range;
+use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
@@ -47,17 +48,32 @@ pub(crate) const MAX_RESOLUTION: usize = 1 << 24;
 ///
 /// Immutable once built, `Send + Sync`: share one across threads and give each thread its own
 /// [`State`].
+///
+/// Cloning is cheap: what the variants of one engine share ([`Engine::with_consequents`]) is
+/// reference-counted.
 #[derive(Debug, Clone)]
 pub struct Engine {
     name: String,
     description: String,
-    inputs: Vec<InputVariable>,
-    outputs: Vec<OutputVariable>,
-    blocks: Vec<RuleBlock>,
-    rules: Vec<Vec<Rule>>,
-    compiled: Compiled,
+    inputs: Arc<[InputVariable]>,
+    outputs: Arc<[OutputVariable]>,
+    /// The rule base as built; with `consequents`, the rules' concluded terms are replaced.
+    base: Arc<RuleBase>,
+    /// One concluded term per rule (all blocks in order), overriding `base` and the conclusions
+    /// in `compiled`: set by [`Engine::with_consequents`], so trying a genome copies no rules.
+    consequents: Option<Arc<[usize]>>,
+    /// `base` with `consequents` applied, made on first read (rule text is only for people).
+    current: OnceLock<Arc<RuleBase>>,
+    compiled: Arc<Compiled>,
     /// The flat-table kernel, when the engine qualifies (see [`fast`]).
     fast: Option<fast::FastPath>,
+}
+
+/// Rule blocks with their rules as canonical text, and the same rules parsed.
+#[derive(Debug, Clone)]
+struct RuleBase {
+    blocks: Vec<RuleBlock>,
+    rules: Vec<Vec<Rule>>,
 }
 
 #[derive(Debug, Clone)]
@@ -382,15 +398,244 @@ impl Engine {
         let mut engine = Self {
             name,
             description: String::new(),
-            inputs,
-            outputs,
-            blocks,
-            rules,
-            compiled,
+            inputs: inputs.into(),
+            outputs: outputs.into(),
+            base: Arc::new(RuleBase { blocks, rules }),
+            consequents: None,
+            current: OnceLock::new(),
+            compiled: Arc::new(compiled),
             fast: None,
         };
         engine.fast = fast::FastPath::compile(&engine);
         Ok(engine)
+    }
+
+    /// Rebuilds the compiled forms after `inputs`, `outputs` or the conclusions of `rules`
+    /// changed, without parsing rule text: the variables are validated again, the rules (which
+    /// refer to variables and terms by index) are kept.
+    fn recompiled(mut self) -> Result<Self, Error> {
+        for v in self.inputs.iter() {
+            check_terms(&v.name, v.minimum, v.maximum, &v.terms)?;
+        }
+        for v in self.outputs.iter() {
+            check_terms(&v.name, v.minimum, v.maximum, &v.terms)?;
+        }
+        let base = self.rule_base().clone();
+        self.compiled = Arc::new(compile(
+            &self.inputs,
+            &self.outputs,
+            &base.blocks,
+            &base.rules,
+        )?);
+        self.base = base;
+        self.consequents = None;
+        self.current = OnceLock::new();
+        self.fast = fast::FastPath::compile(&self);
+        Ok(self)
+    }
+
+    /// A copy sharing everything but the fast path (which the caller replaces).
+    fn without_fast_path(&self) -> Self {
+        Self {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            inputs: Arc::clone(&self.inputs),
+            outputs: Arc::clone(&self.outputs),
+            base: Arc::clone(&self.base),
+            consequents: self.consequents.clone(),
+            current: OnceLock::new(),
+            compiled: Arc::clone(&self.compiled),
+            fast: None,
+        }
+    }
+
+    /// The rule base with the consequents applied.
+    fn rule_base(&self) -> &Arc<RuleBase> {
+        let Some(terms) = &self.consequents else {
+            return &self.base;
+        };
+        self.current.get_or_init(|| {
+            let mut base = RuleBase::clone(&self.base);
+            let mut k = 0;
+            for (block, rules) in base.blocks.iter_mut().zip(&mut base.rules) {
+                for (text, rule) in block.rules.iter_mut().zip(rules) {
+                    // with_consequents checked: one unhedged conclusion per rule
+                    if let [c] = rule.consequent.as_mut_slice() {
+                        if c.term != terms[k] {
+                            c.term = terms[k];
+                            *text = rule.to_text(&self.inputs, &self.outputs);
+                        }
+                    }
+                    k += 1;
+                }
+            }
+            Arc::new(base)
+        })
+    }
+
+    /// The concluded term of rule `r` (all blocks in order) from its compiled conclusion.
+    #[inline]
+    fn term_of(&self, r: usize, c: &CompiledConclusion) -> usize {
+        match &self.consequents {
+            Some(terms) => terms[r],
+            None => c.term,
+        }
+    }
+
+    /// The concluded term of every rule, all blocks in order (for a [`biofam`](crate::biofam)
+    /// table: the cells, row-major); `None` for a rule that does not conclude exactly one
+    /// unhedged term.
+    pub fn consequents(&self) -> Vec<Option<usize>> {
+        self.base
+            .rules
+            .iter()
+            .flatten()
+            .enumerate()
+            .map(|(k, r)| match r.consequent.as_slice() {
+                [c] if c.hedges.is_empty() => {
+                    Some(self.consequents.as_ref().map_or(c.term, |t| t[k]))
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The same engine with rule `k` (all blocks in order) concluding term `terms[k]` of the
+    /// output it concludes: a Pittsburgh GA's chromosome applied without formatting or parsing
+    /// rules. Antecedents, weights, variables and blocks are unchanged; the rule text is
+    /// rewritten only for the rules whose term changed.
+    ///
+    /// # Errors
+    /// [`Error::WrongWidth`] if `terms` does not have one entry per rule;
+    /// [`Error::InvalidEngine`] for a rule that does not conclude exactly one unhedged term, or
+    /// a term index outside its output's terms.
+    ///
+    /// ```
+    /// let e = fuzzy::examples::paper_servo_controller()?;
+    /// let mut genes: Vec<usize> = e.consequents().into_iter().map(Option::unwrap).collect();
+    /// genes[3] = 0; // cell (NL, LA) keeps NL; cell (NM, ZE) becomes NL
+    /// genes[4] = 0;
+    /// let mutant = e.with_consequents(&genes)?;
+    /// assert_eq!(mutant.rule_blocks()[0].rules[4], "if Error is NM and Velocity is ZE then Correction is NL");
+    /// assert_eq!(mutant.evaluate_once(&[-320.0 / 3.0, 0.0])?, vec![-40.0]);
+    /// assert!(e.with_consequents(&[7; 28]).is_err()); // there is no 8th output term
+    /// # Ok::<(), fuzzy::Error>(())
+    /// ```
+    pub fn with_consequents(&self, terms: &[usize]) -> Result<Self, Error> {
+        let n = self.compiled.rules.len();
+        if terms.len() != n {
+            return Err(Error::WrongWidth {
+                what: "consequents (one term index per rule)",
+                expected: n,
+                got: terms.len(),
+            });
+        }
+        for (k, (rule, &t)) in self.base.rules.iter().flatten().zip(terms).enumerate() {
+            let [c] = rule.consequent.as_slice() else {
+                return Err(Error::invalid_engine(format!(
+                    "rule {k} concludes {} terms, not one",
+                    rule.consequent.len()
+                )));
+            };
+            let output = &self.outputs[c.output];
+            if !c.hedges.is_empty() || t >= output.terms.len() {
+                return Err(Error::invalid_engine(format!(
+                    "rule {k}: cannot conclude term {t} of output '{}' ({} terms{})",
+                    output.name,
+                    output.terms.len(),
+                    if c.hedges.is_empty() {
+                        ""
+                    } else {
+                        "; the conclusion has hedges"
+                    }
+                )));
+            }
+        }
+        let mut engine = Self {
+            consequents: Some(terms.into()),
+            ..self.without_fast_path()
+        };
+        // the fast path's tables hold the conclusions too (its one block is all the rules);
+        // the general path reads them through `term_of`
+        engine.fast = self.fast.as_ref().map(|f| f.with_consequents(terms));
+        Ok(engine)
+    }
+
+    /// The same engine with each input's and output's universe scaled by its gain about 0: the
+    /// range and every term are stretched (see [`Term::scaled`]), so input `i` read at
+    /// `input_gains[i] · x` fuzzifies as the original did at `x`, and an output of Constant or
+    /// Linear terms answers `output_gains[o]` times the original (the paper's §4.4 database
+    /// adaptation; its GA draws gains in [0, 2]).
+    ///
+    /// This compiles the engine again (its terms move). A tuner that tries many gains on one
+    /// controller need not: for positive gains, evaluating the original at `x / gᵢ` and
+    /// multiplying the outputs by `gₒ` is the same function up to rounding (tested), with no
+    /// rebuild; this method makes the engine to save once the gains are chosen.
+    ///
+    /// # Errors
+    /// [`Error::WrongWidth`] for a gain list of the wrong length; [`Error::InvalidEngine`] for
+    /// a negative or non-finite gain, or a term that cannot be scaled (see [`Term::scaled`]).
+    ///
+    /// ```
+    /// let e = fuzzy::examples::paper_servo_controller()?;
+    /// let g = e.with_gains(&[0.5, 1.0], &[2.0])?;
+    /// assert_eq!(g.inputs()[0].maximum, 80.0);
+    /// let (a, b) = (e.evaluate_once(&[-60.0, 5.0])?[0], g.evaluate_once(&[-30.0, 5.0])?[0]);
+    /// assert!((b - 2.0 * a).abs() < 1e-12);
+    /// # Ok::<(), fuzzy::Error>(())
+    /// ```
+    pub fn with_gains(&self, input_gains: &[f64], output_gains: &[f64]) -> Result<Self, Error> {
+        for (what, gains, n) in [
+            (
+                "input gains (one per input)",
+                input_gains,
+                self.inputs.len(),
+            ),
+            (
+                "output gains (one per output)",
+                output_gains,
+                self.outputs.len(),
+            ),
+        ] {
+            if gains.len() != n {
+                return Err(Error::WrongWidth {
+                    what,
+                    expected: n,
+                    got: gains.len(),
+                });
+            }
+        }
+        let mut inputs = self.inputs.to_vec();
+        let mut outputs = self.outputs.to_vec();
+        let scale = |name: &str,
+                     g: f64,
+                     minimum: &mut f64,
+                     maximum: &mut f64,
+                     terms: &mut [crate::variable::NamedTerm]|
+         -> Result<(), Error> {
+            for t in terms.iter_mut() {
+                t.term = t.term.scaled(g).map_err(|reason| {
+                    Error::invalid_engine(format!("term '{name}.{}': {reason}", t.name))
+                })?;
+            }
+            // a range may be infinite; ∞ × 0 stays at the collapsed point
+            let s = |x: f64| if g == 0.0 { 0.0 } else { x * g };
+            (*minimum, *maximum) = (s(*minimum), s(*maximum));
+            Ok(())
+        };
+        for (v, &g) in inputs.iter_mut().zip(input_gains) {
+            scale(&v.name, g, &mut v.minimum, &mut v.maximum, &mut v.terms)?;
+        }
+        for (v, &g) in outputs.iter_mut().zip(output_gains) {
+            scale(&v.name, g, &mut v.minimum, &mut v.maximum, &mut v.terms)?;
+            v.default_value *= g;
+        }
+        Self {
+            inputs: inputs.into(),
+            outputs: outputs.into(),
+            ..self.without_fast_path()
+        }
+        .recompiled()
     }
 
     /// Sets the description (FLL's `description:`).
@@ -417,11 +662,11 @@ impl Engine {
     }
     /// The rule blocks (rules as canonical text).
     pub fn rule_blocks(&self) -> &[RuleBlock] {
-        &self.blocks
+        &self.rule_base().blocks
     }
     /// The parsed rules of block `block`.
     pub fn rules(&self, block: usize) -> &[Rule] {
-        self.rules.get(block).map_or(&[], Vec::as_slice)
+        self.rule_base().rules.get(block).map_or(&[], Vec::as_slice)
     }
     /// Whether this engine was compiled to the flat-table fast path (one block of plain
     /// conjunctions under Minimum or AlgebraicProduct, Constant output terms under a weighted
@@ -481,9 +726,19 @@ impl Engine {
     }
 
     fn check_state(&self, state: &State) -> Result<(), Error> {
+        // every buffer an evaluation indexes by this engine's sizes (an engine of the same
+        // shape at another resolution differs only in `buffer`)
+        let c = &self.compiled;
         if state.values.len() != self.inputs.len() + self.outputs.len()
-            || state.degrees.len() != self.compiled.rules.len()
-            || state.memberships.len() != self.compiled.n_input_terms
+            || state.previous.len() != self.outputs.len()
+            || state.degrees.len() != c.rules.len()
+            || state.triggered.len() != c.rules.len()
+            || state.memberships.len() != c.n_input_terms
+            || state.activated.len() != self.outputs.len()
+            || state.buffer.len() < c.max_resolution
+            || state.term_degree.len() < c.max_output_terms
+            || state.segments.len() != self.inputs.len()
+            || state.n_inputs != self.inputs.len()
         {
             return Err(Error::invalid_engine(
                 "the state was made by a different engine; use Engine::state()",
@@ -751,7 +1006,7 @@ impl Engine {
             if c.hedges.is_empty() {
                 if self.outputs[c.output].enabled {
                     state.activated[c.output].push(Activated {
-                        term: c.term,
+                        term: self.term_of(r, c),
                         degree,
                         implication: block.implication,
                     });
@@ -1499,7 +1754,7 @@ mod tests {
 
     fn without_index(e: &Engine) -> Engine {
         let mut plain = e.clone();
-        for b in &mut plain.compiled.blocks {
+        for b in &mut Arc::make_mut(&mut plain.compiled).blocks {
             b.sparse = None;
         }
         plain.fast = None;
@@ -1545,6 +1800,163 @@ mod tests {
                 assert_eq!(a.rule_activations, b.rule_activations);
                 assert_eq!(a.triggered, b.triggered);
             }
+        }
+    }
+
+    #[test]
+    fn a_state_from_an_engine_of_another_resolution_is_an_error_not_a_panic() {
+        let (coarse, fine) = (mamdani_5x5x5(10).unwrap(), mamdani_5x5x5(1000).unwrap());
+        let mut small = coarse.state();
+        let e = fine.evaluate(&[0.1, 0.2, 0.3], &mut small).unwrap_err();
+        assert!(matches!(e, Error::InvalidEngine { .. }), "{e}");
+        // a larger sample buffer is fine: the engine uses only its own resolution
+        let mut large = fine.state();
+        let y = coarse
+            .evaluate(&[0.1, 0.2, 0.3], &mut large)
+            .unwrap()
+            .outputs[0];
+        assert_eq!(y, coarse.evaluate_once(&[0.1, 0.2, 0.3]).unwrap()[0]);
+        // every other engine's state, either way round, on every path
+        let engines = [
+            paper_servo_controller().unwrap(),
+            without_index(&paper_servo_controller().unwrap()),
+            coarse,
+            fine,
+            crate::examples::paper_servo_controller_for(&crate::examples::ServoRanges::for_frame(
+                640.0, 50.0,
+            ))
+            .unwrap(),
+        ];
+        for a in &engines {
+            for b in &engines {
+                let mut s = b.state();
+                let x = vec![0.25; a.inputs().len()];
+                if let Ok(e) = a.evaluate(&x, &mut s) {
+                    assert_eq!(e.outputs, a.evaluate_once(&x).unwrap().as_slice());
+                }
+            }
+        }
+    }
+
+    /// The paper's controller over a fixed set of inputs, through every path.
+    fn responses(e: &Engine) -> Vec<f64> {
+        let xs: Vec<f64> = (0..400)
+            .flat_map(|i| {
+                let u = ((i as f64 + 0.5) * 0.618_034).fract();
+                let v = ((i as f64 + 0.5) * 0.414_214).fract();
+                [-200.0 + 400.0 * u, -5.0 + 40.0 * v]
+            })
+            .collect();
+        let mut batch = vec![0.0; 400];
+        e.evaluate_many(&xs, &mut batch).unwrap();
+        let mut state = e.state();
+        for (row, b) in xs.chunks(2).zip(&batch) {
+            assert_eq!(e.evaluate(row, &mut state).unwrap().outputs[0], *b);
+            assert_eq!(without_index(e).evaluate_once(row).unwrap()[0], *b);
+        }
+        batch
+    }
+
+    #[test]
+    fn with_consequents_is_the_engine_built_from_the_changed_table() {
+        use crate::biofam::{biofam, PAPER_TABLE_2};
+        let base = paper_servo_controller().unwrap();
+        let labels = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
+        let genome: Vec<usize> = (0..28).map(|k| (k * 5 + 3) % 7).collect();
+        let mutant = base.with_consequents(&genome).unwrap();
+        let table: Vec<Vec<&str>> = genome
+            .chunks(4)
+            .map(|r| r.iter().map(|&t| labels[t]).collect())
+            .collect();
+        let v = base.inputs().to_vec();
+        let rebuilt = biofam(
+            "paper_servo",
+            v[0].clone(),
+            v[1].clone(),
+            base.outputs()[0].clone(),
+            &table,
+            TNorm::Minimum,
+        )
+        .unwrap();
+        assert_eq!(mutant.rule_blocks(), rebuilt.rule_blocks());
+        assert!(mutant.has_fast_path());
+        // the patched kernel tables are the ones a fresh compile makes
+        assert_eq!(format!("{:?}", mutant.fast), format!("{:?}", rebuilt.fast));
+        assert_eq!(mutant.rules(0), rebuilt.rules(0));
+        assert_eq!(responses(&mutant), responses(&rebuilt));
+        assert_ne!(responses(&mutant), responses(&base));
+        // and back: the original genome restores the original engine's behaviour
+        let table2: Vec<usize> = PAPER_TABLE_2
+            .iter()
+            .flatten()
+            .map(|l| labels.iter().position(|x| x == l).unwrap())
+            .collect();
+        assert_eq!(
+            base.consequents(),
+            table2.iter().map(|&t| Some(t)).collect::<Vec<_>>()
+        );
+        let back = mutant.with_consequents(&table2).unwrap();
+        assert_eq!(back.rule_blocks(), base.rule_blocks());
+        assert_eq!(responses(&back), responses(&base));
+        // bad genomes
+        assert!(matches!(
+            base.with_consequents(&genome[..27]),
+            Err(Error::WrongWidth { .. })
+        ));
+        let mut bad = genome.clone();
+        bad[9] = 7;
+        assert!(matches!(
+            base.with_consequents(&bad),
+            Err(Error::InvalidEngine { .. })
+        ));
+    }
+
+    #[test]
+    fn with_gains_scales_universes_and_outputs() {
+        let base = paper_servo_controller().unwrap();
+        let g = base.with_gains(&[2.0, 0.5], &[1.5]).unwrap();
+        assert_eq!(
+            (g.inputs()[0].minimum, g.inputs()[0].maximum),
+            (-320.0, 320.0)
+        );
+        assert_eq!(g.inputs()[1].maximum, 15.0);
+        assert_eq!(g.outputs()[0].maximum, 60.0);
+        assert!(g.has_fast_path());
+        for i in 0..300 {
+            let e = -200.0 + 400.0 * ((i as f64 + 0.5) * 0.618_034).fract();
+            let v = -5.0 + 40.0 * ((i as f64 + 0.5) * 0.414_214).fract();
+            let a = base.evaluate_once(&[e, v]).unwrap()[0];
+            let b = g.evaluate_once(&[2.0 * e, 0.5 * v]).unwrap()[0];
+            assert!((b - 1.5 * a).abs() < 1e-9, "{e} {v}: {a} {b}");
+        }
+        // the rebuild-free equivalent a tuner can use: scale the signals instead
+        for i in 0..300 {
+            let e = -400.0 + 800.0 * ((i as f64 + 0.5) * 0.618_034).fract();
+            let v = -5.0 + 40.0 * ((i as f64 + 0.5) * 0.414_214).fract();
+            let a = g.evaluate_once(&[e, v]).unwrap()[0];
+            let b = 1.5 * base.evaluate_once(&[e / 2.0, v / 0.5]).unwrap()[0];
+            assert!((a - b).abs() < 1e-9, "{e} {v}: {a} {b}");
+        }
+        // unit gains change nothing
+        assert_eq!(
+            responses(&base.with_gains(&[1.0, 1.0], &[1.0]).unwrap()),
+            responses(&base)
+        );
+        // a zero gain collapses a universe without panicking; the GA's range [0, 2] is usable
+        for gains in [[0.0, 1.0], [1.0, 0.0], [0.0, 0.0]] {
+            let z = base.with_gains(&gains, &[0.0]).unwrap();
+            assert_eq!(z.evaluate_once(&[50.0, 3.0]).unwrap(), vec![0.0]);
+            responses(&z);
+        }
+        assert!(matches!(
+            base.with_gains(&[1.0], &[1.0]),
+            Err(Error::WrongWidth { .. })
+        ));
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            assert!(matches!(
+                base.with_gains(&[bad, 1.0], &[1.0]),
+                Err(Error::InvalidEngine { .. })
+            ));
         }
     }
 
