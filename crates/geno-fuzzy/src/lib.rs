@@ -2,7 +2,20 @@
 #![doc = include_str!("../README.md")]
 #![forbid(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
+#![warn(missing_debug_implementations)]
 
+mod controller;
 mod error;
+mod paper;
+mod plant;
+mod scenario;
+mod simulate;
 
+pub use controller::{
+    Controller, FuzzyController, Gains, Observation, Pid, Proportional, RuleTable, ERROR_LABELS,
+    OUTPUT_LABELS, VELOCITY_LABELS,
+};
 pub use error::Error;
+pub use plant::{plant_response, Plant};
+pub use scenario::{Axis, Motion, Scenario};
+pub use simulate::{metrics, simulate, Metrics, Response};

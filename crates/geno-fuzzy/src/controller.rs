@@ -1,0 +1,632 @@
+//! The controllers of Table 3 behind one trait: Case I's proportional law, the fuzzy controller
+//! of Cases II–IV (and of the beyond-paper rows), and a PID baseline.
+
+use crate::paper;
+use crate::scenario::{Axis, Scenario};
+use crate::Error;
+use fuzzy::{Engine, State};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// What the controller sees on one axis at one loop sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Image error, pixels: the target's measured image position minus the image centre
+    /// ((W − 1)/2, (H − 1)/2). Positive = right of (x) or below (y) the centre.
+    pub error_px: f64,
+    /// Estimated velocity of the target itself (not of its image), pixels per second at the
+    /// image centre's scale: the change of (camera angle + measured image angle) over the last
+    /// period. 0 on the first sample (no earlier image).
+    pub velocity_px_per_s: f64,
+    /// Degrees per pixel at the image centre (for controllers that command angles).
+    pub deg_per_px: f64,
+    /// The loop period, s.
+    pub period_s: f64,
+}
+
+/// A visual servo controller: image error and target velocity in, camera speed out, per axis.
+///
+/// One controller serves both axes (the paper's multiplexing, Fig. 13): the loop calls
+/// [`Controller::command`] for pan, then tilt, every sample. The command is an angular speed in
+/// °/s that moves the optical axis toward +x (pan right) or +y (down the image): a robot loop
+/// sends the tilt command to VISCA with its sign flipped (VISCA's positive tilt is up).
+/// Controllers with memory (an integrator) keep one state per axis and clear it in
+/// [`Controller::reset`].
+pub trait Controller: Send {
+    /// Forgets everything learned from earlier samples (call before a new run).
+    fn reset(&mut self);
+    /// The speed command for `axis`, °/s (before the head's limits; a NaN input commands 0).
+    fn command(&mut self, axis: Axis, observation: &Observation) -> f64;
+}
+
+impl<C: Controller + ?Sized> Controller for Box<C> {
+    fn reset(&mut self) {
+        (**self).reset();
+    }
+    fn command(&mut self, axis: Axis, observation: &Observation) -> f64 {
+        (**self).command(axis, observation)
+    }
+}
+
+impl<C: Controller + ?Sized> Controller for &mut C {
+    fn reset(&mut self) {
+        (**self).reset();
+    }
+    fn command(&mut self, axis: Axis, observation: &Observation) -> f64 {
+        (**self).command(axis, observation)
+    }
+}
+
+fn finite_or_zero(x: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
+/// Case I: Corke's proportional visual servo, the camera turning by `k` of the measured angular
+/// error per loop period: ω = k · e · (°/px) / Δt.
+///
+/// In discrete time the loop is the integrator z⁻¹/(z − 1) closed by k, pole 1 − k: k = 0.15
+/// (the paper's "common value") leaves 85 % of a step's error after each period and a ramp's
+/// error at v·Δt/k.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Proportional {
+    /// The gain k (dimensionless: fraction of the error corrected per period), ≥ 0.
+    pub k: f64,
+}
+
+impl Proportional {
+    /// The paper's gain, K = 0.15.
+    pub const PAPER_K: f64 = 0.15;
+
+    /// A proportional controller of gain `k`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] if `k` is negative or not finite.
+    pub fn new(k: f64) -> Result<Self, Error> {
+        check_gain("k", k)?;
+        Ok(Self { k })
+    }
+
+    /// Case I: K = 0.15.
+    pub fn paper() -> Self {
+        Self { k: Self::PAPER_K }
+    }
+}
+
+impl Controller for Proportional {
+    fn reset(&mut self) {}
+    fn command(&mut self, _axis: Axis, o: &Observation) -> f64 {
+        finite_or_zero(self.k * o.error_px * o.deg_per_px / o.period_s)
+    }
+}
+
+fn check_gain(name: &'static str, g: f64) -> Result<(), Error> {
+    if !(g.is_finite() && g >= 0.0) {
+        return Err(Error::invalid(
+            name,
+            format!("a gain must be finite and >= 0, got {g}"),
+        ));
+    }
+    Ok(())
+}
+
+/// A PID baseline with velocity feed-forward, in the proportional controller's units: per
+/// period the camera turns by `kp·e + ki·Σe + kd·Δe` pixels' worth of angle, plus `kff` times
+/// the target's estimated velocity. (The beyond-paper row a control engineer would tune.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Pid {
+    /// Proportional gain (fraction of the error per period), ≥ 0.
+    pub kp: f64,
+    /// Integral gain (fraction of the summed error per period), ≥ 0.
+    pub ki: f64,
+    /// Derivative gain (fraction of the error's change per period), ≥ 0.
+    pub kd: f64,
+    /// Feed-forward gain on the target's estimated velocity, ≥ 0.
+    pub kff: f64,
+    #[serde(skip)]
+    memory: [PidMemory; 2],
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct PidMemory {
+    sum: f64,
+    previous: Option<f64>,
+}
+
+impl Pid {
+    /// A PID controller.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a negative or non-finite gain.
+    pub fn new(kp: f64, ki: f64, kd: f64, kff: f64) -> Result<Self, Error> {
+        for (n, g) in [("kp", kp), ("ki", ki), ("kd", kd), ("kff", kff)] {
+            check_gain(n, g)?;
+        }
+        Ok(Self {
+            kp,
+            ki,
+            kd,
+            kff,
+            memory: [PidMemory::default(); 2],
+        })
+    }
+}
+
+impl Controller for Pid {
+    fn reset(&mut self) {
+        self.memory = [PidMemory::default(); 2];
+    }
+    fn command(&mut self, axis: Axis, o: &Observation) -> f64 {
+        let e = o.error_px;
+        if !e.is_finite() {
+            return 0.0;
+        }
+        let m = &mut self.memory[axis.index()];
+        m.sum += e;
+        let de = m.previous.map_or(0.0, |p| e - p);
+        m.previous = Some(e);
+        let px = self.kp * e + self.ki * m.sum + self.kd * de;
+        finite_or_zero(
+            px * o.deg_per_px / o.period_s + self.kff * o.velocity_px_per_s * o.deg_per_px,
+        )
+    }
+}
+
+/// The scaling gains of the paper's database adaptation (§4.4, Case IV): one per input, one for
+/// the output. The fuzzy controller sees `error · gain.error` and `speed · gain.velocity` and
+/// its correction is multiplied by `gain.output`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gains {
+    /// Scale of the error input, ≥ 0.
+    pub error: f64,
+    /// Scale of the velocity input, ≥ 0.
+    pub velocity: f64,
+    /// Scale of the output correction, ≥ 0.
+    pub output: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self::UNIT
+    }
+}
+
+impl Gains {
+    /// Unit gains: the controller as designed.
+    pub const UNIT: Gains = Gains {
+        error: 1.0,
+        velocity: 1.0,
+        output: 1.0,
+    };
+
+    /// Checks every gain is finite and ≥ 0.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad gain.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_gain("gains.error", self.error)?;
+        check_gain("gains.velocity", self.velocity)?;
+        check_gain("gains.output", self.output)
+    }
+}
+
+/// A BIOFAM (decision table) over the paper's variables: `cells[i][j]` is the index (into
+/// [`OUTPUT_LABELS`]) of the correction concluded when Error is its i-th term (NL … PL) and
+/// Velocity its j-th (ZE SM ME LA).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct RuleTable {
+    /// Consequent label indices, rows Error NL…PL, columns Velocity ZE…LA.
+    pub cells: [[u8; 4]; 7],
+}
+
+/// The Error labels (rows of the BIOFAM).
+pub const ERROR_LABELS: [&str; 7] = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
+/// The Velocity labels (columns of the BIOFAM).
+pub const VELOCITY_LABELS: [&str; 4] = ["ZE", "SM", "ME", "LA"];
+/// The Correction labels (the consequents).
+pub const OUTPUT_LABELS: [&str; 7] = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
+
+impl RuleTable {
+    /// Number of genes of the Pittsburgh chromosome (Fig. 15): one per cell.
+    pub const GENES: usize = 28;
+
+    /// The paper's Table 2, **as printed** (it never concludes NM or PM, and its NS row answers
+    /// NL at ME where the NM row answers NS: neither symmetric in its rows nor monotone).
+    pub fn paper() -> Self {
+        // Written out from the paper rather than copied from fuzzy::examples.
+        Self::from_labels(&[
+            ["NS", "NL", "NL", "NL"],
+            ["NS", "NS", "NS", "NL"],
+            ["NS", "NS", "NL", "NL"],
+            ["ZE", "ZE", "ZE", "ZE"],
+            ["PS", "PS", "PL", "PL"],
+            ["PS", "PS", "PS", "PL"],
+            ["PS", "PL", "PL", "PL"],
+        ])
+        .unwrap_or(Self {
+            cells: [[3; 4]; 7],
+        })
+    }
+
+    /// A table from labels, rows NL…PL, columns ZE…LA.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a table that is not 7 rows of 4 labels, or a label not
+    /// in [`OUTPUT_LABELS`].
+    pub fn from_labels<R: AsRef<[S]>, S: AsRef<str>>(table: &[R]) -> Result<Self, Error> {
+        if table.len() != 7 {
+            return Err(Error::invalid(
+                "rules",
+                format!(
+                    "a BIOFAM has 7 rows (Error NL…PL), got {}",
+                    table.len()
+                ),
+            ));
+        }
+        let mut cells = [[0u8; 4]; 7];
+        for (i, row) in table.iter().enumerate() {
+            let row = row.as_ref();
+            if row.len() != 4 {
+                return Err(Error::invalid(
+                    "rules",
+                    format!(
+                        "BIOFAM row {} ({}) has {} cells, expected 4 (Velocity ZE SM ME LA)",
+                        i + 1,
+                        ERROR_LABELS[i],
+                        row.len()
+                    ),
+                ));
+            }
+            for (j, label) in row.iter().enumerate() {
+                let label = label.as_ref().trim();
+                let k = OUTPUT_LABELS
+                    .iter()
+                    .position(|l| l.eq_ignore_ascii_case(label))
+                    .ok_or_else(|| {
+                        Error::invalid(
+                            "rules",
+                            format!(
+                                "unknown label '{label}' at ({}, {}): expected one of {}",
+                                ERROR_LABELS[i],
+                                VELOCITY_LABELS[j],
+                                OUTPUT_LABELS.join(" ")
+                            ),
+                        )
+                    })?;
+                cells[i][j] = k as u8;
+            }
+        }
+        Ok(Self { cells })
+    }
+
+    /// A table from its chromosome: 28 consequent indices in [0, 6], rows scanned left to right
+    /// from BIOFAM position (1, 1) and linked together (Fig. 15).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a wrong length or an index ≥ 7.
+    pub fn from_genes(genes: &[u32]) -> Result<Self, Error> {
+        if genes.len() != Self::GENES {
+            return Err(Error::invalid(
+                "rules",
+                format!("a rule chromosome has 28 genes, got {}", genes.len()),
+            ));
+        }
+        let mut cells = [[0u8; 4]; 7];
+        for (k, &g) in genes.iter().enumerate() {
+            if g >= 7 {
+                return Err(Error::invalid(
+                    "rules",
+                    format!("gene {k} is {g}: a consequent index lies in [0, 6]"),
+                ));
+            }
+            cells[k / 4][k % 4] = g as u8;
+        }
+        Ok(Self { cells })
+    }
+
+    /// The chromosome of this table (the inverse of [`RuleTable::from_genes`]).
+    pub fn genes(&self) -> [u32; 28] {
+        let mut g = [0u32; 28];
+        for (k, v) in g.iter_mut().enumerate() {
+            *v = u32::from(self.cells[k / 4][k % 4]);
+        }
+        g
+    }
+
+    /// The table as labels.
+    pub fn labels(&self) -> [[&'static str; 4]; 7] {
+        let mut out = [[""; 4]; 7];
+        for (i, row) in self.cells.iter().enumerate() {
+            for (j, &c) in row.iter().enumerate() {
+                out[i][j] = OUTPUT_LABELS[usize::from(c).min(6)];
+            }
+        }
+        out
+    }
+}
+
+impl std::fmt::Display for RuleTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "Error\\Velocity  {}", VELOCITY_LABELS.join("  "))?;
+        for (i, row) in self.labels().iter().enumerate() {
+            writeln!(f, "{:<15} {}", ERROR_LABELS[i], row.join("  "))?;
+        }
+        Ok(())
+    }
+}
+
+/// The fuzzy visual servo controller (Cases II–IV): a two-input engine (Error in pixels, the
+/// target's speed in pixels per frame) whose output is a **velocity correction** in °/s, added
+/// to the target's estimated angular velocity: ω = v̂ + gain.output · F(gain.error · e,
+/// gain.velocity · |v̂| Δt).
+///
+/// The feed-forward is the paper's "prediction step" (§4.5, Case II: the fuzzy controller's
+/// near-zero ramp error "can be explained by the fact that we have some prediction step because
+/// object velocity is an input"): the rules correct the remaining error while the estimated
+/// target velocity carries the camera along.
+#[derive(Debug)]
+pub struct FuzzyController {
+    engine: Arc<Engine>,
+    state: State,
+    gains: Gains,
+    rules: Option<RuleTable>,
+}
+
+impl Clone for FuzzyController {
+    fn clone(&self) -> Self {
+        Self {
+            engine: Arc::clone(&self.engine),
+            state: self.engine.state(),
+            gains: self.gains,
+            rules: self.rules,
+        }
+    }
+}
+
+impl FuzzyController {
+    /// Case II: the hand-tuned controller, Table 2 as printed, unit gains, its Error universe
+    /// following the scenario's image.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an invalid scenario.
+    pub fn paper(scenario: &Scenario) -> Result<Self, Error> {
+        Self::with_rules(scenario, &RuleTable::paper(), Gains::UNIT)
+    }
+
+    /// The paper's variables (Fig. 16 as chosen in the crate docs) with `rules` and `gains`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for an invalid scenario or gains.
+    pub fn with_rules(scenario: &Scenario, rules: &RuleTable, gains: Gains) -> Result<Self, Error> {
+        scenario.validate()?;
+        gains.validate()?;
+        let engine = paper::engine(scenario, rules)?;
+        let state = engine.state();
+        Ok(Self {
+            engine: Arc::new(engine),
+            state,
+            gains,
+            rules: Some(*rules),
+        })
+    }
+
+    /// A controller from any engine with two inputs (error px, speed px/frame) and one output
+    /// (correction °/s).
+    ///
+    /// # Errors
+    /// [`Error::NotAController`] for another shape, [`Error::InvalidParameter`] for bad gains.
+    pub fn from_engine(engine: Engine, gains: Gains) -> Result<Self, Error> {
+        gains.validate()?;
+        if engine.inputs().len() != 2 || engine.outputs().len() != 1 {
+            return Err(Error::NotAController(format!(
+                "engine '{}' has {} inputs and {} outputs; a servo controller has 2 inputs \
+                 (error px, speed px/frame) and 1 output (correction °/s)",
+                engine.name(),
+                engine.inputs().len(),
+                engine.outputs().len()
+            )));
+        }
+        if engine.rule_count() == 0 {
+            return Err(Error::NotAController(format!(
+                "engine '{}' has no rules",
+                engine.name()
+            )));
+        }
+        let rules = paper::recognise(&engine);
+        let state = engine.state();
+        Ok(Self {
+            engine: Arc::new(engine),
+            state,
+            gains,
+            rules,
+        })
+    }
+
+    /// Reads a controller saved by [`FuzzyController::to_fll`] (or any two-input FLL
+    /// controller); the gains are those baked into its terms, so they load as unit gains.
+    ///
+    /// # Errors
+    /// [`Error::Fuzzy`] for unreadable FLL, [`Error::NotAController`] for another shape.
+    pub fn from_fll(text: &str) -> Result<Self, Error> {
+        Self::from_engine(Engine::from_fll(text)?, Gains::UNIT)
+    }
+
+    /// The controller as FLL text a user can read and reuse: the gains are baked into the
+    /// variables (an input gain g divides the input's terms and range by g, the output gain
+    /// multiplies the correction's), so the file evaluates as this controller with unit gains.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a zero gain (no finite term shape has that effect), or
+    /// [`Error::NotAController`] for a term shape that cannot be scaled.
+    pub fn to_fll(&self) -> Result<String, Error> {
+        Ok(paper::bake(&self.engine, self.gains)?.to_fll())
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> Gains {
+        self.gains
+    }
+
+    /// The BIOFAM, when the engine has the paper's variables.
+    pub fn rules(&self) -> Option<&RuleTable> {
+        self.rules.as_ref()
+    }
+
+    /// The engine.
+    pub fn engine(&self) -> &Engine {
+        &self.engine
+    }
+
+    /// The same controller with other gains.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for bad gains.
+    pub fn with_gains(&self, gains: Gains) -> Result<Self, Error> {
+        gains.validate()?;
+        let mut c = self.clone();
+        c.gains = gains;
+        Ok(c)
+    }
+
+    /// The correction F(e, speed) of the engine alone, °/s, unscaled (0 when no rule fires or
+    /// for a NaN input).
+    pub fn correction(&mut self, error_px: f64, speed_px_per_frame: f64) -> f64 {
+        match self
+            .engine
+            .evaluate(&[error_px, speed_px_per_frame], &mut self.state)
+        {
+            Ok(ev) => finite_or_zero(ev.outputs[0]),
+            Err(_) => 0.0,
+        }
+    }
+}
+
+impl Controller for FuzzyController {
+    fn reset(&mut self) {
+        self.state.reset();
+    }
+    fn command(&mut self, _axis: Axis, o: &Observation) -> f64 {
+        let g = self.gains;
+        let speed = (o.velocity_px_per_s * o.period_s).abs();
+        let correction = self.correction(g.error * o.error_px, g.velocity * speed);
+        finite_or_zero(o.velocity_px_per_s * o.deg_per_px + g.output * correction)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obs(e: f64, v: f64) -> Observation {
+        Observation {
+            error_px: e,
+            velocity_px_per_s: v,
+            deg_per_px: 0.2,
+            period_s: 0.25,
+        }
+    }
+
+    #[test]
+    fn table_2_as_printed() {
+        // The paper's Table 2, cell by cell (rows Error NL…PL, columns Velocity ZE SM ME LA).
+        let printed = [
+            "NS NL NL NL",
+            "NS NS NS NL",
+            "NS NS NL NL",
+            "ZE ZE ZE ZE",
+            "PS PS PL PL",
+            "PS PS PS PL",
+            "PS PL PL PL",
+        ];
+        let t = RuleTable::paper();
+        for (i, row) in printed.iter().enumerate() {
+            let want: Vec<&str> = row.split(' ').collect();
+            assert_eq!(t.labels()[i].to_vec(), want, "row {}", ERROR_LABELS[i]);
+        }
+        // it never concludes NM or PM
+        assert!(t.cells.iter().flatten().all(|&c| c != 1 && c != 5));
+        assert_eq!(RuleTable::from_genes(&t.genes()).unwrap(), t);
+    }
+
+    #[test]
+    fn bad_biofams_are_errors() {
+        assert!(RuleTable::from_labels(&[["ZE"; 4]; 6]).is_err());
+        assert!(RuleTable::from_labels(&[["ZE"; 3]; 7]).is_err());
+        let mut t = [["ZE"; 4]; 7];
+        t[2][1] = "XX";
+        let e = RuleTable::from_labels(&t).unwrap_err().to_string();
+        assert!(e.contains("XX"), "{e}");
+        assert!(RuleTable::from_genes(&[7; 28]).is_err());
+        assert!(RuleTable::from_genes(&[0; 27]).is_err());
+    }
+
+    #[test]
+    fn gains_are_checked() {
+        assert!(Proportional::new(-0.1).is_err());
+        assert!(Proportional::new(f64::NAN).is_err());
+        assert!(Pid::new(0.1, f64::INFINITY, 0.0, 0.0).is_err());
+        let s = Scenario::default();
+        let g = Gains {
+            error: f64::NAN,
+            ..Gains::UNIT
+        };
+        assert!(FuzzyController::with_rules(&s, &RuleTable::paper(), g).is_err());
+    }
+
+    #[test]
+    fn proportional_corrects_k_of_the_error_per_period() {
+        let mut p = Proportional::paper();
+        let u = p.command(Axis::Pan, &obs(10.0, 0.0));
+        assert!((u * 0.25 - 0.15 * 10.0 * 0.2).abs() < 1e-12);
+        assert_eq!(p.command(Axis::Pan, &obs(f64::NAN, 0.0)), 0.0);
+    }
+
+    #[test]
+    fn fuzzy_controller_is_odd_and_feeds_velocity_forward() {
+        let s = Scenario::default();
+        let mut c = FuzzyController::paper(&s).unwrap();
+        let a = c.command(Axis::Pan, &obs(-20.0, 0.0));
+        let b = c.command(Axis::Tilt, &obs(20.0, 0.0));
+        assert!(a < 0.0 && (a + b).abs() < 1e-12);
+        // at zero error the Table 2 ZE row concludes ZE: the command is the feed-forward alone
+        let u = c.command(Axis::Pan, &obs(0.0, 8.0));
+        assert!((u - 8.0 * 0.2).abs() < 1e-12);
+        assert_eq!(c.command(Axis::Pan, &obs(f64::NAN, 0.0)), 0.0);
+    }
+
+    #[test]
+    fn fll_round_trip_bakes_the_gains() {
+        let s = Scenario::default();
+        let g = Gains {
+            error: 1.5,
+            velocity: 0.5,
+            output: 1.25,
+        };
+        let mut c = FuzzyController::paper(&s).unwrap().with_gains(g).unwrap();
+        let text = c.to_fll().unwrap();
+        let mut back = FuzzyController::from_fll(&text).unwrap();
+        assert_eq!(back.gains(), Gains::UNIT);
+        assert_eq!(back.rules(), Some(&RuleTable::paper()));
+        for (e, v) in [(-30.0, 4.0), (5.0, 60.0), (77.0, 0.0), (-1.0, -3.0), (400.0, 10.0)] {
+            let a = c.command(Axis::Pan, &obs(e, v));
+            let b = back.command(Axis::Pan, &obs(e, v));
+            assert!((a - b).abs() < 1e-9, "{e} {v}: {a} vs {b}");
+        }
+        let zero = c.with_gains(Gains {
+            velocity: 0.0,
+            ..g
+        });
+        assert!(zero.unwrap().to_fll().is_err());
+    }
+
+    #[test]
+    fn not_a_two_input_controller() {
+        let e = fuzzy::examples::mamdani_5x5x5(10).unwrap();
+        let err = FuzzyController::from_engine(e, Gains::UNIT).unwrap_err();
+        assert!(matches!(err, Error::NotAController(_)), "{err}");
+        assert!(FuzzyController::from_fll("Engine: x\nInputVariable: a\n").is_err());
+    }
+}
