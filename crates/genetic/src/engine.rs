@@ -109,6 +109,10 @@ pub struct GaConfig {
     pub parallel: bool,
     /// Seed of every random draw. The default is 0.
     pub seed: u64,
+    /// Known genomes placed first in generation 0 (a hand-tuned design, unit gains), in order;
+    /// the rest of generation 0 comes from [`Problem::initialize`] as usual. At most
+    /// `population_size`, each valid for the problem's layout. The default is none.
+    pub initial_genomes: Vec<Vec<u32>>,
 }
 
 impl Default for GaConfig {
@@ -127,6 +131,7 @@ impl Default for GaConfig {
             stall_tolerance: 1e-12,
             parallel: true,
             seed: 0,
+            initial_genomes: Vec::new(),
         }
     }
 }
@@ -165,6 +170,8 @@ impl GaConfig {
         parallel: bool);
     setter!(/// Set [`GaConfig::seed`].
         seed: u64);
+    setter!(/// Set [`GaConfig::initial_genomes`].
+        initial_genomes: Vec<Vec<u32>>);
 
     /// Set [`GaConfig::target_fitness`].
     #[must_use]
@@ -226,6 +233,16 @@ impl GaConfig {
         if self.target_fitness.is_some_and(f64::is_nan) {
             return Err(Error::invalid("target_fitness", "must not be NaN"));
         }
+        if self.initial_genomes.len() > self.population_size {
+            return Err(Error::invalid(
+                "initial_genomes",
+                format!(
+                    "at most population_size ({}) known genomes, got {}",
+                    self.population_size,
+                    self.initial_genomes.len()
+                ),
+            ));
+        }
         Ok(())
     }
 }
@@ -247,6 +264,19 @@ pub struct GenerationRecord {
     pub diversity: f64,
     /// Fitness evaluations so far, all generations (cached individuals are not re-evaluated).
     pub evaluations: u64,
+}
+
+/// What the per-generation callback of [`evolve_observed`] sees.
+#[derive(Debug, Clone, Copy)]
+pub struct Generation<'a> {
+    /// The generation's statistics.
+    pub record: &'a GenerationRecord,
+    /// The fittest genome of this generation (fitness `record.best`; ties: the first).
+    pub best_genome: &'a [u32],
+    /// The fittest genome of the run so far.
+    pub run_best_genome: &'a [u32],
+    /// Its fitness.
+    pub run_best_fitness: f64,
 }
 
 /// Why a run stopped.
@@ -288,7 +318,21 @@ pub fn evolve<P: Problem>(problem: &P, config: &GaConfig) -> Result<Outcome, Err
 }
 
 /// Run the GA, calling `callback` after every generation's evaluation (for progress bars and
-/// convergence plots); returning [`ControlFlow::Break`] stops the run.
+/// convergence plots); returning [`ControlFlow::Break`] stops the run. [`evolve_observed`] also
+/// shows the callback the generation's best genome.
+///
+/// # Errors
+/// As [`evolve_observed`].
+pub fn evolve_with<P, C>(problem: &P, config: &GaConfig, mut callback: C) -> Result<Outcome, Error>
+where
+    P: Problem,
+    C: FnMut(&GenerationRecord) -> ControlFlow<()>,
+{
+    evolve_observed(problem, config, |g| callback(g.record))
+}
+
+/// Run the GA, calling `callback` with each [`Generation`] (its record and best genome) after
+/// its evaluation; returning [`ControlFlow::Break`] stops the run.
 ///
 /// Determinism: generation `g` draws every selection, crossover and mutation from one
 /// `ChaCha8Rng` seeded with `config.seed` on stream `g`, in individual order, and fitness is a pure
@@ -297,16 +341,38 @@ pub fn evolve<P: Problem>(problem: &P, config: &GaConfig) -> Result<Outcome, Err
 /// individual: seeding a ChaCha8 generator and filling its first block costs about as much as the
 /// whole per-individual budget of 50 ns, and breeding is sequential anyway.)
 ///
+/// Known genomes ([`GaConfig::initial_genomes`]) fill the first slots of generation 0 without
+/// consuming random draws, so a run without them is unchanged.
+///
 /// # Errors
-/// [`Error::InvalidParameter`] when `config` fails [`GaConfig::validate`].
-pub fn evolve_with<P, C>(problem: &P, config: &GaConfig, mut callback: C) -> Result<Outcome, Error>
+/// [`Error::InvalidParameter`] when `config` fails [`GaConfig::validate`] or a known genome does
+/// not fit the problem's layout.
+pub fn evolve_observed<P, C>(
+    problem: &P,
+    config: &GaConfig,
+    mut callback: C,
+) -> Result<Outcome, Error>
 where
     P: Problem,
-    C: FnMut(&GenerationRecord) -> ControlFlow<()>,
+    C: FnMut(&Generation<'_>) -> ControlFlow<()>,
 {
     config.validate()?;
     let layout = problem.layout();
     let len = layout.len();
+    if let Some((i, g)) = config
+        .initial_genomes
+        .iter()
+        .enumerate()
+        .find(|(_, g)| !layout.is_valid(g))
+    {
+        return Err(Error::invalid(
+            "initial_genomes",
+            format!(
+                "known genome {i} does not fit the layout ({} genes, each within its range): {g:?}",
+                len
+            ),
+        ));
+    }
     let pop = config.population_size;
     let breeder = Breeder {
         config,
@@ -323,8 +389,11 @@ where
     };
 
     let mut rng = generation_rng(config.seed, 0);
-    for genome in current.genes.chunks_exact_mut(len) {
-        problem.initialize(&mut rng, genome);
+    for (i, genome) in current.genes.chunks_exact_mut(len).enumerate() {
+        match config.initial_genomes.get(i) {
+            Some(known) => genome.copy_from_slice(known),
+            None => problem.initialize(&mut rng, genome),
+        }
     }
 
     let mut evaluations = 0u64;
@@ -358,7 +427,13 @@ where
         generation += 1;
 
         // 3. Stop?
-        if callback(&record).is_break() {
+        let view = Generation {
+            record: &record,
+            best_genome: &current.genes[best_i * len..(best_i + 1) * len],
+            run_best_genome: &best_genome,
+            run_best_fitness: best_fitness,
+        };
+        if callback(&view).is_break() {
             break StopReason::Callback;
         }
         if config.target_fitness.is_some_and(|t| best_fitness >= t) {

@@ -1,8 +1,8 @@
 //! Integration tests of the GA engine.
 
 use genetic::{
-    evolve, evolve_with, Crossover, Error, FnProblem, GaConfig, Gene, GenomeLayout, Mutation,
-    Selection, StopReason,
+    evolve, evolve_observed, evolve_with, Crossover, Error, FnProblem, GaConfig, Gene,
+    GenomeLayout, Mutation, Selection, StopReason,
 };
 use std::ops::ControlFlow;
 
@@ -325,4 +325,78 @@ fn slow_fitness_runs_in_parallel_with_the_same_outcome() {
     let four = run(4);
     assert_eq!(four, run(1));
     assert_eq!(four, evolve(&slow, &cfg.clone().parallel(false)).unwrap());
+}
+
+#[test]
+fn known_genomes_start_generation_zero() {
+    // The all-ones genome is the optimum: placed in generation 0, it is found at once, and
+    // a random start does not find it in one generation.
+    let ones = vec![0xFFFF; 4];
+    let config = GaConfig::default().max_generations(1).seed(3);
+    let plain = evolve(&onemax(), &config).unwrap();
+    assert!(plain.best_fitness < 64.0);
+    let seeded = evolve(
+        &onemax(),
+        &config.clone().initial_genomes(vec![vec![0, 0, 0, 0], ones.clone()]),
+    )
+    .unwrap();
+    assert_eq!(seeded.best_fitness, 64.0);
+    assert_eq!(seeded.best_genome, ones);
+    // Known genomes take their slots without consuming draws: with none, the run is unchanged,
+    // and known genomes change only the individuals they replace in generation 0.
+    let empty = evolve(&onemax(), &config.clone().initial_genomes(vec![])).unwrap();
+    assert_eq!(empty, plain);
+    let mut first = Vec::new();
+    evolve_observed(
+        &onemax(),
+        &GaConfig::default()
+            .max_generations(1)
+            .population_size(4)
+            .initial_genomes(vec![ones.clone()]),
+        |g| {
+            first.push(g.best_genome.to_vec());
+            ControlFlow::Continue(())
+        },
+    )
+    .unwrap();
+    assert_eq!(first, vec![ones]);
+}
+
+#[test]
+fn known_genomes_are_checked() {
+    let bad_len = GaConfig::default().initial_genomes(vec![vec![1, 2, 3]]);
+    assert!(matches!(
+        evolve(&onemax(), &bad_len),
+        Err(Error::InvalidParameter {
+            name: "initial_genomes",
+            ..
+        })
+    ));
+    let out_of_range = GaConfig::default().initial_genomes(vec![vec![9; 16]]);
+    assert!(evolve(&match_five(), &out_of_range).is_err());
+    let too_many = GaConfig::default()
+        .population_size(2)
+        .initial_genomes(vec![vec![0; 4]; 3]);
+    assert!(too_many.validate().is_err());
+}
+
+#[test]
+fn the_callback_sees_each_generations_best_genome() {
+    let problem = onemax();
+    let mut checked = 0;
+    let out = evolve_observed(&problem, &GaConfig::default().max_generations(20).seed(9), |g| {
+        use genetic::Problem;
+        assert_eq!(problem.fitness(g.best_genome), g.record.best);
+        assert_eq!(problem.fitness(g.run_best_genome), g.run_best_fitness);
+        assert!(g.run_best_fitness >= g.record.best);
+        checked += 1;
+        ControlFlow::Continue(())
+    })
+    .unwrap();
+    assert_eq!(checked, out.generations);
+    // the same run as without observing it
+    assert_eq!(
+        out,
+        evolve(&problem, &GaConfig::default().max_generations(20).seed(9)).unwrap()
+    );
 }
