@@ -465,6 +465,17 @@ impl FuzzyController {
         Ok(paper::bake(&self.engine, self.gains)?.to_fll())
     }
 
+    /// A controller of a paper engine built for `rules` (no checks: the tuners' fast path).
+    pub(crate) fn from_parts(engine: Arc<Engine>, gains: Gains, rules: RuleTable) -> Self {
+        let state = engine.state();
+        Self {
+            engine,
+            state,
+            gains,
+            rules: Some(rules),
+        }
+    }
+
     /// The gains.
     pub fn gains(&self) -> Gains {
         self.gains

@@ -6,10 +6,12 @@
 
 mod controller;
 mod error;
+pub mod experiments;
 mod paper;
 mod plant;
 mod scenario;
 mod simulate;
+mod tune;
 
 pub use controller::{
     Controller, FuzzyController, Gains, Observation, Pid, Proportional, RuleTable, ERROR_LABELS,
@@ -19,3 +21,7 @@ pub use error::Error;
 pub use plant::{plant_response, Plant};
 pub use scenario::{Axis, Motion, Scenario};
 pub use simulate::{metrics, simulate, Metrics, Response};
+pub use tune::{
+    gain_from_gene, gene_from_gain, tune, tune_both, tune_gains, tune_pid, tune_rules, Case,
+    TuneConfig, Tuned,
+};

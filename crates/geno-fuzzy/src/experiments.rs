@@ -1,0 +1,524 @@
+//! The paper's Table 3, reproduced in the documented scenario, with the beyond-paper rows and the
+//! generalisation check. The CLI (`softvision servo table`) and Python (`servo.table3`) only
+//! format what [`table3`] returns.
+
+use crate::controller::{Controller, FuzzyController, Gains, Pid, Proportional, RuleTable};
+use crate::scenario::{Motion, Scenario};
+use crate::simulate::{metrics, simulate, Metrics, Response};
+use crate::tune::{tune_both, tune_gains, tune_pid, tune_rules, TuneConfig, Tuned};
+use crate::Error;
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// One row of Table 3 (the four published columns) plus q on each input.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Row {
+    /// Step input: maximum error after the first period, pixels.
+    pub step_max_error_px: f64,
+    /// Step input: settling time into the band, s (`null`: never settles).
+    pub step_settling_time_s: Option<f64>,
+    /// Ramp input: maximum error after the first period, pixels.
+    pub ramp_max_error_px: f64,
+    /// Ramp input: steady-state static error, pixels.
+    pub ramp_steady_state_error_px: f64,
+    /// q (eq. 23) of the step run, pixels.
+    pub step_q: f64,
+    /// q (eq. 23) of the ramp run, pixels.
+    pub ramp_q: f64,
+}
+
+impl Row {
+    fn new(step: &Metrics, ramp: &Metrics) -> Self {
+        Self {
+            step_max_error_px: step.max_error_px,
+            step_settling_time_s: step.settling_time_s,
+            ramp_max_error_px: ramp.max_error_px,
+            ramp_steady_state_error_px: ramp.steady_state_error_px,
+            step_q: step.q,
+            ramp_q: ramp.q,
+        }
+    }
+}
+
+/// The paper's published row (Table 3).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PaperRow {
+    /// Step maximum error, pixels.
+    pub step_max_error_px: f64,
+    /// Step settling time, s.
+    pub step_settling_time_s: f64,
+    /// Ramp maximum error, pixels.
+    pub ramp_max_error_px: f64,
+    /// Ramp steady-state error, pixels.
+    pub ramp_steady_state_error_px: f64,
+}
+
+/// Table 3 as printed in the paper: (key, row) for Cases I–IV.
+pub const PAPER_TABLE_3: [(&str, PaperRow); 4] = [
+    (
+        "proportional",
+        PaperRow {
+            step_max_error_px: 16.40,
+            step_settling_time_s: 5.25,
+            ramp_max_error_px: 11.12,
+            ramp_steady_state_error_px: 11.12,
+        },
+    ),
+    (
+        "fuzzy",
+        PaperRow {
+            step_max_error_px: 12.00,
+            step_settling_time_s: 1.50,
+            ramp_max_error_px: 0.18,
+            ramp_steady_state_error_px: 0.17,
+        },
+    ),
+    (
+        "ga_rules",
+        PaperRow {
+            step_max_error_px: 4.48,
+            step_settling_time_s: 2.00,
+            ramp_max_error_px: 0.22,
+            ramp_steady_state_error_px: 0.01,
+        },
+    ),
+    (
+        "ga_gains",
+        PaperRow {
+            step_max_error_px: 3.31,
+            step_settling_time_s: 1.50,
+            ramp_max_error_px: 0.16,
+            ramp_steady_state_error_px: 0.00,
+        },
+    ),
+];
+
+/// How one controller fares on one motion of the generalisation check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Generalisation {
+    /// q (eq. 23), pixels.
+    pub q: f64,
+    /// Maximum error after the first period, pixels.
+    pub max_error_px: f64,
+    /// RMS error, pixels.
+    pub rms_error_px: f64,
+    /// Whether the controller was tuned on this motion.
+    pub trained: bool,
+}
+
+/// What a GA run produced.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Training {
+    /// q over the training motions of the best controller, pixels.
+    pub q: f64,
+    /// q of the starting point (the hand-tuned controller; Case I for the PID).
+    pub initial_q: f64,
+    /// Generations run.
+    pub generations: usize,
+    /// Fitness evaluations.
+    pub evaluations: u64,
+    /// The motions trained on.
+    pub motions: Vec<Motion>,
+    /// Best q per generation.
+    pub best_q_per_generation: Vec<f64>,
+    /// The tuned BIOFAM, rows Error NL…PL (fuzzy cases).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rules: Option<Vec<Vec<String>>>,
+    /// The tuned gains (fuzzy cases).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gains: Option<Gains>,
+    /// The tuned PID gains (kp, ki, kd, kff).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pid: Option<[f64; 4]>,
+}
+
+/// The qualitative claims of Table 3 (and of the beyond-paper row), checked in our numbers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Checks {
+    /// Case II beats Case I on all four metrics.
+    pub fuzzy_beats_proportional_on_every_metric: bool,
+    /// Case III beats Case II on step maximum error.
+    pub ga_rules_beats_fuzzy_on_step_max_error: bool,
+    /// Case IV beats Case II on step maximum error.
+    pub ga_gains_beats_fuzzy_on_step_max_error: bool,
+    /// Case IV's ramp steady-state error is below 0.05 px.
+    pub ga_gains_ramp_steady_state_error_near_zero: bool,
+    /// The rules+gains row against Case IV, per metric: "better", "equal" (within 1e-3 px or
+    /// the same sample) or "worse".
+    pub ga_both_vs_ga_gains: BTreeMap<String, String>,
+    /// Case III trained on the step alone is worse on the ramp than Case III trained on both
+    /// (the paper: the rule set "degrades its performance when a different type of input
+    /// signal is used").
+    pub ga_rules_step_only_degrades_on_ramp: bool,
+}
+
+/// Everything `softvision servo table --json` prints. The Table 3 rows sit under their own keys
+/// (`proportional`, `fuzzy`, `ga_rules`, `ga_gains`, then `ga_both`, `pid`,
+/// `ga_rules_step_only`).
+#[derive(Debug, Clone, Serialize)]
+pub struct Table3Report {
+    /// Case I.
+    pub proportional: Row,
+    /// Case II.
+    pub fuzzy: Row,
+    /// Case III.
+    pub ga_rules: Row,
+    /// Case IV.
+    pub ga_gains: Row,
+    /// Beyond the paper: rules and gains tuned together.
+    pub ga_both: Row,
+    /// Beyond the paper: a PID with feed-forward, tuned with the same budget.
+    pub pid: Row,
+    /// Case III tuned on the step alone (the paper's remark on other inputs).
+    pub ga_rules_step_only: Row,
+    /// The paper's Table 3.
+    pub paper: BTreeMap<String, PaperRow>,
+    /// Every controller on every motion (trained or not), and on the training motions
+    /// mirrored (the training inputs all move toward +x, +y).
+    pub generalisation: BTreeMap<String, BTreeMap<String, Generalisation>>,
+    /// The GA runs.
+    pub training: BTreeMap<String, Training>,
+    /// The qualitative result.
+    pub checks: Checks,
+    /// Why our figures differ from the paper's.
+    pub notes: Vec<String>,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The GA budget (its seed included).
+    pub tune_config: TuneConfig,
+    /// The step and ramp runs of each row, for plots (not serialised).
+    #[serde(skip)]
+    pub runs: Vec<(String, Response, Response)>,
+    /// The tuned fuzzy controllers (`ga_rules`, `ga_gains`, `ga_both`), to save as FLL.
+    #[serde(skip)]
+    pub tuned: Vec<(String, FuzzyController)>,
+}
+
+impl Table3Report {
+    /// The report as JSON (the CLI's `--json`, Python's `table3()` dict).
+    pub fn to_json(&self) -> String {
+        // Only numbers, strings, bools, options and maps: serialising cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// The rows in table order: (key, label, row).
+    pub fn rows(&self) -> [(&'static str, &'static str, &Row); 7] {
+        [
+            ("proportional", "Case I: Proportional", &self.proportional),
+            ("fuzzy", "Case II: Fuzzy", &self.fuzzy),
+            ("ga_rules", "Case III: Geno-fuzzy, rule base", &self.ga_rules),
+            ("ga_gains", "Case IV: Geno-fuzzy, data base", &self.ga_gains),
+            ("ga_both", "Beyond: rules + gains", &self.ga_both),
+            ("pid", "Beyond: GA-tuned PID + feed-forward", &self.pid),
+            (
+                "ga_rules_step_only",
+                "Case III trained on step only",
+                &self.ga_rules_step_only,
+            ),
+        ]
+    }
+}
+
+/// Table 3 in the default scenario with the default GA budget (50 × 100) and GA seed `seed`.
+///
+/// # Errors
+/// As [`table3_with`].
+pub fn table3(seed: u64) -> Result<Table3Report, Error> {
+    table3_with(
+        &Scenario::default(),
+        &TuneConfig {
+            seed,
+            ..TuneConfig::default()
+        },
+    )
+}
+
+fn evaluate<C: Controller + ?Sized>(
+    c: &mut C,
+    scenario: &Scenario,
+) -> Result<(Row, Response, Response), Error> {
+    let step = simulate(c, Motion::Step, scenario)?;
+    let ramp = simulate(c, Motion::Ramp, scenario)?;
+    let row = Row::new(&metrics(&step, scenario), &metrics(&ramp, scenario));
+    Ok((row, step, ramp))
+}
+
+fn training<C>(t: &Tuned<C>, motions: &[Motion]) -> Training {
+    Training {
+        q: t.q,
+        initial_q: t.initial_q,
+        generations: t.history.len(),
+        evaluations: t.evaluations,
+        motions: motions.to_vec(),
+        best_q_per_generation: t.best_q_per_generation.clone(),
+        rules: None,
+        gains: None,
+        pid: None,
+    }
+}
+
+fn fuzzy_training(t: &Tuned<FuzzyController>, motions: &[Motion]) -> Training {
+    let mut tr = training(t, motions);
+    tr.rules = t.controller.rules().map(|r| {
+        r.labels()
+            .iter()
+            .map(|row| row.iter().map(|s| s.to_string()).collect())
+            .collect()
+    });
+    tr.gains = Some(t.controller.gains());
+    tr
+}
+
+/// Compares `a` with `b` (lower is better): "better", "equal" within `tol`, or "worse".
+fn compare(a: f64, b: f64, tol: f64) -> String {
+    if (a - b).abs() <= tol {
+        "equal"
+    } else if a < b {
+        "better"
+    } else {
+        "worse"
+    }
+    .to_string()
+}
+
+/// Table 3 in `scenario`: Cases I and II as designed, Cases III and IV and the beyond-paper
+/// rows tuned by the GA with `config` (Case III also on the step alone), then every controller
+/// on every motion.
+///
+/// The rules+gains run starts from the hand-tuned controller and from Case III's and Case IV's
+/// winners (known genomes in generation 0), so it is a refinement of both.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for an invalid scenario or budget.
+pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Report, Error> {
+    scenario.validate()?;
+    let motions = config.motions.clone();
+    let rules = tune_rules(scenario, config, |_| {})?;
+    let gains = tune_gains(scenario, config, |_| {})?;
+    let rules_table = rules.controller.rules().copied().unwrap_or(RuleTable::paper());
+    let both_config = TuneConfig {
+        starts: vec![
+            (rules_table, gains.controller.gains()),
+            (rules_table, Gains::UNIT),
+            (RuleTable::paper(), gains.controller.gains()),
+        ],
+        ..config.clone()
+    };
+    let both = tune_both(scenario, &both_config, |_| {})?;
+    let pid = tune_pid(scenario, config, |_| {})?;
+    let step_only_config = TuneConfig {
+        motions: vec![Motion::Step],
+        ..config.clone()
+    };
+    let step_only = tune_rules(scenario, &step_only_config, |_| {})?;
+
+    let mut controllers: Vec<(&str, Box<dyn Controller>)> = vec![
+        ("proportional", Box::new(Proportional::paper())),
+        ("fuzzy", Box::new(FuzzyController::paper(scenario)?)),
+        ("ga_rules", Box::new(rules.controller.clone())),
+        ("ga_gains", Box::new(gains.controller.clone())),
+        ("ga_both", Box::new(both.controller.clone())),
+        ("pid", Box::new(pid.controller.clone())),
+        ("ga_rules_step_only", Box::new(step_only.controller.clone())),
+    ];
+    let mut rows = BTreeMap::new();
+    let mut runs = Vec::new();
+    for (key, c) in &mut controllers {
+        let (row, step, ramp) = evaluate(c.as_mut(), scenario)?;
+        rows.insert(key.to_string(), row);
+        runs.push((key.to_string(), step, ramp));
+    }
+
+    // Generalisation: every motion, and the training motions mirrored.
+    let mirrored = Scenario {
+        step_px: scenario.step_px.map(|x| -x),
+        ramp_px_per_s: scenario.ramp_px_per_s.map(|x| -x),
+        ..scenario.clone()
+    };
+    let mut cases: Vec<(String, &Scenario, Motion)> = Motion::ALL
+        .iter()
+        .map(|&m| (m.name().to_string(), scenario, m))
+        .collect();
+    cases.push(("step_mirrored".into(), &mirrored, Motion::Step));
+    cases.push(("ramp_mirrored".into(), &mirrored, Motion::Ramp));
+    let mut generalisation = BTreeMap::new();
+    for (key, c) in &mut controllers {
+        let mut per = BTreeMap::new();
+        for (name, s, m) in &cases {
+            let r = simulate(c.as_mut(), *m, s)?;
+            let mt = metrics(&r, s);
+            let trained_on = if *key == "ga_rules_step_only" {
+                step_only_config.motions.as_slice()
+            } else {
+                motions.as_slice()
+            };
+            per.insert(
+                name.clone(),
+                Generalisation {
+                    q: mt.q,
+                    max_error_px: mt.max_error_px,
+                    rms_error_px: mt.rms_error_px,
+                    trained: std::ptr::eq(*s, scenario)
+                        && trained_on.contains(m)
+                        && !matches!(*key, "proportional" | "fuzzy"),
+                },
+            );
+        }
+        generalisation.insert(key.to_string(), per);
+    }
+
+    let row = |k: &str| rows[k];
+    let (p, f, r, g, b) = (
+        row("proportional"),
+        row("fuzzy"),
+        row("ga_rules"),
+        row("ga_gains"),
+        row("ga_both"),
+    );
+    let settle = |x: Option<f64>| x.unwrap_or(f64::INFINITY);
+    let fuzzy_beats_p = f.step_max_error_px < p.step_max_error_px
+        && settle(f.step_settling_time_s) < settle(p.step_settling_time_s)
+        && f.ramp_max_error_px < p.ramp_max_error_px
+        && f.ramp_steady_state_error_px < p.ramp_steady_state_error_px;
+    let period = scenario.period_s();
+    let mut vs = BTreeMap::new();
+    vs.insert(
+        "step_max_error_px".into(),
+        compare(b.step_max_error_px, g.step_max_error_px, 1e-3),
+    );
+    vs.insert(
+        "step_settling_time_s".into(),
+        compare(
+            settle(b.step_settling_time_s),
+            settle(g.step_settling_time_s),
+            period / 2.0,
+        ),
+    );
+    vs.insert(
+        "ramp_max_error_px".into(),
+        compare(b.ramp_max_error_px, g.ramp_max_error_px, 1e-3),
+    );
+    vs.insert(
+        "ramp_steady_state_error_px".into(),
+        compare(
+            b.ramp_steady_state_error_px,
+            g.ramp_steady_state_error_px,
+            1e-3,
+        ),
+    );
+    let step_only_row = row("ga_rules_step_only");
+    let checks = Checks {
+        fuzzy_beats_proportional_on_every_metric: fuzzy_beats_p,
+        ga_rules_beats_fuzzy_on_step_max_error: r.step_max_error_px < f.step_max_error_px,
+        ga_gains_beats_fuzzy_on_step_max_error: g.step_max_error_px < f.step_max_error_px,
+        ga_gains_ramp_steady_state_error_near_zero: g.ramp_steady_state_error_px < 0.05,
+        ga_both_vs_ga_gains: vs,
+        ga_rules_step_only_degrades_on_ramp: step_only_row.ramp_q > r.ramp_q,
+    };
+
+    let mut training_map = BTreeMap::new();
+    training_map.insert("ga_rules".into(), fuzzy_training(&rules, &motions));
+    training_map.insert("ga_gains".into(), fuzzy_training(&gains, &motions));
+    training_map.insert("ga_both".into(), fuzzy_training(&both, &motions));
+    let mut pt = training(&pid, &motions);
+    let c: &Pid = &pid.controller;
+    pt.pid = Some([c.kp, c.ki, c.kd, c.kff]);
+    training_map.insert("pid".into(), pt);
+    training_map.insert(
+        "ga_rules_step_only".into(),
+        fuzzy_training(&step_only, &step_only_config.motions),
+    );
+
+    Ok(Table3Report {
+        proportional: p,
+        fuzzy: f,
+        ga_rules: r,
+        ga_gains: g,
+        ga_both: b,
+        pid: row("pid"),
+        ga_rules_step_only: step_only_row,
+        paper: PAPER_TABLE_3
+            .iter()
+            .map(|(k, r)| (k.to_string(), *r))
+            .collect(),
+        generalisation,
+        training: training_map,
+        checks,
+        notes: notes(scenario),
+        scenario: scenario.clone(),
+        tune_config: config.clone(),
+        runs,
+        tuned: vec![
+            ("ga_rules".into(), rules.controller),
+            ("ga_gains".into(), gains.controller),
+            ("ga_both".into(), both.controller),
+        ],
+    })
+}
+
+/// Why our figures differ from the paper's (also in the crate docs).
+fn notes(s: &Scenario) -> Vec<String> {
+    vec![
+        format!(
+            "The paper does not give its step height, ramp slope, plant constants or settling band. \
+             Ours: step {:?} px (|step| = {:.1} px), ramp {:?} px/s, T = {} s, a = {}, delay {} periods, \
+             band {} px, {} s at {} Hz. The ramp slope makes Case I's steady-state error v·Δt/K = 11.1 px, \
+             the paper's 11.12; the step height makes Case I's first-period error near the paper's 16.40.",
+            s.step_px,
+            (s.step_px[0].hypot(s.step_px[1])),
+            s.ramp_px_per_s,
+            s.plant_time_constant_s,
+            s.plant_inertia,
+            s.delay_periods,
+            s.settling_band_px,
+            s.duration_s,
+            s.loop_rate_hz
+        ),
+        "Maximum errors are taken from t = Δt on (eq. 23's range): at t = 0 the error is the input itself. \
+         The paper does not say where it starts, so its step maxima need not be comparable."
+            .to_string(),
+        "Settling times are whole loop periods (0.25 s at 4 Hz), as the paper's are: ties between \
+         controllers are common."
+            .to_string(),
+        "The fuzzy controllers' output is a velocity correction added to the estimated target velocity \
+         (the paper's 'prediction step'): every fuzzy row tracks a ramp with near-zero steady-state error, \
+         and the ramp's maximum error is the plant's lag in the first period, nearly the same for every \
+         fuzzy row."
+            .to_string(),
+        "The training inputs all move toward +x, +y; the Velocity input is a speed (no sign), so a tuned \
+         rule base can learn a push in that direction: the mirrored rows of the generalisation check show \
+         what that costs."
+            .to_string(),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_small_table_has_every_row_and_serialises_with_the_issues_keys() {
+        let config = TuneConfig {
+            population: 12,
+            generations: 4,
+            ..TuneConfig::default()
+        };
+        let t = table3_with(&Scenario::default(), &config).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
+        for key in ["proportional", "fuzzy", "ga_rules", "ga_gains"] {
+            for col in [
+                "step_max_error_px",
+                "step_settling_time_s",
+                "ramp_max_error_px",
+                "ramp_steady_state_error_px",
+            ] {
+                assert!(v[key][col].is_number(), "{key}.{col}");
+            }
+        }
+        assert_eq!(v["paper"]["ga_gains"]["step_max_error_px"], 3.31);
+        assert!(v["generalisation"]["ga_rules"]["sine"]["trained"] == false);
+        assert!(v["generalisation"]["ga_rules"]["step"]["trained"] == true);
+        assert_eq!(t.runs.len(), 7);
+        assert!(t.checks.fuzzy_beats_proportional_on_every_metric);
+    }
+}
