@@ -1,14 +1,18 @@
 //! `softvision camera ADDR pan-tilt|position|home|stop|zoom`: an EVI-D30 over VISCA.
 
-use anyhow::{Context, Result};
+use super::robot::quiet_on_closed_pipe;
+use anyhow::{bail, Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::Evid30;
+use std::io::Write;
 
-/// Point a Sony EVI-D30: ADDR is a serial device / pty path or `tcp://host:port`.
+/// Point a Sony EVI-D30: ADDR is a serial device / pty path, `tcp://host:port` (raw VISCA) or
+/// `udp://host:port` (VISCA over IP).
 #[derive(Debug, ClapArgs)]
 #[command(allow_negative_numbers = true)]
 pub(crate) struct Args {
-    /// `/dev/ttyUSB1`, a pty path from `softvision emulate evi-d30`, or `tcp://host:port`.
+    /// `/dev/ttyUSB1`, a pty path from `softvision emulate evi-d30`, `tcp://host:port`, or
+    /// `udp://host:port` (VISCA over IP, port 52381 on Sony cameras).
     address: String,
     #[command(subcommand)]
     action: Action,
@@ -23,7 +27,8 @@ enum Action {
         pan: f64,
         /// Tilt, degrees.
         tilt: f64,
-        /// Speed, deg/s (default: maximum, 80 pan / 50 tilt).
+        /// Speed, deg/s, more than 0 and at most 80 (default: the maximum, 80 pan / 50 tilt;
+        /// tilt never runs faster than 50).
         #[arg(long)]
         speed: Option<f64>,
     },
@@ -35,29 +40,66 @@ enum Action {
     Stop,
     /// Zoom to a position 0 (wide) … 1023 (tele).
     Zoom {
-        /// Zoom position.
+        /// Zoom position, 0–1023.
+        #[arg(value_parser = clap::value_parser!(u16).range(0..=1023))]
         position: u16,
     },
 }
 
 pub(crate) fn run(args: Args) -> Result<()> {
+    quiet_on_closed_pipe(run_action(args))
+}
+
+/// Checks `--speed` before any device is touched; warns when the camera cannot run it as given
+/// (the D30's speed codes: pan 3.33 °/s steps, tilt 2.5 °/s steps up to 50 °/s).
+fn check_speed(speed: Option<f64>) -> Result<()> {
+    let Some(s) = speed else { return Ok(()) };
+    let Ok((pan, tilt)) = Evid30::effective_speeds(speed) else {
+        bail!(
+            "--speed must be more than 0 and at most 80 deg/s (the EVI-D30's fastest pan), got {s}"
+        );
+    };
+    let mut err = std::io::stderr();
+    if (tilt - s).abs() > 1.25 {
+        let why = if s > tilt { "maximum" } else { "minimum" };
+        let _ = writeln!(
+            err,
+            "softvision: warning: tilt runs at {tilt:.1} deg/s, the EVI-D30's {why} (--speed {s})"
+        );
+    }
+    if (pan - s).abs() > 5.0 / 3.0 {
+        let _ = writeln!(
+            err,
+            "softvision: warning: pan runs at {pan:.1} deg/s, the EVI-D30's minimum (--speed {s})"
+        );
+    }
+    Ok(())
+}
+
+fn run_action(args: Args) -> Result<()> {
+    if let Action::PanTilt { speed, .. } = &args.action {
+        check_speed(*speed)?;
+    }
     let mut cam = Evid30::open(&args.address)
         .with_context(|| format!("opening the camera at {}", args.address))?;
+    let mut out = std::io::stdout().lock();
     match args.action {
         Action::PanTilt { pan, tilt, speed } => {
             cam.pan_tilt_absolute(pan, tilt, speed)?;
             let p = cam.position()?;
-            println!("pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg);
+            writeln!(out, "pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg)
+                .context("writing to stdout")?;
         }
         Action::Position => {
             let p = cam.position()?;
-            println!("pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg);
+            writeln!(out, "pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg)
+                .context("writing to stdout")?;
         }
         Action::Home => cam.home()?,
         Action::Stop => cam.stop()?,
         Action::Zoom { position } => {
             cam.zoom_to(position)?;
-            println!("zoom {}", cam.zoom_position()?);
+            writeln!(out, "zoom {}", cam.zoom_position()?).context("writing to stdout")?;
         }
     }
     Ok(())

@@ -1,9 +1,11 @@
 //! `softvision emulate p3at|evi-d30`: serve a software robot or camera until interrupted.
 
+use super::robot::quiet_on_closed_pipe;
 use anyhow::{bail, Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::arcos::params::RobotParams;
 use robot_io::sim::{CameraConfig, EmulatorConfig, Evid30Emulator, P3atEmulator, World};
+use std::io::Write;
 use std::time::{Duration, Instant};
 
 /// Emulate a device so clients (ours, ARIA programs, pyvisca, …) can connect without hardware.
@@ -32,21 +34,33 @@ enum Device {
         /// Side of the square walled room centred on the start, mm (0 = no walls).
         #[arg(long, default_value_t = 10000.0)]
         room_mm: f64,
-        /// Stop after this many seconds (default: run until interrupted).
+        /// Stop after this many seconds of real time (default: run until interrupted).
         #[arg(long)]
         seconds: Option<f64>,
+        /// Run the emulator clock this many times faster than real time (0–1000; SIP cycle,
+        /// watchdog and motion follow it, a client's 500 ms keep-alive does not: above 4×
+        /// raise --watchdog-ms or set it to 0).
+        #[arg(long, default_value_t = 1.0)]
+        time_scale: f64,
     },
-    /// A Sony EVI-D30 pan-tilt camera speaking VISCA (a pty, or raw TCP).
+    /// A Sony EVI-D30 pan-tilt camera speaking VISCA (a pty, raw TCP, or VISCA over IP).
     EviD30 {
         /// Serve on a new pseudo-terminal (the default; its path is printed).
-        #[arg(long, conflicts_with = "tcp")]
+        #[arg(long, conflicts_with_all = ["tcp", "udp"])]
         pty: bool,
-        /// Listen on this TCP address instead.
-        #[arg(long)]
+        /// Listen on this TCP address instead (raw VISCA bytes).
+        #[arg(long, conflicts_with = "udp")]
         tcp: Option<String>,
-        /// Stop after this many seconds (default: run until interrupted).
+        /// Listen on this UDP address instead, speaking Sony's VISCA over IP (8-byte header,
+        /// sequence numbers; Sony cameras use port 52381).
+        #[arg(long)]
+        udp: Option<String>,
+        /// Stop after this many seconds of real time (default: run until interrupted).
         #[arg(long)]
         seconds: Option<f64>,
+        /// Run the emulator clock this many times faster than real time (0–1000).
+        #[arg(long, default_value_t = 1.0)]
+        time_scale: f64,
     },
 }
 
@@ -66,6 +80,27 @@ fn run_for(seconds: Option<f64>, mut report: impl FnMut()) {
 }
 
 pub(crate) fn run(args: Args) -> Result<()> {
+    quiet_on_closed_pipe(run_device(args))
+}
+
+fn check_seconds(seconds: Option<f64>) -> Result<()> {
+    match seconds {
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            bail!("--seconds must be a positive number of seconds, got {s}")
+        }
+        _ => Ok(()),
+    }
+}
+
+fn check_time_scale(scale: f64) -> Result<()> {
+    if !(scale.is_finite() && (0.0..=1000.0).contains(&scale)) {
+        bail!("--time-scale must be 0 (paused) to 1000, got {scale}");
+    }
+    Ok(())
+}
+
+fn run_device(args: Args) -> Result<()> {
+    let mut out = std::io::stdout().lock();
     match args.device {
         Device::P3at {
             tcp,
@@ -74,7 +109,10 @@ pub(crate) fn run(args: Args) -> Result<()> {
             watchdog_ms,
             room_mm,
             seconds,
+            time_scale,
         } => {
+            check_seconds(seconds)?;
+            check_time_scale(time_scale)?;
             let Some(params) = RobotParams::for_subtype(&subtype) else {
                 bail!("--subtype must be p3at or p3at-sh, got {subtype:?}");
             };
@@ -96,14 +134,18 @@ pub(crate) fn run(args: Args) -> Result<()> {
             } else {
                 P3atEmulator::serve_tcp(&tcp, cfg).with_context(|| format!("listening on {tcp}"))?
             };
-            println!("{}", emu.address());
-            eprintln!(
+            emu.set_time_scale(time_scale)?;
+            writeln!(out, "{}", emu.address()).context("writing to stdout")?;
+            // Diagnostics on stderr are best effort: a closed stderr must not stop the robot.
+            let _ = writeln!(
+                std::io::stderr(),
                 "P3-AT emulator ({subtype}) serving on {}; Ctrl-C stops it",
                 emu.address()
             );
             run_for(seconds, || {
                 let t = emu.truth();
-                eprintln!(
+                let _ = writeln!(
+                    std::io::stderr(),
                     "x {:.0} mm, y {:.0} mm, th {:.1}°, v {:.0} mm/s, w {:.1}°/s, motors {}, session {}",
                     t.x_mm,
                     t.y_mm,
@@ -118,23 +160,37 @@ pub(crate) fn run(args: Args) -> Result<()> {
         Device::EviD30 {
             pty: _,
             tcp,
+            udp,
             seconds,
+            time_scale,
         } => {
-            let emu = match tcp {
-                Some(addr) => Evid30Emulator::serve_tcp(&addr, CameraConfig::default())
+            check_seconds(seconds)?;
+            check_time_scale(time_scale)?;
+            let emu = match (tcp, udp) {
+                (Some(addr), _) => Evid30Emulator::serve_tcp(&addr, CameraConfig::default())
                     .with_context(|| format!("listening on {addr}"))?,
-                None => {
+                (None, Some(addr)) => Evid30Emulator::serve_udp(&addr, CameraConfig::default())
+                    .with_context(|| format!("listening on udp {addr}"))?,
+                (None, None) => {
                     Evid30Emulator::serve_pty(CameraConfig::default()).context("opening a pty")?
                 }
             };
-            println!("{}", emu.address());
-            eprintln!(
+            emu.set_time_scale(time_scale)?;
+            writeln!(out, "{}", emu.address()).context("writing to stdout")?;
+            let _ = writeln!(
+                std::io::stderr(),
                 "EVI-D30 emulator serving on {}; Ctrl-C stops it",
                 emu.address()
             );
             run_for(seconds, || {
-                let p = emu.position();
-                eprintln!("pan {:.2}°, tilt {:.2}°", p.pan_deg, p.tilt_deg);
+                let t = emu.truth();
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "pan {:.2}°, tilt {:.2}°, zoom {:.0}",
+                    t.pan_deg,
+                    t.tilt_deg,
+                    t.zoom
+                );
             });
         }
     }

@@ -3,6 +3,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::{P3at, P3atConfig};
+use std::io::Write;
 use std::time::{Duration, Instant};
 
 /// Drive a Pioneer P3-AT over ARCOS: ADDR is `tcp://host:port` or a serial device.
@@ -14,7 +15,8 @@ pub(crate) struct Args {
 
 #[derive(Debug, Subcommand)]
 enum Action {
-    /// Connect, print identity and the latest state (as JSON with --json).
+    /// Connect, print identity and the latest state (as JSON with --json). The pose is in the
+    /// session frame ((0, 0, 0) at connection, as ARIA reports it); the raw odometry beside it.
     Status {
         /// `tcp://127.0.0.1:8101` or `/dev/ttyUSB0`.
         address: String,
@@ -27,10 +29,12 @@ enum Action {
     Drive {
         /// `tcp://127.0.0.1:8101` or `/dev/ttyUSB0`.
         address: String,
-        /// Translational velocity, mm/s (forward positive).
+        /// Translational velocity, mm/s (forward positive), within the robot's maximum
+        /// (±1200 on a P3-AT).
         #[arg(long, default_value_t = 0.0)]
         velocity: f64,
-        /// Rotational velocity, deg/s (counter-clockwise positive).
+        /// Rotational velocity, deg/s (counter-clockwise positive), within the robot's
+        /// maximum (±300 on a P3-AT).
         #[arg(long, default_value_t = 0.0)]
         rotation: f64,
         /// How long to drive, s.
@@ -44,7 +48,28 @@ fn connect(address: &str) -> Result<P3at> {
         .with_context(|| format!("connecting to the robot at {address}"))
 }
 
+/// Ends a command quietly when stdout is a closed pipe (`| head -1`): the reader has all it
+/// wanted, which is not an error. Anything else (a full disk) stays an error.
+pub(crate) fn quiet_on_closed_pipe(result: Result<()>) -> Result<()> {
+    match result {
+        Err(e)
+            if e.chain().any(|c| {
+                c.downcast_ref::<std::io::Error>()
+                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+            }) =>
+        {
+            Ok(())
+        }
+        other => other,
+    }
+}
+
 pub(crate) fn run(args: Args) -> Result<()> {
+    quiet_on_closed_pipe(run_action(args))
+}
+
+fn run_action(args: Args) -> Result<()> {
+    let mut out = std::io::stdout().lock();
     match args.action {
         Action::Status { address, json } => {
             let robot = connect(&address)?;
@@ -57,6 +82,8 @@ pub(crate) fn run(args: Args) -> Result<()> {
                 let v = serde_json::json!({
                     "name": id.name, "class": id.class, "subtype": id.subclass,
                     "x_mm": s.pose.x_mm, "y_mm": s.pose.y_mm, "theta_deg": s.pose.theta_deg,
+                    "raw_x_mm": s.raw_pose.x_mm, "raw_y_mm": s.raw_pose.y_mm,
+                    "raw_theta_deg": s.raw_pose.theta_deg,
                     "velocity_mm_s": s.velocity_mm_s,
                     "rotational_velocity_deg_s": s.rotational_velocity_deg_s,
                     "battery_volts": s.battery_volts, "motors_enabled": s.motors_enabled,
@@ -64,19 +91,33 @@ pub(crate) fn run(args: Args) -> Result<()> {
                     "front_bumpers": s.stall.front_bumpers, "rear_bumpers": s.stall.rear_bumpers,
                     "flags": s.flags, "sonar_mm": sonar,
                 });
-                println!("{}", serde_json::to_string_pretty(&v)?);
+                writeln!(out, "{}", serde_json::to_string_pretty(&v)?)
+                    .context("writing to stdout")?;
             } else {
-                println!("robot      {} ({} {})", id.name, id.class, id.subclass);
-                println!(
-                    "pose       x {:.1} mm, y {:.1} mm, theta {:.2}°",
-                    s.pose.x_mm, s.pose.y_mm, s.pose.theta_deg
-                );
-                println!(
+                writeln!(out, "robot      {} ({} {})", id.name, id.class, id.subclass)
+                    .context("writing to stdout")?;
+                writeln!(
+                    out,
+                    "pose       x {:.1} mm, y {:.1} mm, theta {:.2}° (raw odometry x {:.1} mm, \
+                     y {:.1} mm, theta {:.2}°)",
+                    s.pose.x_mm,
+                    s.pose.y_mm,
+                    s.pose.theta_deg,
+                    s.raw_pose.x_mm,
+                    s.raw_pose.y_mm,
+                    s.raw_pose.theta_deg
+                )
+                .context("writing to stdout")?;
+                writeln!(
+                    out,
                     "velocity   {:.0} mm/s, {:.1}°/s",
                     s.velocity_mm_s, s.rotational_velocity_deg_s
-                );
-                println!("battery    {:.1} V", s.battery_volts);
-                println!(
+                )
+                .context("writing to stdout")?;
+                writeln!(out, "battery    {:.1} V", s.battery_volts)
+                    .context("writing to stdout")?;
+                writeln!(
+                    out,
                     "motors     {}; stall L {} R {}; bumpers front {:#04x} rear {:#04x}",
                     if s.motors_enabled {
                         "enabled"
@@ -87,9 +128,10 @@ pub(crate) fn run(args: Args) -> Result<()> {
                     s.stall.right_wheel,
                     s.stall.front_bumpers,
                     s.stall.rear_bumpers
-                );
+                )
+                .context("writing to stdout")?;
                 let text: Vec<String> = sonar.iter().map(|r| format!("{r:.0}")).collect();
-                println!("sonar mm   {}", text.join(" "));
+                writeln!(out, "sonar mm   {}", text.join(" ")).context("writing to stdout")?;
             }
         }
         Action::Drive {
@@ -101,13 +143,31 @@ pub(crate) fn run(args: Args) -> Result<()> {
             if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
                 bail!("--seconds must be in (0, 3600], got {seconds}");
             }
+            if !velocity.is_finite() || !rotation.is_finite() {
+                bail!("--velocity and --rotation must be numbers, got {velocity} and {rotation}");
+            }
             let robot = connect(&address)?;
+            let (top_v, top_w) = robot.velocity_limits()?;
+            if velocity.abs() > top_v {
+                bail!(
+                    "--velocity must be within ±{top_v} mm/s (the robot's maximum, TRANSVELTOP), \
+                     got {velocity}"
+                );
+            }
+            if rotation.abs() > top_w {
+                bail!(
+                    "--rotation must be within ±{top_w} deg/s (the robot's maximum, ROTVELTOP), \
+                     got {rotation}"
+                );
+            }
             robot.enable_motors()?;
             let started = Instant::now();
-            // Re-command every 100 ms: the client watchdog stops the robot if we stop talking.
+            // Re-command every 100 ms: the client watchdog stops the robot if we stop talking,
+            // and each command fails once the robot has been silent for a second, so a frozen
+            // robot ends the drive (dropping the client then sends STOP).
             while started.elapsed().as_secs_f64() < seconds {
-                robot.set_velocity(velocity)?;
-                robot.set_rotational_velocity(rotation)?;
+                robot.set_velocity(velocity).context("driving")?;
+                robot.set_rotational_velocity(rotation).context("driving")?;
                 std::thread::sleep(Duration::from_millis(100));
             }
             robot.stop()?;
@@ -120,10 +180,12 @@ pub(crate) fn run(args: Args) -> Result<()> {
                     break s;
                 }
             };
-            println!(
+            writeln!(
+                out,
                 "stopped at x {:.1} mm, y {:.1} mm, theta {:.2}° after {:.1} s",
                 s.pose.x_mm, s.pose.y_mm, s.pose.theta_deg, seconds
-            );
+            )
+            .context("writing to stdout")?;
         }
     }
     Ok(())

@@ -76,8 +76,10 @@ pub enum Error {
         /// What is wrong and what would be accepted.
         reason: String,
     },
-    /// The port or socket failed.
-    #[error("i/o error on {context}: {source}")]
+    /// The port or socket failed. Its `Display` names what was being done; the operating
+    /// system's text is the `source` (printed by `{:#}` chains and [`Error::full_message`]),
+    /// never repeated in the message itself.
+    #[error("i/o error on {context}")]
     Io {
         /// What was being done (`"tcp://127.0.0.1:8101"`, `"opening /dev/ttyUSB0"`).
         context: String,
@@ -137,6 +139,28 @@ impl Error {
         Self::InvalidParameter {
             name,
             reason: reason.into(),
+        }
+    }
+
+    /// The message followed by every source's, joined by `": "` (what `anyhow`'s `{:#}`
+    /// prints), for callers that show one string.
+    pub fn full_message(&self) -> String {
+        let mut text = self.to_string();
+        let mut source = std::error::Error::source(self);
+        while let Some(e) = source {
+            text.push_str(": ");
+            text.push_str(&e.to_string());
+            source = e.source();
+        }
+        text
+    }
+
+    /// The reason a link died, as a [`Error::Disconnected`] payload: the inner text of a
+    /// disconnection (so the prefix does not repeat), the full message of anything else.
+    pub(crate) fn disconnect_reason(&self) -> String {
+        match self {
+            Self::Disconnected(reason) => reason.clone(),
+            other => other.full_message(),
         }
     }
 

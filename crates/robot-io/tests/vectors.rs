@@ -208,7 +208,14 @@ fn v26_sample_sip_decodes_as_aria_reported() {
     assert!((f64::from(sip.y) * RobotParams::p3at_sh().dist_conv_mm - 32760.0).abs() < 1e-9);
     let mut state = RobotState::default();
     state.apply(&sip, &params, &mut Odometry::new());
-    assert!((state.pose.theta_deg - 90.0).abs() < 1e-9);
+    // The raw pose is ARIA's raw encoder pose; the session pose starts at (0, 0, 0).
+    let raw = state.raw_pose;
+    assert!((raw.x_mm - 465.0).abs() < 1e-9 && (raw.y_mm - 15233.4).abs() < 1e-6);
+    assert!((raw.theta_deg - 90.0).abs() < 1e-9);
+    assert_eq!(
+        (state.pose.x_mm, state.pose.y_mm, state.pose.theta_deg),
+        (0.0, 0.0, 0.0)
+    );
     assert!((state.velocity_mm_s - 110.0).abs() < 1e-9);
     assert!((state.rotational_velocity_deg_s - 1.9).abs() < 1e-9);
     assert!((state.battery_volts - 12.5).abs() < 1e-9);

@@ -243,10 +243,38 @@ impl P3at {
         Ok(motors_on(&lock(&self.link()?.shared.0)))
     }
 
-    /// Translational velocity (VEL), mm/s, forward positive. Refreshed by the keep-alive until
-    /// the command watchdog runs out.
+    /// The robot's absolute limits: translational mm/s and rotational deg/s (TRANSVELTOP /
+    /// ROTVELTOP from its CONFIG packet, else the subtype's defaults).
+    pub fn velocity_limits(&self) -> Result<(f64, f64)> {
+        let s = lock(&self.link()?.shared.0);
+        let top = |v: Option<u16>, fallback: f64| v.filter(|&v| v > 0).map_or(fallback, f64::from);
+        Ok((
+            top(
+                s.config.as_ref().map(|c| c.trans_vel_top),
+                s.params.max_velocity_mm_s,
+            ),
+            top(
+                s.config.as_ref().map(|c| c.rot_vel_top),
+                s.params.max_rot_velocity_deg_s,
+            ),
+        ))
+    }
+
+    /// Fails when the link is dead or the robot fell silent: a motion command to a robot that
+    /// does not report back is refused (a frozen robot is noticed by a drive loop within
+    /// [`P3atConfig::silence_timeout`]).
+    fn check_alive(&self) -> Result<()> {
+        self.checked(|_| ())
+    }
+
+    /// Translational velocity (VEL), mm/s, forward positive, within ± the robot's
+    /// TRANSVELTOP (1200 mm/s on a P3-AT; [`P3at::velocity_limits`]); more is an
+    /// [`Error::InvalidParameter`] naming the limit. Refreshed by the keep-alive until the
+    /// command watchdog runs out. Fails with [`Error::Timeout`] if the robot fell silent.
     pub fn set_velocity(&self, mm_per_s: f64) -> Result<()> {
-        let v = clamp_round("mm_per_s", mm_per_s, 32767.0)?;
+        let (top, _) = self.velocity_limits()?;
+        let v = within("mm_per_s", mm_per_s, top, "mm/s", "TRANSVELTOP")?;
+        self.check_alive()?;
         self.with_motion(|m| {
             m.vel = Some(v);
             m.vel2 = None;
@@ -254,9 +282,12 @@ impl P3at {
         self.send(&Command::Vel(v))
     }
 
-    /// Rotational velocity (RVEL), deg/s, counter-clockwise positive.
+    /// Rotational velocity (RVEL), deg/s, counter-clockwise positive, within ± the robot's
+    /// ROTVELTOP (300 °/s on a P3-AT).
     pub fn set_rotational_velocity(&self, deg_per_s: f64) -> Result<()> {
-        let v = clamp_round("deg_per_s", deg_per_s, 32767.0)?;
+        let (_, top) = self.velocity_limits()?;
+        let v = within("deg_per_s", deg_per_s, top, "deg/s", "ROTVELTOP")?;
+        self.check_alive()?;
         self.with_motion(|m| {
             m.rvel = Some(v);
             m.vel2 = None;
@@ -264,9 +295,11 @@ impl P3at {
         self.send(&Command::RVel(v))
     }
 
-    /// ROTATE: the same as RVEL on ARCOS and MobileSim.
+    /// ROTATE: the same as RVEL on ARCOS and MobileSim (same limits).
     pub fn rotate(&self, deg_per_s: f64) -> Result<()> {
-        let v = clamp_round("deg_per_s", deg_per_s, 32767.0)?;
+        let (_, top) = self.velocity_limits()?;
+        let v = within("deg_per_s", deg_per_s, top, "deg/s", "ROTVELTOP")?;
+        self.check_alive()?;
         self.with_motion(|m| {
             m.rvel = Some(v);
             m.vel2 = None;
@@ -275,19 +308,20 @@ impl P3at {
     }
 
     /// Independent wheel velocities (VEL2), mm/s; quantised to the subtype's Vel2Divisor
-    /// (20 mm/s on the P3-AT) and limited to ±127 units.
+    /// (20 mm/s on the P3-AT). Each wheel is within ±127 units (±2540 mm/s on a P3-AT); more
+    /// is an error naming that limit.
     pub fn set_wheel_velocities(&self, left_mm_per_s: f64, right_mm_per_s: f64) -> Result<()> {
         let div = self.params()?.vel2_divisor;
+        let top = 127.0 * div;
         let unit = |name, v: f64| -> Result<i8> {
-            if !v.is_finite() {
-                return Err(Error::invalid(name, "must be a finite number of mm/s"));
-            }
-            Ok((v / div).round().clamp(-127.0, 127.0) as i8)
+            let units = within(name, v, top, "mm/s", "VEL2's ±127 units")?;
+            Ok((f64::from(units) / div).round().clamp(-127.0, 127.0) as i8)
         };
         let (l, r) = (
             unit("left_mm_per_s", left_mm_per_s)?,
             unit("right_mm_per_s", right_mm_per_s)?,
         );
+        self.check_alive()?;
         self.with_motion(|m| {
             m.vel2 = Some((l, r));
             m.vel = None;
@@ -296,65 +330,88 @@ impl P3at {
         self.send(&Command::Vel2 { left: l, right: r })
     }
 
-    /// Turn to an absolute heading (HEAD), degrees.
+    /// Turn to an absolute heading (HEAD), degrees, in the frame of [`P3at::pose`] (the
+    /// session frame; the client adds the robot's heading at the first SIP).
     pub fn set_heading(&self, deg: f64) -> Result<()> {
-        let v = clamp_round("deg", normalize_deg(deg), 360.0)?;
+        if !deg.is_finite() {
+            return Err(Error::invalid(
+                "deg",
+                format!("must be a finite number of degrees, got {deg}"),
+            ));
+        }
+        let offset = {
+            let s = lock(&self.link()?.shared.0);
+            (f64::from(s.odometry.session_heading_units()) * s.params.angle_conv_rad).to_degrees()
+        };
+        let v = normalize_deg(deg + offset).round() as i32;
+        self.check_alive()?;
         self.with_motion(|m| m.rvel = None)?;
         self.send(&Command::Head(v))
     }
 
-    /// Turn by ± degrees (DHEAD).
+    /// Turn by ± degrees (DHEAD), at most ±32767.
     pub fn turn_by(&self, deg: f64) -> Result<()> {
-        let v = clamp_round("deg", deg, 32767.0)?;
+        let v = within("deg", deg, 32767.0, "degrees", "a command argument's range")?;
+        self.check_alive()?;
         self.with_motion(|m| m.rvel = None)?;
         self.send(&Command::DHead(v))
     }
 
-    /// Drive ± mm and stop (MOVE).
+    /// Drive ± mm and stop (MOVE), at most ±32767 mm.
     pub fn move_by(&self, mm: f64) -> Result<()> {
-        let v = clamp_round("mm", mm, 32767.0)?;
+        let v = within("mm", mm, 32767.0, "mm", "a command argument's range")?;
+        self.check_alive()?;
         self.with_motion(|m| m.vel = None)?;
         self.send(&Command::Move(v))
     }
 
-    /// Maximum translational velocity (SETV), mm/s.
+    /// Maximum translational velocity (SETV), mm/s, up to the robot's TRANSVELTOP.
     pub fn set_max_velocity(&self, mm_per_s: f64) -> Result<()> {
-        self.send(&Command::SetMaxVelocity(clamp_positive(
-            "mm_per_s", mm_per_s,
-        )?))
+        let (top, _) = self.velocity_limits()?;
+        let v = positive_within("mm_per_s", mm_per_s, top, "mm/s", "TRANSVELTOP")?;
+        self.send(&Command::SetMaxVelocity(v))
     }
 
-    /// Translational acceleration (SETA +), mm/s².
+    /// Translational acceleration (SETA +), mm/s², up to 32767.
     pub fn set_acceleration(&self, mm_per_s2: f64) -> Result<()> {
-        self.send(&Command::SetAccel(clamp_positive("mm_per_s2", mm_per_s2)?))
+        self.send(&Command::SetAccel(argument(
+            "mm_per_s2",
+            mm_per_s2,
+            "mm/s²",
+        )?))
     }
 
-    /// Translational deceleration (SETA −), mm/s² (give a positive number).
+    /// Translational deceleration (SETA −), mm/s² (give a positive number), up to 32767.
     pub fn set_deceleration(&self, mm_per_s2: f64) -> Result<()> {
-        self.send(&Command::SetAccel(-clamp_positive("mm_per_s2", mm_per_s2)?))
+        self.send(&Command::SetAccel(-argument(
+            "mm_per_s2",
+            mm_per_s2,
+            "mm/s²",
+        )?))
     }
 
-    /// Maximum rotational velocity (SETRV), deg/s.
+    /// Maximum rotational velocity (SETRV), deg/s, up to the robot's ROTVELTOP.
     pub fn set_max_rotational_velocity(&self, deg_per_s: f64) -> Result<()> {
-        self.send(&Command::SetMaxRotVelocity(clamp_positive(
-            "deg_per_s",
-            deg_per_s,
-        )?))
+        let (_, top) = self.velocity_limits()?;
+        let v = positive_within("deg_per_s", deg_per_s, top, "deg/s", "ROTVELTOP")?;
+        self.send(&Command::SetMaxRotVelocity(v))
     }
 
-    /// Rotational acceleration (SETRA +), deg/s².
+    /// Rotational acceleration (SETRA +), deg/s², up to 32767.
     pub fn set_rotational_acceleration(&self, deg_per_s2: f64) -> Result<()> {
-        self.send(&Command::SetRotAccel(clamp_positive(
+        self.send(&Command::SetRotAccel(argument(
             "deg_per_s2",
             deg_per_s2,
+            "deg/s²",
         )?))
     }
 
-    /// Rotational deceleration (SETRA −), deg/s² (give a positive number).
+    /// Rotational deceleration (SETRA −), deg/s² (give a positive number), up to 32767.
     pub fn set_rotational_deceleration(&self, deg_per_s2: f64) -> Result<()> {
-        self.send(&Command::SetRotAccel(-clamp_positive(
+        self.send(&Command::SetRotAccel(-argument(
             "deg_per_s2",
             deg_per_s2,
+            "deg/s²",
         )?))
     }
 
@@ -506,24 +563,37 @@ fn motors_on(s: &Shared) -> bool {
     }
 }
 
-fn clamp_round(name: &'static str, v: f64, limit: f64) -> Result<i32> {
-    if !v.is_finite() {
+/// `v` rounded, or an error that names the valid range and where the limit comes from.
+fn within(name: &'static str, v: f64, limit: f64, unit: &str, source: &str) -> Result<i32> {
+    if !(v.is_finite() && v.abs() <= limit) {
         return Err(Error::invalid(
             name,
-            format!("must be a finite number, got {v}"),
+            format!("must be within ±{limit} {unit} ({source}), got {v}"),
         ));
     }
-    Ok(v.round().clamp(-limit, limit) as i32)
+    Ok(v.round() as i32)
 }
 
-fn clamp_positive(name: &'static str, v: f64) -> Result<i32> {
-    if !v.is_finite() || v <= 0.0 {
+/// A positive command argument (1–32767 after rounding).
+fn argument(name: &'static str, v: f64, unit: &str) -> Result<i32> {
+    positive_within(name, v, 32767.0, unit, "a command argument's range")
+}
+
+/// Like [`within`] for a limit setting: (0, limit], at least 1 after rounding.
+fn positive_within(
+    name: &'static str,
+    v: f64,
+    limit: f64,
+    unit: &str,
+    source: &str,
+) -> Result<i32> {
+    if !(v.is_finite() && v > 0.0 && v <= limit.max(1.0)) {
         return Err(Error::invalid(
             name,
-            format!("must be a positive number, got {v}"),
+            format!("must be in (0, {limit}] {unit} ({source}), got {v}"),
         ));
     }
-    Ok(v.round().clamp(1.0, 32767.0) as i32)
+    Ok((v.round() as i32).max(1))
 }
 
 fn shut_down(mut link: Link, polite: bool) {
@@ -573,11 +643,20 @@ fn handshake(mut t: Box<dyn Transport>, cfg: &P3atConfig) -> Result<Link> {
     let mut dec = Decoder::new();
     let mut step = 0u8;
     let mut unanswered = 0u32;
+    let mut replies = 0u32;
     let mut identity = None;
     while identity.is_none() {
         if Instant::now() >= deadline {
+            let what = if replies == 0 {
+                format!(
+                    "handshake with {what}: no reply at all (is the robot on? a robot serving \
+                     another client does not answer)"
+                )
+            } else {
+                format!("handshake with {what} (reached SYNC{step})")
+            };
             return Err(Error::Timeout {
-                what: format!("handshake with {what} (reached SYNC{step})"),
+                what,
                 waited: cfg.connect_timeout,
             });
         }
@@ -585,6 +664,7 @@ fn handshake(mut t: Box<dyn Transport>, cfg: &P3atConfig) -> Result<Link> {
         t.write_all(&sync.encode()?)?;
         let reply_deadline = (Instant::now() + cfg.sync_timeout).min(deadline);
         let reply = read_until(&mut *t, &mut dec, reply_deadline, Some)?;
+        replies += u32::from(reply.is_some());
         match reply {
             Some(p) if p.kind == step => {
                 if step == 2 {
@@ -600,7 +680,15 @@ fn handshake(mut t: Box<dyn Transport>, cfg: &P3atConfig) -> Result<Link> {
                 dec.clear();
                 step = 0;
             }
-            Some(_) => step = 0,
+            Some(_) => {
+                // Out of step (replies to SYNCs queued while the robot served someone else,
+                // or an old session's echo): drain them all, or every later reply is read one
+                // behind and the handshake never converges.
+                std::thread::sleep(Duration::from_millis(50));
+                t.clear_input()?;
+                dec.clear();
+                step = 0;
+            }
             None => {
                 unanswered += 1;
                 step = 0;
@@ -756,7 +844,7 @@ fn reader_loop(
         let n = match read {
             Ok(n) => n,
             Err(e) => {
-                lock(m).dead = Some(e.to_string());
+                lock(m).dead = Some(e.disconnect_reason());
                 cv.notify_all();
                 return;
             }
@@ -814,7 +902,7 @@ fn reader_loop(
                 .encode()
                 .and_then(|bytes| lock(&writer).write_all(&bytes));
             if let Err(e) = sent {
-                lock(m).dead = Some(e.to_string());
+                lock(m).dead = Some(e.disconnect_reason());
                 cv.notify_all();
                 return;
             }

@@ -4,7 +4,9 @@
 use super::params::{RobotParams, SonarDisc};
 use super::sip::Sip;
 
-/// Pose in the odometry frame: x forward at start, y left, theta counter-clockwise.
+/// A pose: x forward, y left, theta counter-clockwise. [`RobotState::pose`] is in the session
+/// frame (the first SIP of a connection is (0, 0, 0), as ARIA reports it);
+/// [`RobotState::raw_pose`] is the robot's own odometry as its counters say.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Pose {
     /// mm.
@@ -17,12 +19,15 @@ pub struct Pose {
 
 /// Unwraps the SIP's 15-bit X/Y counters into a continuous position (ARIA's rule, ARCOS.md
 /// §6.1): a per-SIP difference beyond ±0x1000 counts is taken as a wrap. The first SIP is the
-/// reference, so the pose starts at (0, 0).
+/// reference, so the session pose starts at (0, 0, 0); the raw pose continues from the first
+/// SIP's counters (read unsigned, as ARIA does).
 #[derive(Debug, Clone, Default)]
 pub struct Odometry {
     last: Option<(u16, u16)>,
     x_counts: i64,
     y_counts: i64,
+    /// The first SIP's X, Y (0…0x7FFF) and THPOS.
+    first: Option<(u16, u16, i16)>,
 }
 
 fn unwrap_delta(now: u16, before: u16) -> i64 {
@@ -51,10 +56,44 @@ impl Odometry {
         (self.x_counts, self.y_counts)
     }
 
+    /// Feeds one SIP's X, Y and THPOS; returns (session pose, raw pose) in counts and THPOS
+    /// units: the session pose is the displacement since the first SIP expressed in the
+    /// robot's frame at that SIP (x forward then), with the heading relative to its heading.
+    fn poses(&mut self, x: u16, y: u16, theta: i16, angle_conv_rad: f64) -> PosePair {
+        let first = *self.first.get_or_insert((x & 0x7FFF, y & 0x7FFF, theta));
+        let (dx, dy) = self.update(x, y);
+        let th0 = f64::from(first.2) * angle_conv_rad;
+        let (c, s) = (th0.cos(), th0.sin());
+        let (dx, dy) = (dx as f64, dy as f64);
+        PosePair {
+            session: (
+                c * dx + s * dy,
+                -s * dx + c * dy,
+                i32::from(theta) - i32::from(first.2),
+            ),
+            raw: (
+                i64::from(first.0) as f64 + dx,
+                i64::from(first.1) as f64 + dy,
+                i32::from(theta),
+            ),
+        }
+    }
+
+    /// The heading of the session frame in the robot's odometry frame, THPOS units (0 before
+    /// the first SIP).
+    pub fn session_heading_units(&self) -> i16 {
+        self.first.map_or(0, |f| f.2)
+    }
+
     /// Forgets the reference (after SETO or a reconnect).
     pub fn reset(&mut self) {
         *self = Self::default();
     }
+}
+
+struct PosePair {
+    session: (f64, f64, i32),
+    raw: (f64, f64, i32),
 }
 
 /// Stall and bumper state.
@@ -86,8 +125,12 @@ pub struct SonarReading {
 /// Everything the latest SIPs say about the robot.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotState {
-    /// Pose, unwrapped, in mm and degrees.
+    /// Pose in the session frame, mm and degrees: (0, 0, 0) at the first SIP of the
+    /// connection (or after [`crate::P3at::reset_odometry`]), x forward at that moment.
     pub pose: Pose,
+    /// The robot's own odometry, mm and degrees: its X/Y counters (unwrapped) times the
+    /// subtype's DistConvFactor and its THPOS heading, what ARIA calls the raw encoder pose.
+    pub raw_pose: Pose,
     /// Left wheel velocity, mm/s.
     pub left_velocity_mm_s: f64,
     /// Right wheel velocity, mm/s.
@@ -120,6 +163,7 @@ impl Default for RobotState {
     fn default() -> Self {
         Self {
             pose: Pose::default(),
+            raw_pose: Pose::default(),
             left_velocity_mm_s: 0.0,
             right_velocity_mm_s: 0.0,
             velocity_mm_s: 0.0,
@@ -151,12 +195,14 @@ pub fn normalize_deg(mut deg: f64) -> f64 {
 impl RobotState {
     /// Folds one SIP into the state.
     pub fn apply(&mut self, sip: &Sip, params: &RobotParams, odometry: &mut Odometry) {
-        let (xc, yc) = odometry.update(sip.x, sip.y);
-        self.pose = Pose {
-            x_mm: xc as f64 * params.dist_conv_mm,
-            y_mm: yc as f64 * params.dist_conv_mm,
-            theta_deg: normalize_deg((f64::from(sip.theta) * params.angle_conv_rad).to_degrees()),
+        let poses = odometry.poses(sip.x, sip.y, sip.theta, params.angle_conv_rad);
+        let to_pose = |(x, y, th): (f64, f64, i32)| Pose {
+            x_mm: x * params.dist_conv_mm,
+            y_mm: y * params.dist_conv_mm,
+            theta_deg: normalize_deg((f64::from(th) * params.angle_conv_rad).to_degrees()),
         };
+        self.pose = to_pose(poses.session);
+        self.raw_pose = to_pose(poses.raw);
         self.left_velocity_mm_s = f64::from(sip.left_vel) * params.vel_conv;
         self.right_velocity_mm_s = f64::from(sip.right_vel) * params.vel_conv;
         self.velocity_mm_s = (self.left_velocity_mm_s + self.right_velocity_mm_s) / 2.0;

@@ -10,7 +10,9 @@ use super::command::{
 };
 use super::frame::{from_nibbles, FrameDecoder, FrameStats};
 use super::reply::Reply;
-use super::units::{pan_speed_code, pan_units, tilt_speed_code, tilt_units, PanTilt};
+use super::units::{
+    pan_speed_code, pan_units, tilt_speed_code, tilt_units, PanTilt, MAX_PAN_DEG_S, MAX_TILT_DEG_S,
+};
 use crate::error::{Error, Result, ViscaErrorCode};
 use crate::transport::{self, Transport};
 use std::collections::HashMap;
@@ -345,12 +347,29 @@ impl Evid30 {
     fn speeds(speed_deg_s: Option<f64>) -> Result<(u8, u8)> {
         match speed_deg_s {
             None => Ok((MAX_PAN_SPEED, MAX_TILT_SPEED)),
-            Some(s) if s.is_finite() && s > 0.0 => Ok((pan_speed_code(s), tilt_speed_code(s))),
+            Some(s) if s.is_finite() && s > 0.0 && s <= MAX_PAN_DEG_S => {
+                Ok((pan_speed_code(s), tilt_speed_code(s)))
+            }
             Some(s) => Err(Error::invalid(
                 "speed",
-                format!("speed is a positive number of deg/s (up to 80 pan, 50 tilt), got {s}"),
+                format!(
+                    "the EVI-D30 moves at more than 0 and at most {MAX_PAN_DEG_S} deg/s (pan; \
+                     tilt tops out at {MAX_TILT_DEG_S}), got {s}"
+                ),
             )),
         }
+    }
+
+    /// The pan and tilt speeds (deg/s) a move at `speed_deg_s` really runs at: the speed is
+    /// quantised to the D30's speed codes (pan steps of 3.33 °/s, tilt 2.5 °/s), raised to the
+    /// slowest code and, for tilt, limited to its maximum 50 °/s. `None` is the maximum
+    /// (80, 50). An error for speeds outside (0, 80].
+    pub fn effective_speeds(speed_deg_s: Option<f64>) -> Result<(f64, f64)> {
+        let (p, t) = Self::speeds(speed_deg_s)?;
+        Ok((
+            f64::from(p) * super::units::PAN_DEG_S_PER_CODE,
+            f64::from(t) * super::units::TILT_DEG_S_PER_CODE,
+        ))
     }
 
     fn target(pan_deg: f64, tilt_deg: f64) -> Result<(i16, i16)> {
@@ -370,7 +389,8 @@ impl Evid30 {
     }
 
     /// Starts an absolute move; returns its socket (see [`Evid30::wait_completion`]).
-    /// `speed_deg_s` = `None` is the maximum (80 °/s pan, 50 °/s tilt).
+    /// `speed_deg_s` = `None` is the maximum (80 °/s pan, 50 °/s tilt); otherwise it must lie
+    /// in (0, 80] and runs as [`Evid30::effective_speeds`] says.
     pub fn start_pan_tilt_absolute(
         &mut self,
         pan_deg: f64,
@@ -438,13 +458,13 @@ impl Evid30 {
         if !(1..=MAX_PAN_SPEED).contains(&pan_speed) {
             return Err(Error::invalid(
                 "pan_speed",
-                format!("1–0x18, got {pan_speed:#x}"),
+                format!("pan speed codes are 1–{MAX_PAN_SPEED}, got {pan_speed}"),
             ));
         }
         if !(1..=MAX_TILT_SPEED).contains(&tilt_speed) {
             return Err(Error::invalid(
                 "tilt_speed",
-                format!("1–0x14, got {tilt_speed:#x}"),
+                format!("tilt speed codes are 1–{MAX_TILT_SPEED}, got {tilt_speed}"),
             ));
         }
         let cmd = Command::PanTiltDrive {
@@ -516,7 +536,7 @@ impl Evid30 {
         if position > ZOOM_MAX {
             return Err(Error::invalid(
                 "position",
-                format!("zoom is 0–0x3FF, got {position:#x}"),
+                format!("zoom positions are 0 (wide) to {ZOOM_MAX} (tele), got {position}"),
             ));
         }
         let t = self.cfg.motion_timeout;

@@ -10,6 +10,10 @@ pub const TILT_UNITS_PER_DEG: f64 = 12.0;
 pub const PAN_DEG_S_PER_CODE: f64 = 10.0 / 3.0;
 /// Tilt °/s per speed code (code 0x14 = 50 °/s).
 pub const TILT_DEG_S_PER_CODE: f64 = 2.5;
+/// The fastest pan, deg/s (speed code 0x18).
+pub const MAX_PAN_DEG_S: f64 = 80.0;
+/// The fastest tilt, deg/s (speed code 0x14).
+pub const MAX_TILT_DEG_S: f64 = 50.0;
 
 /// A pan–tilt position in degrees: positive pan = right, positive tilt = up.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
