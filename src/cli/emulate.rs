@@ -35,12 +35,12 @@ enum Device {
         #[arg(long, default_value_t = 10000.0)]
         room_mm: f64,
         /// Stop after this many seconds of real time (default: run until interrupted).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         seconds: Option<f64>,
         /// Run the emulator clock this many times faster than real time (0–1000; SIP cycle,
         /// watchdog and motion follow it, a client's 500 ms keep-alive does not: above 4×
         /// raise --watchdog-ms or set it to 0).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         time_scale: f64,
     },
     /// A Sony EVI-D30 pan-tilt camera speaking VISCA (a pty, raw TCP, or VISCA over IP).
@@ -56,10 +56,10 @@ enum Device {
         #[arg(long)]
         udp: Option<String>,
         /// Stop after this many seconds of real time (default: run until interrupted).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         seconds: Option<f64>,
         /// Run the emulator clock this many times faster than real time (0–1000).
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
         time_scale: f64,
     },
 }
