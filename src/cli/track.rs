@@ -1,21 +1,29 @@
 //! `softvision track`: the fuzzy colour tracker (paper §2) on a directory of frames, or on the
 //! generated ball sequence; and [`reproduce`], the paper's Figs. 6 and 7.
 //!
-//! - `softvision track --frames DIR --roi x,y,w,h [--json] [--overlay OUTDIR]` tracks through the
-//!   PNG/JPEG files of `DIR` in name order, fitting the model on the first frame's ROI (or loading
-//!   it with `--model FILE`), and writes one line per frame: JSON with `--json`, else a table row.
+//! - `softvision track --frames DIR --roi x,y,w,h [--json] [--overlay OUTDIR] [--plot FILE]`
+//!   tracks through the PNG/JPEG files of `DIR` in name order, fitting the model on the first
+//!   frame's ROI (or loading it with `--model FILE`), and writes one line per frame: JSON with
+//!   `--json`, else a table row; overlays, and a plot of confidence and region size over time.
 //! - `softvision track --synthetic` runs the adaptive and the fixed tracker on the generated scene
-//!   and prints their error summary (`--out DIR` also writes the figures).
+//!   (the experiment is [`fuzzy_color::experiments::paper_sequence`]; this module only formats
+//!   it) and prints their error summary (`--json`: a line per frame, then the summary; `--out DIR`
+//!   also writes the figures, `--overlay DIR` every frame with the adaptive track drawn).
+//!
+//! Coordinates are pixel centres at integers (pixel `x` covers [x − ½, x + ½]).
+//!
+//! stdout closing early (`| head`) stops the output, not the work: overlays, plots and
+//! `--save-model` are still written, and the command exits 0.
 
 use anyhow::{bail, Context};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use softvision::fuzzy_color::experiments::{self, PaperOptions, PaperReport};
 use softvision::fuzzy_color::{
-    BallScene, BallSceneConfig, ColorTracker, FuzzyColorModel, GroundTruth, ModelOptions, Rect,
-    Selection, ShapeKind, Track, TrackerConfig,
+    BallSceneConfig, ColorTracker, FuzzyColorModel, ModelOptions, Rect, Selection, ShapeKind,
+    Track, TrackerConfig,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Arguments of `softvision track`.
 #[derive(Debug, clap::Args)]
@@ -29,7 +37,7 @@ pub(crate) struct Args {
     )]
     frames: Option<PathBuf>,
     /// Region of interest on the first frame, `x,y,w,h` in pixels: the target to learn.
-    #[arg(long, value_name = "x,y,w,h", value_parser = parse_roi)]
+    #[arg(long, value_name = "x,y,w,h", value_parser = parse_roi, conflicts_with = "synthetic")]
     roi: Option<Rect>,
     /// Load the fuzzy colour model from this JSON file instead of fitting it on `--roi`.
     #[arg(long, value_name = "FILE", conflicts_with = "synthetic")]
@@ -46,12 +54,16 @@ pub(crate) struct Args {
     /// Adaptation smoothing γ in [0, 1] (0: fixed model).
     #[arg(long, default_value_t = TrackerConfig::default().gamma)]
     gamma: f32,
-    /// Print one JSON object per frame (and a JSON summary with `--synthetic`).
+    /// Print one JSON object per frame (with `--synthetic`, then a last line with the summary).
     #[arg(long)]
     json: bool,
-    /// Write each frame with the track drawn on it (box, cross, search window) into this directory.
+    /// Write each frame with the track drawn on it (box, cross, search window) into this
+    /// directory; with `--frames`, also `confidence_and_size.png` there.
     #[arg(long, value_name = "OUTDIR")]
     overlay: Option<PathBuf>,
+    /// With `--frames`: write a plot of confidence and region size over time to this PNG file.
+    #[arg(long, value_name = "FILE", conflicts_with = "synthetic")]
+    plot: Option<PathBuf>,
     /// Run on the generated ball sequence (paper §2.3) and print the error summary.
     #[arg(long)]
     synthetic: bool,
@@ -83,24 +95,45 @@ fn parse_shape(s: &str) -> Result<ShapeKind, String> {
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
-    let result = if args.synthetic {
-        run_synthetic(&args)
+    let mut out = Quiet::stdout();
+    if args.synthetic {
+        run_synthetic(&args, &mut out)
     } else {
-        run_frames(&args)
-    };
-    // `softvision track ... | head` closing the pipe early is not an error.
-    match result {
-        Err(e)
-            if e.downcast_ref::<std::io::Error>().map(|e| e.kind())
-                == Some(std::io::ErrorKind::BrokenPipe) =>
-        {
-            Ok(())
-        }
-        other => other,
+        run_frames(&args, &mut out)
     }
 }
 
-fn run_frames(args: &Args) -> anyhow::Result<()> {
+/// stdout that goes quiet when its reader leaves: after a broken pipe every later line is
+/// dropped (the work goes on, so files are still written); any other write error (a full disk
+/// behind `> file`) is returned.
+struct Quiet {
+    out: std::io::StdoutLock<'static>,
+    closed: bool,
+}
+
+impl Quiet {
+    fn stdout() -> Self {
+        Self {
+            out: std::io::stdout().lock(),
+            closed: false,
+        }
+    }
+
+    fn line(&mut self, text: &str) -> anyhow::Result<()> {
+        if self.closed {
+            return Ok(());
+        }
+        match writeln!(self.out, "{text}").and_then(|_| self.out.flush()) {
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+                self.closed = true;
+                Ok(())
+            }
+            other => other.context("cannot write to stdout"),
+        }
+    }
+}
+
+fn run_frames(args: &Args, out: &mut Quiet) -> anyhow::Result<()> {
     let dir = args
         .frames
         .as_ref()
@@ -150,14 +183,10 @@ fn run_frames(args: &Args) -> anyhow::Result<()> {
         std::fs::create_dir_all(o).with_context(|| format!("cannot create {}", o.display()))?;
     }
     let bar = progress(files.len() as u64);
-    let stdout = std::io::stdout();
-    let mut out = stdout.lock();
     if !args.json {
-        writeln!(
-            out,
-            "frame  found  center_x  center_y  pixels  confidence  file"
-        )?;
+        out.line("frame  found  center_x  center_y  pixels  confidence  file")?;
     }
+    let mut tracks = Vec::with_capacity(files.len());
     let mut frame = first;
     for (i, path) in files.iter().enumerate() {
         if i > 0 {
@@ -166,11 +195,13 @@ fn run_frames(args: &Args) -> anyhow::Result<()> {
         let t = tracker
             .update(&frame)
             .with_context(|| format!("frame {} ({})", i, path.display()))?;
+        tracks.push(t);
         if args.json {
-            writeln!(out, "{}", track_json(&t, path))?;
+            let mut v = track_json(&t);
+            v["file"] = path.display().to_string().into();
+            out.line(&v.to_string())?;
         } else {
-            writeln!(
-                out,
+            out.line(&format!(
                 "{:5}  {:5}  {:8.2}  {:8.2}  {:6}  {:10.3}  {}",
                 t.frame,
                 t.found,
@@ -179,7 +210,7 @@ fn run_frames(args: &Args) -> anyhow::Result<()> {
                 t.pixels,
                 t.confidence,
                 path.display()
-            )?;
+            ))?;
         }
         if let Some(o) = &args.overlay {
             let mut img = frame.clone();
@@ -194,9 +225,44 @@ fn run_frames(args: &Args) -> anyhow::Result<()> {
     bar.finish_and_clear();
     if let Some(path) = &args.save_model {
         std::fs::write(path, tracker.model().to_json())
-            .with_context(|| format!("cannot write {}", path.display()))?;
+            .with_context(|| format!("cannot write --save-model {}", path.display()))?;
+    }
+    let plots = args.plot.iter().cloned().chain(
+        args.overlay
+            .iter()
+            .map(|o| o.join("confidence_and_size.png")),
+    );
+    for path in plots {
+        plot_confidence_and_size(&path, &tracks)?;
     }
     Ok(())
+}
+
+/// Two panels over the frames: the track's confidence (0 when lost) and its region's size.
+fn plot_confidence_and_size(path: &Path, tracks: &[Track]) -> anyhow::Result<()> {
+    let confidence: Vec<(f64, f64)> = tracks
+        .iter()
+        .map(|t| (t.frame as f64, f64::from(t.confidence)))
+        .collect();
+    let pixels: Vec<(f64, f64)> = tracks
+        .iter()
+        .map(|t| (t.frame as f64, t.pixels as f64))
+        .collect();
+    plot_panels(
+        path,
+        &[
+            (
+                "confidence (mean region membership; 0 = not found)",
+                "confidence",
+                vec![("confidence", confidence, (200, 30, 40))],
+            ),
+            (
+                "region size",
+                "pixels",
+                vec![("pixels in the region", pixels, (60, 60, 200))],
+            ),
+        ],
+    )
 }
 
 /// The PNG/JPEG files of `dir`, sorted by name; an error if there are none.
@@ -232,10 +298,9 @@ fn load_frame(path: &Path) -> anyhow::Result<image::RgbImage> {
     Ok(img.to_rgb8())
 }
 
-fn track_json(t: &Track, path: &Path) -> serde_json::Value {
+fn track_json(t: &Track) -> serde_json::Value {
     serde_json::json!({
         "frame": t.frame,
-        "file": path.display().to_string(),
         "found": t.found,
         "center_x": t.center_x,
         "center_y": t.center_y,
@@ -279,7 +344,7 @@ fn draw_track(img: &mut image::RgbImage, t: &Track) {
     };
     rect(t.search_window, [40, 90, 255]);
     rect(t.bbox, if t.found { [0, 255, 0] } else { [255, 0, 0] });
-    let (cx, cy) = (t.center_x as i64, t.center_y as i64);
+    let (cx, cy) = (t.center_x.round() as i64, t.center_y.round() as i64);
     for d in -6i64..=6 {
         for (x, y) in [(cx + d, cy), (cx, cy + d)] {
             if (0..w as i64).contains(&x) && (0..h as i64).contains(&y) {
@@ -289,202 +354,173 @@ fn draw_track(img: &mut image::RgbImage, t: &Track) {
     }
 }
 
-/// One tracker's result on one frame of the generated sequence.
-#[derive(Debug, Clone, Copy)]
-struct Row {
-    found: bool,
-    x: f32,
-    y: f32,
-    error: f32,
-    pixels: usize,
-}
-
-/// Both trackers over the generated sequence.
-struct Run {
-    truth: Vec<GroundTruth>,
-    adaptive: Vec<Row>,
-    fixed: Vec<Row>,
-    seconds_per_frame: [f64; 2],
-}
-
-fn run_scene(config: BallSceneConfig, tracker: TrackerConfig) -> anyhow::Result<Run> {
-    let scene = BallScene::new(config)?;
-    let (first, t0) = scene.render(0);
-    let roi = t0.roi(config.width, config.height);
-    let make = |gamma: f32| {
-        ColorTracker::from_selection(
-            &first,
-            Selection::Roi(roi),
-            &ModelOptions::default(),
-            TrackerConfig { gamma, ..tracker },
-        )
+fn run_synthetic(args: &Args, out: &mut Quiet) -> anyhow::Result<()> {
+    let options = PaperOptions {
+        scene: BallSceneConfig {
+            frames: args.length,
+            seed: args.seed,
+            ..BallSceneConfig::default()
+        },
+        tracker: TrackerConfig {
+            alpha: args.alpha,
+            gamma: args.gamma,
+            ..TrackerConfig::default()
+        },
+        model: ModelOptions {
+            shape: args.shape,
+            ..ModelOptions::default()
+        },
     };
-    let mut trackers = [make(tracker.gamma)?, make(0.0)?];
-    let mut rows: [Vec<Row>; 2] = [Vec::new(), Vec::new()];
-    let mut seconds = [0f64; 2];
-    let mut truth = Vec::with_capacity(scene.len());
-    let bar = progress(scene.len() as u64);
-    let mut frame = first;
-    for i in 0..scene.len() {
-        let t = scene.render_into(i, &mut frame);
-        for (k, tr) in trackers.iter_mut().enumerate() {
-            let start = Instant::now();
-            let r = tr.update(&frame)?;
-            seconds[k] += start.elapsed().as_secs_f64();
-            rows[k].push(Row {
-                found: r.found,
-                x: r.center_x,
-                y: r.center_y,
-                error: (r.center_x - t.center_x).hypot(r.center_y - t.center_y),
-                pixels: r.pixels,
-            });
-        }
-        truth.push(t);
-        bar.inc(1);
+    if let Some(o) = &args.overlay {
+        std::fs::create_dir_all(o).with_context(|| format!("cannot create {}", o.display()))?;
     }
+    let bar = progress(options.scene.frames as u64);
+    let mut failed: Option<anyhow::Error> = None;
+    let report = experiments::paper_sequence_with(&options, |r, frame| {
+        if failed.is_none() {
+            let mut step = || -> anyhow::Result<()> {
+                if args.json {
+                    let mut v = track_json(&r.adaptive);
+                    v["truth_x"] = r.truth.center_x.into();
+                    v["truth_y"] = r.truth.center_y.into();
+                    v["error_px"] = r.adaptive_error_px.into();
+                    v["fixed"] = track_json(&r.fixed);
+                    v["fixed"]["error_px"] = r.fixed_error_px.into();
+                    out.line(&v.to_string())?;
+                }
+                if let Some(o) = &args.overlay {
+                    let mut img = frame.clone();
+                    draw_track(&mut img, &r.adaptive);
+                    let dest = o.join(format!("frame{:04}.png", r.truth.frame));
+                    img.save(&dest)
+                        .with_context(|| format!("cannot write {}", dest.display()))?;
+                }
+                Ok(())
+            };
+            failed = step().err();
+        }
+        bar.inc(1);
+    })?;
     bar.finish_and_clear();
-    let n = scene.len() as f64;
-    let [adaptive, fixed] = rows;
-    Ok(Run {
-        truth,
-        adaptive,
-        fixed,
-        seconds_per_frame: seconds.map(|s| s / n),
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    if let Some(path) = &args.save_model {
+        std::fs::write(path, report.adapted_model.to_json())
+            .with_context(|| format!("cannot write --save-model {}", path.display()))?;
+    }
+    if let Some(dir) = &args.out {
+        write_figures(dir, &report)?;
+    }
+    print_summary(&report, args.json, out)
+}
+
+fn summary_json(report: &PaperReport) -> serde_json::Value {
+    let s = |s: &experiments::Summary| {
+        serde_json::json!({"mean_error_px": s.mean_error_px, "max_error_px": s.max_error_px,
+                           "frames_within_4px": s.frames_within_4px,
+                           "frames_lost": s.frames_lost, "ms_per_frame": s.ms_per_frame})
+    };
+    serde_json::json!({
+        "summary": true,
+        "frames": report.frames.len(), "width": report.width, "height": report.height,
+        "seed": report.seed, "paper_max_error_px": report.paper_max_error_px,
+        "adaptive": s(&report.adaptive),
+        "fixed": s(&report.fixed),
     })
 }
 
-/// Mean and max error over found frames, and the number of lost frames.
-fn summary(rows: &[Row]) -> (f64, f64, usize) {
-    let found: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.found)
-        .map(|r| f64::from(r.error))
-        .collect();
-    let mean = found.iter().sum::<f64>() / found.len().max(1) as f64;
-    let max = found.iter().cloned().fold(0.0, f64::max);
-    (mean, max, rows.len() - found.len())
-}
-
-fn run_synthetic(args: &Args) -> anyhow::Result<()> {
-    let config = BallSceneConfig {
-        frames: args.length,
-        seed: args.seed,
-        ..BallSceneConfig::default()
-    };
-    let tracker = TrackerConfig {
-        alpha: args.alpha,
-        gamma: args.gamma,
-        ..TrackerConfig::default()
-    };
-    let run = run_scene(config, tracker)?;
-    print_summary(&run, config, args.json)?;
-    if let Some(dir) = &args.out {
-        write_figures(dir, &run)?;
-    }
-    Ok(())
-}
-
-fn print_summary(run: &Run, config: BallSceneConfig, json: bool) -> anyhow::Result<()> {
-    let a = summary(&run.adaptive);
-    let f = summary(&run.fixed);
+fn print_summary(report: &PaperReport, json: bool, out: &mut Quiet) -> anyhow::Result<()> {
     if json {
-        let s = |(mean, max, lost): (f64, f64, usize), secs: f64| {
-            serde_json::json!({"mean_error_px": mean, "max_error_px": max, "frames_lost": lost,
-                               "ms_per_frame": secs * 1e3})
-        };
-        println!(
-            "{}",
-            serde_json::json!({
-                "frames": run.truth.len(), "width": config.width, "height": config.height,
-                "seed": config.seed,
-                "adaptive": s(a, run.seconds_per_frame[0]),
-                "fixed": s(f, run.seconds_per_frame[1]),
-            })
-        );
-    } else {
-        println!(
-            "generated ball sequence: {} frames of {}x{}, seed {}",
-            run.truth.len(),
-            config.width,
-            config.height,
-            config.seed
-        );
-        println!("tracker    mean error  max error  frames lost  ms/frame");
-        for (name, s, secs) in [
-            ("adaptive", a, run.seconds_per_frame[0]),
-            ("fixed", f, run.seconds_per_frame[1]),
-        ] {
-            println!(
-                "{name:9}  {:7.3} px  {:6.3} px  {:11}  {:8.3}",
-                s.0,
-                s.1,
-                s.2,
-                secs * 1e3
-            );
-        }
+        return out.line(&summary_json(report).to_string());
+    }
+    out.line(&format!(
+        "generated ball sequence: {} frames of {}x{}, seed {}",
+        report.frames.len(),
+        report.width,
+        report.height,
+        report.seed
+    ))?;
+    out.line("tracker    mean error  max error  frames lost  ms/frame")?;
+    for (name, s) in [("adaptive", &report.adaptive), ("fixed", &report.fixed)] {
+        out.line(&format!(
+            "{name:9}  {:7.3} px  {:6.3} px  {:11}  {:8.3}",
+            s.mean_error_px, s.max_error_px, s.frames_lost, s.ms_per_frame
+        ))?;
     }
     Ok(())
 }
 
 /// CSV of every frame plus the Fig. 6 (error) and Fig. 7 (pixels) plots.
-fn write_figures(dir: &Path, run: &Run) -> anyhow::Result<()> {
+fn write_figures(dir: &Path, report: &PaperReport) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let csv = dir.join("tracking.csv");
-    let mut w = std::io::BufWriter::new(
-        std::fs::File::create(&csv).with_context(|| format!("cannot write {}", csv.display()))?,
-    );
-    writeln!(
-        w,
-        "frame,truth_x,truth_y,truth_pixels,light_intensity,adaptive_found,adaptive_x,adaptive_y,\
-         adaptive_error_px,adaptive_pixels,fixed_found,fixed_x,fixed_y,fixed_error_px,fixed_pixels"
-    )?;
-    for ((t, a), f) in run.truth.iter().zip(&run.adaptive).zip(&run.fixed) {
+    let write_csv = || -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&csv)?);
         writeln!(
             w,
-            "{},{:.3},{:.3},{},{:.4},{},{:.3},{:.3},{:.4},{},{},{:.3},{:.3},{:.4},{}",
-            t.frame,
-            t.center_x,
-            t.center_y,
-            t.visible_pixels,
-            t.light_intensity,
-            a.found,
-            a.x,
-            a.y,
-            a.error,
-            a.pixels,
-            f.found,
-            f.x,
-            f.y,
-            f.error,
-            f.pixels
+            "frame,truth_x,truth_y,truth_pixels,light_intensity,adaptive_found,adaptive_x,\
+             adaptive_y,adaptive_error_px,adaptive_pixels,fixed_found,fixed_x,fixed_y,\
+             fixed_error_px,fixed_pixels"
         )?;
-    }
-    w.flush()?;
-    let err = |rows: &[Row]| -> Vec<(f64, f64)> {
-        rows.iter()
+        for r in &report.frames {
+            let (t, a, f) = (&r.truth, &r.adaptive, &r.fixed);
+            writeln!(
+                w,
+                "{},{:.3},{:.3},{},{:.4},{},{:.3},{:.3},{:.4},{},{},{:.3},{:.3},{:.4},{}",
+                t.frame,
+                t.center_x,
+                t.center_y,
+                t.visible_pixels,
+                t.light_intensity,
+                a.found,
+                a.center_x,
+                a.center_y,
+                r.adaptive_error_px,
+                a.pixels,
+                f.found,
+                f.center_x,
+                f.center_y,
+                r.fixed_error_px,
+                f.pixels
+            )?;
+        }
+        w.flush()
+    };
+    write_csv().with_context(|| format!("cannot write {}", csv.display()))?;
+    let err = |pick: fn(&experiments::FrameRecord) -> (bool, f32)| -> Vec<(f64, f64)> {
+        report
+            .frames
+            .iter()
             .enumerate()
-            .filter(|(_, r)| r.found)
-            .map(|(i, r)| (i as f64, f64::from(r.error)))
+            .map(|(i, r)| (i, pick(r)))
+            .filter(|(_, p)| p.0)
+            .map(|(i, p)| (i as f64, f64::from(p.1)))
             .collect()
     };
-    let px = |rows: &[Row]| -> Vec<(f64, f64)> {
-        rows.iter()
+    let px = |pick: fn(&experiments::FrameRecord) -> usize| -> Vec<(f64, f64)> {
+        report
+            .frames
+            .iter()
             .enumerate()
-            .map(|(i, r)| (i as f64, r.pixels as f64))
+            .map(|(i, r)| (i as f64, pick(r) as f64))
             .collect()
     };
-    let truth_px: Vec<(f64, f64)> = run
-        .truth
-        .iter()
-        .map(|t| (t.frame as f64, t.visible_pixels as f64))
-        .collect();
     plot(
         &dir.join("fig6_position_error.png"),
         "Fig. 6: position error per frame",
         "error (px)",
         &[
-            ("adaptive", err(&run.adaptive), (200, 30, 40)),
-            ("fixed", err(&run.fixed), (60, 60, 200)),
+            (
+                "adaptive",
+                err(|r| (r.adaptive.found, r.adaptive_error_px)),
+                (200, 30, 40),
+            ),
+            (
+                "fixed",
+                err(|r| (r.fixed.found, r.fixed_error_px)),
+                (60, 60, 200),
+            ),
         ],
     )?;
     plot(
@@ -492,9 +528,13 @@ fn write_figures(dir: &Path, run: &Run) -> anyhow::Result<()> {
         "Fig. 7: pixels detected per frame",
         "pixels",
         &[
-            ("adaptive", px(&run.adaptive), (200, 30, 40)),
-            ("fixed", px(&run.fixed), (60, 60, 200)),
-            ("ground truth (visible)", truth_px, (40, 40, 40)),
+            ("adaptive", px(|r| r.adaptive.pixels), (200, 30, 40)),
+            ("fixed", px(|r| r.fixed.pixels), (60, 60, 200)),
+            (
+                "ground truth (visible)",
+                px(|r| r.truth.visible_pixels),
+                (40, 40, 40),
+            ),
         ],
     )?;
     Ok(())
@@ -503,45 +543,55 @@ fn write_figures(dir: &Path, run: &Run) -> anyhow::Result<()> {
 type Series<'a> = (&'a str, Vec<(f64, f64)>, (u8, u8, u8));
 
 fn plot(path: &Path, title: &str, y_label: &str, series: &[Series<'_>]) -> anyhow::Result<()> {
+    plot_panels(path, &[(title, y_label, series.to_vec())])
+}
+
+/// One PNG of `panels` stacked vertically, each `(title, y label, series)` over frames.
+fn plot_panels(path: &Path, panels: &[(&str, &str, Vec<Series<'_>>)]) -> anyhow::Result<()> {
     use plotters::prelude::*;
     let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(path, (800, 450)).into_drawing_area();
+        let height = 450 * panels.len() as u32;
+        let root = BitMapBackend::new(path, (800, height)).into_drawing_area();
         root.fill(&WHITE)?;
-        let x_max = series
-            .iter()
-            .flat_map(|s| s.1.iter().map(|p| p.0))
-            .fold(1.0, f64::max);
-        let y_max = series
-            .iter()
-            .flat_map(|s| s.1.iter().map(|p| p.1))
-            .fold(1.0, f64::max)
-            * 1.1;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
-        chart
-            .configure_mesh()
-            .x_desc("frame")
-            .y_desc(y_label)
-            .draw()?;
-        for (name, points, (r, g, b)) in series {
-            let color = RGBColor(*r, *g, *b);
+        for (area, (title, y_label, series)) in
+            root.split_evenly((panels.len(), 1)).iter().zip(panels)
+        {
+            let x_max = series
+                .iter()
+                .flat_map(|s| s.1.iter().map(|p| p.0))
+                .fold(1.0, f64::max);
+            let y_max = series
+                .iter()
+                .flat_map(|s| s.1.iter().map(|p| p.1))
+                .fold(1.0, f64::max)
+                * 1.1;
+            let mut chart = ChartBuilder::on(area)
+                .caption(*title, ("sans-serif", 22))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
             chart
-                .draw_series(LineSeries::new(
-                    points.iter().copied(),
-                    color.stroke_width(2),
-                ))?
-                .label(*name)
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color));
+                .configure_mesh()
+                .x_desc("frame")
+                .y_desc(*y_label)
+                .draw()?;
+            for (name, points, (r, g, b)) in series {
+                let color = RGBColor(*r, *g, *b);
+                chart
+                    .draw_series(LineSeries::new(
+                        points.iter().copied(),
+                        color.stroke_width(2),
+                    ))?
+                    .label(*name)
+                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color));
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
         root.present()?;
         Ok(())
     };
@@ -552,31 +602,23 @@ fn plot(path: &Path, title: &str, y_label: &str, series: &[Series<'_>]) -> anyho
 /// `fig6_position_error.png`, `fig7_pixels_detected.png` and `summary.json`, for the adaptive and
 /// the fixed tracker on the generated 640×480, 100-frame sequence (`quick`: 30 frames at
 /// 320×240).
-// Called by `softvision reproduce` once the integrator adds the tracking system there.
-#[allow(dead_code)]
 pub(crate) fn reproduce(out_dir: &Path, quick: bool) -> anyhow::Result<()> {
-    let config = if quick {
-        BallSceneConfig {
-            frames: 30,
-            ..BallSceneConfig::scaled(320, 240)
-        }
+    let options = if quick {
+        PaperOptions::quick()
     } else {
-        BallSceneConfig::default()
+        PaperOptions::default()
     };
-    let run = run_scene(config, TrackerConfig::default())?;
-    write_figures(out_dir, &run)?;
-    let (a, f) = (summary(&run.adaptive), summary(&run.fixed));
-    let s = |(mean, max, lost): (f64, f64, usize)| serde_json::json!({"mean_error_px": mean, "max_error_px": max, "frames_lost": lost});
-    let json = serde_json::json!({
-        "frames": run.truth.len(), "width": config.width, "height": config.height,
-        "paper_max_error_px": 4.0, "adaptive": s(a), "fixed": s(f),
-    });
+    let report = experiments::paper_sequence(&options)?;
+    write_figures(out_dir, &report)?;
     let path = out_dir.join("summary.json");
-    std::fs::write(&path, format!("{json:#}\n"))
+    std::fs::write(&path, format!("{:#}\n", summary_json(&report)))
         .with_context(|| format!("cannot write {}", path.display()))?;
-    eprintln!(
+    let (a, f) = (&report.adaptive, &report.fixed);
+    // stderr gone is no reason to fail a run whose results are on disk.
+    let _ = writeln!(
+        std::io::stderr(),
         "   adaptive: mean {:.2} px, max {:.2} px, {} lost; fixed: mean {:.2} px, max {:.2} px, {} lost (paper: max ≤ 4 px)",
-        a.0, a.1, a.2, f.0, f.1, f.2
+        a.mean_error_px, a.max_error_px, a.frames_lost, f.mean_error_px, f.max_error_px, f.frames_lost
     );
     Ok(())
 }

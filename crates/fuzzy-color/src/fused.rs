@@ -768,15 +768,16 @@ impl LaneSums {
         }
     }
 
-    /// Adds the totals to `m`, back from offsets to pixel centres (`x = x0 + ½ + dx`).
+    /// Adds the totals to `m`, back from offsets to pixel centres (`x = x0 + dx`: pixel centres
+    /// at integer coordinates, the workspace's convention).
     fn add_to(&self, m: &mut Moments, x0: u32, y0: u32) {
         let total = |a: &[f64; LANES]| a.iter().sum::<f64>();
         let [count, sw, swx, swxx, swy, swyy] = self.position.each_ref().map(total);
         if count == 0.0 {
             return;
         }
-        let cx = f64::from(x0) + 0.5;
-        let cy = f64::from(y0) + 0.5;
+        let cx = f64::from(x0);
+        let cy = f64::from(y0);
         m.count += count as u32;
         m.sum_w += sw;
         m.sum_wx += swx + cx * sw;
@@ -1056,7 +1057,8 @@ impl Grid {
         }
     }
 
-    /// Centre (in pixels) of the `k × k` block of cells with the most counts, if any count.
+    /// Centre (in pixels, pixel centres at integers) of the `k × k` block of cells with the most
+    /// counts, if any count.
     pub(crate) fn densest(&self, k: usize) -> Option<(f32, f32)> {
         let k = k.clamp(1, self.cols.min(self.rows).max(1));
         let mut best = (0u64, 0usize, 0usize);
@@ -1076,8 +1078,8 @@ impl Grid {
         (best.0 > 0).then(|| {
             let g = GRID_CELL as f32;
             (
-                (best.2 as f32 + k as f32 / 2.0) * g,
-                (best.1 as f32 + k as f32 / 2.0) * g,
+                (best.2 as f32 + k as f32 / 2.0) * g - 0.5,
+                (best.1 as f32 + k as f32 / 2.0) * g - 0.5,
             )
         })
     }
@@ -1544,7 +1546,7 @@ mod tests {
                 "{x},{y}"
             );
             if cut {
-                let (fx, fy, w) = (f64::from(x) + 0.5, f64::from(y) + 0.5, f64::from(mu));
+                let (fx, fy, w) = (f64::from(x), f64::from(y), f64::from(mu));
                 n += 1;
                 sw += w;
                 sx += w * fx;

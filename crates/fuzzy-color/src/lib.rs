@@ -6,6 +6,7 @@
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 
 mod error;
+pub mod experiments;
 pub mod fused;
 mod geometry;
 pub mod lab;

@@ -18,6 +18,19 @@
 //!   (0.25-unit bins) each get a membership function by the rule of [`fuzzy::fit`] — peak at the
 //!   mean, membership ½ at the 2 % and 98 % quantiles — with a half-width of at least
 //!   [`ModelOptions::min_half_width`] Lab units so a flat colour still tolerates sensor noise.
+//! - **Shading slices** (beyond the paper). One triangle per channel over a shaded object's
+//!   light-to-dark spread is a big box in Lab: a red ball lit from one side spans L ≈ 25…70 and,
+//!   because chroma falls with brightness, a and b ranges that together take in wood, brown and
+//!   shaded surfaces of a real photograph. So after fitting the paper's one colour,
+//!   [`FuzzyColorModel::fit`] measures how much of the image *around* the selection (the frame
+//!   between 2× and 5× the selection's size, where the target is not) passes the model's
+//!   α-cut (α = [`ModelOptions::leak_alpha`]), relative to the selection's own pixels. When that
+//!   leak exceeds [`ModelOptions::max_leak`], it splits the selected pixels into 2, 3 or 4 slices
+//!   by L (equal counts) and fits each slice as one colour of a multi-colour model (eq. 5): the
+//!   union of thin boxes along the shading instead of one fat box. It keeps the first split
+//!   whose leak is within bounds, else the one that leaks least. On a target whose surroundings
+//!   are far from its colours (the generated paper sequence) the one-colour model is kept, and
+//!   with it the one-colour fast path. `max_slices = 1` turns this off.
 //! - **Several colours** ([`FuzzyColorModel::fit_multicolor`]): mean shift in Lab (flat kernel of
 //!   radius [`ModelOptions::bandwidth`], seeds on a grid of that size) finds the modes; the number
 //!   of colours `k` is the number of modes holding at least [`ModelOptions::min_share`] of the
@@ -141,6 +154,14 @@ pub struct ModelOptions {
     /// Smallest share of the selected pixels a mean-shift cluster needs to become a colour, in
     /// (0, 1]. The default is 0.08.
     pub min_share: f32,
+    /// Most shading slices [`FuzzyColorModel::fit`] may split a one-colour selection into
+    /// (1 to 4; 1 is the paper's one colour). The default is 4.
+    pub max_slices: usize,
+    /// Largest tolerated leak: pixels of the selection's surroundings that pass the cut, per
+    /// selected pixel (≥ 0). The default is 0.25.
+    pub max_leak: f32,
+    /// α of the cut the leak is measured with, in (0, 1]. The default is 0.2, the tracker's.
+    pub leak_alpha: f32,
 }
 
 impl Default for ModelOptions {
@@ -151,6 +172,9 @@ impl Default for ModelOptions {
             min_half_width: 2.0,
             bandwidth: 12.0,
             min_share: 0.08,
+            max_slices: 4,
+            max_leak: 0.25,
+            leak_alpha: 0.2,
         }
     }
 }
@@ -172,6 +196,19 @@ impl ModelOptions {
                 ),
             });
         }
+        if !(1..=4).contains(&self.max_slices) {
+            return Err(Error::InvalidParameter {
+                name: "max_slices",
+                reason: format!("must be 1 to 4, got {}", self.max_slices),
+            });
+        }
+        if !(self.max_leak.is_finite() && self.max_leak >= 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "max_leak",
+                reason: format!("must be finite and >= 0, got {}", self.max_leak),
+            });
+        }
+        check_alpha(self.leak_alpha)?;
         if !(self.min_share > 0.0 && self.min_share <= 1.0) {
             return Err(Error::InvalidParameter {
                 name: "min_share",
@@ -201,15 +238,14 @@ pub fn selected_lab(image: &RgbImage, selection: Selection<'_>) -> Result<Vec<[f
     match selection {
         Selection::Roi(roi) => {
             roi.check_inside(w, h)?;
-            let (cx, cy) = (
-                roi.x as f32 + roi.width as f32 / 2.0,
-                roi.y as f32 + roi.height as f32 / 2.0,
-            );
+            // The ellipse inscribed in the rectangle's outer edges: pixel `x` covers
+            // [x − ½, x + ½], so the rectangle spans [roi.x − ½, roi.x + width − ½].
+            let (cx, cy) = (roi.center_x(), roi.center_y());
             let (rx, ry) = (roi.width as f32 / 2.0, roi.height as f32 / 2.0);
             for y in roi.y..roi.y + roi.height {
                 for x in roi.x..roi.x + roi.width {
-                    let dx = (x as f32 + 0.5 - cx) / rx;
-                    let dy = (y as f32 + 0.5 - cy) / ry;
+                    let dx = (x as f32 - cx) / rx;
+                    let dy = (y as f32 - cy) / ry;
                     if dx * dx + dy * dy <= 1.0 {
                         out.extend_from_slice(&image.get_pixel(x, y).0);
                     }
@@ -259,7 +295,8 @@ pub struct Region {
 pub struct Blob {
     /// Number of pixels in the cut.
     pub pixels: usize,
-    /// Sub-pixel centroid, x (pixel centres at integer + 0.5), weighted by each pixel's region
+    /// Sub-pixel centroid, x (pixel centres at integer coordinates, as OpenCV and
+    /// scikit-image: pixel `x` covers [x − ½, x + ½]), weighted by each pixel's region
     /// membership so pixels barely above the cut count less.
     pub center_x: f32,
     /// Sub-pixel centroid, y.
@@ -279,7 +316,11 @@ pub struct Blob {
 
 /// A target's fuzzy colour model: one or more [`FuzzyColor`]s and the fuzzy set over `C_p`
 /// whose α-cut forms the region.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// It (de)serialises with serde as the layout of [`Self::to_json`], checked on the way in like
+/// [`Self::from_json`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "ModelFile", try_from = "ModelFile")]
 pub struct FuzzyColorModel {
     colors: Vec<FuzzyColor>,
     region: Triangular,
@@ -287,7 +328,7 @@ pub struct FuzzyColorModel {
 
 /// The JSON layout; `format`/`version` let later versions read old files.
 #[derive(Serialize, Deserialize)]
-struct ModelFile {
+pub(crate) struct ModelFile {
     format: String,
     version: u32,
     colors: Vec<FuzzyColor>,
@@ -295,6 +336,39 @@ struct ModelFile {
 }
 
 const FORMAT: &str = "softvision-fuzzy-color-model";
+
+impl From<FuzzyColorModel> for ModelFile {
+    fn from(m: FuzzyColorModel) -> Self {
+        Self {
+            format: FORMAT.into(),
+            version: 1,
+            colors: m.colors,
+            region: m.region,
+        }
+    }
+}
+
+impl TryFrom<ModelFile> for FuzzyColorModel {
+    type Error = String;
+
+    /// Every check of [`FuzzyColorModel::from_json`] after parsing.
+    fn try_from(file: ModelFile) -> Result<Self, String> {
+        if file.format != FORMAT {
+            return Err(format!("format is {:?}, expected {FORMAT:?}", file.format));
+        }
+        if file.version != 1 {
+            return Err(format!(
+                "version {} is newer than this reader (1)",
+                file.version
+            ));
+        }
+        for (i, c) in file.colors.iter().enumerate() {
+            c.validate().map_err(|e| format!("colour {i}: {e}"))?;
+        }
+        let model = Self::new(file.colors).map_err(|e| e.to_string())?;
+        model.with_region(file.region).map_err(|e| e.to_string())
+    }
+}
 
 /// The default fuzzy set over `C_p`: the triangle (0, 1, 1), so `μ_R(C_p) = C_p`.
 fn default_region() -> Triangular {
@@ -359,8 +433,65 @@ impl FuzzyColorModel {
         options: &ModelOptions,
     ) -> Result<Self, Error> {
         options.validate()?;
-        let lab = drop_outliers(selected_lab(image, selection)?);
-        Self::new(vec![FuzzyColor::fit(&lab, options.shape, options)?])
+        let mut lab = drop_outliers(selected_lab(image, selection)?);
+        let one = Self::new(vec![FuzzyColor::fit(&lab, options.shape, options)?])?;
+        if options.max_slices <= 1 || lab.len() < 8 * options.max_slices {
+            return Ok(one);
+        }
+        let Some(around) = surroundings(image, selection) else {
+            return Ok(one);
+        };
+        let selected = lab.len() as f32;
+        let leak_of = |m: &Self| -> Result<f32, Error> {
+            Ok(m.leak(image, around, options.leak_alpha)? as f32 / selected)
+        };
+        let mut best = (leak_of(&one)?, one);
+        if best.0 <= options.max_leak {
+            return Ok(best.1);
+        }
+        // Slices of equal counts along L, each fitted as one colour.
+        lab.sort_by(|p, q| p[0].total_cmp(&q[0]));
+        for k in 2..=options.max_slices {
+            let per = lab.len().div_ceil(k);
+            let colors = lab
+                .chunks(per)
+                .map(|slice| FuzzyColor::fit(slice, options.shape, options))
+                .collect::<Result<Vec<_>, _>>()?;
+            let model = Self::new(colors)?;
+            let leak = leak_of(&model)?;
+            if leak < best.0 {
+                best = (leak, model);
+            }
+            if best.0 <= options.max_leak {
+                break;
+            }
+        }
+        Ok(best.1)
+    }
+
+    /// Pixels of `around` (the selection's surroundings; see [`surroundings`]) that pass the
+    /// α-cut at `alpha`.
+    fn leak(&self, image: &RgbImage, around: (Rect, Rect), alpha: f32) -> Result<u64, Error> {
+        let (outer, inner) = around;
+        let prepared = Prepared::new(self, alpha);
+        let cells = fused::CellFilter::new(&prepared);
+        let count = |r: Rect| {
+            let mut m = Moments::default();
+            if !r.is_empty() {
+                fused::scan(
+                    image.as_raw(),
+                    image.width(),
+                    r,
+                    &prepared,
+                    &cells,
+                    &mut m,
+                    None,
+                    None,
+                );
+            }
+            u64::from(m.count)
+        };
+        Ok(count(outer).saturating_sub(count(inner)))
     }
 
     /// Fits a model of `k` colours (eq. 5), `k` found by mean shift in Lab (see the
@@ -463,14 +594,8 @@ impl FuzzyColorModel {
 
     /// Serialises the model as JSON.
     pub fn to_json(&self) -> String {
-        let file = ModelFile {
-            format: FORMAT.into(),
-            version: 1,
-            colors: self.colors.clone(),
-            region: self.region,
-        };
         // Plain structs of finite floats and strings always serialise.
-        serde_json::to_string_pretty(&file).unwrap_or_default()
+        serde_json::to_string_pretty(&ModelFile::from(self.clone())).unwrap_or_default()
     }
 
     /// Reads a model written by [`Self::to_json`], checking every parameter.
@@ -480,32 +605,39 @@ impl FuzzyColorModel {
             line: e.line(),
             column: e.column(),
         })?;
-        let whole = |reason: String| Error::ModelParse {
+        Self::try_from(file).map_err(|reason| Error::ModelParse {
             reason,
             line: 0,
             column: 0,
-        };
-        if file.format != FORMAT {
-            return Err(whole(format!(
-                "format is {:?}, expected {FORMAT:?}",
-                file.format
-            )));
-        }
-        if file.version != 1 {
-            return Err(whole(format!(
-                "version {} is newer than this reader (1)",
-                file.version
-            )));
-        }
-        for (i, c) in file.colors.iter().enumerate() {
-            c.validate()
-                .map_err(|e| whole(format!("colour {i}: {e}")))?;
-        }
-        let model = Self::new(file.colors).map_err(|e| whole(e.to_string()))?;
-        model
-            .with_region(file.region)
-            .map_err(|e| whole(e.to_string()))
+        })
     }
+}
+
+/// The selection's surroundings as `(outer, inner)`: the frame between 2× and 5× the
+/// selection's bounding box (both about its centre, clipped to the image); `None` when there
+/// is no room for it.
+fn surroundings(image: &RgbImage, selection: Selection<'_>) -> Option<(Rect, Rect)> {
+    let (w, h) = image.dimensions();
+    let bbox = match selection {
+        Selection::Roi(r) => r,
+        Selection::Mask(m) => {
+            let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+            for (x, y, p) in m.enumerate_pixels() {
+                if p.0[0] != 0 {
+                    (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+                }
+            }
+            if x0 == u32::MAX {
+                return None;
+            }
+            Rect::new(x0, y0, x1 - x0 + 1, y1 - y0 + 1)
+        }
+    };
+    let (cx, cy) = (bbox.center_x(), bbox.center_y());
+    let (hx, hy) = (bbox.width as f32 / 2.0, bbox.height as f32 / 2.0);
+    let outer = Rect::around(cx, cy, 5.0 * hx, 5.0 * hy, w, h);
+    let inner = Rect::around(cx, cy, 2.0 * hx, 2.0 * hy, w, h);
+    (outer.area() > inner.area()).then_some((outer, inner))
 }
 
 /// How many median distances from the median colour a pixel may lie before it counts as
@@ -728,7 +860,7 @@ mod tests {
         let b = r.blob.unwrap();
         assert_eq!(b.pixels, 110);
         assert_eq!(b.bbox, Rect::new(20, 10, 11, 10));
-        assert!((b.center_x - 25.5).abs() < 1e-4 && (b.center_y - 15.0).abs() < 1e-4);
+        assert!((b.center_x - 25.0).abs() < 1e-4 && (b.center_y - 14.5).abs() < 1e-4);
         assert!(b.confidence > 0.99);
         assert_eq!(r.mask.get_pixel(25, 15).0[0], 255);
         assert_eq!(r.mask.get_pixel(5, 5).0[0], 0);

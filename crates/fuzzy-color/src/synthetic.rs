@@ -20,8 +20,9 @@
 //!   ±3.5σ), from `ChaCha8Rng` seeded with `seed` on stream `i`: same seed, same frames, in any
 //!   order.
 //!
-//! Ground truth per frame: the exact sub-pixel centre (pixel centres at integer + 0.5, as the
-//! tracker reports), the radius, and the number of pixels whose centre lies on the ball.
+//! Ground truth per frame: the exact sub-pixel centre (pixel centres at integer coordinates, as
+//! the tracker reports and the workspace uses throughout), the radius, and the number of pixels
+//! whose centre lies on the ball.
 
 use crate::{Error, Rect};
 use image::{Rgb, RgbImage};
@@ -126,7 +127,7 @@ impl BallSceneConfig {
 pub struct GroundTruth {
     /// 0-based frame index.
     pub frame: usize,
-    /// Ball centre x (pixel centres at integer + 0.5).
+    /// Ball centre x (pixel centres at integer coordinates).
     pub center_x: f32,
     /// Ball centre y.
     pub center_y: f32,
@@ -342,15 +343,15 @@ impl BallScene {
         let mut visible = 0;
         let (y0, y1) = (
             (cy - r).floor().max(0.0) as u32,
-            ((cy + r).ceil().max(0.0) as u32).min(c.height),
+            (((cy + r).floor().max(-1.0) + 1.0) as u32).min(c.height),
         );
         let (x0, x1) = (
             (cx - r).floor().max(0.0) as u32,
-            ((cx + r).ceil().max(0.0) as u32).min(c.width),
+            (((cx + r).floor().max(-1.0) + 1.0) as u32).min(c.width),
         );
         for y in y0..y1 {
             for x in x0..x1 {
-                let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
+                let (dx, dy) = (x as f32 - cx, y as f32 - cy);
                 if dx * dx + dy * dy <= r * r {
                     visible += 1;
                 }
@@ -403,7 +404,7 @@ impl BallScene {
         let (r, cx, cy) = (truth.radius, truth.center_x, truth.center_y);
         let w = c.width as usize;
         for (idx, (albedo, px)) in self.background.iter().zip(img.pixels_mut()).enumerate() {
-            let (x, y) = ((idx % w) as f32 + 0.5, (idx / w) as f32 + 0.5);
+            let (x, y) = ((idx % w) as f32, (idx / w) as f32);
             let mut lin = [
                 albedo[0] * gain[0],
                 albedo[1] * gain[1],

@@ -15,6 +15,27 @@
 //!    from the whole frame;
 //! 5. **adapts** the model (eqs. 6–11).
 //!
+//! # The target's size as a prior (beyond the paper)
+//!
+//! The paper's region is every α-cut pixel of the search region. In a real photograph, pixels
+//! of the background near the target's colours pass the cut too, and a region that takes them
+//! in grows, drags the window after it and teaches the model the background's colour. So the
+//! tracker keeps the target's *typical* size — its pixel count and spread, running averages
+//! over the frames where the region looked like the target, seeded from the start region — and:
+//!
+//! - sizes the search window from the typical spread, not from the last blob's, so a
+//!   contaminated frame cannot widen the next one;
+//! - when the region is much larger or more spread out than the target (more than
+//!   [`TrackerConfig::max_growth`] times its pixels or 1.3× its spread), measures it again in a
+//!   window the target's own size around the prediction, and then around that blob (a
+//!   mean-shift step with a box kernel): the cut pixels of the target, not of its
+//!   surroundings;
+//! - reports the target as found only when the region looks like it: at least
+//!   [`TrackerConfig::min_presence`] of its typical pixels and no more than 1.5× its typical
+//!   spread (a whole-frame re-acquisition must find as much); else `found = false`, the frame
+//!   does not adapt the model, and the next frame is searched whole;
+//! - adapts only from such regions, and within 1.5× the typical count.
+//!
 //! # Adaptation: the convergent form of eqs. 9–11
 //!
 //! Eqs. 6–8 take the mean Lab `Ī` of the α-cut pixels; eqs. 9–11 as printed add
@@ -71,6 +92,13 @@ pub struct TrackerConfig {
     /// Pixels added to each side of the search window (also covers prediction error). The
     /// default is 8.
     pub window_pad: u32,
+    /// A region with more than this many times the target's typical pixels has taken in
+    /// background: it is measured again in a window of the target's size (> 1). The default is
+    /// 1.6.
+    pub max_growth: f32,
+    /// Fewest pixels, as a share of the target's typical count, for the target to count as
+    /// found, in [0, 1]. The default is 0.3.
+    pub min_presence: f32,
 }
 
 impl Default for TrackerConfig {
@@ -85,6 +113,8 @@ impl Default for TrackerConfig {
             max_refinements: 2,
             window_scale: 1.6,
             window_pad: 8,
+            max_growth: 1.6,
+            min_presence: 0.3,
         }
     }
 }
@@ -115,6 +145,18 @@ impl TrackerConfig {
                 format!("must be >= 0 Lab units, got {}", self.refine_step),
             );
         }
+        if !(self.max_growth.is_finite() && self.max_growth > 1.0) {
+            return bad(
+                "max_growth",
+                format!("must be > 1, got {}", self.max_growth),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.min_presence) {
+            return bad(
+                "min_presence",
+                format!("must be in [0, 1], got {}", self.min_presence),
+            );
+        }
         if !(self.window_scale.is_finite() && self.window_scale >= 1.0) {
             return bad(
                 "window_scale",
@@ -136,7 +178,8 @@ pub struct Track {
     pub frame: u64,
     /// Whether the target was found in this frame.
     pub found: bool,
-    /// Sub-pixel centre x (pixel centres at integer + 0.5).
+    /// Sub-pixel centre x (pixel centres at integer coordinates, as OpenCV, scikit-image and
+    /// the circle detector: pixel `x` covers [x − ½, x + ½]).
     pub center_x: f32,
     /// Sub-pixel centre y.
     pub center_y: f32,
@@ -152,13 +195,13 @@ pub struct Track {
     pub reacquired: bool,
 }
 
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
 struct Last {
     center: (f32, f32),
     sigma: f32,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, Serialize, Deserialize)]
 struct State {
     frame: u64,
     /// Where the target was in the previous frame, if it was found there.
@@ -168,12 +211,22 @@ struct State {
     sigma: Option<f32>,
     /// Last known centre (kept while lost, for the report).
     known: Option<(f32, f32)>,
-    /// Running typical pixel count, for the contamination guard.
+    /// Running typical pixel count of the target (0: not known yet).
     typical_pixels: f32,
+    /// Running typical spread σ of the target, px (0: not known yet).
+    #[serde(default)]
+    typical_sigma: f32,
+    /// Whether the typical size was measured on a frame (else it is the start region's guess).
+    #[serde(default)]
+    typical_measured: bool,
 }
 
 /// A fuzzy colour tracker: a [`FuzzyColorModel`] that follows a target from frame to frame and
 /// adapts to its changing colour.
+///
+/// It (de)serialises with serde — model, configuration and where the target was — so a tracker
+/// can be saved, sent to another process and resumed there; the caches the fast path keeps are
+/// rebuilt on the way in.
 ///
 /// ```
 /// use fuzzy_color::{ColorTracker, ModelOptions, Rect, Selection, TrackerConfig};
@@ -188,11 +241,12 @@ struct State {
 ///     &ModelOptions::default(), TrackerConfig::default())?;
 /// for cx in [22, 24, 26] {
 ///     let t = tracker.update(&frame(cx))?;
-///     assert!(t.found && (t.center_x - (cx as f32 + 0.5)).abs() < 0.5);
+///     assert!(t.found && (t.center_x - cx as f32).abs() < 0.01);
 /// }
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(into = "TrackerFile", try_from = "TrackerFile")]
 pub struct ColorTracker {
     model: FuzzyColorModel,
     config: TrackerConfig,
@@ -200,6 +254,40 @@ pub struct ColorTracker {
     state: State,
     cells: CellFilter,
     grid: Grid,
+}
+
+/// What a tracker is made of, without the caches (see [`ColorTracker`]'s serde support).
+#[derive(Serialize, Deserialize)]
+struct TrackerFile {
+    model: FuzzyColorModel,
+    config: TrackerConfig,
+    size: Option<(u32, u32)>,
+    state: State,
+}
+
+impl From<ColorTracker> for TrackerFile {
+    fn from(t: ColorTracker) -> Self {
+        Self {
+            model: t.model,
+            config: t.config,
+            size: t.size,
+            state: t.state,
+        }
+    }
+}
+
+impl TryFrom<TrackerFile> for ColorTracker {
+    type Error = Error;
+
+    fn try_from(f: TrackerFile) -> Result<Self, Error> {
+        let mut t = Self::new(f.model, f.config)?;
+        if let Some((w, h)) = f.size {
+            t.grid = Grid::for_frame(w, h);
+        }
+        t.size = f.size;
+        t.state = f.state;
+        Ok(t)
+    }
 }
 
 impl ColorTracker {
@@ -239,15 +327,15 @@ impl ColorTracker {
         if region.is_empty() {
             return Err(Error::EmptyRoi { roi: region });
         }
-        let center = (
-            region.x as f32 + region.width as f32 / 2.0,
-            region.y as f32 + region.height as f32 / 2.0,
-        );
+        let center = (region.center_x(), region.center_y());
         // A uniform disc of radius r has σ = r/2; take r from the rectangle's smaller side.
         let sigma = region.width.min(region.height) as f32 / 4.0;
         self.state.last = Some(Last { center, sigma });
         self.state.sigma = Some(sigma);
         self.state.known = Some(center);
+        // The region may be drawn inside the target: allow it 1.5× the size until measured.
+        self.state.typical_sigma = 1.5 * sigma;
+        self.state.typical_pixels = std::f32::consts::PI * (3.0 * sigma).powi(2);
         Ok(self)
     }
 
@@ -325,10 +413,13 @@ impl ColorTracker {
                 last.center.0 + self.state.velocity.0,
                 last.center.1 + self.state.velocity.1,
             );
-            let half = self.half_size(last.sigma);
+            let half = self.half_size(self.gated_sigma(last.sigma));
             window = Rect::around(pred.0, pred.1, half, half, width, height);
-            let m = self.scan(data, width, window, &prepared, false);
-            if m.count as usize >= self.config.min_pixels {
+            let mut m = self.scan(data, width, window, &prepared, false);
+            if self.swollen(&m) {
+                m = self.recentre(data, width, height, pred, &prepared);
+            }
+            if m.count as usize >= self.config.min_pixels && self.looks_like_target(&m) {
                 result = Some(m);
             }
         }
@@ -336,7 +427,7 @@ impl ColorTracker {
             reacquired = true;
             let (m, w) = self.acquire(data, width, height, &prepared);
             window = w;
-            result = m;
+            result = m.filter(|m| self.looks_like_target(m));
         }
 
         // --- report and adapt
@@ -391,10 +482,10 @@ impl ColorTracker {
                 })
             }
             _ => {
-                let (cx, cy) = self.state.known.unwrap_or((
-                    window.x as f32 + window.width as f32 / 2.0,
-                    window.y as f32 + window.height as f32 / 2.0,
-                ));
+                let (cx, cy) = self
+                    .state
+                    .known
+                    .unwrap_or((window.center_x(), window.center_y()));
                 self.state.last = None;
                 self.state.velocity = (0.0, 0.0);
                 Ok(Track {
@@ -403,7 +494,7 @@ impl ColorTracker {
                     center_x: cx,
                     center_y: cy,
                     pixels: 0,
-                    bbox: Rect::new(cx.max(0.0) as u32, cy.max(0.0) as u32, 0, 0),
+                    bbox: Rect::new(cx.round().max(0.0) as u32, cy.round().max(0.0) as u32, 0, 0),
                     confidence: 0.0,
                     search_window: window,
                     reacquired,
@@ -414,6 +505,62 @@ impl ColorTracker {
 
     fn half_size(&self, sigma: f32) -> f32 {
         self.config.window_scale * 2.0 * sigma.max(1.0) + self.config.window_pad as f32
+    }
+
+    /// `sigma`, but never more than 1.3× the target's typical spread (once that is known).
+    fn gated_sigma(&self, sigma: f32) -> f32 {
+        let typical = self.state.typical_sigma;
+        if typical > 0.0 {
+            sigma.min(1.3 * typical)
+        } else {
+            sigma
+        }
+    }
+
+    /// Whether the region is far larger or more spread out than the target: it has taken in
+    /// background.
+    fn swollen(&self, m: &Moments) -> bool {
+        let (tp, ts) = (self.state.typical_pixels, self.state.typical_sigma);
+        if tp <= 0.0 || ts <= 0.0 {
+            return false;
+        }
+        m.count as f32 > self.config.max_growth * tp
+            || m.blob().is_some_and(|b| blob_sigma(&b) > 1.3 * ts)
+    }
+
+    /// Whether the region is the target as far as its size says: enough of its pixels, not
+    /// much more spread out.
+    fn looks_like_target(&self, m: &Moments) -> bool {
+        let (tp, ts) = (self.state.typical_pixels, self.state.typical_sigma);
+        if tp <= 0.0 || ts <= 0.0 {
+            return true;
+        }
+        m.count as f32 >= self.config.min_presence * tp
+            && m.blob().is_some_and(|b| blob_sigma(&b) <= 1.5 * ts)
+    }
+
+    /// The region measured in a window of the target's own size (half-side 2σ + 2) about
+    /// `center`, then once more about that blob's centre.
+    fn recentre(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        center: (f32, f32),
+        p: &Prepared,
+    ) -> Moments {
+        let half = 2.0 * self.state.typical_sigma + 2.0;
+        let mut c = center;
+        let mut m = Moments::default();
+        for _ in 0..2 {
+            let w = Rect::around(c.0, c.1, half, half, width, height);
+            m = self.scan(data, width, w, p, false);
+            match m.blob() {
+                Some(b) => c = (b.center_x, b.center_y),
+                None => break,
+            }
+        }
+        m
     }
 
     fn scan(&mut self, data: &[u8], width: u32, window: Rect, p: &Prepared, grid: bool) -> Moments {
@@ -442,15 +589,21 @@ impl ColorTracker {
             return (None, whole);
         }
         // Block side ≈ the target's diameter 4σ (3 cells ≈ 48 px when the size is unknown).
-        let k = self
-            .state
-            .sigma
+        let k = Some(self.state.typical_sigma)
+            .filter(|&s| s > 0.0)
+            .or(self.state.sigma)
             .map(|s| ((4.0 * s) / fused::GRID_CELL as f32).ceil() as usize)
             .unwrap_or(3)
             .max(1);
         let Some((cx, cy)) = self.grid.densest(k) else {
             return (None, whole);
         };
+        if self.state.typical_sigma > 0.0 {
+            // The target's size is known: measure it in a window of that size only.
+            let m = self.recentre(data, width, height, (cx, cy), p);
+            let found = m.count as usize >= self.config.min_pixels;
+            return (found.then_some(m), whole);
+        }
         let mut sigma = self
             .state
             .sigma
@@ -478,13 +631,24 @@ impl ColorTracker {
     fn adapt(&mut self, m: &Moments) -> f32 {
         let count = m.count as f32;
         let typical = self.state.typical_pixels;
-        let swollen = typical > 0.0 && count > 3.0 * typical;
-        self.state.typical_pixels = if typical > 0.0 {
-            0.9 * typical + 0.1 * count.min(3.0 * typical)
-        } else {
-            count
-        };
-        if self.config.gamma <= 0.0 || swollen {
+        let measured = self.state.typical_measured && typical > 0.0;
+        let sigma = m.blob().map(|b| blob_sigma(&b));
+        if !measured {
+            // The first region found: the target's size from now on.
+            self.state.typical_pixels = count;
+            if let Some(s) = sigma {
+                self.state.typical_sigma = s;
+            }
+            self.state.typical_measured = true;
+        } else if (0.5 * typical..=1.5 * typical).contains(&count) {
+            self.state.typical_pixels = 0.9 * typical + 0.1 * count;
+            if let Some(s) = sigma {
+                self.state.typical_sigma = 0.9 * self.state.typical_sigma + 0.1 * s;
+            }
+        }
+        // A region much larger than the target has taken in background: it teaches nothing.
+        let clean = !measured || count <= 1.5 * typical;
+        if self.config.gamma <= 0.0 || !clean {
             return 0.0;
         }
         let mut largest = 0f32;
@@ -565,8 +729,8 @@ mod tests {
         for cx in [22, 24, 26, 28, 30] {
             let r = t.update(&disc_frame(cx, 30)).unwrap();
             assert!(r.found, "{r:?}");
-            assert!((r.center_x - (cx as f32 + 0.5)).abs() < 1e-3, "{r:?}");
-            assert!((r.center_y - 30.5).abs() < 1e-3, "{r:?}");
+            assert!((r.center_x - cx as f32).abs() < 1e-3, "{r:?}");
+            assert!((r.center_y - 30.0).abs() < 1e-3, "{r:?}");
             assert_eq!(r.pixels, 317);
             assert_eq!(r.bbox, Rect::new(cx - 10, 20, 21, 21));
         }
@@ -584,7 +748,7 @@ mod tests {
         // It comes back far from where it was lost.
         let back = t.update(&disc_frame(65, 45)).unwrap();
         assert!(back.found && back.reacquired, "{back:?}");
-        assert!((back.center_x - 65.5).abs() < 1e-3 && (back.center_y - 45.5).abs() < 1e-3);
+        assert!((back.center_x - 65.0).abs() < 1e-3 && (back.center_y - 45.0).abs() < 1e-3);
     }
 
     #[test]
