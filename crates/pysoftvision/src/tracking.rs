@@ -8,10 +8,10 @@ use fuzzy_color::{
 };
 use image::{GrayImage, RgbImage};
 use numpy::ndarray::{Array1, Array2, Array4};
-use numpy::{IntoPyArray, PyArray2, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray3, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
     match e {
@@ -26,16 +26,71 @@ fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
 }
 
 /// An `(H, W, 3)` uint8 frame as an owned `RgbImage`; a 2-D array is refused as grayscale with
-/// an `InvalidImageError` that says so.
+/// an `InvalidImageError` that says so; a float array in [0, 1] is taken as `round(255 v)`.
 fn rgb_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<RgbImage> {
     let py = obj.py();
     check_not_gray(obj, what)?;
-    let arr = arrays::rgb_u8(obj, what)?;
-    let view = arr.as_array();
-    let (h, w, _) = view.dim();
-    let data = arrays::contiguous3(view);
+    let (w, h, data) = match float_rgb(obj, what)? {
+        Some(f) => f,
+        None => {
+            let arr = arrays::rgb_u8(obj, what)?;
+            let view = arr.as_array();
+            let (h, w, _) = view.dim();
+            (w, h, arrays::contiguous3(view))
+        }
+    };
     RgbImage::from_raw(w as u32, h as u32, data)
         .ok_or_else(|| raise(py, Kind::InvalidImage, format!("{what} is too large")))
+}
+
+/// A floating-point `(H, W, 3)` array with every value in [0, 1] (scikit-image's float images)
+/// as `(width, height, uint8 pixels)` with `round(255 v)`; `None` for any other dtype. Values
+/// outside [0, 1] (or NaN) are an `InvalidImageError` that says how to convert.
+fn float_rgb(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Option<(usize, usize, Vec<u8>)>> {
+    let py = obj.py();
+    let Ok(arr) = obj.cast::<PyUntypedArray>() else {
+        return Ok(None);
+    };
+    let is_float = arr
+        .getattr("dtype")
+        .and_then(|d| d.getattr("kind"))
+        .and_then(|k| k.extract::<String>())
+        .map(|k| k == "f")
+        .unwrap_or(false);
+    if !is_float {
+        return Ok(None);
+    }
+    let shape = arr.shape();
+    if shape.len() != 3 || shape[2] != 3 {
+        return Err(raise(
+            py,
+            Kind::InvalidImage,
+            format!(
+                "{what} must have shape (H, W, 3), got shape {}",
+                arrays::shape_str(shape)
+            ),
+        ));
+    }
+    let as32 = obj.call_method1("astype", ("float32",))?;
+    let f: PyReadonlyArray3<'_, f32> = as32.extract()?;
+    let view = f.as_array();
+    let (h, w, _) = view.dim();
+    let mut out = Vec::with_capacity(h * w * 3);
+    for &v in view.iter() {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(raise(
+                py,
+                Kind::InvalidImage,
+                format!(
+                    "{what} is a float image with a value {v} outside [0, 1]; give uint8 \
+                     (H, W, 3) sRGB, e.g. skimage.util.img_as_ubyte(img) or \
+                     np.clip(img * 255 + 0.5, 0, 255).astype(np.uint8) for a float image in [0, 1]"
+                ),
+            ));
+        }
+        out.push((v * 255.0).round() as u8);
+    }
+    Ok(Some((w, h, out)))
 }
 
 /// Refuses a 2-D array as grayscale with an `InvalidImageError` that says so.
@@ -57,17 +112,89 @@ fn check_not_gray(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<()> {
     Ok(())
 }
 
-fn parse_roi(py: Python<'_>, roi: (i64, i64, i64, i64)) -> PyResult<Rect> {
-    let (x, y, w, h) = roi;
-    let ok = |v: i64| u32::try_from(v).ok();
-    match (ok(x), ok(y), ok(w), ok(h)) {
-        (Some(x), Some(y), Some(w), Some(h)) => Ok(Rect::new(x, y, w, h)),
-        _ => Err(raise(
+/// `roi=(x, y, w, h)`: four non-negative integers (Python or numpy). Floats — numpy's
+/// included — are an `InvalidParameterError` naming `roi` and saying how to convert.
+fn parse_roi(roi: &Bound<'_, PyAny>) -> PyResult<Rect> {
+    let py = roi.py();
+    let bad = |why: &str| {
+        raise(
             py,
             Kind::InvalidParameter,
-            format!("roi must be (x, y, w, h) with non-negative integers, got {roi:?}"),
-        )),
+            format!(
+                "roi must be (x, y, w, h) with non-negative integers, got {}{why}",
+                roi.repr().map(|r| r.to_string()).unwrap_or_default()
+            ),
+        )
+    };
+    let items: Vec<Bound<'_, PyAny>> = match roi.try_iter() {
+        Ok(it) => it.collect::<PyResult<_>>().map_err(|_| bad(""))?,
+        Err(_) => return Err(bad("")),
+    };
+    if items.len() != 4 {
+        return Err(bad(&format!(" ({} values)", items.len())));
     }
+    let mut v = [0u32; 4];
+    for (slot, item) in v.iter_mut().zip(&items) {
+        // `__index__` is what Python and numpy integers have and floats do not.
+        if item.is_instance_of::<pyo3::types::PyFloat>() || !item.hasattr("__index__")? {
+            return Err(bad(
+                "; convert it with tuple(int(round(v)) for v in roi) if it holds floats",
+            ));
+        }
+        let n: i64 = item
+            .call_method0("__index__")?
+            .extract()
+            .map_err(|_| bad(""))?;
+        *slot = u32::try_from(n).map_err(|_| bad(""))?;
+    }
+    Ok(Rect::new(v[0], v[1], v[2], v[3]))
+}
+
+/// What `__reduce__` returns: `pysoftvision._native._restore(kind, json)`, so pickle finds the
+/// restorer by its importable name.
+fn reduce<'py>(py: Python<'py>, kind: &str, json: String) -> PyResult<Bound<'py, PyTuple>> {
+    let restore = py.import("pysoftvision._native")?.getattr("_restore")?;
+    PyTuple::new(
+        py,
+        [
+            restore,
+            PyTuple::new(py, [kind.to_string(), json])?.into_any(),
+        ],
+    )
+}
+
+/// Rebuilds a pickled `FuzzyColorModel`, `ColorTracker` or `Track` from its JSON.
+#[pyfunction(name = "_restore")]
+fn restore(py: Python<'_>, kind: &str, json: &str) -> PyResult<Py<PyAny>> {
+    let parse = |e: serde_json::Error| raise(py, Kind::Parse, format!("pickled {kind}: {e}"));
+    Ok(match kind {
+        "FuzzyColorModel" => Py::new(
+            py,
+            PyFuzzyColorModel {
+                model: FuzzyColorModel::from_json(json).map_err(|e| to_pyerr(py, e))?,
+            },
+        )?
+        .into_any(),
+        "ColorTracker" => Py::new(
+            py,
+            PyColorTracker {
+                tracker: serde_json::from_str(json).map_err(parse)?,
+            },
+        )?
+        .into_any(),
+        "Track" => Py::new(
+            py,
+            PyTrack::from(serde_json::from_str::<Track>(json).map_err(parse)?),
+        )?
+        .into_any(),
+        other => {
+            return Err(raise(
+                py,
+                Kind::InvalidParameter,
+                format!("nothing pickled as {other:?}"),
+            ))
+        }
+    })
 }
 
 /// A target's fuzzy colour model: one membership function per L, a, b channel for each of its
@@ -90,7 +217,7 @@ impl PyFuzzyColorModel {
     fn fit(
         py: Python<'_>,
         image: &Bound<'_, PyAny>,
-        roi: Option<(i64, i64, i64, i64)>,
+        roi: Option<&Bound<'_, PyAny>>,
         mask: Option<&Bound<'_, PyAny>>,
         shape: &str,
         colors: Option<&Bound<'_, PyAny>>,
@@ -166,7 +293,7 @@ impl PyFuzzyColorModel {
         };
         let selection = match (&mask_img, roi) {
             (Some(m), _) => Selection::Mask(m),
-            (None, Some(r)) => Selection::Roi(parse_roi(py, r)?),
+            (None, Some(r)) => Selection::Roi(parse_roi(r)?),
             (None, None) => unreachable!("checked above"),
         };
         let options = ModelOptions {
@@ -284,6 +411,20 @@ impl PyFuzzyColorModel {
             self.centers()
         )
     }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        reduce(py, "FuzzyColorModel", self.model.to_json())
+    }
+
+    fn __copy__(&self) -> Self {
+        Self {
+            model: self.model.clone(),
+        }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
 }
 
 /// The tracker's answer for one frame. When `found` is False the geometry is the last known
@@ -308,6 +449,23 @@ pub(crate) struct PyTrack {
     search_window: (u32, u32, u32, u32),
     /// Whether the whole frame was searched.
     reacquired: bool,
+}
+
+impl From<&PyTrack> for Track {
+    fn from(t: &PyTrack) -> Self {
+        let r = |(x, y, w, h): (u32, u32, u32, u32)| Rect::new(x, y, w, h);
+        Self {
+            frame: t.frame,
+            found: t.found,
+            center_x: t.center_x,
+            center_y: t.center_y,
+            pixels: t.pixels,
+            bbox: r(t.bbox),
+            confidence: t.confidence,
+            search_window: r(t.search_window),
+            reacquired: t.reacquired,
+        }
+    }
 }
 
 impl From<Track> for PyTrack {
@@ -341,6 +499,27 @@ impl PyTrack {
             self.confidence
         )
     }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyTrack>()
+            .map(|o| Track::from(o.get()) == Track::from(self))
+            .unwrap_or(false)
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let json = serde_json::to_string(&Track::from(self))
+            .map_err(|e| raise(py, Kind::InvalidParameter, e.to_string()))?;
+        reduce(py, "Track", json)
+    }
+
+    fn __copy__(&self) -> Self {
+        PyTrack::from(Track::from(self))
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
+    }
 }
 
 /// The adaptive fuzzy colour tracker: predicts a search window, classifies inside it, measures
@@ -362,7 +541,7 @@ impl PyColorTracker {
         model: &Bound<'_, PyAny>,
         alpha: f32,
         gamma: f32,
-        roi: Option<(i64, i64, i64, i64)>,
+        roi: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let model = model.cast::<PyFuzzyColorModel>().map_err(|_| {
             PyTypeError::new_err(format!(
@@ -383,17 +562,25 @@ impl PyColorTracker {
             ColorTracker::new(model.get().model.clone(), config).map_err(|e| to_pyerr(py, e))?;
         if let Some(r) = roi {
             tracker = tracker
-                .with_start(parse_roi(py, r)?)
+                .with_start(parse_roi(r)?)
                 .map_err(|e| to_pyerr(py, e))?;
         }
         Ok(Self { tracker })
     }
 
-    /// Track the target in the next `(H, W, 3)` uint8 frame. Errors (grayscale, a size change)
-    /// leave the tracker unchanged.
+    /// Track the target in the next `(H, W, 3)` uint8 frame (a float frame in [0, 1] is taken as
+    /// `round(255 v)`). Errors (grayscale, a size change) leave the tracker unchanged.
     fn update(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<PyTrack> {
         let py = frame.py();
         check_not_gray(frame, "frame")?;
+        if let Some((w, h, data)) = float_rgb(frame, "frame")? {
+            let (w, h) = (w as u32, h as u32);
+            let tracker = &mut self.tracker;
+            return py
+                .detach(|| tracker.update_raw(&data, w, h, 3))
+                .map(PyTrack::from)
+                .map_err(|e| to_pyerr(py, e));
+        }
         let arr = arrays::rgb_u8(frame, "frame")?;
         let view = arr.as_array();
         let (h, w, _) = view.dim();
@@ -424,6 +611,22 @@ impl PyColorTracker {
     /// Forget the position (keep the model); the next frame is searched whole.
     fn reset(&mut self) {
         self.tracker.reset();
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let json = serde_json::to_string(&self.tracker)
+            .map_err(|e| raise(py, Kind::InvalidParameter, e.to_string()))?;
+        reduce(py, "ColorTracker", json)
+    }
+
+    fn __copy__(&self) -> Self {
+        Self {
+            tracker: self.tracker.clone(),
+        }
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.__copy__()
     }
 }
 
@@ -489,5 +692,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyColorTracker>()?;
     m.add_class::<PyTrack>()?;
     m.add_function(wrap_pyfunction!(ball_sequence_py, m)?)?;
+    m.add_function(wrap_pyfunction!(restore, m)?)?;
     Ok(())
 }

@@ -1,6 +1,8 @@
 """The fuzzy colour model and the adaptive tracker (paper section 2) from Python."""
 
+import copy
 import json
+import pickle
 
 import numpy as np
 import pytest
@@ -144,8 +146,10 @@ def test_bad_input_is_a_clear_error_and_loses_nothing(sequence):
         tracker.update(frames[1][:100])
     with pytest.raises(sv.InvalidImageError, match="grayscale"):
         tracker.update(frames[1][..., 0])
+    with pytest.raises(sv.InvalidImageError, match=r"outside \[0, 1\].*img_as_ubyte"):
+        tracker.update(frames[1].astype(np.float32))  # 0..255 as floats: not a float image
     with pytest.raises(TypeError, match="uint8"):
-        tracker.update(frames[1].astype(np.float32))
+        tracker.update(frames[1].astype(np.int16))
     assert tracker.model == before
     second = tracker.update(frames[1])
     assert second.found and second.frame == first.frame + 1
@@ -158,3 +162,74 @@ def test_fixed_model_is_measured_beside_the_adaptive_one(sequence):
     for frame in frames:
         fixed.update(frame)
     assert fixed.model == model  # gamma = 0 never moves the centres
+
+
+def test_pixel_centres_are_at_integer_coordinates():
+    # A disc drawn centred on pixel (40, 60) is reported at (40, 60), as OpenCV, scikit-image
+    # and the circle detector put it (not at 40.5, 60.5).
+    yy, xx = np.mgrid[0:100, 0:100]
+    img = np.zeros((100, 100, 3), np.uint8)
+    img[:] = (40, 120, 60)
+    img[(xx - 40) ** 2 + (yy - 60) ** 2 <= 100] = (220, 30, 40)
+    model = sv.FuzzyColorModel.fit(img, roi=(30, 50, 20, 20))
+    t = sv.ColorTracker(model, roi=(30, 50, 20, 20)).update(img)
+    assert t.found and abs(t.center_x - 40) < 0.01 and abs(t.center_y - 60) < 0.01, t
+    _, blob = model.alpha_cut(img)
+    assert abs(blob["center_x"] - 40) < 0.01 and abs(blob["center_y"] - 60) < 0.01
+
+
+def test_models_trackers_and_tracks_pickle_and_deep_copy(sequence):
+    frames, truth = sequence
+    model = sv.FuzzyColorModel.fit(frames[0], roi=roi_of(truth))
+    for clone in (pickle.loads(pickle.dumps(model)), copy.deepcopy(model), copy.copy(model)):
+        assert isinstance(clone, sv.FuzzyColorModel) and clone == model
+    tracker = sv.ColorTracker(model, roi=roi_of(truth))
+    for f in frames[:5]:
+        track = tracker.update(f)
+    assert pickle.loads(pickle.dumps(track)) == track == copy.deepcopy(track)
+    # A tracker restored mid-sequence carries on exactly as the original; a deep copy too, and
+    # neither shares state with the original.
+    restored = pickle.loads(pickle.dumps(tracker))
+    copied = copy.deepcopy(tracker)
+    for f in frames[5:10]:
+        a, b, c = tracker.update(f), restored.update(f), copied.update(f)
+        assert a == b == c, (a, b, c)
+    assert restored.model == tracker.model
+    copied.reset()
+    assert tracker.update(frames[10]).frame == 10
+
+
+def test_float_images_in_0_1_are_accepted(sequence):
+    frames, truth = sequence
+    roi = roi_of(truth)
+    as_float = frames[:4].astype(np.float64) / 255.0
+    model = sv.FuzzyColorModel.fit(frames[0], roi=roi)
+    assert sv.FuzzyColorModel.fit(as_float[0], roi=roi) == model
+    np.testing.assert_array_equal(model.membership(as_float[1].astype(np.float32)),
+                                  model.membership(frames[1]))
+    a, b = sv.ColorTracker(model, roi=roi), sv.ColorTracker(model, roi=roi)
+    for u, f in zip(frames[:4], as_float):
+        assert a.update(u) == b.update(f)
+    with pytest.raises(sv.InvalidImageError, match="outside"):
+        model.membership(as_float[0] * 2)
+    with pytest.raises(sv.InvalidImageError, match="outside"):
+        model.membership(np.full((4, 4, 3), np.nan))
+
+
+def test_a_float_roi_is_an_error_that_names_roi(sequence):
+    frames, truth = sequence
+    x, y, w, h = roi_of(truth)
+    as_numpy_float = tuple(np.float64(v) for v in (x, y, w, h))
+    with pytest.raises(sv.InvalidParameterError, match="roi.*int"):
+        sv.FuzzyColorModel.fit(frames[0], roi=as_numpy_float)
+    with pytest.raises(sv.InvalidParameterError, match="roi"):
+        sv.FuzzyColorModel.fit(frames[0], roi=np.array([x, y, w, h], float))
+    model = sv.FuzzyColorModel.fit(frames[0], roi=(x, y, w, h))
+    with pytest.raises(sv.InvalidParameterError, match="roi"):
+        sv.ColorTracker(model, roi=(x + 0.5, y, w, h))
+    with pytest.raises(sv.InvalidParameterError, match="roi"):
+        sv.ColorTracker(model, roi=(x, y, w))
+    # numpy integers are integers.
+    as_numpy_int = tuple(np.int64(v) for v in (x, y, w, h))
+    assert sv.FuzzyColorModel.fit(frames[0], roi=as_numpy_int) == model
+    assert sv.ColorTracker(model, roi=np.array([x, y, w, h])).update(frames[0]).found

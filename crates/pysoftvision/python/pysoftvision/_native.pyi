@@ -47,7 +47,10 @@ class FuzzyColorModel:
         """Raises ``ParseError`` (with ``line``, ``column``) for text that is not a valid model."""
 
 class Track:
-    """One frame's answer; when ``found`` is False the geometry is the last known position."""
+    """One frame's answer; when ``found`` is False the geometry is the last known position.
+
+    ``center_x`` is the column, ``center_y`` the row, pixel centres at integer coordinates (as
+    OpenCV, scikit-image and ``Circle``). Pickles and deep-copies."""
 
     frame: int
     found: bool
@@ -60,7 +63,8 @@ class Track:
     reacquired: bool
 
 class ColorTracker:
-    """The adaptive fuzzy colour tracker (gamma=0: a fixed model)."""
+    """The adaptive fuzzy colour tracker (gamma=0: a fixed model). Pickles and deep-copies,
+    position and adapted model included."""
 
     def __init__(
         self,
@@ -69,8 +73,9 @@ class ColorTracker:
         gamma: float = 0.5,
         roi: "tuple[int, int, int, int] | None" = None,
     ) -> None: ...
-    def update(self, frame: npt.NDArray[numpy.uint8]) -> Track:
-        """Track in the next ``(H, W, 3)`` uint8 frame; errors leave the tracker unchanged."""
+    def update(self, frame: "npt.NDArray[numpy.uint8] | npt.NDArray[numpy.floating]") -> Track:
+        """Track in the next ``(H, W, 3)`` uint8 frame (or float in [0, 1]); errors leave the
+        tracker unchanged."""
     @property
     def model(self) -> FuzzyColorModel: ...
     def reset(self) -> None: ...
