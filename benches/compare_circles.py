@@ -1,25 +1,27 @@
 #!/usr/bin/env python3
-"""GA circle detection side by side: pysoftvision vs OpenCV HoughCircles and scikit-image Hough.
+"""GA circle detection side by side: pysoftvision (defaults) vs OpenCV HoughCircles, best-tuned.
 
-Every detector sees the same images in one run — the experiment sets of `softvision
-circles-experiment` (pysoftvision.synthetic.circle_experiment_case: 256x256, anti-aliased disks,
-level 192 on 64) — plus scikit-image's bundled `coins` photograph. Single thread
-(cv2.setNumThreads(1), RAYON_NUM_THREADS=1, BLAS threads 1). A circle counts as detected when
-|e_x|, |e_y| and |e_r| are all <= 1 px; errors are averaged over the detected.
+Every detector sees the same images in one run: the benchmark subsets of BENCHMARKS.md
+(ga_circle::synthetic::Benchmark via pysoftvision._native._circle_benchmark_case: 256x256,
+real-valued centres and radii, disc 208 on 48; noise, straight-edged occluders, clutter, low
+contrast, four discs per image) and scikit-image's `coins` photograph against the hand-checked
+truth in crates/pysoftvision/tests/test_circles.py. Single thread (cv2.setNumThreads(1),
+RAYON_NUM_THREADS=1). A circle is found when |e_x|, |e_y| and |e_r| are all <= 1 px (coins: centre
+<= 5 px, radius <= 4 px); mean error = mean of the three over the found; false = returned circles
+matching none.
 
-    python benches/compare_circles.py                 # all sets, writes out/compare_circles/
-    python benches/compare_circles.py --n 10          # fewer images per harder set
-    python benches/compare_circles.py --sets table1 noise40
+    python benches/compare_circles.py                  # every subset (30 images each) and coins
+    python benches/compare_circles.py --n 10 --sets noise40 occlusion60 --no-skimage
 
-Parameters (fixed before the run, the same for every set; radius range per set as the CLI's):
-  ours        detect_circles(img, min_radius, max_radius, seed=i), presmooth=True on noisy sets
-  HOUGH_GRADIENT      dp=1, minDist=20, param1=100, param2=20 (OpenCV docs' typical values)
-  HOUGH_GRADIENT_ALT  dp=1.5, minDist=20, param1=300, param2=0.85
-  scikit-image        canny(sigma=2) -> hough_circle(radii 1-px steps) -> best peak, by argmax
-                      ("argmax") and by hough_circle_peaks ("peaks", Table 1 only: ~0.5 s/image)
-  On the noisy sets every Hough variant gets a 5x5 Gaussian blur first (timed), as ours
-  gets its 5-tap binomial.
-Timing: median per image of the call(s), blur and edge detection included.
+Parameters:
+  ours          detect_circles(img, max_circles=k, min_radius, max_radius, seed=i): the defaults,
+                only the subset's radius range and circle count given
+  OpenCV        per subset and mode, the best of a sweep on that subset's own images (most found,
+                then fewest false): 5x5 Gaussian blur or none x param1 x param2 (HG_GRID, HGA_GRID
+                below), dp 1 (HOUGH_GRADIENT) or 1.5 (ALT), minDist = min_radius; the first k
+                circles it returns
+  scikit-image  canny(sigma=2) -> hough_circle (1-px radius steps) -> hough_circle_peaks(k)
+Timing: median per image of the call (blur and edges included).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import platform  # noqa: E402
 import statistics  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
@@ -44,185 +47,175 @@ import skimage.feature  # noqa: E402
 import skimage.transform  # noqa: E402
 
 import pysoftvision as sv  # noqa: E402
-from pysoftvision.synthetic import circle_experiment_case  # noqa: E402
 
 cv2.setNumThreads(1)
 
-# name -> (set, parameter, (r_min, r_max), noisy, images)
-SETS = {
-    "table1": ("table1", None, (8, 80), False, 10),
-    "subpixel": ("subpixel", None, (8, 70), False, None),
-    "noise20": ("noise", 20.0, (8, 80), True, None),
-    "noise40": ("noise", 40.0, (8, 80), True, None),
-    "occlusion40": ("occlusion", 0.4, (8, 80), False, None),
-}
+# The benchmark subsets of BENCHMARKS.md (ga_circle::synthetic::Benchmark; 256x256, real-valued
+# truth): each case is (image, truth, (r_min, r_max), circles per image).
+SUBSETS = ["clean", "noise10", "noise20", "noise40", "occlusion20", "occlusion40", "occlusion60",
+           "clutter20", "contrast80", "contrast40", "multi4"]
+
+# The OpenCV sweep, per subset and mode, scored on the subset's own images (so OpenCV gets the
+# parameters that suit each subset best, which a user would not know in advance): a 5x5
+# Gaussian blur (sigma 1) or none, then every (param1, param2) below; minDist = r_min.
+HG_GRID = [(p1, p2) for p1 in (50, 100, 150, 200, 300) for p2 in (10, 15, 20, 30, 40, 60)]
+HGA_GRID = [(p1, p2) for p1 in (50, 100, 200, 300) for p2 in (0.3, 0.5, 0.7, 0.8, 0.9)]
 
 
-def ours(img, rr, noisy, seed):
-    (c,) = sv.detect_circles(img, min_radius=rr[0], max_radius=rr[1], seed=seed, presmooth=noisy) or [None]
-    return None if c is None else (c.center_x, c.center_y, c.radius)
+def ours(img, rr, k, seed):
+    found = sv.detect_circles(img, max_circles=k, min_radius=rr[0], max_radius=rr[1], seed=seed)
+    return [(c.center_x, c.center_y, c.radius) for c in found]
 
 
-def opencv(method):
-    def run(img, rr, noisy, seed):
-        src = cv2.GaussianBlur(img, (5, 5), 1.0) if noisy else img
-        if method == cv2.HOUGH_GRADIENT:
-            found = cv2.HoughCircles(src, method, dp=1, minDist=20, param1=100, param2=20,
-                                     minRadius=rr[0], maxRadius=rr[1])
-        else:
-            found = cv2.HoughCircles(src, method, dp=1.5, minDist=20, param1=300, param2=0.85,
-                                     minRadius=rr[0], maxRadius=rr[1])
+def opencv(method, p1, p2, blur):
+    def run(img, rr, k, seed):
+        src = cv2.GaussianBlur(img, (5, 5), 1.0) if blur else img
+        dp = 1 if method == cv2.HOUGH_GRADIENT else 1.5
+        found = cv2.HoughCircles(src, method, dp=dp, minDist=rr[0], param1=p1, param2=p2,
+                                 minRadius=int(rr[0]), maxRadius=int(np.ceil(rr[1])))
         if found is None:
-            return None
-        x, y, r = found[0][0]
-        return float(x), float(y), float(r)
+            return []
+        return [tuple(map(float, c)) for c in found[0][:k]]
     return run
 
 
-def skimage_hough(peaks):
-    def run(img, rr, noisy, seed):
-        src = cv2.GaussianBlur(img, (5, 5), 1.0) if noisy else img
-        edges = skimage.feature.canny(src, sigma=2.0)
-        radii = np.arange(rr[0], rr[1] + 1)
-        acc = skimage.transform.hough_circle(edges, radii)
-        if peaks:
-            _, cx, cy, r = skimage.transform.hough_circle_peaks(acc, radii, total_num_peaks=1)
-            if len(cx) == 0:
-                return None
-            return float(cx[0]), float(cy[0]), float(r[0])
-        k, y, x = np.unravel_index(np.argmax(acc), acc.shape)
-        return float(x), float(y), float(radii[k])
-    return run
+def skimage_hough(img, rr, k, seed):
+    edges = skimage.feature.canny(img, sigma=2.0)
+    radii = np.arange(int(rr[0]), int(np.ceil(rr[1])) + 1)
+    acc = skimage.transform.hough_circle(edges, radii)
+    _, cx, cy, r = skimage.transform.hough_circle_peaks(acc, radii, min_xdistance=int(rr[0]),
+                                                        min_ydistance=int(rr[0]), total_num_peaks=k)
+    return [(float(a), float(b), float(c)) for a, b, c in zip(cx, cy, r)]
 
 
-DETECTORS = {
-    "pysoftvision (GA)": ours,
-    "OpenCV HOUGH_GRADIENT": opencv(cv2.HOUGH_GRADIENT),
-    "OpenCV HOUGH_GRADIENT_ALT": opencv(cv2.HOUGH_GRADIENT_ALT),
-    "scikit-image (argmax)": skimage_hough(False),
-    "scikit-image (peaks)": skimage_hough(True),
-}
-
-
-def evaluate(set_name, n):
-    kind, param, rr, noisy, fixed = SETS[set_name]
-    count = fixed or n
-    cases = [circle_experiment_case(kind, i, param) for i in range(count)]
-    rows = []
-    for name, fn in DETECTORS.items():
-        if name == "scikit-image (peaks)" and set_name != "table1":
-            continue
-        times, errs, hits = [], [], 0
-        for i, (img, truth) in enumerate(cases):
-            t0 = time.perf_counter()
-            c = fn(img, rr, noisy, i)
-            times.append((time.perf_counter() - t0) * 1e3)
-            if c is None:
-                continue
-            x, y, r = truth[0]
+def score(found, truth, tol=1.0):
+    """(true circles within tol on x, y and r; their |e|; false circles), greedy one-to-one."""
+    used, errs = set(), []
+    for x, y, r in truth:
+        best = None
+        for j, c in enumerate(found):
             e = (abs(c[0] - x), abs(c[1] - y), abs(c[2] - r))
-            if max(e) <= 1.0:
-                hits += 1
-                errs.append(e)
-        e = np.array(errs) if errs else np.full((1, 3), np.nan)
-        rows.append((name, hits, count, e.mean(axis=0), e.max(axis=0), statistics.median(times)))
+            if j not in used and max(e) <= tol and (best is None or sum(e) < sum(best[1])):
+                best = (j, e)
+        if best:
+            used.add(best[0])
+            errs.append(best[1])
+    return len(errs), errs, len(found) - len(used)
+
+
+def run(fn, cases):
+    hits, errs, false, times = 0, [], 0, []
+    for i, (img, truth, rr, k) in enumerate(cases):
+        t0 = time.perf_counter()
+        found = fn(img, rr, k, i)
+        times.append((time.perf_counter() - t0) * 1e3)
+        h, e, f = score(found, truth)
+        hits, false = hits + h, false + f
+        errs += e
+    n = sum(len(c[1]) for c in cases)
+    mean = float(np.mean(errs)) if errs else float("nan")
+    return dict(hits=hits, n=n, mean=mean, false=false / len(cases), ms=statistics.median(times))
+
+
+def sweep(method, grid, cases):
+    """The best (blur, param1, param2) on these cases: most found, then fewest false."""
+    best = None
+    for blur in (False, True):
+        for p1, p2 in grid:
+            r = run(opencv(method, p1, p2, blur), cases)
+            key = (r["hits"], -r["false"], -r["mean"] if r["mean"] == r["mean"] else -9)
+            if best is None or key > best[0]:
+                best = (key, (blur, p1, p2), r)
+    return best[1], best[2]
+
+
+def evaluate(name, n, with_skimage):
+    cases = [sv._native._circle_benchmark_case(name, i) for i in range(n)]
+    rows = [("pysoftvision (defaults)", "", run(ours, cases))]
+    for label, method, grid in (("OpenCV HOUGH_GRADIENT", cv2.HOUGH_GRADIENT, HG_GRID),
+                                ("OpenCV HOUGH_GRADIENT_ALT", cv2.HOUGH_GRADIENT_ALT, HGA_GRID)):
+        (blur, p1, p2), r = sweep(method, grid, cases)
+        rows.append((label, f"{'blur, ' if blur else ''}param1={p1}, param2={p2}", r))
+    if with_skimage:
+        rows.append(("scikit-image canny(2) + hough_circle", "", run(skimage_hough, cases)))
     return rows
 
 
-COINS_OPTIONS = dict(max_circles=40, min_radius=14, max_radius=36, presmooth=True, edge_threshold=100)
+# The coins' hand-checked truth lives in the tests; the user's call: the radius range and a
+# generous circle count, nothing else.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "crates/pysoftvision/tests"))
+from test_circles import COINS, match as _match  # noqa: E402
+
+COINS_OPTIONS = dict(max_circles=30, min_radius=15, max_radius=40)
 
 
-def match_coins(found, truth, tol_c=5.0, tol_r=4.0):
-    """(true positives, false circles): greedy one-to-one matching by centre distance."""
-    used, tp = set(), 0
-    for c in found:
-        best = min(((np.hypot(c[0] - t[0], c[1] - t[1]), j) for j, t in enumerate(truth) if j not in used),
-                   default=(np.inf, None))
-        if best[0] <= tol_c and abs(c[2] - truth[best[1]][2]) <= tol_r:
-            used.add(best[1])
-            tp += 1
-    return tp, len(found) - tp
+def match_coins(found, truth=COINS):
+    return _match([sv.Circle(*c) for c in found], truth)
 
 
 def coins(out: Path):
-    """The 24 coins. The reference circles are our seed-0 detection, checked by eye on the overlay
-    (every coin outlined, nothing else); other seeds and the Hough detectors are scored against
-    it (centre within 5 px, radius within 4 px)."""
+    """The 24 coins against the truth of tests/test_circles.py (centre within 5 px, radius 4 px)."""
     img = skimage.data.coins()
-    t0 = time.perf_counter()
-    found = sv.detect_circles(img, seed=0, **COINS_OPTIONS)
-    ms = (time.perf_counter() - t0) * 1e3
-    truth = [(c.center_x, c.center_y, c.radius) for c in found]
-    overlay = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
-    for c in found:
-        cv2.circle(overlay, (round(c.center_x), round(c.center_y)), round(c.radius), (0, 0, 255), 1)
-        cv2.circle(overlay, (round(c.center_x), round(c.center_y)), 1, (0, 0, 255), -1)
-    cv2.imwrite(str(out / "coins_overlay.png"), overlay)
-    lines = [f"\n### coins ({img.shape[1]}x{img.shape[0]}, 24 coins)\n",
-             f"pysoftvision seed 0: {len(found)} circles in {ms:.1f} ms -> {out / 'coins_overlay.png'}\n",
-             "| detector | coins found (of 24) | false circles | median ms |", "|---|---|---|---|"]
+    lines = [f"\n### coins ({img.shape[1]}x{img.shape[0]}, 24 coins, radius range 15-40)\n",
+             "| detector | parameters | coins found (of 24) | false circles | median ms |", "|---|---|---|---|---|"]
     per_seed, times = [], []
     for seed in range(10):
         t0 = time.perf_counter()
         f = sv.detect_circles(img, seed=seed, **COINS_OPTIONS)
         times.append((time.perf_counter() - t0) * 1e3)
-        per_seed.append(match_coins([(c.center_x, c.center_y, c.radius) for c in f], truth))
-    lines.append(f"| pysoftvision, seeds 0-9 | {min(t for t, _ in per_seed)}-{max(t for t, _ in per_seed)} | "
-                 f"{min(f for _, f in per_seed)}-{max(f for _, f in per_seed)} | {statistics.median(times):.1f} |")
-    best = None
-    for method in (cv2.HOUGH_GRADIENT, cv2.HOUGH_GRADIENT_ALT):
-        grid = ([(p1, p2) for p1 in (50, 100, 150, 200) for p2 in (15, 20, 25, 30, 40, 50)]
-                if method == cv2.HOUGH_GRADIENT else
-                [(p1, p2) for p1 in (100, 200, 300) for p2 in (0.5, 0.6, 0.7, 0.8, 0.9)])
+        per_seed.append(match_coins([(c.center_x, c.center_y, c.radius) for c in f]))
+        if seed == 0:
+            overlay = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
+            for c in f:
+                cv2.circle(overlay, (round(c.center_x), round(c.center_y)), round(c.radius), (0, 0, 255), 1)
+            cv2.imwrite(str(out / "coins_overlay.png"), overlay)
+    lines.append(f"| pysoftvision, seeds 0-9 | defaults, max_circles=30 | {min(t for t, _ in per_seed)}-"
+                 f"{max(t for t, _ in per_seed)} | {min(f for _, f in per_seed)}-{max(f for _, f in per_seed)} | "
+                 f"{statistics.median(times):.1f} |")
+    for name, method, grid in (("HOUGH_GRADIENT", cv2.HOUGH_GRADIENT, HG_GRID),
+                               ("HOUGH_GRADIENT_ALT", cv2.HOUGH_GRADIENT_ALT, HGA_GRID)):
         results = []
-        for p1, p2 in grid:
-            t0 = time.perf_counter()
-            c = cv2.HoughCircles(img, method, dp=1 if method == cv2.HOUGH_GRADIENT else 1.5, minDist=20,
-                                 param1=p1, param2=p2, minRadius=14, maxRadius=36)
-            dt = (time.perf_counter() - t0) * 1e3
-            c = [] if c is None else [tuple(map(float, x)) for x in c[0]]
-            tp, fp = match_coins(c, truth)
-            results.append((tp - fp, tp, fp, dt, p1, p2))
-        score, tp, fp, dt, p1, p2 = max(results)
-        name = "HOUGH_GRADIENT" if method == cv2.HOUGH_GRADIENT else "HOUGH_GRADIENT_ALT"
-        lines.append(f"| OpenCV {name}, best of a {len(grid)}-point grid (param1={p1}, param2={p2}) | {tp} | {fp} | {dt:.1f} |")
+        for blur in (False, True):
+            for p1, p2 in grid:
+                fn = opencv(method, p1, p2, blur)
+                t0 = time.perf_counter()
+                c = fn(img, (15, 40), 30, 0)
+                dt = (time.perf_counter() - t0) * 1e3
+                tp, fp = match_coins(c)
+                results.append((tp - fp, tp, -fp, dt, blur, p1, p2))
+        _, tp, nfp, dt, blur, p1, p2 = max(results)
+        lines.append(f"| OpenCV {name}, best of {len(results)} | {'blur, ' if blur else ''}param1={p1}, "
+                     f"param2={p2} | {tp} | {-nfp} | {dt:.1f} |")
     t0 = time.perf_counter()
-    radii = np.arange(14, 37)
-    acc = skimage.transform.hough_circle(skimage.feature.canny(img, sigma=2.0), radii)
-    _, cx, cy, rr = skimage.transform.hough_circle_peaks(acc, radii, min_xdistance=20, min_ydistance=20,
-                                                         total_num_peaks=24)
+    c = skimage_hough(img, (15, 40), 24, 0)
     dt = (time.perf_counter() - t0) * 1e3
-    tp, fp = match_coins(list(zip(cx.astype(float), cy.astype(float), rr.astype(float))), truth)
-    lines.append(f"| scikit-image canny(2) + hough_circle_peaks(total_num_peaks=24) | {tp} | {fp} | {dt:.1f} |")
+    tp, fp = match_coins(c)
+    lines.append(f"| scikit-image canny(2) + hough_circle_peaks(24) | | {tp} | {fp} | {dt:.1f} |")
     print("\n".join(lines))
-    for c in sorted(found, key=lambda c: (round(c.center_y / 40), c.center_x)):
-        print(f"  {c!r}")
     return lines
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--n", type=int, default=30, help="images per harder set (default 30)")
-    p.add_argument("--sets", nargs="*", default=list(SETS) + ["coins"])
+    p.add_argument("--n", type=int, default=30, help="images per subset (default 30)")
+    p.add_argument("--sets", nargs="*", default=SUBSETS + ["coins"])
+    p.add_argument("--no-skimage", action="store_true", help="skip scikit-image (~0.3 s per image)")
     p.add_argument("--out", type=Path, default=Path("out/compare_circles"))
     args = p.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     print(f"# circles: {platform.processor() or platform.machine()}, python {platform.python_version()}, "
           f"OpenCV {cv2.__version__}, scikit-image {skimage.__version__}, pysoftvision {sv.__version__}; "
           "single thread\n")
-    lines = []
+    lines = ["| subset | detector | parameters (best of the sweep) | within 1 px | mean error px | "
+             "false / image | median ms |", "|---|---|---|---|---|---|---|"]
+    print("\n".join(lines), flush=True)
     for s in args.sets:
         if s == "coins":
             continue
-        rows = evaluate(s, args.n)
-        base = rows[0][5]
-        lines.append(f"\n### {s}\n")
-        lines.append("| detector | within 1 px | mean \\|e_x\\| | mean \\|e_y\\| | mean \\|e_r\\| | max \\|e_x\\| | max \\|e_y\\| | max \\|e_r\\| | median ms | time / ours |")
-        lines.append("|---|---|---|---|---|---|---|---|---|---|")
-        for name, hits, count, mean, mx, med in rows:
-            lines.append(f"| {name} | {hits}/{count} | {mean[0]:.3f} | {mean[1]:.3f} | {mean[2]:.3f} | "
-                         f"{mx[0]:.3f} | {mx[1]:.3f} | {mx[2]:.3f} | {med:.3f} | {med / base:.1f}x |")
-        print("\n".join(lines[-(len(rows) + 3):]), flush=True)
+        for label, params, r in evaluate(s, args.n, not args.no_skimage):
+            lines.append(f"| {s} | {label} | {params} | {r['hits']}/{r['n']} ({100 * r['hits'] / r['n']:.0f} %) | "
+                         f"{r['mean']:.3f} | {r['false']:.2f} | {r['ms']:.3f} |")
+            print(lines[-1], flush=True)
     if "coins" in args.sets:
         lines += coins(args.out)
     (args.out / "compare_circles.md").write_text("\n".join(lines) + "\n")

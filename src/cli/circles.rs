@@ -11,6 +11,7 @@ use ga_circle::synthetic::{experiment_case, Case, ExperimentSet, Scene, TABLE1};
 use ga_circle::{detect_circles, Circle, CircleOptions};
 use image::{GrayImage, Rgb, RgbImage};
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -31,12 +32,17 @@ pub(crate) struct Args {
     /// Seed of the GA.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Sobel-magnitude threshold of an edge pixel (a step of h grey levels gives 4h).
-    #[arg(long, default_value_t = 128.0)]
-    edge_threshold: f32,
-    /// Blur (5-tap binomial) before Sobel; for noisy images.
+    /// Sobel-magnitude threshold of an edge pixel, in [0, 1443] (a step of h grey levels gives
+    /// 4h) [default: chosen from the image's noise and contrast].
     #[arg(long)]
+    edge_threshold: Option<f32>,
+    /// Always blur (5-tap binomial) before Sobel [default: when the image's noise estimate is
+    /// at least 1 grey level].
+    #[arg(long, conflicts_with = "no_presmooth")]
     presmooth: bool,
+    /// Never blur before Sobel.
+    #[arg(long)]
+    no_presmooth: bool,
     /// Skip the least-squares refinement (the paper's plain three-point circles).
     #[arg(long)]
     no_refine: bool,
@@ -58,15 +64,29 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
         .max_circles(args.max_circles)
         .min_radius(args.min_radius)
         .seed(args.seed)
-        .edge_threshold(args.edge_threshold)
-        .presmooth(args.presmooth)
         .refine(!args.no_refine)
         .min_score(args.min_score);
     options.max_radius = args.max_radius;
+    options.edge_threshold = args.edge_threshold;
+    options.presmooth = match (args.presmooth, args.no_presmooth) {
+        (true, _) => Some(true),
+        (_, true) => Some(false),
+        _ => None,
+    };
     let gray = img.to_luma8();
     let t = Instant::now();
-    let circles = detect_circles(&gray, &options)?;
+    let detection = ga_circle::detect(&gray, &options)?;
     let elapsed = t.elapsed();
+    let circles = &detection.circles;
+    let edges = detection.edges;
+    // The overlay first: writing a file must not depend on stdout staying open.
+    if let Some(path) = &args.overlay {
+        let overlay = draw_overlay(&img.to_rgb8(), circles, &[]);
+        overlay
+            .save(path)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    let mut out = std::io::stdout().lock();
     if args.json {
         let list: Vec<_> = circles
             .iter()
@@ -77,62 +97,149 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
                 })
             })
             .collect();
-        println!("{}", serde_json::Value::Array(list));
+        let report = serde_json::json!({
+            "circles": list,
+            "width": gray.width(),
+            "height": gray.height(),
+            "edges": {
+                "automatic": edges.automatic,
+                "noise_sigma": edges.noise_sigma,
+                "presmooth": edges.presmooth,
+                "edge_threshold": edges.edge_threshold,
+            },
+            "time_ms": elapsed.as_secs_f64() * 1e3,
+        });
+        writeln!(out, "{report}")?;
     } else {
-        println!(
-            "{} circle(s) in {}x{} ({:.2} ms)",
+        writeln!(
+            out,
+            "{} circle(s) in {}x{} ({:.2} ms); edges: {}, threshold {:.1}{}",
             circles.len(),
             gray.width(),
             gray.height(),
-            elapsed.as_secs_f64() * 1e3
-        );
-        for c in &circles {
-            println!(
+            elapsed.as_secs_f64() * 1e3,
+            if edges.presmooth {
+                "smoothed"
+            } else {
+                "not smoothed"
+            },
+            edges.edge_threshold,
+            match edges.noise_sigma {
+                Some(n) => format!(" (automatic, noise sigma {n:.1})"),
+                None => String::new(),
+            }
+        )?;
+        for c in circles {
+            writeln!(
+                out,
                 "center_x {:9.3}  center_y {:9.3}  radius {:8.3}  score {:.3}",
                 c.center_x, c.center_y, c.radius, c.score
-            );
+            )?;
         }
     }
-    if let Some(path) = &args.overlay {
-        let overlay = draw_overlay(&img.to_rgb8(), &circles, &[]);
-        overlay
-            .save(path)
-            .with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    out.flush()?;
     Ok(())
 }
 
-/// The image with detected circles (red) and ground truth (green) drawn on it.
+/// The image with detected circles (red, each with its score written beside its centre) and
+/// ground truth (green) drawn on it.
 pub(crate) fn draw_overlay(
     image: &RgbImage,
     found: &[Circle],
     truth: &[(f32, f32, f32)],
 ) -> RgbImage {
     let mut out = image.clone();
-    let mut plot = |x: f32, y: f32, colour: Rgb<u8>| {
+    let plot = |out: &mut RgbImage, x: f32, y: f32, colour: Rgb<u8>| {
         let (xi, yi) = (x.round(), y.round());
         if xi >= 0.0 && yi >= 0.0 && (xi as u32) < out.width() && (yi as u32) < out.height() {
             out.put_pixel(xi as u32, yi as u32, colour);
         }
     };
-    let mut ring = |x0: f32, y0: f32, r: f32, colour: Rgb<u8>| {
+    let ring = |out: &mut RgbImage, x0: f32, y0: f32, r: f32, colour: Rgb<u8>| {
         let n = (std::f32::consts::TAU * r * 2.0).ceil().max(16.0) as usize;
         for i in 0..n {
             let t = std::f32::consts::TAU * i as f32 / n as f32;
-            plot(x0 + r * t.cos(), y0 + r * t.sin(), colour);
+            plot(out, x0 + r * t.cos(), y0 + r * t.sin(), colour);
         }
         for d in -2..=2 {
-            plot(x0 + d as f32, y0, colour);
-            plot(x0, y0 + d as f32, colour);
+            plot(out, x0 + d as f32, y0, colour);
+            plot(out, x0, y0 + d as f32, colour);
         }
     };
     for &(x, y, r) in truth {
-        ring(x, y, r, Rgb([0, 200, 0]));
+        ring(&mut out, x, y, r, Rgb([0, 200, 0]));
     }
+    // Glyphs twice the size on large images, so the scores stay legible.
+    let scale = if image.width().min(image.height()) >= 512 {
+        2
+    } else {
+        1
+    };
     for c in found {
-        ring(c.center_x, c.center_y, c.radius, Rgb([255, 0, 0]));
+        ring(&mut out, c.center_x, c.center_y, c.radius, Rgb([255, 0, 0]));
+        let label = format!("{:.2}", c.score);
+        draw_text(
+            &mut out,
+            c.center_x.round() as i64 + 4,
+            c.center_y.round() as i64 + 3,
+            &label,
+            scale,
+            Rgb([255, 255, 0]),
+        );
     }
     out
+}
+
+/// 3 × 5 glyphs of the characters a score needs, one row per byte (bit 2 = left column).
+fn glyph(ch: char) -> [u8; 5] {
+    match ch {
+        '0' => [7, 5, 5, 5, 7],
+        '1' => [2, 6, 2, 2, 7],
+        '2' => [7, 1, 7, 4, 7],
+        '3' => [7, 1, 7, 1, 7],
+        '4' => [5, 5, 7, 1, 1],
+        '5' => [7, 4, 7, 1, 7],
+        '6' => [7, 4, 7, 5, 7],
+        '7' => [7, 1, 1, 1, 1],
+        '8' => [7, 5, 7, 5, 7],
+        '9' => [7, 5, 7, 1, 7],
+        '.' => [0, 0, 0, 0, 2],
+        _ => [0; 5],
+    }
+}
+
+/// Write `text` with its top-left corner at (x, y), each glyph pixel a `scale` × `scale` block,
+/// over a black box so it reads on any background; clipped to the image.
+fn draw_text(out: &mut RgbImage, x: i64, y: i64, text: &str, scale: i64, colour: Rgb<u8>) {
+    let (w, h) = (i64::from(out.width()), i64::from(out.height()));
+    let mut put = |px: i64, py: i64, c: Rgb<u8>| {
+        if (0..w).contains(&px) && (0..h).contains(&py) {
+            out.put_pixel(px as u32, py as u32, c);
+        }
+    };
+    let chars = text.chars().count() as i64;
+    for py in -1..6 * scale {
+        for px in -1..4 * scale * chars {
+            put(x + px, y + py, Rgb([0, 0, 0]));
+        }
+    }
+    for (k, ch) in text.chars().enumerate() {
+        for (row, bits) in glyph(ch).iter().enumerate() {
+            for col in 0..3 {
+                if bits >> (2 - col) & 1 == 1 {
+                    for dy in 0..scale {
+                        for dx in 0..scale {
+                            put(
+                                x + (k as i64 * 4 + col) * scale + dx,
+                                y + row as i64 * scale + dy,
+                                colour,
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Which experiment `circles-experiment` runs.
@@ -430,7 +537,7 @@ fn table1(out: &Path, quick: bool) -> anyhow::Result<()> {
         let case = experiment_case(ExperimentSet::Table1, 0);
         save_overlay(out, "table1", &case, &found)?;
     }
-    print!("{md}");
+    write!(std::io::stdout().lock(), "{md}")?;
     Ok(())
 }
 
@@ -456,7 +563,11 @@ fn fig9(out: &Path, quick: bool) -> anyhow::Result<()> {
     }
     std::fs::write(out.join("fig9.csv"), csv)?;
     plot_fig9(&out.join("fig9.png"), &points)?;
-    println!("fig9: {}", out.join("fig9.png").display());
+    writeln!(
+        std::io::stdout().lock(),
+        "fig9: {}",
+        out.join("fig9.png").display()
+    )?;
     Ok(())
 }
 
@@ -560,7 +671,7 @@ fn harder(out: &Path, name: &str, set: ExperimentSet, quick: bool) -> anyhow::Re
         median(&mut times)
     )?;
     write_outputs(out, name, &csv, &md)?;
-    print!("{md}\n\n");
+    write!(std::io::stdout().lock(), "{md}\n\n")?;
     Ok(())
 }
 

@@ -1,11 +1,12 @@
 //! `detect_circles`: edges, then one GA run per circle, then refinement.
 
-use crate::edges::{binomial_blur, sobel_edges, EdgeMap, Gradients};
+use crate::edges::{binomial_blur, estimate_noise, sobel_edges, EdgeMap, Gradients};
 use crate::geometry::{circle_through, circumference_fitness, refine};
 use crate::Error;
 use genetic::rand::Rng;
 use genetic::{ChaCha8Rng, Crossover, GaConfig, GenomeLayout, Mutation, Problem, Selection};
 use image::{DynamicImage, GrayImage};
+use std::sync::Mutex;
 
 /// A detected circle. Coordinates: `center_x` is the column, `center_y` the row, pixel centres at
 /// integer coordinates (the OpenCV and scikit-image convention); `radius` in pixels.
@@ -25,23 +26,29 @@ pub struct Circle {
 /// Options of [`detect_circles`]. Build with [`CircleOptions::default`] and the setters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CircleOptions {
-    /// Smallest radius searched, px, > 0. The default is 5.
+    /// Smallest radius searched, px, in (0, image diagonal + `center_margin`]. The default is 5.
     pub min_radius: f32,
     /// Largest radius searched, px, ≥ `min_radius`; `None` means half the image's smaller side
-    /// (at least `min_radius`); values beyond the image diagonal (∞ included) are clamped to it.
-    /// The default is `None`.
+    /// (or, when `min_radius` is larger, the largest circle that can cross the image); values
+    /// beyond that largest circle (∞ included) are clamped to it. The default is `None`.
     pub max_radius: Option<f32>,
     /// Most circles returned, ≥ 1. The default is 1.
     pub max_circles: usize,
     /// Sobel-magnitude threshold of an edge pixel, in [0, 1443]; a step of `h` grey levels has
-    /// magnitude `4h`. Sensible: 60–300. The default is 128 (a 32-level step).
-    pub edge_threshold: f32,
-    /// Blur with a 5-tap binomial (σ ≈ 1 px) before Sobel: recommended for noisy images (it
-    /// costs ~0.1 ms on 256 × 256). The default is `false`.
-    pub presmooth: bool,
+    /// magnitude `4h`. `None` (the default) lets the detector choose it from the image: see
+    /// [`EdgeChoice`] for how.
+    pub edge_threshold: Option<f32>,
+    /// Blur with a 5-tap binomial (σ ≈ 1 px) before Sobel, for noisy images. `None` (the
+    /// default) lets the detector decide from its noise estimate: see [`EdgeChoice`].
+    pub presmooth: Option<bool>,
     /// Stop looking for more circles when the best fitness falls below this, in [0, 1]. The
-    /// default is 0.5.
+    /// default is 0.3 (so a circle of which 40 % of the rim shows is still found).
     pub min_score: f32,
+    /// Smallest distance between two returned circles' centres, px (as OpenCV's `minDist`): a
+    /// circle centred closer than this to a better one — the inner rim of a coin, a second fit
+    /// of the same disc — is dropped and its edge points removed. `None` (the default) means
+    /// `min_radius`; `Some(0.0)` keeps concentric circles.
+    pub min_distance: Option<f32>,
     /// How far outside the image a centre may lie, px (≥ 0; 0 keeps centres inside the image).
     /// The default is 0.
     pub center_margin: f32,
@@ -49,6 +56,13 @@ pub struct CircleOptions {
     /// roughly along the radius (within ~40°) — beyond the paper's plain E(x, y), it keeps
     /// straight edges, corners and noise from scoring as arcs. The default is `true`.
     pub oriented_edges: bool,
+    /// Score the circles the GA proposes on the edge map thinned to one pixel (non-maximum
+    /// suppression along the gradient, as Canny): the GA searches the thick thresholded band
+    /// (which forgives its three-point circles a pixel), then its best few distinct circles are
+    /// refined and rescored on the ridge, where a circle must lie on the edges' crest to score,
+    /// so tangents to straight edges and arcs grazing a thick band score half as much. The
+    /// reported `score` is then the ridge score. The default is `true`.
+    pub thin_edges: bool,
     /// Refine each circle by least squares on the sub-pixel edge points near it — beyond the
     /// paper, which takes the three-point circle as is. The default is `true`.
     pub refine: bool,
@@ -86,11 +100,13 @@ impl Default for CircleOptions {
             min_radius: 5.0,
             max_radius: None,
             max_circles: 1,
-            edge_threshold: 128.0,
-            presmooth: false,
-            min_score: 0.5,
+            edge_threshold: None,
+            presmooth: None,
+            min_score: 0.3,
+            min_distance: None,
             center_margin: 0.0,
             refine: true,
+            thin_edges: true,
             oriented_edges: true,
             completeness_weight: 0.0,
             preferred_radius: None,
@@ -123,14 +139,12 @@ impl CircleOptions {
         min_radius: f32,
         /// Set [`CircleOptions::max_circles`].
         max_circles: usize,
-        /// Set [`CircleOptions::edge_threshold`].
-        edge_threshold: f32,
-        /// Set [`CircleOptions::presmooth`].
-        presmooth: bool,
         /// Set [`CircleOptions::min_score`].
         min_score: f32,
         /// Set [`CircleOptions::center_margin`].
         center_margin: f32,
+        /// Set [`CircleOptions::thin_edges`].
+        thin_edges: bool,
         /// Set [`CircleOptions::refine`].
         refine: bool,
         /// Set [`CircleOptions::oriented_edges`].
@@ -155,10 +169,31 @@ impl CircleOptions {
         seed: u64,
     }
 
+    /// Fix [`CircleOptions::edge_threshold`] (no automatic choice).
+    #[must_use]
+    pub fn edge_threshold(mut self, threshold: f32) -> Self {
+        self.edge_threshold = Some(threshold);
+        self
+    }
+
+    /// Fix [`CircleOptions::presmooth`] (no automatic choice).
+    #[must_use]
+    pub fn presmooth(mut self, presmooth: bool) -> Self {
+        self.presmooth = Some(presmooth);
+        self
+    }
+
     /// Set [`CircleOptions::max_radius`].
     #[must_use]
     pub fn max_radius(mut self, max_radius: f32) -> Self {
         self.max_radius = Some(max_radius);
+        self
+    }
+
+    /// Set [`CircleOptions::min_distance`].
+    #[must_use]
+    pub fn min_distance(mut self, distance: f32) -> Self {
+        self.min_distance = Some(distance);
         self
     }
 
@@ -172,7 +207,8 @@ impl CircleOptions {
     /// The radius range these options search in an image of `width × height`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a non-positive or non-finite `min_radius`, or
+    /// [`Error::InvalidParameter`] for a non-positive or non-finite `min_radius`, a `min_radius`
+    /// larger than any circle that can cross the image (its diagonal, plus `center_margin`), or
     /// `min_radius > max_radius`.
     pub fn radius_range(&self, width: u32, height: u32) -> Result<(f32, f32), Error> {
         let min = self.min_radius;
@@ -182,13 +218,25 @@ impl CircleOptions {
                 format!("must be a positive number of pixels, got {min}"),
             ));
         }
-        // No circle that touches the image is larger than its diagonal, so an infinite
-        // `max_radius` means "unbounded" and is clamped there.
-        let diagonal = (width as f32).hypot(height as f32).max(min);
+        // A circle whose centre lies within `center_margin` of the image and whose rim crosses
+        // it is no larger than this; an infinite `max_radius` means "unbounded" and is clamped
+        // here, a `min_radius` beyond it could never find anything.
+        let m = self.center_margin.max(0.0);
+        let largest = (width as f32 + m).hypot(height as f32 + m);
+        if min > largest {
+            return Err(Error::invalid(
+                "min_radius",
+                format!(
+                    "must be in (0, {largest:.0}] px for a {width}x{height} image (no larger \
+                     circle centred in it crosses it), got {min}"
+                ),
+            ));
+        }
         let max = match self.max_radius {
             Some(max) if max.is_nan() => max,
-            Some(max) => max.min(diagonal),
-            None => (0.5 * width.min(height) as f32).max(min),
+            Some(max) => max.min(largest),
+            None if min <= 0.5 * width.min(height) as f32 => 0.5 * width.min(height) as f32,
+            None => largest,
         };
         if max.is_nan() || min > max {
             return Err(Error::invalid(
@@ -212,19 +260,25 @@ impl CircleOptions {
             self.max_circles >= 1,
             format!("must be >= 1, got {}", self.max_circles),
         )?;
-        check(
-            "edge_threshold",
-            self.edge_threshold.is_finite() && self.edge_threshold >= 0.0,
-            format!(
-                "must be a Sobel magnitude in [0, 1443], got {}",
-                self.edge_threshold
-            ),
-        )?;
+        if let Some(t) = self.edge_threshold {
+            check(
+                "edge_threshold",
+                t.is_finite() && (0.0..=1443.0).contains(&t),
+                format!("must be a Sobel magnitude in [0, 1443], got {t}"),
+            )?;
+        }
         check(
             "min_score",
             (0.0..=1.0).contains(&self.min_score),
             format!("must be in [0, 1], got {}", self.min_score),
         )?;
+        if let Some(d) = self.min_distance {
+            check(
+                "min_distance",
+                d.is_finite() && d >= 0.0,
+                format!("must be >= 0 px, got {d}"),
+            )?;
+        }
         check(
             "center_margin",
             self.center_margin.is_finite() && self.center_margin >= 0.0,
@@ -266,9 +320,55 @@ impl CircleOptions {
     }
 }
 
+/// How [`detect`] made its edge map: the smoothing and the threshold, chosen from the image
+/// (the default) or given in [`CircleOptions`].
+///
+/// The automatic choice:
+/// 1. **Noise.** σ̂ = [`estimate_noise`]: the median absolute response of Immerkær's 3 × 3
+///    second-difference operator, scaled to a Gaussian σ (edges are a minority of pixels, so they
+///    barely move the median; fine texture counts as noise).
+/// 2. **Smoothing.** The 5-tap binomial blur (σ ≈ 1 px) is applied when σ̂ ≥
+///    [`SMOOTHING_NOISE`] grey levels. It cuts the Sobel response to noise by 3.2× and to a
+///    step by only 1.6×.
+/// 3. **Threshold.** The larger of a noise floor and a contrast floor, capped at 128 (the
+///    paper-era fixed value, a 32-level step):
+///    * noise floor: the Sobel magnitude of pure Gaussian noise is Rayleigh-distributed with
+///      scale σ̂ · g (g = √12 ≈ 3.46 raw, ≈ 1.09 after the blur: the ℓ² norm of the combined
+///      kernel), so 3.5 scales leave ~0.2 % of flat pixels above it;
+///    * contrast floor: 35 % of the 99.9th percentile of the magnitude (the strongest edges
+///      present), so a faint disc is not thresholded away by a floor meant for strong ones.
+///
+///    The cap does not bind the noise floor: in heavy noise the threshold rises above 128.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeChoice {
+    /// Whether the detector chose at least one of the two itself.
+    pub automatic: bool,
+    /// The noise σ estimate, grey levels, when it was needed (an automatic choice).
+    pub noise_sigma: Option<f32>,
+    /// Whether the image was blurred before Sobel.
+    pub presmooth: bool,
+    /// The Sobel-magnitude threshold used.
+    pub edge_threshold: f32,
+}
+
+/// Noise σ (grey levels) from which the automatic mode blurs before Sobel.
+pub const SMOOTHING_NOISE: f32 = 1.0;
+
+const CONTRAST_CAP: f32 = 64.0;
+
+/// The circles [`detect`] found and how it made its edge map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Detection {
+    /// The circles, best score first.
+    pub circles: Vec<Circle>,
+    /// The smoothing and threshold used.
+    pub edges: EdgeChoice,
+}
+
 /// Detect up to `options.max_circles` circles in a grey image, best score first.
 ///
-/// Fewer than three edge points is not an error: the result is empty.
+/// Fewer than three edge points is not an error: the result is empty. [`detect`] also says
+/// which smoothing and threshold were used.
 ///
 /// # Errors
 /// [`Error::EmptyImage`] for a zero-sized image; [`Error::InvalidParameter`] for options out of
@@ -284,6 +384,24 @@ impl CircleOptions {
 /// # Ok::<(), ga_circle::Error>(())
 /// ```
 pub fn detect_circles(image: &GrayImage, options: &CircleOptions) -> Result<Vec<Circle>, Error> {
+    detect(image, options).map(|d| d.circles)
+}
+
+/// [`detect_circles`], with the edge map's [`EdgeChoice`].
+///
+/// # Errors
+/// As [`detect_circles`].
+///
+/// ```
+/// use ga_circle::{detect, synthetic, CircleOptions};
+/// let noisy = synthetic::Scene::new(128, 128).disk(60.3, 70.8, 21.4).noise(30.0).render();
+/// let d = detect(&noisy, &CircleOptions::default().max_radius(40.0))?;
+/// assert!(d.edges.automatic && d.edges.presmooth);
+/// assert!((d.edges.noise_sigma.unwrap() - 30.0).abs() < 5.0);
+/// assert!((d.circles[0].center_x - 60.3).abs() < 0.5);
+/// # Ok::<(), ga_circle::Error>(())
+/// ```
+pub fn detect(image: &GrayImage, options: &CircleOptions) -> Result<Detection, Error> {
     options.validate()?;
     let (w, h) = image.dimensions();
     if w == 0 || h == 0 {
@@ -293,13 +411,52 @@ pub fn detect_circles(image: &GrayImage, options: &CircleOptions) -> Result<Vec<
         });
     }
     let radii = options.radius_range(w, h)?;
-    let gradients = if options.presmooth {
+    let (gradients, choice) = edge_gradients(image, options)?;
+    let mut edges = gradients.threshold(choice.edge_threshold);
+    let circles = detect_in_edges(&mut edges, &gradients, radii, options)?;
+    Ok(Detection {
+        circles,
+        edges: choice,
+    })
+}
+
+/// The gradients the detector thresholds and the [`EdgeChoice`] that made them.
+///
+/// # Errors
+/// [`Error::EmptyImage`] for a zero-sized image.
+pub fn edge_gradients(
+    image: &GrayImage,
+    options: &CircleOptions,
+) -> Result<(Gradients, EdgeChoice), Error> {
+    let automatic = options.presmooth.is_none() || options.edge_threshold.is_none();
+    let noise = automatic.then(|| estimate_noise(image));
+    let presmooth = options
+        .presmooth
+        .unwrap_or_else(|| noise.is_some_and(|n| n >= SMOOTHING_NOISE));
+    let gradients = if presmooth {
         sobel_edges(&binomial_blur(image))?
     } else {
         sobel_edges(image)?
     };
-    let mut edges = gradients.threshold(options.edge_threshold);
-    detect_in_edges(&mut edges, &gradients, radii, options)
+    let edge_threshold = match options.edge_threshold {
+        Some(t) => t,
+        None => {
+            // The ℓ² norm of the Sobel kernel, alone or convolved with the binomial blur.
+            let gain = if presmooth { 1.088 } else { 12f32.sqrt() };
+            let noise_floor = 3.5 * gain * noise.unwrap_or(0.0);
+            let contrast_floor = 0.35 * gradients.magnitude_quantile(0.999);
+            noise_floor.max(contrast_floor.min(CONTRAST_CAP)).max(1.0)
+        }
+    };
+    Ok((
+        gradients,
+        EdgeChoice {
+            automatic,
+            noise_sigma: noise,
+            presmooth,
+            edge_threshold,
+        },
+    ))
 }
 
 /// [`detect_circles`] for any image: colour is converted to luma (Rec. 709 weights, as
@@ -332,11 +489,25 @@ pub fn detect_in_edges(
         ));
     }
     let mut found = Vec::new();
-    for round in 0..options.max_circles {
-        if edges.len() < 3 {
+    let mut ridge = options
+        .thin_edges
+        .then(|| gradients.threshold_thin(edges.threshold()));
+    if let Some(ridge) = &mut ridge {
+        // Only what is left of `edges` (a caller may have removed points).
+        ridge.keep_where(edges);
+    }
+    let min_distance = options.min_distance.unwrap_or(r_min);
+    // Dropped duplicates use up rounds too, but at most as many again as `max_circles`.
+    for round in 0..2 * options.max_circles {
+        if edges.len() < 3 || found.len() == options.max_circles {
             break;
         }
         let problem = CircleProblem::new(edges, r_min, r_max, options)?;
+        let judge = match &ridge {
+            Some(ridge) => Some(CircleProblem::new(ridge, r_min, r_max, options)?),
+            None => None,
+        };
+        let judge = judge.as_ref().unwrap_or(&problem);
         let config = GaConfig::default()
             .population_size(options.population_size)
             .max_generations(options.max_generations)
@@ -357,37 +528,62 @@ pub fn detect_in_edges(
                     .wrapping_add((round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)),
             );
         let outcome = genetic::evolve(&problem, &config)?;
-        let Some(ga_circle) = problem.circle(&outcome.best_genome) else {
-            break;
-        };
-        if outcome.best_fitness < f64::from(options.min_score) {
+        if problem.circle(&outcome.best_genome).is_none() {
             break;
         }
-        let mut circle = ga_circle;
-        if options.refine {
-            if let Some(refined) = refine(edges, gradients, circle, 3.0) {
-                // Keep the refinement only if it stays a feasible circle near the GA's.
-                let moved = (refined.0 - circle.0).hypot(refined.1 - circle.1)
-                    + (refined.2 - circle.2).abs();
-                if problem.feasible(refined) && moved <= 3.0 {
-                    circle = refined;
+        // The GA's three-point circles are a pixel or so off, which on a thin edge map costs
+        // them much of their score; so the best few distinct circles it saw are refined and
+        // rescored, and the best refined one wins (a partly hidden circle's three-point fit can
+        // rank below a tangent-to-straight-edges impostor and still win here).
+        let mut best: Option<((f32, f32, f32), f32)> = None;
+        for ga_circle in problem.candidates() {
+            let mut circle = ga_circle;
+            if options.refine {
+                if let Some(refined) = refine(edges, gradients, circle, 3.0) {
+                    // Keep the refinement only if it stays a feasible circle near the GA's.
+                    let moved = (refined.0 - circle.0).hypot(refined.1 - circle.1)
+                        + (refined.2 - circle.2).abs();
+                    if problem.feasible(refined) && moved <= 3.0 {
+                        circle = refined;
+                    }
                 }
             }
+            let score = judge.score(circle);
+            if best.is_none_or(|(_, s)| score > s) {
+                best = Some((circle, score));
+            }
         }
-        let score = problem.score(circle);
-        found.push(Circle {
-            center_x: circle.0,
-            center_y: circle.1,
-            radius: circle.2,
-            score,
-        });
+        let Some((circle, score)) = best else {
+            break;
+        };
+        if score < options.min_score {
+            break;
+        }
+        let duplicate = found
+            .iter()
+            .any(|c: &Circle| (c.center_x - circle.0).hypot(c.center_y - circle.1) < min_distance);
+        if !duplicate {
+            found.push(Circle {
+                center_x: circle.0,
+                center_y: circle.1,
+                radius: circle.2,
+                score,
+            });
+        }
         // Remove the edge points this circle explains (the thresholded Sobel band is ~3 px wide).
         let (cx, cy, cr) = circle;
         edges.remove(|x, y| ((x - cx).hypot(y - cy) - cr).abs() <= 3.0);
+        if let Some(ridge) = &mut ridge {
+            ridge.remove(|x, y| ((x - cx).hypot(y - cy) - cr).abs() <= 3.0);
+        }
     }
     found.sort_by(|a, b| b.score.total_cmp(&a.score));
     Ok(found)
 }
+
+/// Largest angle, rad, between an edge point's gradient and the radius of the circle through it
+/// and two other points for the triple to be feasible (when `oriented_edges` is on).
+const TRIPLE_TOLERANCE: f32 = 0.35;
 
 /// Individuals are three indices into V (eq. 16).
 struct CircleProblem<'a> {
@@ -400,7 +596,17 @@ struct CircleProblem<'a> {
     completeness_weight: f32,
     preferred: Option<(f32, f32)>,
     oriented: bool,
+    /// The best [`CANDIDATES`] distinct circles evaluated so far, best first, as (fitness,
+    /// genome); ties and the order of equal-fitness genomes are broken by the genome, so the
+    /// list depends only on the set of genomes evaluated (not on threads or their order).
+    candidates: Mutex<Vec<Candidate>>,
 }
+
+/// A circle the GA evaluated: fitness, genome, circle.
+type Candidate = (f32, [u32; 3], (f32, f32, f32));
+
+/// Distinct circles refined after each GA run.
+const CANDIDATES: usize = 6;
 
 impl<'a> CircleProblem<'a> {
     fn new(edges: &'a EdgeMap, r_min: f32, r_max: f32, o: &CircleOptions) -> Result<Self, Error> {
@@ -417,6 +623,7 @@ impl<'a> CircleProblem<'a> {
             completeness_weight: o.completeness_weight,
             preferred: o.preferred_radius.map(|p| (p, o.size_weight)),
             oriented: o.oriented_edges,
+            candidates: Mutex::new(Vec::with_capacity(CANDIDATES + 1)),
         })
     }
 
@@ -425,7 +632,70 @@ impl<'a> CircleProblem<'a> {
     fn circle(&self, g: &[u32]) -> Option<(f32, f32, f32)> {
         let p = |i: u32| self.edges.point(i as usize);
         let c = circle_through(p(g[0]), p(g[1]), p(g[2]))?;
-        self.feasible(c).then_some(c)
+        if !self.feasible(c) {
+            return None;
+        }
+        if self.oriented {
+            // All three radial, with one polarity.
+            let d = [
+                self.radial(g[0], c)?,
+                self.radial(g[1], c)?,
+                self.radial(g[2], c)?,
+            ];
+            if !(d[0] == d[1] && d[1] == d[2]) {
+                return None;
+            }
+        }
+        Some(c)
+    }
+
+    /// Whether edge point `i`'s gradient runs along the radius of circle `c` (within
+    /// [`TRIPLE_TOLERANCE`]), and if so whether it points outward: a triple whose points are not
+    /// on edges crossing the circle squarely — a chord of an occluder, a corner, a straight edge
+    /// tangent to it — or that mixes polarities is no circle of the image.
+    #[inline]
+    fn radial(&self, i: u32, (cx, cy, r): (f32, f32, f32)) -> Option<bool> {
+        let (x, y) = self.edges.point(i as usize);
+        let (nx, ny) = self.edges.normal(i as usize);
+        let cross = (x - cx) * ny - (y - cy) * nx;
+        (cross.abs() <= TRIPLE_TOLERANCE.sin() * r).then(|| (x - cx) * nx + (y - cy) * ny > 0.0)
+    }
+
+    /// Offer an evaluated circle to the candidate list.
+    fn record(&self, score: f32, c: (f32, f32, f32), g: &[u32]) {
+        let entry = (score, [g[0], g[1], g[2]], c);
+        let better =
+            |a: &Candidate, b: &Candidate| a.0.total_cmp(&b.0).then_with(|| b.1.cmp(&a.1)).is_gt();
+        let Ok(mut list) = self.candidates.lock() else {
+            return;
+        };
+        if list.len() == CANDIDATES && !better(&entry, &list[CANDIDATES - 1]) {
+            return;
+        }
+        // Circles within 2 px (centre and radius) of a listed one are the same circle: keep the
+        // better of the two.
+        let same =
+            |d: &(f32, f32, f32)| (d.0 - c.0).hypot(d.1 - c.1) <= 2.0 && (d.2 - c.2).abs() <= 2.0;
+        if let Some(k) = list.iter().position(|e| same(&e.2)) {
+            if !better(&entry, &list[k]) {
+                return;
+            }
+            list.remove(k);
+        }
+        let at = list
+            .iter()
+            .position(|e| better(&entry, e))
+            .unwrap_or(list.len());
+        list.insert(at, entry);
+        list.truncate(CANDIDATES);
+    }
+
+    /// The candidate circles, best first.
+    fn candidates(&self) -> Vec<(f32, f32, f32)> {
+        self.candidates
+            .lock()
+            .map(|l| l.iter().map(|e| e.2).collect())
+            .unwrap_or_default()
     }
 
     #[inline]
@@ -462,7 +732,11 @@ impl Problem for CircleProblem<'_> {
     fn fitness(&self, g: &[u32]) -> f64 {
         // Infeasible triples are rejected before any sampling.
         match self.circle(g) {
-            Some(c) => f64::from(self.score(c)),
+            Some(c) => {
+                let score = self.score(c);
+                self.record(score, c, g);
+                f64::from(score)
+            }
             None => f64::NEG_INFINITY,
         }
     }
@@ -473,20 +747,39 @@ impl Problem for CircleProblem<'_> {
     /// image holds several circles or clutter, and infeasible ones are wasted individuals.
     fn initialize(&self, rng: &mut ChaCha8Rng, genome: &mut [u32]) {
         let n = self.edges.len() as u32;
-        for _ in 0..16 {
+        for attempt in 0..32 {
             let rho = if self.r_max > self.r_min {
                 rng.random_range(self.r_min..=self.r_max)
             } else {
                 self.r_min
             };
-            let reach2 = (2.0 * rho).powi(2);
             let i = rng.random_range(0..n);
             let (xi, yi) = self.edges.point(i as usize);
+            // With oriented edges, half the attempts aim: the centre a distance ρ along point
+            // i's gradient (either way), and j, k drawn among points about ρ from it whose own
+            // gradients agree (a randomised Hough vote); the other half draw j, k anywhere within
+            // one diameter of i.
+            let aim = self.oriented && attempt % 2 == 0;
+            let (nx, ny) = self.edges.normal(i as usize);
+            let sign = if rng.random::<bool>() { 1.0 } else { -1.0 };
+            let (cx, cy) = (xi + sign * rho * nx, yi + sign * rho * ny);
+            let band = (0.25 * rho).max(2.0);
+            let reach2 = (2.0 * rho).powi(2);
             let mut near = || {
                 let mut j = rng.random_range(0..n);
-                for _ in 0..32 {
+                for _ in 0..48 {
                     let (x, y) = self.edges.point(j as usize);
-                    if (x - xi).powi(2) + (y - yi).powi(2) <= reach2 && j != i {
+                    let ok = if aim {
+                        let (dx, dy) = (x - cx, y - cy);
+                        let d = dx.hypot(dy);
+                        let (mx, my) = self.edges.normal(j as usize);
+                        // Same polarity as i: i's gradient points along −sign · (i − c).
+                        (d - rho).abs() <= band
+                            && -sign * (dx * mx + dy * my) >= TRIPLE_TOLERANCE.cos() * d
+                    } else {
+                        (x - xi).powi(2) + (y - yi).powi(2) <= reach2
+                    };
+                    if ok && j != i {
                         break;
                     }
                     j = rng.random_range(0..n);

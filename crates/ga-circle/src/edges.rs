@@ -63,6 +63,18 @@ impl Gradients {
 
     /// The pixels whose magnitude exceeds `threshold`: the edge map E and the edge list V.
     pub fn threshold(&self, threshold: f32) -> EdgeMap {
+        self.threshold_with(threshold, false)
+    }
+
+    /// Like [`Gradients::threshold`], keeping only the pixels whose magnitude is also a local
+    /// maximum along their gradient direction (Canny's non-maximum suppression, the direction
+    /// quantised to 0°, 45°, 90°, 135°; ties go to the pixel on the lower-index side): edges one
+    /// pixel thick, on the ridge of the magnitude.
+    pub fn threshold_thin(&self, threshold: f32) -> EdgeMap {
+        self.threshold_with(threshold, true)
+    }
+
+    fn threshold_with(&self, threshold: f32, thin: bool) -> EdgeMap {
         // Squared magnitudes are exact in i32 (≤ 2 · 1020²); compare them with ⌊t²⌋ so the
         // branch-free first pass vectorises, then collect V from the (few) flagged pixels.
         let t2 = if threshold <= 0.0 {
@@ -80,13 +92,20 @@ impl Gradients {
                 u8::from(a * a + b * b > t2)
             })
             .collect();
+        if thin {
+            self.suppress_non_maxima(&mut mask);
+        }
         let mut xs = Vec::new();
         let mut ys = Vec::new();
+        let mut normals = Vec::new();
         for (i, m) in mask.iter_mut().enumerate() {
             if *m != 0 {
                 *m = 1 + orientation_bin(f32::from(self.gx[i]), f32::from(self.gy[i]));
                 xs.push((i % w) as f32);
                 ys.push((i / w) as f32);
+                let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
+                let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
+                normals.push((gx / norm, gy / norm));
             }
         }
         EdgeMap {
@@ -95,18 +114,69 @@ impl Gradients {
             mask,
             xs,
             ys,
+            normals,
+            thin,
+            threshold,
         }
     }
 }
 
-/// Number of orientation bins over [0, π) stored for each edge pixel.
-pub const ORIENTATION_BINS: u32 = 16;
+impl Gradients {
+    /// Clear the flagged pixels of `mask` that are not a magnitude maximum along their gradient.
+    fn suppress_non_maxima(&self, mask: &mut [u8]) {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let m2 = |i: usize| {
+            let (a, b) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
+            a * a + b * b
+        };
+        // Decide from the unsuppressed magnitudes: collect first, clear after.
+        let mut clear = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let i = y * w + x;
+                if mask[i] == 0 {
+                    continue;
+                }
+                let (gx, gy) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
+                // tan 22.5° ≈ 0.4142 ≈ 106 / 256: compare |gy| · 256 with |gx| · 106 and 618.
+                let (ax, ay) = (gx.abs() * 256, gy.abs() * 256);
+                let (dx, dy): (isize, isize) = if ay <= gx.abs() * 106 {
+                    (1, 0)
+                } else if ax <= gy.abs() * 106 {
+                    (0, 1)
+                } else if (gx > 0) == (gy > 0) {
+                    (1, 1)
+                } else {
+                    (1, -1)
+                };
+                let at = |sx: isize, sy: isize| {
+                    let (nx, ny) = (x as isize + sx, y as isize + sy);
+                    if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
+                        0
+                    } else {
+                        m2(ny as usize * w + nx as usize)
+                    }
+                };
+                let m = m2(i);
+                if !(m >= at(-dx, -dy) && m > at(dx, dy)) {
+                    clear.push(i);
+                }
+            }
+        }
+        for i in clear {
+            mask[i] = 0;
+        }
+    }
+}
 
-/// The bin in `0..ORIENTATION_BINS` of the gradient's orientation modulo π (so a dark-to-light and
-/// a light-to-dark edge of the same line share a bin).
+/// Number of direction bins over [0, 2π) stored for each edge pixel (the gradient's direction,
+/// towards brighter, so the two sides of a line differ by `ORIENTATION_BINS / 2`).
+pub const ORIENTATION_BINS: u32 = 32;
+
+/// The bin in `0..ORIENTATION_BINS` of the gradient direction `atan2(gy, gx)` in [0, 2π).
 #[inline]
 pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
-    let t = gy.atan2(gx).rem_euclid(std::f32::consts::PI) / std::f32::consts::PI;
+    let t = gy.atan2(gx).rem_euclid(std::f32::consts::TAU) / std::f32::consts::TAU;
     ((t * ORIENTATION_BINS as f32) as u32 % ORIENTATION_BINS) as u8
 }
 
@@ -118,9 +188,32 @@ pub struct EdgeMap {
     mask: Vec<u8>,
     xs: Vec<f32>,
     ys: Vec<f32>,
+    /// The unit gradient of each point of V.
+    normals: Vec<(f32, f32)>,
+    thin: bool,
+    threshold: f32,
 }
 
 impl EdgeMap {
+    /// The Sobel-magnitude threshold it was made with.
+    pub fn threshold(&self) -> f32 {
+        self.threshold
+    }
+
+    /// Keep only the points that are also edge points of `other` (same size).
+    pub fn keep_where(&mut self, other: &EdgeMap) {
+        if other.width != self.width || other.height != self.height {
+            return;
+        }
+        let w = self.width as usize;
+        let mask = &other.mask;
+        self.remove(|x, y| mask[y as usize * w + x as usize] == 0);
+    }
+
+    /// Whether the map was thinned ([`Gradients::threshold_thin`]).
+    pub fn is_thin(&self) -> bool {
+        self.thin
+    }
     /// Number of edge points |V|.
     pub fn len(&self) -> usize {
         self.xs.len()
@@ -140,6 +233,10 @@ impl EdgeMap {
     /// Edge point `i` of V as (column, row).
     pub fn point(&self, i: usize) -> (f32, f32) {
         (self.xs[i], self.ys[i])
+    }
+    /// The unit gradient (towards brighter) of edge point `i` of V.
+    pub fn normal(&self, i: usize) -> (f32, f32) {
+        self.normals[i]
     }
     /// Columns of V.
     pub fn xs(&self) -> &[f32] {
@@ -172,16 +269,21 @@ impl EdgeMap {
         self.mask[yi as usize * self.width as usize + xi as usize]
     }
 
-    /// Like [`EdgeMap::is_edge`], but the edge pixel's gradient orientation must also lie within
-    /// `tolerance` bins of `bin` (modulo π): the sample sits on an edge running the same way.
+    /// Like [`EdgeMap::is_edge`], but the edge pixel's gradient direction must also lie within
+    /// `tolerance` bins of `bin` (modulo 2π): the sample sits on an edge running the same way,
+    /// with brighter on the same side.
     #[inline]
     pub fn is_edge_oriented(&self, x: f32, y: f32, bin: u8, tolerance: u8) -> bool {
+        self.direction_offset(x, y, bin)
+            .is_some_and(|d| d.min(ORIENTATION_BINS as u8 - d) <= tolerance)
+    }
+
+    /// For an edge pixel nearest to (x, y): its direction bin minus `bin`, modulo
+    /// [`ORIENTATION_BINS`]; `None` off the edges.
+    #[inline]
+    pub fn direction_offset(&self, x: f32, y: f32, bin: u8) -> Option<u8> {
         let m = self.mask_at(x, y);
-        if m == 0 {
-            return false;
-        }
-        let d = (m - 1).abs_diff(bin);
-        d.min(ORIENTATION_BINS as u8 - d) <= tolerance
+        (m != 0).then(|| (m - 1).wrapping_sub(bin) % ORIENTATION_BINS as u8)
     }
 
     /// Remove from E and V every edge point for which `explained(x, y)` is true.
@@ -195,11 +297,13 @@ impl EdgeMap {
             } else {
                 self.xs[k] = x;
                 self.ys[k] = y;
+                self.normals[k] = self.normals[i];
                 k += 1;
             }
         }
         self.xs.truncate(k);
         self.ys.truncate(k);
+        self.normals.truncate(k);
     }
 
     /// The mask as a 0/255 image.
@@ -305,4 +409,86 @@ pub fn binomial_blur(image: &GrayImage) -> GrayImage {
         }
     }
     GrayImage::from_raw(w as u32, h as u32, out).unwrap_or_default()
+}
+
+/// A robust estimate of the image's additive noise σ, grey levels.
+///
+/// Immerkær's operator (the 3 × 3 kernel `[1 −2 1]ᵀ ⊗ [1 −2 1]`, which is zero on constant,
+/// linear and ramp-like regions) applied to every other row; for Gaussian noise of σ its output
+/// is `N(0, 36σ²)`. Edges and texture answer it too, so instead of Immerkær's mean we take the
+/// median of the absolute outputs (edges are a minority of pixels) over `0.6745 · 6`. Fine
+/// texture counts as noise, which is what the caller wants it for: deciding how much to smooth.
+/// Images smaller than 3 × 3 give 0.
+pub fn estimate_noise(image: &GrayImage) -> f32 {
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    if w < 3 || h < 3 {
+        return 0.0;
+    }
+    let src = image.as_raw();
+    // |output| ≤ 16 · 255.
+    let mut histogram = vec![0u32; 16 * 255 + 1];
+    let mut row_diff = vec![0i32; w - 2];
+    let mut count = 0u32;
+    let second = |row: &[u8], out: &mut [i32]| {
+        for (x, o) in out.iter_mut().enumerate() {
+            *o = i32::from(row[x]) - 2 * i32::from(row[x + 1]) + i32::from(row[x + 2]);
+        }
+    };
+    let (mut d0, mut d1, mut d2) = (vec![0i32; w - 2], vec![0i32; w - 2], vec![0i32; w - 2]);
+    for y in (1..h - 1).step_by(2) {
+        second(&src[(y - 1) * w..y * w], &mut d0);
+        second(&src[y * w..(y + 1) * w], &mut d1);
+        second(&src[(y + 1) * w..(y + 2) * w], &mut d2);
+        for (x, o) in row_diff.iter_mut().enumerate() {
+            *o = (d0[x] - 2 * d1[x] + d2[x]).abs();
+        }
+        for &v in &row_diff {
+            histogram[v as usize] += 1;
+        }
+        count += row_diff.len() as u32;
+    }
+    let median = quantile_of_histogram(&histogram, count, 0.5);
+    median / (0.6745 * 6.0)
+}
+
+/// The `q` quantile of the values a histogram of unit bins counts (`count` values in all),
+/// linearly interpolated inside its bin.
+fn quantile_of_histogram(histogram: &[u32], count: u32, q: f64) -> f32 {
+    if count == 0 {
+        return 0.0;
+    }
+    let target = q * f64::from(count);
+    let mut below = 0f64;
+    for (v, &n) in histogram.iter().enumerate() {
+        let n = f64::from(n);
+        if below + n > target {
+            // Values of bin v spread uniformly over [v − 0.5, v + 0.5); a bin of zeros stays 0.
+            let frac = (target - below) / n;
+            return if v == 0 {
+                0.0
+            } else {
+                (v as f64 - 0.5 + frac) as f32
+            };
+        }
+        below += n;
+    }
+    (histogram.len() - 1) as f32
+}
+
+impl Gradients {
+    /// The `q` quantile (in [0, 1]) of the gradient magnitude over every other row.
+    pub fn magnitude_quantile(&self, q: f64) -> f32 {
+        let mut histogram = vec![0u32; 1444];
+        let w = self.width as usize;
+        let mut count = 0u32;
+        for y in (0..self.height as usize).step_by(2) {
+            let (gx, gy) = (&self.gx[y * w..(y + 1) * w], &self.gy[y * w..(y + 1) * w]);
+            for (&a, &b) in gx.iter().zip(gy) {
+                let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
+                histogram[(m as usize).min(1443)] += 1;
+            }
+            count += w as u32;
+        }
+        quantile_of_histogram(&histogram, count, q.clamp(0.0, 1.0))
+    }
 }

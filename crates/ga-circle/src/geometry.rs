@@ -47,7 +47,9 @@ pub fn sample_count(r: f32) -> usize {
 /// Eq. 19: the fraction of the N_s circumference samples (eqs. 17–18) that fall on edge pixels,
 /// and, when `sectors` is non-zero, the fraction of `sectors` equal arcs in which at least half
 /// the samples do (the circumference's completeness). With `oriented`, a sample counts only if
-/// its edge pixel's gradient is roughly radial (see [`EdgeMap::is_edge_oriented`]).
+/// its edge pixel's gradient is roughly radial (see [`EdgeMap::is_edge_oriented`]) and the
+/// fitness counts the samples of the better polarity (gradient outward all round, or inward all
+/// round).
 pub fn circumference_fitness(
     edges: &EdgeMap,
     x0: f32,
@@ -63,42 +65,55 @@ pub fn circumference_fitness(
     let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
     let (mut c, mut s) = (1.0f64, 0.0f64);
     let (r64, x64, y64) = (f64::from(r), f64::from(x0), f64::from(y0));
-    // The radial direction of sample i has angle 2πi/N_s, i.e. orientation bin
-    // ⌊2 · BINS · i / N_s⌋ mod BINS; tracked in 16.16 fixed point to avoid a division per sample.
-    let bin_step = ((2 * ORIENTATION_BINS as u64) << 16) / n as u64;
+    // The outward radius of sample i has angle 2πi/N_s, i.e. direction bin ⌊BINS · i / N_s⌋;
+    // tracked in 16.16 fixed point to avoid a division per sample.
+    let bins = ORIENTATION_BINS as u8;
+    let bin_step = (u64::from(ORIENTATION_BINS) << 16) / n as u64;
     let mut bin_acc = 0u64;
-    let mut hits = 0usize;
-    let mut per_sector = [[0u32; 2]; MAX_SECTORS];
+    // hits[0]: gradient outward (the circle darker inside), hits[1]: inward; a plain hit counts
+    // in both.
+    let mut hits = [0usize; 2];
+    let mut per_sector = [[0u32; 3]; MAX_SECTORS];
+    let near = |d: u8| d.min(bins - d) <= ORIENTATION_TOLERANCE;
     for i in 0..n {
         let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
         let hit = if oriented {
             let bin = ((bin_acc >> 16) % u64::from(ORIENTATION_BINS)) as u8;
-            edges.is_edge_oriented(x, y, bin, ORIENTATION_TOLERANCE)
+            match edges.direction_offset(x, y, bin) {
+                Some(d) => [near(d), near(d.wrapping_add(bins / 2) % bins)],
+                None => [false, false],
+            }
         } else {
-            edges.is_edge(x, y)
+            let e = edges.is_edge(x, y);
+            [e, e]
         };
         bin_acc += bin_step;
-        hits += usize::from(hit);
+        hits[0] += usize::from(hit[0]);
+        hits[1] += usize::from(hit[1]);
         if sectors > 0 {
             let k = i * sectors / n;
-            per_sector[k][0] += u32::from(hit);
-            per_sector[k][1] += 1;
+            per_sector[k][0] += u32::from(hit[0]);
+            per_sector[k][1] += u32::from(hit[1]);
+            per_sector[k][2] += 1;
         }
         (c, s) = (c * dc - s * ds, s * dc + c * ds);
     }
+    // A circle of the image has one polarity all round (a disc brighter or darker than what
+    // surrounds it); count the better one.
+    let side = usize::from(hits[1] > hits[0]);
     let completeness = if sectors > 0 {
         let full = per_sector[..sectors]
             .iter()
-            .filter(|[h, t]| 2 * h >= *t)
+            .filter(|t| 2 * t[side] >= t[2])
             .count();
         full as f32 / sectors as f32
     } else {
         1.0
     };
-    (hits as f32 / n as f32, completeness)
+    (hits[side] as f32 / n as f32, completeness)
 }
 
-/// Orientation tolerance of an oriented hit, in bins of 180°/16: 3 bins, i.e. the edge's
+/// Orientation tolerance of an oriented hit, in bins of 360°/32: 3 bins, i.e. the edge's
 /// gradient is within about 34–45° of the radial direction.
 pub const ORIENTATION_TOLERANCE: u8 = 3;
 

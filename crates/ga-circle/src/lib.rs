@@ -7,14 +7,17 @@
 mod detector;
 mod edges;
 mod error;
+pub mod experiments;
 mod geometry;
 pub mod synthetic;
 
 pub use detector::{
-    detect_circles, detect_circles_dynamic, detect_in_edges, Circle, CircleOptions,
+    detect, detect_circles, detect_circles_dynamic, detect_in_edges, edge_gradients, Circle,
+    CircleOptions, Detection, EdgeChoice, SMOOTHING_NOISE,
 };
 pub use edges::{
-    binomial_blur, orientation_bin, sobel_edges, EdgeMap, Gradients, ORIENTATION_BINS,
+    binomial_blur, estimate_noise, orientation_bin, sobel_edges, EdgeMap, Gradients,
+    ORIENTATION_BINS,
 };
 pub use error::Error;
 pub use geometry::{

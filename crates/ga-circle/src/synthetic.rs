@@ -44,6 +44,13 @@ pub struct Scene {
     /// Number of clutter shapes (random rectangles and thick line segments of random grey levels)
     /// drawn under the circles. The default is 0.
     pub clutter: usize,
+    /// Fraction in [0, 1) of each circle's circumference hidden behind a straight-edged
+    /// occluder: a rectangle of grey level [`Scene::occluder_level`] in front of the circle,
+    /// whose edge is a chord of the circle (at a seeded random angle) and runs a radius past the
+    /// circle on both sides. The default is 0.
+    pub cut: f32,
+    /// Grey level of the [`Scene::cut`] occluder. The default is 128.
+    pub occluder_level: u8,
     /// Seed of the noise, occlusion angles and clutter. The default is 0.
     pub seed: u64,
 }
@@ -60,8 +67,17 @@ impl Scene {
             noise_sigma: 0.0,
             occlusion: 0.0,
             clutter: 0,
+            cut: 0.0,
+            occluder_level: 128,
             seed: 0,
         }
+    }
+
+    /// Set the fraction of each circumference behind a straight-edged occluder.
+    #[must_use]
+    pub fn cut(mut self, fraction: f32) -> Self {
+        self.cut = fraction;
+        self
     }
 
     /// Add a filled disk.
@@ -202,6 +218,18 @@ impl Scene {
                 }
             }
             let _ = bg;
+            if self.cut > 0.0 {
+                let angle = rng.random::<f32>() * std::f32::consts::TAU;
+                draw_occluder(
+                    &mut canvas,
+                    w,
+                    h,
+                    c,
+                    self.cut,
+                    angle,
+                    f32::from(self.occluder_level),
+                );
+            }
         }
         if self.noise_sigma > 0.0 {
             for p in canvas.iter_mut() {
@@ -213,6 +241,65 @@ impl Scene {
             .map(|&v| v.round().clamp(0.0, 255.0) as u8)
             .collect();
         GrayImage::from_raw(self.width, self.height, data).unwrap_or_default()
+    }
+}
+
+/// The [`Scene::cut`] occluder of circle `c`: a rectangle whose near side is the chord at
+/// distance `r cos(π · cut)` from the centre along direction `angle` (so the arc beyond it is
+/// `cut` of the circumference), 3r long along the chord and reaching r past the circle.
+fn draw_occluder(
+    canvas: &mut [f32],
+    w: usize,
+    h: usize,
+    c: &SceneCircle,
+    cut: f32,
+    angle: f32,
+    level: f32,
+) {
+    let cut = cut.clamp(0.0, 0.999);
+    let (u, v) = ((angle.cos(), angle.sin()), (-angle.sin(), angle.cos()));
+    let r = c.radius;
+    let near = r * (std::f32::consts::PI * cut).cos();
+    let (far, half) = (2.0 * r, 1.5 * r);
+    // Signed distances inside the rectangle are all positive.
+    let sides = |x: f32, y: f32| {
+        let (dx, dy) = (x - c.center_x, y - c.center_y);
+        let (a, b) = (dx * u.0 + dy * u.1, dx * v.0 + dy * v.1);
+        [a - near, far - a, half - b, half + b]
+    };
+    let reach = far.max(half) * std::f32::consts::SQRT_2 + 2.0;
+    let (x0, x1) = (
+        (c.center_x - reach).floor().max(0.0) as usize,
+        ((c.center_x + reach).ceil().max(0.0) as usize).min(w),
+    );
+    let (y0, y1) = (
+        (c.center_y - reach).floor().max(0.0) as usize,
+        ((c.center_y + reach).ceil().max(0.0) as usize).min(h),
+    );
+    for y in y0..y1 {
+        for x in x0..x1 {
+            let (fx, fy) = (x as f32, y as f32);
+            let d = sides(fx, fy).into_iter().fold(f32::INFINITY, f32::min);
+            let coverage = if d.abs() < 1.0 {
+                let mut n = 0;
+                for sy in 0..8 {
+                    for sx in 0..8 {
+                        let px = fx - 0.5 + (sx as f32 + 0.5) / 8.0;
+                        let py = fy - 0.5 + (sy as f32 + 0.5) / 8.0;
+                        n += usize::from(sides(px, py).iter().all(|&s| s >= 0.0));
+                    }
+                }
+                n as f32 / 64.0
+            } else if d > 0.0 {
+                1.0
+            } else {
+                0.0
+            };
+            if coverage > 0.0 {
+                let p = &mut canvas[y * w + x];
+                *p += coverage * (level - *p);
+            }
+        }
     }
 }
 
@@ -400,5 +487,106 @@ pub fn experiment_case(set: ExperimentSet, index: usize) -> Case {
     Case {
         image: scene.render(),
         truth,
+    }
+}
+
+/// The benchmark subsets of BENCHMARKS.md ("GA circle detection", defaults): 256 × 256 grey,
+/// real-valued centres and radii, discs of level 208 on 48 (contrast 160) unless the subset says
+/// otherwise. Single-disc subsets share their truth: case `i` of each is the same disc
+/// (r ∈ [8, 60]), so the subsets differ only in what is done to it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Benchmark {
+    /// The disc alone.
+    Clean,
+    /// With Gaussian noise of this σ, grey levels.
+    Noise(f32),
+    /// This fraction of the circumference behind a straight-edged occluder ([`Scene::cut`]).
+    Occlusion(f32),
+    /// Over this many clutter shapes (rectangles and thick lines of random grey levels), plus
+    /// σ = 10 noise.
+    Clutter(usize),
+    /// A disc of only this many grey levels of contrast (108 ± levels / 2), plus σ = 5 noise.
+    Contrast(u8),
+    /// This many non-overlapping discs of radii in [8, 40], plus σ = 10 noise.
+    Multi(usize),
+}
+
+impl Benchmark {
+    /// Every subset of BENCHMARKS.md, in its order.
+    pub const ALL: [Benchmark; 11] = [
+        Benchmark::Clean,
+        Benchmark::Noise(10.0),
+        Benchmark::Noise(20.0),
+        Benchmark::Noise(40.0),
+        Benchmark::Occlusion(0.2),
+        Benchmark::Occlusion(0.4),
+        Benchmark::Occlusion(0.6),
+        Benchmark::Clutter(20),
+        Benchmark::Contrast(80),
+        Benchmark::Contrast(40),
+        Benchmark::Multi(4),
+    ];
+
+    /// A short name: `clean`, `noise20`, `occlusion40`, `clutter20`, `contrast40`, `multi4`.
+    pub fn name(self) -> String {
+        match self {
+            Benchmark::Clean => "clean".into(),
+            Benchmark::Noise(s) => format!("noise{s}"),
+            Benchmark::Occlusion(f) => format!("occlusion{}", (f * 100.0).round()),
+            Benchmark::Clutter(n) => format!("clutter{n}"),
+            Benchmark::Contrast(c) => format!("contrast{c}"),
+            Benchmark::Multi(n) => format!("multi{n}"),
+        }
+    }
+
+    /// The subset named by [`Benchmark::name`], if any.
+    pub fn from_name(name: &str) -> Option<Benchmark> {
+        Benchmark::ALL.into_iter().find(|b| b.name() == name)
+    }
+
+    /// The radius range a user who knows the scene gives (the truth's range with a margin).
+    pub fn radius_range(self) -> (f32, f32) {
+        match self {
+            Benchmark::Multi(_) => (6.0, 44.0),
+            _ => (6.0, 64.0),
+        }
+    }
+
+    /// Circles per image (the `max_circles` a user gives).
+    pub fn circles_per_image(self) -> usize {
+        match self {
+            Benchmark::Multi(n) => n,
+            _ => 1,
+        }
+    }
+
+    /// Case `index` (deterministic).
+    pub fn case(self, index: usize) -> Case {
+        let s = EXPERIMENT_SIZE;
+        let seed = 7000 + index as u64;
+        let one = || random_circles(s, s, 1, 8.0, 60.0, 5000 + index as u64);
+        let mut scene = Scene::new(s, s).levels(48, 208).seed(seed);
+        let truth = match self {
+            Benchmark::Multi(n) => random_circles(s, s, n, 8.0, 40.0, 6000 + index as u64),
+            _ => one(),
+        };
+        for &(x, y, r) in &truth {
+            scene = scene.disk(x, y, r);
+        }
+        scene = match self {
+            Benchmark::Clean => scene,
+            Benchmark::Noise(sigma) => scene.noise(sigma),
+            Benchmark::Occlusion(f) => scene.cut(f),
+            Benchmark::Clutter(n) => scene.clutter(n).noise(10.0),
+            Benchmark::Contrast(c) => {
+                let lo = 108u8.saturating_sub(c / 2);
+                scene.levels(lo, lo.saturating_add(c)).noise(5.0)
+            }
+            Benchmark::Multi(_) => scene.noise(10.0),
+        };
+        Case {
+            image: scene.render(),
+            truth,
+        }
     }
 }

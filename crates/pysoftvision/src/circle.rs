@@ -2,7 +2,7 @@
 
 use crate::arrays;
 use crate::errors::{raise, Kind};
-use ga_circle::synthetic::{experiment_case, ExperimentSet, Scene};
+use ga_circle::synthetic::{experiment_case, Benchmark, ExperimentSet, Scene};
 use ga_circle::{CircleOptions, Error};
 use image::{DynamicImage, GrayImage, RgbImage};
 use numpy::ndarray::Array2;
@@ -48,6 +48,67 @@ impl PyCircle {
     fn as_tuple(&self) -> (f32, f32, f32) {
         (self.center_x, self.center_y, self.radius)
     }
+
+    /// Pickling and `copy`: a circle is rebuilt from its four numbers.
+    fn __getnewargs__(&self) -> (f32, f32, f32, f32) {
+        (self.center_x, self.center_y, self.radius, self.score)
+    }
+
+    fn __copy__(&self) -> Self {
+        *self
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        *self
+    }
+}
+
+/// The Python class of `detect_circles`' result: a `list` of `Circle` that also carries the
+/// edge map's choice (`automatic`, `noise_sigma`, `presmooth`, `edge_threshold`) as
+/// attributes. Plain Python, so it pickles and copies as a list with a `__dict__`.
+const CIRCLE_LIST: &std::ffi::CStr = c"
+class CircleList(list):
+    \"\"\"The circles ``detect_circles`` found (a ``list`` of ``Circle``, best score first) and how
+    it made its edge map: ``automatic`` (whether it chose the smoothing or the threshold itself),
+    ``noise_sigma`` (its noise estimate in grey levels, ``None`` when both were given),
+    ``presmooth`` (whether it blurred before Sobel) and ``edge_threshold`` (the Sobel-magnitude
+    threshold used).\"\"\"
+
+    def __repr__(self):
+        return (f'CircleList({list.__repr__(self)}, presmooth={self.presmooth}, '
+                f'edge_threshold={self.edge_threshold:.1f}, noise_sigma={self.noise_sigma})')
+";
+
+/// A float image with values in [0, 1] as uint8 (`round(255 · v)`), any other array unchanged;
+/// floats outside [0, 1] (or NaN) are an `InvalidImageError` that says how to convert.
+fn as_uint8<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let py = image.py();
+    let Ok(dtype) = image.getattr("dtype") else {
+        return Ok(image.clone());
+    };
+    let kind: String = dtype.getattr("kind")?.extract()?;
+    if kind != "f" {
+        return Ok(image.clone());
+    }
+    let size: usize = image.getattr("size")?.extract()?;
+    if size > 0 {
+        let lo: f64 = image.call_method0("min")?.extract()?;
+        let hi: f64 = image.call_method0("max")?.extract()?;
+        if !(lo >= 0.0 && hi <= 1.0) {
+            return Err(raise(
+                py,
+                Kind::InvalidImage,
+                format!(
+                    "a float image must have values in [0, 1], got [{lo}, {hi}]; pass uint8 \
+                     (e.g. np.clip(image, 0, 255).astype(np.uint8)) or scale it to [0, 1]"
+                ),
+            ));
+        }
+    }
+    image
+        .call_method1("__mul__", (255.0,))?
+        .call_method0("round")?
+        .call_method1("astype", ("uint8",))
 }
 
 fn to_pyerr(py: Python<'_>, e: Error) -> PyErr {
@@ -119,31 +180,46 @@ impl Input {
 
 /// Detect circles with the genetic algorithm of the paper's section 3.
 ///
-/// `image` is an `(H, W)` or `(H, W, 3)` uint8 array. Returns up to `max_circles` `Circle`s, best
-/// score first; an image with fewer than three edge points gives `[]`. Radii in pixels;
-/// `max_radius=None` means half the image's smaller side. Raises `InvalidParameterError`
-/// (a `ValueError`) for options out of range, e.g. `min_radius > max_radius`, and
-/// `InvalidImageError` for an empty image. The GIL is released while detecting.
+/// `image` is an `(H, W)` or `(H, W, 3)` uint8 array, or a float array with values in [0, 1]
+/// (scaled by 255). Returns a `CircleList`: up to `max_circles` `Circle`s, best score first (an
+/// image with fewer than three edge points gives an empty one), with the edge map's choice as
+/// attributes (`presmooth`, `edge_threshold`, `noise_sigma`, `automatic`). Radii in pixels;
+/// `max_radius=None` means half the image's smaller side.
+///
+/// `presmooth=None` and `edge_threshold=None` (the defaults) let the detector choose them from
+/// the image: it estimates the noise σ (the median response of Immerkær's second-difference
+/// operator), blurs with a 5-tap binomial when σ ≥ 1 grey level, and thresholds the Sobel
+/// magnitude at the larger of 3.5 noise scales and 35 % of its 99.9th percentile (capped at 64).
+/// The GA searches that band; its best few circles are refined by least squares on sub-pixel
+/// edge points whose gradient agrees with the radius, and rescored on the edges thinned by
+/// non-maximum suppression, counting only samples whose gradient points along the radius with
+/// one polarity, so straight occluding edges neither pull the fit nor score as arcs.
+///
+/// Raises `InvalidParameterError` (a `ValueError`) for options out of range, e.g. `min_radius >
+/// max_radius` or a `min_radius` no circle in the image can have, and `InvalidImageError` for an
+/// empty image or floats outside [0, 1]. The GIL is released while detecting.
 #[pyfunction(name = "detect_circles")]
 #[pyo3(signature = (
     image, max_circles = 1, min_radius = 5.0, max_radius = None, seed = 0, *,
-    edge_threshold = 128.0, presmooth = false, refine = true, oriented_edges = true,
-    min_score = 0.5, center_margin = 0.0, completeness_weight = 0.0, preferred_radius = None,
+    edge_threshold = None, presmooth = None, refine = true, oriented_edges = true,
+    min_score = 0.3, min_distance = None, thin_edges = true, center_margin = 0.0, completeness_weight = 0.0, preferred_radius = None,
     size_weight = 1.0, population_size = 64, max_generations = 60, stall_generations = 8,
     parallel = false,
 ))]
 #[allow(clippy::too_many_arguments)] // the Python keyword interface
-fn detect_circles_py(
-    image: &Bound<'_, PyAny>,
+fn detect_circles_py<'py>(
+    image: &Bound<'py, PyAny>,
     max_circles: usize,
     min_radius: f32,
     max_radius: Option<f32>,
     seed: u64,
-    edge_threshold: f32,
-    presmooth: bool,
+    edge_threshold: Option<f32>,
+    presmooth: Option<bool>,
     refine: bool,
     oriented_edges: bool,
     min_score: f32,
+    min_distance: Option<f32>,
+    thin_edges: bool,
     center_margin: f32,
     completeness_weight: f32,
     preferred_radius: Option<f32>,
@@ -152,9 +228,9 @@ fn detect_circles_py(
     max_generations: usize,
     stall_generations: usize,
     parallel: bool,
-) -> PyResult<Vec<PyCircle>> {
+) -> PyResult<Bound<'py, PyAny>> {
     let py = image.py();
-    let input = Input::extract(image)?;
+    let input = Input::extract(&as_uint8(image)?)?;
     let options = CircleOptions {
         min_radius,
         max_radius,
@@ -162,6 +238,8 @@ fn detect_circles_py(
         edge_threshold,
         presmooth,
         min_score,
+        min_distance,
+        thin_edges,
         center_margin,
         oriented_edges,
         refine,
@@ -176,9 +254,10 @@ fn detect_circles_py(
         ..CircleOptions::default()
     };
     let found = py
-        .detach(|| ga_circle::detect_circles(&input.into_gray(), &options))
+        .detach(|| ga_circle::detect(&input.into_gray(), &options))
         .map_err(|e| to_pyerr(py, e))?;
-    Ok(found
+    let circles: Vec<PyCircle> = found
+        .circles
         .into_iter()
         .map(|c| PyCircle {
             center_x: c.center_x,
@@ -186,7 +265,15 @@ fn detect_circles_py(
             radius: c.radius,
             score: c.score,
         })
-        .collect())
+        .collect();
+    let class = py.import("pysoftvision._native")?.getattr("CircleList")?;
+    let list = class.call1((circles,))?;
+    let e = found.edges;
+    list.setattr("automatic", e.automatic)?;
+    list.setattr("noise_sigma", e.noise_sigma)?;
+    list.setattr("presmooth", e.presmooth)?;
+    list.setattr("edge_threshold", e.edge_threshold)?;
+    Ok(list)
 }
 
 /// The Sobel gradient magnitude `√(gx² + gy²)` of an `(H, W)` or `(H, W, 3)` uint8 image as
@@ -196,7 +283,7 @@ fn detect_circles_py(
 #[pyo3(signature = (image, /))]
 fn sobel_edges_py<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f32>>> {
     let py = image.py();
-    let gray = Input::extract(image)?.into_gray();
+    let gray = Input::extract(&as_uint8(image)?)?.into_gray();
     let (w, h) = gray.dimensions();
     if w == 0 || h == 0 {
         return Ok(Array2::<f32>::zeros((h as usize, w as usize)).into_pyarray(py));
@@ -305,8 +392,59 @@ fn circle_experiment_case_py<'py>(
     Ok((arr.into_pyarray(py), case.truth))
 }
 
+/// An image of a benchmark subset, its circles, the radius range and circle count a user gives.
+type BenchmarkCase<'py> = (
+    Bound<'py, PyArray2<u8>>,
+    Vec<(f32, f32, f32)>,
+    (f32, f32),
+    usize,
+);
+
+/// Case `index` of the benchmark subset `name` (`clean`, `noise10`, `noise20`, `noise40`,
+/// `occlusion20`, `occlusion40`, `occlusion60`, `clutter20`, `contrast80`, `contrast40`,
+/// `multi4`): `(image, truth, (min_radius, max_radius), max_circles)`.
+#[pyfunction(name = "_circle_benchmark_case")]
+fn circle_benchmark_case_py<'py>(
+    py: Python<'py>,
+    name: &str,
+    index: usize,
+) -> PyResult<BenchmarkCase<'py>> {
+    let Some(set) = Benchmark::from_name(name) else {
+        let names: Vec<String> = Benchmark::ALL.iter().map(|b| b.name()).collect();
+        return Err(raise(
+            py,
+            Kind::InvalidParameter,
+            format!(
+                "unknown benchmark subset {name:?}; expected one of {}",
+                names.join(", ")
+            ),
+        ));
+    };
+    let case = py.detach(|| set.case(index));
+    let (w, h) = case.image.dimensions();
+    let arr = Array2::from_shape_vec((h as usize, w as usize), case.image.into_raw())
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    Ok((
+        arr.into_pyarray(py),
+        case.truth,
+        set.radius_range(),
+        set.circles_per_image(),
+    ))
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(circle_benchmark_case_py, m)?)?;
     m.add_class::<PyCircle>()?;
+    let code = PyModule::from_code(
+        m.py(),
+        CIRCLE_LIST,
+        c"pysoftvision/_circle_list.py",
+        c"pysoftvision._circle_list",
+    )?;
+    let class = code.getattr("CircleList")?;
+    // Pickle finds the class where its `__module__` says.
+    class.setattr("__module__", "pysoftvision._native")?;
+    m.add("CircleList", class)?;
     m.add_function(wrap_pyfunction!(detect_circles_py, m)?)?;
     m.add_function(wrap_pyfunction!(sobel_edges_py, m)?)?;
     m.add_function(wrap_pyfunction!(circle_image_py, m)?)?;

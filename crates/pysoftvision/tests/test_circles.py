@@ -45,9 +45,7 @@ def test_hard_sets_within_one_pixel(set_, parameter):
     for i in range(4):
         img, truth = circle_experiment_case(set_, i, parameter)
         (x, y, r) = truth[0]
-        (c,) = sv.detect_circles(
-            img, min_radius=8, max_radius=80, seed=i, presmooth=(set_ == "noise")
-        )
+        (c,) = sv.detect_circles(img, min_radius=8, max_radius=80, seed=i)
         assert max(abs(c.center_x - x), abs(c.center_y - y), abs(c.radius - r)) <= 1.0, (i, c)
 
 
@@ -78,7 +76,11 @@ def test_bad_input_raises_clear_errors():
     with pytest.raises(sv.InvalidImageError, match="empty"):
         sv.detect_circles(np.zeros((0, 4), np.uint8))
     with pytest.raises(TypeError, match="uint8"):
-        sv.detect_circles(np.zeros((8, 8), np.float64))
+        sv.detect_circles(np.zeros((8, 8), np.int64))
+    with pytest.raises(sv.InvalidImageError, match=r"\[0, 1\].*astype\(np.uint8\)"):
+        sv.detect_circles(np.full((8, 8), 200.0))
+    with pytest.raises(sv.InvalidParameterError, match=r"min_radius.*\(0, 250\].*200x150"):
+        sv.detect_circles(np.zeros((150, 200), np.uint8), min_radius=500)
     with pytest.raises(ValueError, match=r"\(H, W\) or \(H, W, 3\)"):
         sv.detect_circles(np.zeros((2, 2, 2, 2), np.uint8))
     with pytest.raises(ValueError, match="occlusion"):
@@ -94,3 +96,74 @@ def test_circle_image_is_deterministic_and_antialiased():
     clean = circle_image([(30.5, 20.25, 10.0)], size=(48, 64))
     levels = np.unique(clean)
     assert levels.min() == 64 and levels.max() == 192 and len(levels) > 10  # boundary coverage
+
+
+def test_float_images_in_0_1_are_accepted():
+    img = circle_image([(60.4, 50.2, 20.3)], size=(100, 120), seed=1)
+    as_uint8 = sv.detect_circles(img, min_radius=10, max_radius=30)
+    for dtype in (np.float32, np.float64):
+        assert sv.detect_circles((img / 255.0).astype(dtype), min_radius=10, max_radius=30) == as_uint8
+
+
+def test_the_automatic_choice_is_readable_and_follows_the_noise():
+    clean, _ = circle_experiment_case("noise", 0, 0.0)
+    noisy, truth = circle_experiment_case("noise", 0, 40.0)
+    a = sv.detect_circles(clean, min_radius=8, max_radius=80)
+    b = sv.detect_circles(noisy, min_radius=8, max_radius=80)
+    assert isinstance(b, list) and isinstance(b, sv.CircleList)
+    assert a.automatic and b.automatic
+    assert not a.presmooth and b.presmooth
+    assert abs(b.noise_sigma - 40) < 6 and a.noise_sigma < 0.5
+    assert b.edge_threshold > a.edge_threshold
+    (x, y, r) = truth[0]
+    assert max(abs(b[0].center_x - x), abs(b[0].center_y - y), abs(b[0].radius - r)) <= 1.0
+    fixed = sv.detect_circles(noisy, min_radius=8, max_radius=80, presmooth=False, edge_threshold=300)
+    assert (fixed.automatic, fixed.noise_sigma, fixed.presmooth, fixed.edge_threshold) == (
+        False, None, False, 300.0)
+    assert "edge_threshold=" in repr(b)
+
+
+def test_circles_and_results_pickle_and_copy():
+    import copy
+    import pickle
+
+    c = sv.Circle(10.5, 20.25, 7.0, 0.75)
+    for clone in (pickle.loads(pickle.dumps(c)), copy.copy(c), copy.deepcopy(c)):
+        assert clone == c and isinstance(clone, sv.Circle)
+    img, _ = circle_experiment_case("multi", 1)
+    found = sv.detect_circles(img, max_circles=5, min_radius=8, max_radius=48)
+    for clone in (pickle.loads(pickle.dumps(found)), copy.deepcopy(found)):
+        assert clone == found and clone.edge_threshold == found.edge_threshold
+        assert clone.presmooth == found.presmooth and type(clone) is type(found)
+
+
+# scikit-image's `coins` (303 x 384): the 24 coins, centre (column, row) and radius in pixels,
+# read off a 4x overlay of the photograph by hand (each rim traced where the coin meets the
+# background; the relief inside the coins is not a circle). Centres to ~1 px, radii to ~1.5 px.
+COINS = [
+    (44, 54, 21), (100, 56, 18), (155, 51, 23), (215, 51, 23), (276, 52, 20), (335, 43, 28),
+    (45, 124, 20), (102, 126, 19), (153, 127, 19), (205, 124, 20), (270, 119, 25), (336, 124, 19),
+    (43, 197, 19), (101, 195, 22), (154, 198, 19), (212, 193, 24), (273, 194, 22), (347, 187, 32),
+    (46, 260, 28), (114, 266, 21), (173, 261, 27), (244, 263, 24), (300, 264, 25), (358, 268, 22),
+]
+
+
+def match(found, truth, centre=5.0, radius=4.0):
+    """(true circles found, false circles): greedy one-to-one by centre distance."""
+    used, tp = set(), 0
+    for c in found:
+        best = min(((np.hypot(c.center_x - t[0], c.center_y - t[1]), j) for j, t in enumerate(truth)
+                    if j not in used), default=(np.inf, None))
+        if best[0] <= centre and abs(c.radius - truth[best[1]][2]) <= radius:
+            used.add(best[1])
+            tp += 1
+    return tp, len(found) - tp
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_coins_with_the_defaults(seed):
+    import skimage.data
+
+    found = sv.detect_circles(skimage.data.coins(), max_circles=30, min_radius=15, max_radius=40,
+                              seed=seed)
+    assert match(found, COINS) == (24, 0), found

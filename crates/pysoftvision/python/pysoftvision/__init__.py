@@ -26,7 +26,7 @@ from ._native import srgb_to_lab, lab_to_srgb
 from ._native import FuzzyColorModel, ColorTracker, Track
 
 # GA circle detection (paper section 3)
-from ._native import Circle, detect_circles, sobel_edges
+from ._native import Circle, CircleList, detect_circles, sobel_edges
 from . import synthetic
 
 # fuzzy inference engine (paper section 4)
@@ -54,6 +54,7 @@ __all__ = [
     "Track",
     # GA circle detection (paper section 3)
     "Circle",
+    "CircleList",
     "detect_circles",
     "sobel_edges",
     "synthetic",

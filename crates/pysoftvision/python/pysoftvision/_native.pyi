@@ -266,19 +266,32 @@ class Circle:
     def score(self) -> float: ...
     def as_tuple(self) -> tuple[float, float, float]: ...
     def __eq__(self, other: object) -> bool: ...
+    def __getnewargs__(self) -> tuple[float, float, float, float]: ...
+    def __copy__(self) -> Circle: ...
+    def __deepcopy__(self, memo: object) -> Circle: ...
+
+class CircleList(list[Circle]):
+    """The circles ``detect_circles`` found (best score first) and how it made its edge map."""
+
+    automatic: bool
+    noise_sigma: float | None
+    presmooth: bool
+    edge_threshold: float
 
 def detect_circles(
-    image: npt.NDArray[numpy.uint8],
+    image: npt.NDArray[numpy.uint8] | npt.NDArray[numpy.floating],
     max_circles: int = 1,
     min_radius: float = 5.0,
     max_radius: float | None = None,
     seed: int = 0,
     *,
-    edge_threshold: float = 128.0,
-    presmooth: bool = False,
+    edge_threshold: float | None = None,
+    presmooth: bool | None = None,
     refine: bool = True,
     oriented_edges: bool = True,
-    min_score: float = 0.5,
+    min_score: float = 0.3,
+    min_distance: float | None = None,
+    thin_edges: bool = True,
     center_margin: float = 0.0,
     completeness_weight: float = 0.0,
     preferred_radius: float | None = None,
@@ -287,13 +300,13 @@ def detect_circles(
     max_generations: int = 60,
     stall_generations: int = 8,
     parallel: bool = False,
-) -> list[Circle]:
-    """Detect up to ``max_circles`` circles in an ``(H, W)`` or ``(H, W, 3)`` uint8 image, best
-    score first (``[]`` if fewer than three edge points). ``max_radius=None``: half the smaller
-    side. ``edge_threshold`` is a Sobel magnitude (a step of h grey levels gives 4h).
-    Raises ``InvalidParameterError`` (ValueError) for options out of range such as
-    ``min_radius > max_radius``, ``InvalidImageError`` for an empty image, ``TypeError`` for a
-    non-uint8 array. Releases the GIL."""
+) -> CircleList:
+    """Detect up to ``max_circles`` circles in an ``(H, W)`` or ``(H, W, 3)`` uint8 image (or
+    floats in [0, 1]), best score first. ``presmooth=None`` / ``edge_threshold=None`` (defaults):
+    chosen from the image's noise and contrast; the choice is on the result's attributes.
+    Raises ``InvalidParameterError`` (ValueError) for options out of range,
+    ``InvalidImageError`` for an empty image or floats outside [0, 1], ``TypeError`` for other
+    dtypes. Releases the GIL."""
 
 def sobel_edges(image: npt.NDArray[numpy.uint8], /) -> npt.NDArray[numpy.float32]:
     """Sobel gradient magnitude ``sqrt(gx**2 + gy**2)`` of an ``(H, W)`` or ``(H, W, 3)`` uint8
@@ -313,3 +326,8 @@ def _circle_image(
 def _circle_experiment_case(
     set: str, index: int, parameter: float | None = None
 ) -> tuple[npt.NDArray[numpy.uint8], list[tuple[float, float, float]]]: ...
+def _circle_benchmark_case(
+    name: str, index: int
+) -> tuple[
+    npt.NDArray[numpy.uint8], list[tuple[float, float, float]], tuple[float, float], int
+]: ...
