@@ -257,6 +257,8 @@ pub(crate) enum Experiment {
     Multi,
     /// One circle over 20 clutter shapes and σ = 10 noise.
     Clutter,
+    /// The benchmark subsets with the detector's defaults (`ga_circle::experiments`).
+    Benchmark,
     /// All of the above.
     All,
 }
@@ -302,6 +304,9 @@ pub(crate) fn run_experiment(args: ExperimentArgs) -> anyhow::Result<()> {
     if want(Experiment::Multi) {
         harder(&args.out, "multi5", ExperimentSet::Multi(5), args.quick)?;
     }
+    if want(Experiment::Benchmark) {
+        benchmark_table(&args.out, args.quick)?;
+    }
     if want(Experiment::Clutter) {
         harder(
             &args.out,
@@ -330,7 +335,7 @@ pub(crate) fn experiment_options(set: ExperimentSet) -> CircleOptions {
         ExperimentSet::Table1 | ExperimentSet::Occlusion(_) => {
             base.min_radius(8.0).max_radius(80.0)
         }
-        ExperimentSet::Noise(_) => base.min_radius(8.0).max_radius(80.0).presmooth(true),
+        ExperimentSet::Noise(_) => base.min_radius(8.0).max_radius(80.0),
         ExperimentSet::Subpixel => base.min_radius(8.0).max_radius(70.0),
         ExperimentSet::Multi(n) => base.min_radius(8.0).max_radius(48.0).max_circles(n),
         ExperimentSet::Clutter(_) => base.min_radius(8.0).max_radius(60.0).population_size(128),
@@ -675,8 +680,49 @@ fn harder(out: &Path, name: &str, set: ExperimentSet, quick: bool) -> anyhow::Re
     Ok(())
 }
 
+/// Every benchmark subset with the defaults (only the radius range and circle count given):
+/// `benchmark.md`, one row per subset.
+fn benchmark_table(out: &Path, quick: bool) -> anyhow::Result<()> {
+    use ga_circle::experiments::{benchmark, benchmark_options};
+    use ga_circle::synthetic::Benchmark;
+    let n = if quick { 5 } else { 100 };
+    let mut md = format!(
+        "# Benchmark subsets, detector defaults\n\n{n} images per subset (seeds 0..{n}), 256 × 256; \
+         found = |e_x|, |e_y|, |e_r| all ≤ 1 px; errors over the found.\n\n\
+         | subset | radius range | found | mean \\|e_x\\| / \\|e_y\\| / \\|e_r\\| px | false circles | \
+         median ms | smoothed | median threshold |\n|---|---|---|---|---|---|---|---|\n"
+    );
+    for set in Benchmark::ALL {
+        let r = benchmark(set, 0..n, &benchmark_options(set))?;
+        let m = r.mean_error();
+        let (lo, hi) = set.radius_range();
+        writeln!(
+            md,
+            "| {} | [{lo}, {hi}] | {}/{} ({:.1} %) | {:.3} / {:.3} / {:.3} | {} | {:.3} | {}/{} | {:.0} |",
+            r.name,
+            r.found(),
+            r.circles(),
+            100.0 * r.found_fraction(),
+            m[0],
+            m[1],
+            m[2],
+            r.false_circles(),
+            r.median_ms(),
+            r.presmoothed(),
+            r.images.len(),
+            r.median_threshold()
+        )?;
+    }
+    write_outputs(out, "benchmark", "", &md)?;
+    write!(std::io::stdout().lock(), "{md}")?;
+    Ok(())
+}
+
 fn write_outputs(out: &Path, name: &str, csv: &str, md: &str) -> anyhow::Result<()> {
     for (ext, body) in [("csv", csv), ("md", md)] {
+        if body.is_empty() {
+            continue;
+        }
         let path = out.join(format!("{name}.{ext}"));
         std::fs::write(&path, body).with_context(|| format!("cannot write {}", path.display()))?;
     }
