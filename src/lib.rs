@@ -11,6 +11,7 @@
 //! | [`ga_circle`] | `ga-circle` | Sobel edges and GA circle detection (§3) |
 //! | [`geno_fuzzy`] | `geno-fuzzy` | fuzzy visual servoing and its GA tuning (§4) |
 //! | [`robot_io`] | `robot-io` | ARCOS (Pioneer P3-AT) and VISCA (EVI-D30): codecs, clients, emulators |
+//! | [`xidoobot`] | `xidoobot` | the three systems in one closed loop on the robot (§4.5), the Hausdorff matcher |
 //!
 //! ```
 //! let lab = softvision::fuzzy_color::srgb_pixel_to_lab([255, 255, 255]);
@@ -26,3 +27,4 @@ pub use genetic;
 pub use geno_fuzzy;
 pub use image;
 pub use robot_io;
+pub use xidoobot;

@@ -1,0 +1,31 @@
+//! The Monte Carlo Hausdorff search against the exhaustive one on the same 320×240 frames
+//! (a 200-point model, three scales, 30 % of it occluded, clutter and distractors), and the
+//! whole per-frame cost (Sobel edges, distance transform, search) of the Monte Carlo matcher.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use image::{GrayImage, Luma};
+use xidoobot::hausdorff::{
+    edge_scene, landmark_model, DistanceImage, EdgeSceneConfig, HausdorffMatcher, MatcherConfig,
+};
+
+fn bench(c: &mut Criterion) {
+    let model = landmark_model();
+    let (edges, _) = edge_scene(&model, &EdgeSceneConfig::default(), 1);
+    let distance = DistanceImage::from_edges(&edges).unwrap();
+    // A grey frame whose Sobel edges are the scene's edge pixels' neighbourhoods.
+    let frame = GrayImage::from_fn(edges.width(), edges.height(), |x, y| {
+        Luma([if edges.get_pixel(x, y)[0] != 0 { 220 } else { 40 }])
+    });
+    let mut mc = HausdorffMatcher::new(model.clone(), MatcherConfig::default()).unwrap();
+    let mut g = c.benchmark_group("hausdorff_320x240_200pt_3scales");
+    g.bench_function("search_monte_carlo", |b| b.iter(|| mc.locate_in(&distance)));
+    g.bench_function("search_exhaustive", |b| b.iter(|| mc.locate_exhaustive_in(&distance)));
+    g.bench_function("distance_transform", |b| {
+        b.iter(|| DistanceImage::from_edges(&edges).unwrap())
+    });
+    g.bench_function("frame_monte_carlo", |b| b.iter(|| mc.locate(&frame).unwrap()));
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

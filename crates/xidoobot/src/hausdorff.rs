@@ -1,0 +1,789 @@
+//! Edge-model matching with the partial Hausdorff distance, and its Monte Carlo version
+//! (§4.5: "we have optimized the frame rate … by implementing a Monte Carlo version of the
+//! Hausdorff distance", Perez-Garcia et al. 2006).
+//!
+//! # What is matched
+//!
+//! A model `M` is a set of edge points around an origin; the frame's edge image `I` (Sobel,
+//! thresholded) is turned once into its Euclidean distance transform `D(p) = min_{q∈I} |p − q|`
+//! (imageproc's exact Felzenszwalb transform). The directed Hausdorff distance of the model
+//! placed at translation `t` and scale `s` is `h(M_{t,s}, I) = max_{m∈M} D(s·m + t)`; its
+//! partial form `h_f` takes the `⌈f·|M|⌉`-th ranked value instead of the maximum, so a fraction
+//! `1 − f` of the model may be occluded or missing (Huttenlocher et al. 1993).
+//!
+//! # How the search ranks placements
+//!
+//! Every integer translation of the model origin over the frame, at every configured scale, is
+//! scored with the *Hausdorff fraction* at threshold `tau`: the share of model points with
+//! `D ≤ tau` — the decision form of the partial distance (`h_f ≤ tau` ⇔ fraction ≥ `f`). Ties
+//! are broken by how close the inliers lie. Both are packed in one integer cost per model point
+//! (an inlier costs `round(15·D/tau)` ≤ 15, an outlier [`OUTLIER_COST`]), so the summed cost
+//! orders placements lexicographically by (outliers, inlier closeness) for models of up to
+//! 4369 points, and the sum over a row of translations is a vector add of one shifted image row
+//! per model point.
+//!
+//! * [`HausdorffMatcher::locate_exhaustive`] sums every model point at every placement.
+//! * [`HausdorffMatcher::locate`] (Monte Carlo) sums a seeded random sample of
+//!   [`MatcherConfig::sample_size`] model points per frame, keeps the
+//!   [`MatcherConfig::candidates`] best placements, and re-scores each of them and its 8
+//!   neighbours with the whole model. The winner is the placement of least full cost, ties to
+//!   the first in (scale, row, column) order — the exhaustive search's own rule — so when the
+//!   true optimum is among the candidates both searches return the same placement.
+//!
+//! Coordinates follow the workspace convention: pixel centres at integer coordinates.
+
+use crate::error::{Error, Result};
+use image::{GrayImage, Luma};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Cost of a model point farther than `tau` from every edge (or off the frame).
+pub const OUTLIER_COST: u16 = u16::MAX;
+/// Largest cost of an inlier (a point exactly `tau` from an edge).
+pub const INLIER_LEVELS: u16 = 15;
+
+/// An edge model: points relative to the model's origin, pixels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EdgeModel {
+    points: Vec<[f32; 2]>,
+}
+
+impl EdgeModel {
+    /// A model from points relative to its origin (the location a match reports).
+    ///
+    /// # Errors
+    /// [`Error::EmptyModel`] for no points, [`Error::InvalidParameter`] for a non-finite one.
+    pub fn new(points: Vec<[f32; 2]>) -> Result<Self> {
+        if points.is_empty() {
+            return Err(Error::EmptyModel);
+        }
+        if let Some(p) = points.iter().find(|p| !(p[0].is_finite() && p[1].is_finite())) {
+            return Err(Error::invalid("points", format!("must be finite, got {p:?}")));
+        }
+        Ok(Self { points })
+    }
+
+    /// The non-zero pixels of an edge image, relative to its centre `((w−1)/2, (h−1)/2)`.
+    ///
+    /// # Errors
+    /// [`Error::EmptyModel`] when the image has no edge pixel.
+    pub fn from_edges(edges: &GrayImage) -> Result<Self> {
+        let (cx, cy) = (
+            (edges.width() as f32 - 1.0) / 2.0,
+            (edges.height() as f32 - 1.0) / 2.0,
+        );
+        let points = edges
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p[0] != 0)
+            .map(|(x, y, _)| [x as f32 - cx, y as f32 - cy])
+            .collect();
+        Self::new(points)
+    }
+
+    /// `points` points evenly spaced on a circle of `radius` pixels around the origin: the
+    /// outline of a ball.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] unless `radius > 0` and `points ≥ 1`.
+    pub fn circle(radius: f32, points: usize) -> Result<Self> {
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(Error::invalid("radius", format!("must be > 0, got {radius}")));
+        }
+        if points == 0 {
+            return Err(Error::invalid("points", "must be >= 1"));
+        }
+        let step = std::f32::consts::TAU / points as f32;
+        Self::new(
+            (0..points)
+                .map(|i| {
+                    let a = i as f32 * step;
+                    [radius * a.cos(), radius * a.sin()]
+                })
+                .collect(),
+        )
+    }
+
+    /// The points, relative to the origin.
+    pub fn points(&self) -> &[[f32; 2]] {
+        &self.points
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Always false: a model has at least one point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The largest |coordinate| of any point (how far the model reaches from its origin).
+    pub fn reach(&self) -> f32 {
+        self.points
+            .iter()
+            .map(|p| p[0].abs().max(p[1].abs()))
+            .fold(0.0, f32::max)
+    }
+
+    /// Integer offsets of the points at `scale` (pixel centres are integers).
+    fn offsets(&self, scale: f32) -> impl Iterator<Item = (i32, i32)> + '_ {
+        self.points
+            .iter()
+            .map(move |p| ((p[0] * scale).round() as i32, (p[1] * scale).round() as i32))
+    }
+}
+
+/// The Euclidean distance transform of an edge image: each pixel's distance to the nearest
+/// edge pixel (`f32::INFINITY` everywhere when there is none).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceImage {
+    width: u32,
+    height: u32,
+    distance: Vec<f32>,
+}
+
+impl DistanceImage {
+    /// The transform of `edges` (non-zero pixels are edges).
+    ///
+    /// # Errors
+    /// [`Error::BadFrame`] for an empty image.
+    pub fn from_edges(edges: &GrayImage) -> Result<Self> {
+        let (width, height) = edges.dimensions();
+        if width == 0 || height == 0 {
+            return Err(Error::BadFrame {
+                reason: format!("empty edge image {width}x{height}"),
+            });
+        }
+        let squared = imageproc::distance_transform::euclidean_squared_distance_transform(edges);
+        let distance = squared
+            .into_raw()
+            .into_iter()
+            .map(|d2| if d2.is_finite() { d2.sqrt() as f32 } else { f32::INFINITY })
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            distance,
+        })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The distances, row-major.
+    pub fn as_slice(&self) -> &[f32] {
+        &self.distance
+    }
+
+    /// The distance at pixel `(x, y)`; `f32::INFINITY` off the image (nothing is known there,
+    /// so a model point there counts as unmatched).
+    pub fn get(&self, x: i32, y: i32) -> f32 {
+        if x < 0 || y < 0 || x >= self.width as i32 || y >= self.height as i32 {
+            return f32::INFINITY;
+        }
+        self.distance[y as usize * self.width as usize + x as usize]
+    }
+}
+
+/// The Sobel edges of a grey frame (ga-circle's kernel), thresholded on the gradient magnitude,
+/// as a 0/255 image. A step of `h` grey levels has magnitude `4h`.
+///
+/// # Errors
+/// [`Error::BadFrame`] for an empty frame.
+pub fn edge_image(frame: &GrayImage, threshold: f32) -> Result<GrayImage> {
+    let gradients = ga_circle::sobel_edges(frame).map_err(|e| Error::BadFrame {
+        reason: e.to_string(),
+    })?;
+    Ok(gradients.threshold(threshold).to_image())
+}
+
+/// The exact directed Hausdorff distance `max_{a∈A} min_{b∈B} |a − b|` (what SciPy's
+/// `scipy.spatial.distance.directed_hausdorff` computes), by brute force with the early break of
+/// Taha and Hanbury (2015). `f64::INFINITY` when `b` is empty and `a` is not; 0 for an empty `a`.
+pub fn directed_hausdorff(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    if a.is_empty() {
+        return 0.0;
+    }
+    let mut cmax = 0.0f64;
+    for p in a {
+        let mut cmin = f64::INFINITY;
+        for q in b {
+            let d = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+            if d < cmax {
+                // This point cannot raise the maximum any more.
+                cmin = d;
+                break;
+            }
+            cmin = cmin.min(d);
+        }
+        if cmin > cmax && cmin.is_finite() {
+            cmax = cmin;
+        } else if !cmin.is_finite() {
+            return f64::INFINITY;
+        }
+    }
+    cmax.sqrt()
+}
+
+/// The partial directed Hausdorff distance of `model` placed at `(x, y)` and `scale` to the
+/// edges behind `distance`: the `⌈fraction·n⌉`-th smallest of the model points' distances
+/// (`fraction = 1` is the full directed distance). Points off the frame count as infinitely far.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] unless `0 < fraction ≤ 1` and `scale > 0`.
+pub fn partial_hausdorff(
+    model: &EdgeModel,
+    distance: &DistanceImage,
+    x: i32,
+    y: i32,
+    scale: f32,
+    fraction: f32,
+) -> Result<f32> {
+    if !(fraction > 0.0 && fraction <= 1.0) {
+        return Err(Error::invalid("fraction", format!("must be in (0, 1], got {fraction}")));
+    }
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(Error::invalid("scale", format!("must be > 0, got {scale}")));
+    }
+    let mut d: Vec<f32> = model
+        .offsets(scale)
+        .map(|(dx, dy)| distance.get(x + dx, y + dy))
+        .collect();
+    let k = ((fraction * d.len() as f32).ceil() as usize).clamp(1, d.len()) - 1;
+    let (_, kth, _) = d.select_nth_unstable_by(k, f32::total_cmp);
+    Ok(*kth)
+}
+
+/// The matcher's knobs; every field's default is in [`MatcherConfig::default`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct MatcherConfig {
+    /// Distance (pixels) within which a model point counts as matched. Default 1: the
+    /// fraction is flat over shifts up to `tau` along a straight edge, so `tau` is also the
+    /// localisation tolerance.
+    pub tau: f32,
+    /// Fraction `f` of the reported partial Hausdorff distance. Default 0.7 (30 % of the
+    /// model may be missing).
+    pub fraction: f32,
+    /// A match needs at least this share of model points within `tau`; below it the target is
+    /// reported not found. Default 0.5.
+    pub min_inlier_fraction: f32,
+    /// Model points sampled per frame by the Monte Carlo search. Default 20.
+    pub sample_size: usize,
+    /// Peaks the Monte Carlo stage hands to the full-model re-scoring. Default 64.
+    pub candidates: usize,
+    /// Scales searched, each > 0. Default `[0.9, 1.0, 1.1]`.
+    pub scales: Vec<f32>,
+    /// Sobel magnitude threshold of the edge image ([`edge_image`]). Default 120 (a step of 30
+    /// grey levels).
+    pub edge_threshold: f32,
+    /// Seed of the point sampling. Default 0.
+    pub seed: u64,
+}
+
+impl Default for MatcherConfig {
+    fn default() -> Self {
+        Self {
+            tau: 1.0,
+            fraction: 0.7,
+            min_inlier_fraction: 0.5,
+            sample_size: 20,
+            candidates: 64,
+            scales: vec![0.9, 1.0, 1.1],
+            edge_threshold: 120.0,
+            seed: 0,
+        }
+    }
+}
+
+impl MatcherConfig {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad field.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.tau.is_finite() && self.tau > 0.0) {
+            return Err(Error::invalid("tau", format!("must be > 0, got {}", self.tau)));
+        }
+        if !(self.fraction > 0.0 && self.fraction <= 1.0) {
+            return Err(Error::invalid(
+                "fraction",
+                format!("must be in (0, 1], got {}", self.fraction),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.min_inlier_fraction) {
+            return Err(Error::invalid(
+                "min_inlier_fraction",
+                format!("must be in [0, 1], got {}", self.min_inlier_fraction),
+            ));
+        }
+        if self.sample_size == 0 {
+            return Err(Error::invalid("sample_size", "must be >= 1"));
+        }
+        if self.candidates == 0 {
+            return Err(Error::invalid("candidates", "must be >= 1"));
+        }
+        if self.scales.is_empty() {
+            return Err(Error::invalid("scales", "must hold at least one scale"));
+        }
+        if let Some(s) = self.scales.iter().find(|s| !(s.is_finite() && **s > 0.0 && **s <= 64.0)) {
+            return Err(Error::invalid("scales", format!("each must be in (0, 64], got {s}")));
+        }
+        if !(self.edge_threshold.is_finite() && self.edge_threshold >= 0.0) {
+            return Err(Error::invalid(
+                "edge_threshold",
+                format!("must be >= 0, got {}", self.edge_threshold),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Where the model was found.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Match {
+    /// Whether enough of the model matched ([`MatcherConfig::min_inlier_fraction`]).
+    pub found: bool,
+    /// Column of the model origin (integer pixel centre).
+    pub center_x: f32,
+    /// Row of the model origin.
+    pub center_y: f32,
+    /// The scale of the best placement.
+    pub scale: f32,
+    /// Share of model points within `tau` of an edge there.
+    pub inlier_fraction: f32,
+    /// Partial Hausdorff distance `h_f` there, pixels.
+    pub partial_hausdorff: f32,
+    /// Summed cost of the whole model there (the ranking criterion; lower is better).
+    pub cost: u64,
+}
+
+/// The cost image: the distance transform quantised to per-point costs, padded so that every
+/// model point at every placement reads inside it.
+#[derive(Debug, Clone)]
+struct CostImage {
+    width: usize,
+    height: usize,
+    pad: usize,
+    stride: usize,
+    cost: Vec<u16>,
+}
+
+impl CostImage {
+    fn new(distance: &DistanceImage, tau: f32, pad: usize) -> Self {
+        let (width, height) = (distance.width as usize, distance.height as usize);
+        let stride = width + 2 * pad;
+        let mut cost = vec![OUTLIER_COST; stride * (height + 2 * pad)];
+        let scale = f32::from(INLIER_LEVELS) / tau;
+        for (y, row) in distance.distance.chunks_exact(width).enumerate() {
+            let out = &mut cost[(y + pad) * stride + pad..][..width];
+            for (o, &d) in out.iter_mut().zip(row) {
+                if d <= tau {
+                    *o = (d * scale).round() as u16;
+                }
+            }
+        }
+        Self {
+            width,
+            height,
+            pad,
+            stride,
+            cost,
+        }
+    }
+
+    /// Flat offsets of the model points at `scale`.
+    fn offsets(&self, model: &EdgeModel, scale: f32) -> Vec<isize> {
+        model
+            .offsets(scale)
+            .map(|(dx, dy)| dy as isize * self.stride as isize + dx as isize)
+            .collect()
+    }
+
+    /// Index of the placement `(x, y)` (origin at that pixel).
+    fn base(&self, x: usize, y: usize) -> usize {
+        (y + self.pad) * self.stride + x + self.pad
+    }
+
+    /// Adds, for every column `x` of row `y`, the cost of each offset into `acc[x]`.
+    fn accumulate_row(&self, y: usize, offsets: &[isize], acc: &mut [u32]) {
+        acc.fill(0);
+        let base = self.base(0, y) as isize;
+        for &off in offsets {
+            // `pad` exceeds the reach of every offset, so the row stays inside the buffer.
+            let start = (base + off) as usize;
+            let row = &self.cost[start..start + self.width];
+            for (a, &c) in acc.iter_mut().zip(row) {
+                *a += u32::from(c);
+            }
+        }
+    }
+
+    fn cost_at(&self, x: usize, y: usize, offsets: &[isize]) -> u64 {
+        let base = self.base(x, y) as isize;
+        offsets
+            .iter()
+            .map(|&off| u64::from(self.cost[(base + off) as usize]))
+            .sum()
+    }
+}
+
+/// A placement and its cost; ordered by (cost, scale index, row, column) — the exhaustive
+/// scan's order, so both searches break ties the same way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+struct Placement {
+    cost: u64,
+    scale: usize,
+    y: usize,
+    x: usize,
+}
+
+/// Candidates closer than this (pixels, each axis, same scale) are one peak: only the better is
+/// kept, and the re-scoring visits this radius around each, so the suppressed ones are scored.
+const SUPPRESSION: i64 = 2;
+
+/// Inserts `p` into the sorted candidate list (at most `cap` long), keeping one placement per
+/// peak.
+fn insert_candidate(best: &mut Vec<Placement>, p: Placement, cap: usize) {
+    let near = |b: &Placement| {
+        b.scale == p.scale
+            && (b.x as i64 - p.x as i64).abs() <= SUPPRESSION
+            && (b.y as i64 - p.y as i64).abs() <= SUPPRESSION
+    };
+    if let Some(i) = best.iter().position(near) {
+        if best[i] <= p {
+            return;
+        }
+        best.remove(i);
+    }
+    let at = best.partition_point(|b| *b <= p);
+    best.insert(at, p);
+    best.truncate(cap);
+}
+
+/// The Monte Carlo Hausdorff matcher of one edge model.
+///
+/// ```
+/// use xidoobot::hausdorff::{EdgeModel, HausdorffMatcher, MatcherConfig};
+/// use image::{GrayImage, Luma};
+///
+/// // A bright disc of radius 12 at (60, 40) on a dark frame.
+/// let frame = GrayImage::from_fn(120, 90, |x, y| {
+///     let (dx, dy) = (x as f32 - 60.0, y as f32 - 40.0);
+///     Luma([if dx * dx + dy * dy <= 144.0 { 220 } else { 30 }])
+/// });
+/// let model = EdgeModel::circle(12.0, 200)?;
+/// let mut matcher = HausdorffMatcher::new(model, MatcherConfig::default())?;
+/// let m = matcher.locate(&frame)?;
+/// assert!(m.found);
+/// assert!((m.center_x - 60.0).abs() <= 1.0 && (m.center_y - 40.0).abs() <= 1.0);
+/// # Ok::<(), xidoobot::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct HausdorffMatcher {
+    model: EdgeModel,
+    config: MatcherConfig,
+    rng: ChaCha8Rng,
+}
+
+impl HausdorffMatcher {
+    /// A matcher for `model`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a bad configuration.
+    pub fn new(model: EdgeModel, config: MatcherConfig) -> Result<Self> {
+        config.validate()?;
+        let rng = ChaCha8Rng::seed_from_u64(config.seed);
+        Ok(Self { model, config, rng })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &EdgeModel {
+        &self.model
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &MatcherConfig {
+        &self.config
+    }
+
+    /// The Monte Carlo search on a grey frame (edges and distance transform included).
+    ///
+    /// # Errors
+    /// [`Error::BadFrame`] for an empty frame.
+    pub fn locate(&mut self, frame: &GrayImage) -> Result<Match> {
+        let edges = edge_image(frame, self.config.edge_threshold)?;
+        let distance = DistanceImage::from_edges(&edges)?;
+        Ok(self.locate_in(&distance))
+    }
+
+    /// The exhaustive search on a grey frame: every model point at every placement.
+    ///
+    /// # Errors
+    /// [`Error::BadFrame`] for an empty frame.
+    pub fn locate_exhaustive(&self, frame: &GrayImage) -> Result<Match> {
+        let edges = edge_image(frame, self.config.edge_threshold)?;
+        let distance = DistanceImage::from_edges(&edges)?;
+        Ok(self.locate_exhaustive_in(&distance))
+    }
+
+    fn cost_image(&self, distance: &DistanceImage) -> CostImage {
+        let max_scale = self.config.scales.iter().copied().fold(0.0, f32::max);
+        let pad = (self.model.reach() * max_scale).ceil() as usize + 2;
+        CostImage::new(distance, self.config.tau, pad)
+    }
+
+    /// The Monte Carlo search on a distance transform; draws the next sample of model points.
+    pub fn locate_in(&mut self, distance: &DistanceImage) -> Match {
+        let costs = self.cost_image(distance);
+        let n = self.model.len();
+        let sample: Vec<usize> = if self.config.sample_size >= n {
+            (0..n).collect()
+        } else {
+            let mut s =
+                rand::seq::index::sample(&mut self.rng, n, self.config.sample_size).into_vec();
+            // Ascending order keeps the sampled rows' reads in memory order.
+            s.sort_unstable();
+            s
+        };
+        let mut acc = vec![0u32; costs.width];
+        let mut best: Vec<Placement> = Vec::with_capacity(self.config.candidates + 1);
+        let full: Vec<Vec<isize>> = self
+            .config
+            .scales
+            .iter()
+            .map(|&s| costs.offsets(&self.model, s))
+            .collect();
+        for (si, offsets) in full.iter().enumerate() {
+            let sampled: Vec<isize> = sample.iter().map(|&i| offsets[i]).collect();
+            for y in 0..costs.height {
+                costs.accumulate_row(y, &sampled, &mut acc);
+                let mut worst = if best.len() < self.config.candidates {
+                    u64::MAX
+                } else {
+                    best[best.len() - 1].cost
+                };
+                for (x, &c) in acc.iter().enumerate() {
+                    let c = u64::from(c);
+                    if c < worst {
+                        let p = Placement {
+                            cost: c,
+                            scale: si,
+                            y,
+                            x,
+                        };
+                        insert_candidate(&mut best, p, self.config.candidates);
+                        if best.len() == self.config.candidates {
+                            worst = best[best.len() - 1].cost;
+                        }
+                    }
+                }
+            }
+        }
+        // Re-score every candidate and its 8 neighbours with the whole model.
+        let mut winner: Option<Placement> = None;
+        for cand in &best {
+            for dy in -SUPPRESSION..=SUPPRESSION {
+                for dx in -SUPPRESSION..=SUPPRESSION {
+                    let (x, y) = (cand.x as i64 + dx, cand.y as i64 + dy);
+                    if x < 0 || y < 0 || x >= costs.width as i64 || y >= costs.height as i64 {
+                        continue;
+                    }
+                    let (x, y) = (x as usize, y as usize);
+                    let p = Placement {
+                        cost: costs.cost_at(x, y, &full[cand.scale]),
+                        scale: cand.scale,
+                        y,
+                        x,
+                    };
+                    if winner.is_none_or(|w| p < w) {
+                        winner = Some(p);
+                    }
+                }
+            }
+        }
+        // `best` holds at least one placement: the frame is non-empty and candidates ≥ 1.
+        self.report(distance, winner.unwrap_or(Placement {
+            cost: u64::MAX,
+            scale: 0,
+            y: 0,
+            x: 0,
+        }))
+    }
+
+    /// The exhaustive search on a distance transform.
+    pub fn locate_exhaustive_in(&self, distance: &DistanceImage) -> Match {
+        let costs = self.cost_image(distance);
+        let mut acc = vec![0u32; costs.width];
+        let mut winner: Option<Placement> = None;
+        for (si, &s) in self.config.scales.iter().enumerate() {
+            let offsets = costs.offsets(&self.model, s);
+            for y in 0..costs.height {
+                costs.accumulate_row(y, &offsets, &mut acc);
+                for (x, &c) in acc.iter().enumerate() {
+                    let p = Placement {
+                        cost: u64::from(c),
+                        scale: si,
+                        y,
+                        x,
+                    };
+                    if winner.is_none_or(|w| p < w) {
+                        winner = Some(p);
+                    }
+                }
+            }
+        }
+        self.report(distance, winner.unwrap_or(Placement {
+            cost: u64::MAX,
+            scale: 0,
+            y: 0,
+            x: 0,
+        }))
+    }
+
+    fn report(&self, distance: &DistanceImage, p: Placement) -> Match {
+        let scale = self.config.scales[p.scale];
+        let n = self.model.len() as u64;
+        let outliers = (p.cost / u64::from(OUTLIER_COST)).min(n);
+        let inlier_fraction = (n - outliers) as f32 / n as f32;
+        let (x, y) = (p.x as i32, p.y as i32);
+        let partial =
+            partial_hausdorff(&self.model, distance, x, y, scale, self.config.fraction)
+                .unwrap_or(f32::INFINITY);
+        Match {
+            found: inlier_fraction >= self.config.min_inlier_fraction && p.cost != u64::MAX,
+            center_x: x as f32,
+            center_y: y as f32,
+            scale,
+            inlier_fraction,
+            partial_hausdorff: partial,
+            cost: p.cost,
+        }
+    }
+}
+
+/// A seeded edge-level test scene for the matcher: the model drawn at a random placement with a
+/// share of its points missing, plus clutter: random segments, isolated edge pixels, and
+/// distractors — copies of the 45 % of the model's points nearest one of them, which score
+/// close to the damaged target, so a search that trusts a small sample of points picks them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeSceneConfig {
+    /// Frame width. Default 320.
+    pub width: u32,
+    /// Frame height. Default 240.
+    pub height: u32,
+    /// Share of the model's points left out. Default 0.3.
+    pub missing: f32,
+    /// Random straight segments of clutter. Default 40.
+    pub clutter_segments: usize,
+    /// Random isolated edge pixels. Default 600.
+    pub clutter_points: usize,
+    /// Partial copies of the model elsewhere in the frame. Default 3.
+    pub distractors: usize,
+    /// Scale the model is drawn at. Default 1.
+    pub scale: f32,
+}
+
+impl Default for EdgeSceneConfig {
+    fn default() -> Self {
+        Self {
+            width: 320,
+            height: 240,
+            missing: 0.3,
+            clutter_segments: 40,
+            clutter_points: 600,
+            distractors: 3,
+            scale: 1.0,
+        }
+    }
+}
+
+/// Draws one [`EdgeSceneConfig`] scene of `model` from `seed`: the edge image and the true
+/// placement of the origin.
+pub fn edge_scene(model: &EdgeModel, config: &EdgeSceneConfig, seed: u64) -> (GrayImage, (i32, i32)) {
+    use rand::Rng;
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (w, h) = (config.width.max(1), config.height.max(1));
+    let mut img = GrayImage::new(w, h);
+    let reach = (model.reach() * config.scale).ceil() as i32 + 1;
+    let (lo_x, hi_x) = (reach.min(w as i32 / 2), (w as i32 - reach).max(w as i32 / 2 + 1));
+    let (lo_y, hi_y) = (reach.min(h as i32 / 2), (h as i32 - reach).max(h as i32 / 2 + 1));
+    let truth = (rng.random_range(lo_x..hi_x), rng.random_range(lo_y..hi_y));
+    let mut put = |img: &mut GrayImage, x: i32, y: i32| {
+        if x >= 0 && y >= 0 && x < w as i32 && y < h as i32 {
+            img.put_pixel(x as u32, y as u32, Luma([255]));
+        }
+    };
+    let offsets: Vec<(i32, i32)> = model.offsets(config.scale).collect();
+    // Missing edges come as an occlusion: the share `missing` of points nearest a random model
+    // point is left out (dropping scattered single points would leave every gap within `tau`
+    // of a neighbour, which no real occluder does).
+    let nearest = |anchor: (i32, i32)| {
+        let mut idx: Vec<usize> = (0..offsets.len()).collect();
+        idx.sort_by_key(|&i| {
+            let (dx, dy) = (offsets[i].0 - anchor.0, offsets[i].1 - anchor.1);
+            (dx * dx + dy * dy, i)
+        });
+        idx
+    };
+    let anchor = offsets[rng.random_range(0..offsets.len())];
+    let gone = (offsets.len() as f32 * config.missing.clamp(0.0, 1.0)).round() as usize;
+    let mut keep = vec![true; offsets.len()];
+    for i in nearest(anchor).into_iter().take(gone) {
+        keep[i] = false;
+    }
+    for (&(dx, dy), _) in offsets.iter().zip(&keep).filter(|(_, k)| **k) {
+        put(&mut img, truth.0 + dx, truth.1 + dy);
+    }
+    let part = (offsets.len() * 9).div_ceil(20);
+    for _ in 0..config.distractors {
+        let anchor = offsets[rng.random_range(0..offsets.len())];
+        let at = (rng.random_range(lo_x..hi_x), rng.random_range(lo_y..hi_y));
+        for i in nearest(anchor).into_iter().take(part) {
+            put(&mut img, at.0 + offsets[i].0, at.1 + offsets[i].1);
+        }
+    }
+    for _ in 0..config.clutter_segments {
+        let (x0, y0) = (rng.random_range(0..w) as f32, rng.random_range(0..h) as f32);
+        let a: f32 = rng.random_range(0.0..std::f32::consts::TAU);
+        let len: f32 = rng.random_range(10.0..60.0);
+        for i in 0..len as i32 {
+            let t = i as f32;
+            put(&mut img, (x0 + t * a.cos()).round() as i32, (y0 + t * a.sin()).round() as i32);
+        }
+    }
+    for _ in 0..config.clutter_points {
+        put(&mut img, rng.random_range(0..w) as i32, rng.random_range(0..h) as i32);
+    }
+    (img, truth)
+}
+
+/// A 200-point landmark-like edge model (a circle inside a square frame with a notch, so it is
+/// neither rotation- nor mirror-symmetric): the benchmark model.
+pub fn landmark_model() -> EdgeModel {
+    let mut pts = Vec::with_capacity(200);
+    // Circle of radius 10: 80 points.
+    for i in 0..80 {
+        let a = i as f32 * std::f32::consts::TAU / 80.0;
+        pts.push([10.0 * a.cos(), 10.0 * a.sin()]);
+    }
+    // Square of half-side 18 missing part of its top edge: 120 points.
+    let side: Vec<f32> = (0..36).map(|i| -18.0 + i as f32).collect();
+    for &t in &side {
+        pts.push([t, 18.0]);
+        pts.push([-18.0, t]);
+        pts.push([18.0, -t]);
+    }
+    for &t in side.iter().take(12) {
+        pts.push([t, -18.0]);
+    }
+    EdgeModel { points: pts }
+}
