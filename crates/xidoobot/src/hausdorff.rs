@@ -717,7 +717,7 @@ pub fn edge_scene(model: &EdgeModel, config: &EdgeSceneConfig, seed: u64) -> (Gr
     let (lo_x, hi_x) = (reach.min(w as i32 / 2), (w as i32 - reach).max(w as i32 / 2 + 1));
     let (lo_y, hi_y) = (reach.min(h as i32 / 2), (h as i32 - reach).max(h as i32 / 2 + 1));
     let truth = (rng.random_range(lo_x..hi_x), rng.random_range(lo_y..hi_y));
-    let mut put = |img: &mut GrayImage, x: i32, y: i32| {
+    let put = |img: &mut GrayImage, x: i32, y: i32| {
         if x >= 0 && y >= 0 && x < w as i32 && y < h as i32 {
             img.put_pixel(x as u32, y as u32, Luma([255]));
         }

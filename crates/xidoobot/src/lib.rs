@@ -5,7 +5,12 @@
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 #![warn(missing_debug_implementations)]
 
+pub mod devices;
 mod error;
 pub mod hausdorff;
+pub mod report;
+pub mod run;
+pub mod scene;
 
 pub use error::{Error, Result};
+pub use run::{run_loop, run_simulated, ControllerChoice, DetectorKind, Run, RunConfig, Step, Summary};

@@ -1,2 +1,3 @@
 //! Integration tests of the xidoobot crate.
 mod hausdorff;
+mod run;
