@@ -176,8 +176,13 @@ print({k: v for k, v in run.summary().items()} if hasattr(run, "summary") else r
 def build() -> dict:
     out = {}
     for name, cells in NOTEBOOKS.items():
+        stem = name.split("_")[0]
         nb = new_notebook(
-            cells=[new_markdown_cell(src) if kind == "md" else new_code_cell(src) for kind, src in cells],
+            # Cell ids are fixed (notebook number and cell index) so a rebuild is byte-identical.
+            cells=[
+                (new_markdown_cell if kind == "md" else new_code_cell)(src, id=f"c{stem}-{i}")
+                for i, (kind, src) in enumerate(cells)
+            ],
             metadata={
                 "kernelspec": {"display_name": "Python 3", "language": "python", "name": "python3"},
                 "language_info": {"name": "python"},

@@ -7,8 +7,6 @@ pub(crate) mod emulate;
 pub(crate) mod fuzzy;
 pub(crate) mod lab;
 pub(crate) mod output;
-// Wired into `reproduce` once every experiment returns its section.
-#[allow(dead_code)]
 pub(crate) mod report;
 pub(crate) mod reproduce;
 pub(crate) mod robot;

@@ -1,12 +1,18 @@
-//! `softvision reproduce`: the paper's experiments, on built-in synthetic scenes, in one command.
+//! `softvision reproduce`: the paper's experiments, on built-in synthetic scenes, in one command,
+//! written as one report (`report.md` and a self-contained `report.html`) with the paper's figures
+//! beside ours.
 //!
-//! Each system's experiment lives beside its own subcommand (`track --synthetic`,
-//! `circles-experiment`); this
-//! module only runs them in order into one output directory and says where the results are.
+//! Each experiment lives in its system's library (`fuzzy_color::experiments`,
+//! `ga_circle::experiments`, `geno_fuzzy::experiments`, `xidoobot`) and writes its tables and
+//! figures into its own subdirectory through the subcommand that shows it; this module runs them in
+//! the paper's order, turns their results into report sections ([`super::report`]) and prints a
+//! summary a person reads in ten seconds.
 
-use super::output::errln;
+use super::output::{errln, outln};
+use super::report::{Figure, Report, Section};
 use anyhow::Context;
-use std::path::PathBuf;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Which of the paper's systems to reproduce.
@@ -26,7 +32,7 @@ pub(crate) struct Args {
     /// Which experiments to run.
     #[arg(value_enum, default_value = "all")]
     system: System,
-    /// Output directory for CSV, Markdown and PNG results (created).
+    /// Output directory for the report and its CSV, Markdown and PNG results (created).
     #[arg(long, default_value = "out/reproduce")]
     out: PathBuf,
     /// A few seeds per experiment instead of the paper's 100 runs: a smoke run in seconds.
@@ -39,20 +45,283 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     let want = |s| args.system == System::All || args.system == s;
     let started = Instant::now();
-    if want(System::Tracking) {
-        let dir = args.out.join("tracking");
-        errln!("== §2 fuzzy colour tracking → {}", dir.display());
-        super::track::reproduce(&dir, args.quick)?;
-    }
-    if want(System::Circles) {
-        let dir = args.out.join("circles");
-        errln!("== §3 GA circle detection → {}", dir.display());
-        super::circles::reproduce(&dir, args.quick)?;
-    }
-    errln!(
-        "== done in {:.1} s; results in {}",
-        started.elapsed().as_secs_f64(),
-        args.out.display()
+    let steps: Vec<(&str, Step)> = [
+        (
+            System::Tracking,
+            "§2 fuzzy colour tracking",
+            tracking as Step,
+        ),
+        (System::Circles, "§3 GA circle detection", circles as Step),
+    ]
+    .into_iter()
+    .filter(|(system, _, _)| want(*system))
+    .map(|(_, name, step)| (name, step))
+    .collect();
+
+    let bar = ProgressBar::new(steps.len() as u64).with_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let command = format!(
+        "softvision reproduce{}{}",
+        match args.system {
+            System::All => "",
+            System::Tracking => " tracking",
+            System::Circles => " circles",
+        },
+        if args.quick { " --quick" } else { "" }
+    );
+    let mut report = Report {
+        preamble: format!(
+            "Made by `{command}` on built-in, seeded scenes; every number below was measured in \
+             this run. Each section quotes the paper first, then shows ours beside it; the CSV and \
+             PNG files it names are in this directory.{}",
+            if args.quick {
+                " `--quick` runs a few seeds per experiment: a smoke run, not the paper's 100 runs."
+            } else {
+                ""
+            }
+        ),
+        sections: Vec::new(),
+    };
+    for (name, step) in steps {
+        bar.set_message(name);
+        report.sections.extend(step(&args.out, args.quick)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let html = report.write(&args.out)?;
+
+    outln!(
+        "softvision reproduce{}: {} results in {:.1} s",
+        if args.quick { " --quick" } else { "" },
+        report.sections.len(),
+        started.elapsed().as_secs_f64()
+    )?;
+    for s in &report.sections {
+        if !s.summary.is_empty() {
+            outln!("  {:<34} {}", short(&s.heading), s.summary)?;
+        }
+    }
+    outln!("report: {}", html.display())?;
+    outln!("        {}", args.out.join("report.md").display())?;
     Ok(())
+}
+
+type Step = fn(&Path, bool) -> anyhow::Result<Vec<Section>>;
+
+/// The heading up to its colon: "Table 1: circles …" → "Table 1".
+fn short(heading: &str) -> &str {
+    heading.split(':').next().unwrap_or(heading)
+}
+
+fn read(path: &Path) -> anyhow::Result<String> {
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+/// A figure under the report's directory, if the experiment wrote it.
+fn figure(out: &Path, rel: &str, caption: &str) -> Option<Figure> {
+    out.join(rel).exists().then(|| Figure {
+        path: rel.into(),
+        caption: caption.into(),
+    })
+}
+
+/// The slope of log(median_ms) against log(radius) over `fig9.csv`'s rows (NaN if under two).
+fn fig9_exponent(csv: &str) -> f64 {
+    let points: Vec<(f64, f64)> = csv
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let (r, t) = l.split_once(',')?;
+            let (r, t) = (r.trim().parse::<f64>().ok()?, t.trim().parse::<f64>().ok()?);
+            (r > 0.0 && t > 0.0).then(|| (r.ln(), t.ln()))
+        })
+        .collect();
+    let n = points.len() as f64;
+    let (mx, my) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (sxy, sxx) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+        (a + (x - mx) * (y - my), b + (x - mx) * (x - mx))
+    });
+    if points.len() < 2 || sxx == 0.0 {
+        f64::NAN
+    } else {
+        sxy / sxx
+    }
+}
+
+/// The Markdown an experiment wrote, without its own top-level title (the section has one).
+fn body_of(md: &str) -> String {
+    md.lines()
+        .skip_while(|l| l.starts_with("# ") || l.trim().is_empty())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn tracking(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
+    let dir = out.join("tracking");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    errln!("== §2 fuzzy colour tracking → {}", dir.display());
+    super::track::reproduce(&dir, quick)?;
+    let summary: serde_json::Value = serde_json::from_str(&read(&dir.join("summary.json"))?)
+        .context("tracking/summary.json is not JSON")?;
+    let num = |who: &str, key: &str| summary[who][key].as_f64().unwrap_or(f64::NAN);
+    let (a_mean, a_max, a_lost) = (
+        num("adaptive", "mean_error_px"),
+        num("adaptive", "max_error_px"),
+        num("adaptive", "frames_lost"),
+    );
+    let (f_mean, f_max, f_lost) = (
+        num("fixed", "mean_error_px"),
+        num("fixed", "max_error_px"),
+        num("fixed", "frames_lost"),
+    );
+    let body = format!(
+        "A red ball goes once round a circular path over a textured background under a light that \
+         dims, brightens, shifts colour and drops suddenly; {} frames of {}×{} px, ground truth per \
+         frame. The model is fitted on the first frame; the tracker runs with its defaults.\n\n\
+         | tracker | mean error (px) | max error (px) | frames lost | paper |\n\
+         |---|---|---|---|---|\n\
+         | adaptive (eqs. 9–11) | {a_mean:.2} | {a_max:.2} | {a_lost} | max error ≤ 4 px (Fig. 6) |\n\
+         | fixed model (γ = 0) | {f_mean:.2} | {f_max:.2} | {f_lost} | — |\n",
+        summary["frames"],
+        summary["width"],
+        summary["height"],
+    );
+    let holds = a_max <= 4.0 && a_lost == 0.0;
+    Ok(vec![Section {
+        heading: "Fig. 6 and Fig. 7: fuzzy colour tracking under changing light (§2.3)".into(),
+        paper: "\"We observe that maximum error is between 4 pixels\" (Fig. 6), and the number of \
+                pixels detected shows a transient between frames 30 and 40 caused by the colour \
+                adaptation (Fig. 7)."
+            .into(),
+        body,
+        figures: [
+            figure(
+                out,
+                "tracking/fig6_position_error.png",
+                "Fig. 6 reproduced: position error per frame, adaptive and fixed model; the paper's bound is 4 px.",
+            ),
+            figure(
+                out,
+                "tracking/fig7_pixels_detected.png",
+                "Fig. 7 reproduced: pixels in the α-cut region per frame.",
+            ),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
+        differences: vec![
+            "The paper's sequence came from an OpenGL simulator we do not have; ours is generated \
+             (shading, texture, a wall of the ball's hue, a sudden cloud), so the frame-by-frame \
+             curves differ while the claim — error within 4 px — is what is checked."
+                .into(),
+        ],
+        summary: format!(
+            "adaptive mean {a_mean:.2} px, max {a_max:.2} px ({}: paper ≤ 4 px)",
+            if holds { "holds" } else { "DOES NOT hold" }
+        ),
+    }])
+}
+
+fn circles(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
+    let dir = out.join("circles");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    errln!("== §3 GA circle detection → {}", dir.display());
+    super::circles::reproduce(&dir, quick)?;
+    let mut sections = vec![Section {
+        heading: "Table 1: circles on synthetic images with one circle (§3.2)".into(),
+        paper:
+            "Ten synthetic grey images with one circle each, 100 runs per image: \"our algorithm \
+                detects the circle parameters with sub-pixellic accuracy (lower than 0.194 pixels \
+                for the center coordinates and radius length)\"; about 5 ms per image."
+                .into(),
+        body: body_of(&read(&dir.join("table1.md"))?),
+        figures: [
+            figure(
+                out,
+                "circles/table1_contact_sheet.png",
+                "All ten Table 1 images with the detected circle (red) over the truth (green).",
+            ),
+            figure(
+                out,
+                "circles/table1_overlay.png",
+                "Table 1, image 1: detected circle (red) over the truth (green).",
+            ),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
+        differences: vec![
+            "The paper's ten images are not published; ours use its ten (x, y, r) on 256 × 256 \
+             anti-aliased discs, so the per-image errors differ while the bound (0.194 px) is \
+             what is checked."
+                .into(),
+            "Times are this machine's, single thread; the paper's 5 ms came from a 2007 PC.".into(),
+        ],
+        summary: "see report (Table 1 beside the paper's errors and times)".into(),
+    }];
+    let exponent = fig9_exponent(&read(&dir.join("fig9.csv"))?);
+    sections.push(Section {
+        heading: "Fig. 9: detection time against radius (§3.2)".into(),
+        paper:
+            "\"time seems to grow at a quadratic rate with respect to the radius of the circle\"."
+                .into(),
+        body: format!(
+            "Median time of `detect_circles` on one centred disc per radius (`circles/fig9.csv`). \
+             A least-squares line through log(time) against log(radius) has slope {exponent:.2} \
+             (2 would be the paper's quadratic growth)."
+        ),
+        figures: figure(
+            out,
+            "circles/fig9.png",
+            "Fig. 9 reproduced: median detection time against radius.",
+        )
+        .into_iter()
+        .collect(),
+        differences: vec![format!(
+            "Time grows as radius^{exponent:.2} here against the paper's \"quadratic rate\". The \
+             paper does not say how its number of circumference samples N_s or its GA budget \
+             changed with the radius; ours are the detector's defaults for every radius, and each \
+             call also pays for edge extraction over the whole image, which does not depend on \
+             the radius."
+        )],
+        summary: format!("time ∝ radius^{exponent:.2} (paper: about quadratic)"),
+    });
+    let mut beyond = String::new();
+    let mut figures = Vec::new();
+    for name in [
+        "benchmark",
+        "subpixel",
+        "noise20",
+        "noise40",
+        "occlusion40",
+        "multi5",
+        "clutter20",
+    ] {
+        let path = dir.join(format!("{name}.md"));
+        if path.exists() {
+            beyond.push_str(&format!("### {name}\n\n{}\n\n", body_of(&read(&path)?)));
+        }
+        if let Some(f) = figure(
+            out,
+            &format!("circles/{name}_overlay.png"),
+            &format!("{name}: detected circles (red) over the truth (green)."),
+        ) {
+            figures.push(f);
+        }
+    }
+    sections.push(Section {
+        heading: "Beyond the paper: harder circle sets with the detector's defaults".into(),
+        paper: "The paper claims detection \"even when the circular object has a significative \
+                occluded portion\" and on real images, without numbers."
+            .into(),
+        body: beyond,
+        figures,
+        differences: Vec::new(),
+        summary: "noise, occlusion, clutter, several circles: see report".into(),
+    });
+    Ok(sections)
 }

@@ -64,10 +64,9 @@ def test_circles_in_a_folder_on_the_cluster(client, tmp_path):
 def test_tracking_sequences_on_the_cluster_equal_the_serial_run(client):
     sequences = []
     for seed in (0, 1):
-        frames, truth = synthetic.ball_sequence(frames=12, width=160, height=120, seed=seed)
+        frames, truth = synthetic.ball_sequence(frames=30, width=320, height=240, seed=seed)
         cx, cy, r = truth["center_x"][0], truth["center_y"][0], truth["radius"][0]
-        roi = (int(cx - r / 2), int(cy - r / 2), max(int(r), 2), max(int(r), 2))
-        sequences.append((frames, roi))
+        sequences.append((frames, (int(cx - r), int(cy - r), int(2 * r), int(2 * r))))
     serial = distributed.track_sequences(sequences)
     clustered = distributed.track_sequences(sequences, client=client)
     key = lambda tracks: [(t.found, t.center_x, t.center_y, t.pixels) for t in tracks]  # noqa: E731
