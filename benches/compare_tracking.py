@@ -1,6 +1,25 @@
 """Fuzzy colour tracking against what people use today, on the same frames, in one run.
 
-The frames are the generated paper sequence (``pysoftvision.synthetic.ball_sequence``): a shaded red
+Two sets, both run by default (``--set paper`` or ``--set real`` for one):
+
+**real**: the real-scene sequences of ``pysoftvision.scenes`` (a shaded ball on scikit-image's
+photographs, each chosen to hold colours near its ball's; light that dims, warms, brightens and
+turns cool; a pole occluding part of the ball; the ball leaving the frame and returning). Every
+tracker starts from the same ROI on frame 0, a square inside the ball (``scenes.roi_of``), with its
+default options — for softvision ``ColorTracker(FuzzyColorModel.fit(frame0, roi=roi), roi=roi)``:
+
+- ``OpenCV CamShift``: as below.
+- ``OpenCV CSRT`` / ``OpenCV KCF``: ``cv2.TrackerCSRT.create()`` / ``cv2.TrackerKCF.create()``
+  (opencv-contrib), ``init`` on the ROI, ``update`` per frame; the box centre is the position and
+  ``ok`` is ``found``.
+
+Per sequence: frames within 4 px of the true centre among the frames where the ball is visible
+(whole in the frame, at least 60 % unoccluded), mean and max error over those frames (a visible
+frame reported lost counts as a miss, not an error), frames where ``found`` was wrong (visible but
+not found, or gone but found), the frames it took to report ``found=False`` after the ball left
+and ``True`` after it came back, and the median time per frame.
+
+**paper**: the frames are the generated paper sequence (``pysoftvision.synthetic.ball_sequence``): a shaded red
 ball on a circle over texture, distractors and a brick wall of the ball's hue at half its saturation,
 under a light that dims, brightens, shifts colour and drops suddenly. Every tracker starts from the
 same ROI on frame 0 (the ball's bounding square).
@@ -21,7 +40,8 @@ Errors are Euclidean distances to the true centre over frames where the tracker 
 "lost" counts frames where it did not. Times are medians per frame, single thread
 (``cv2.setNumThreads(1)``; softvision's tracker is single-threaded), wall clock in this process.
 
-    python benches/compare_tracking.py [--frames 100] [--seed 0] [--json]
+    python benches/compare_tracking.py [--set all|paper|real] [--frames 100] [--real-frames 120]
+                                       [--seed 0] [--json]
 """
 
 import argparse
@@ -32,6 +52,7 @@ import cv2
 import numpy as np
 
 import pysoftvision as sv
+from pysoftvision import scenes
 from pysoftvision.synthetic import ball_sequence
 
 
@@ -89,15 +110,15 @@ def run_lab_box(frames, truth):
         m = cv2.moments(mask, binaryImage=True)
         times.append(time.perf_counter() - t0)
         if m["m00"] > 0:
-            # moments use pixel corners at integers; +0.5 puts centres where the truth has them
-            out.append((True, m["m10"] / m["m00"] + 0.5, m["m01"] / m["m00"] + 0.5))
+            # moments of pixel indices: pixel centres at integers, as the truth
+            out.append((True, m["m10"] / m["m00"], m["m01"] / m["m00"]))
         else:
             out.append((False, 0.0, 0.0))
     return out, times
 
 
-def run_camshift(frames, truth):
-    x, y, w, h = roi_of(truth)
+def run_camshift(frames, truth, roi=None):
+    x, y, w, h = roi if roi is not None else roi_of(truth)
     hsv0 = cv2.cvtColor(frames[0], cv2.COLOR_RGB2HSV)
     roi_hsv = hsv0[y : y + h, x : x + w]
     mask = cv2.inRange(roi_hsv, (0, 60, 32), (180, 255, 255))
@@ -118,8 +139,81 @@ def run_camshift(frames, truth):
             out.append((False, 0.0, 0.0))
             window = (0, 0, W, H)
         else:
-            out.append((True, cx + 0.5, cy + 0.5))
+            out.append((True, cx, cy))
     return out, times
+
+
+def run_opencv_tracker(frames, roi, create):
+    tracker = create()
+    out, times = [], []
+    for i, f in enumerate(frames):
+        bgr = cv2.cvtColor(f, cv2.COLOR_RGB2BGR)
+        t0 = time.perf_counter()
+        if i == 0:
+            tracker.init(bgr, tuple(int(v) for v in roi))
+            ok, box = True, roi
+        else:
+            ok, box = tracker.update(bgr)
+        times.append(time.perf_counter() - t0)
+        x, y, w, h = box
+        out.append((bool(ok), x + (w - 1) / 2, y + (h - 1) / 2))
+    return out, times
+
+
+def run_softvision_default(frames, roi):
+    """What a new user writes: the model fitted on the ROI, the tracker started there, defaults."""
+    model = sv.FuzzyColorModel.fit(frames[0], roi=roi)
+    tracker = sv.ColorTracker(model, roi=roi)
+    out, times = [], []
+    for f in frames:
+        t0 = time.perf_counter()
+        t = tracker.update(f)
+        times.append(time.perf_counter() - t0)
+        out.append((t.found, t.center_x, t.center_y))
+    return out, times
+
+
+def score_real(name, out, times, truth):
+    """The real-scene figures of one tracker on one sequence (see the module docs)."""
+    row = {"tracker": name}
+    row.update(scenes.score(out, truth))
+    row["ms_per_frame_median"] = 1e3 * float(np.median(times))
+    return row
+
+
+def real_set(n_frames, seed):
+    results = {}
+    for name in scenes.SEQUENCES:
+        frames, truth = scenes.real_scene_sequence(name, frames=n_frames, seed=seed)
+        frames = [np.ascontiguousarray(f) for f in frames]
+        roi = scenes.roi_of(truth)
+        rows = [
+            score_real("softvision ColorTracker (defaults)", *run_softvision_default(frames, roi), truth),
+            score_real("OpenCV CamShift", *run_camshift(frames, truth, roi), truth),
+            score_real("OpenCV CSRT", *run_opencv_tracker(frames, roi, cv2.TrackerCSRT.create), truth),
+            score_real("OpenCV KCF", *run_opencv_tracker(frames, roi, cv2.TrackerKCF.create), truth),
+        ]
+        csrt = rows[2]["ms_per_frame_median"]
+        for r in rows:
+            r["time_ratio_to_csrt"] = r["ms_per_frame_median"] / csrt
+        results[name] = rows
+    return results
+
+
+def print_real(results, n_frames, seed):
+    print(f"real-scene set: {n_frames} frames a sequence, seed {seed}, OpenCV {cv2.__version__}, 1 thread")
+    for name, rows in results.items():
+        spec = scenes.SEQUENCES[name]
+        print(f"\n{name} (skimage.data.{spec.background}, ball {spec.albedo}: {spec.why}); "
+              f"{rows[0]['visible_frames']} visible frames")
+        print("| tracker | frames ≤ 4 px | mean error (px) | max error (px) | found wrong | "
+              "frames to lost / found | ms/frame (median) | time / CSRT |")
+        print("|---|---|---|---|---|---|---|---|")
+        for r in rows:
+            print(f"| {r['tracker']} | {r['frames_within_4px']} | {r['mean_error_px']:.2f} | "
+                  f"{r['max_error_px']:.2f} | {r['frames_found_wrong']} | "
+                  f"{r['frames_to_lost_after_leaving']} / {r['frames_to_found_after_return']} | "
+                  f"{r['ms_per_frame_median']:.3f} | {r['time_ratio_to_csrt']:.3f} |")
 
 
 def summarize(name, out, times, truth):
@@ -138,13 +232,25 @@ def summarize(name, out, times, truth):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--set", choices=["all", "paper", "real"], default="all")
     ap.add_argument("--frames", type=int, default=100)
+    ap.add_argument("--real-frames", type=int, default=120)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--width", type=int, default=640)
     ap.add_argument("--height", type=int, default=480)
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
     cv2.setNumThreads(1)
+    real = None
+    if args.set in ("all", "real"):
+        real = real_set(args.real_frames, args.seed)
+        if not args.json:
+            print_real(real, args.real_frames, args.seed)
+            print()
+    if args.set == "real":
+        if args.json:
+            print(json.dumps({"real": real, "opencv": cv2.__version__}, indent=2))
+        return
     frames, truth = ball_sequence(frames=args.frames, width=args.width, height=args.height, seed=args.seed)
     frames = [np.ascontiguousarray(f) for f in frames]
     rows = [
@@ -159,7 +265,7 @@ def main():
         r["time_ratio_to_opencv_lab_box"] = r["ms_per_frame_median"] / box_ms
     if args.json:
         print(json.dumps({"frames": args.frames, "size": [args.width, args.height], "seed": args.seed,
-                          "opencv": cv2.__version__, "results": rows}, indent=2))
+                          "opencv": cv2.__version__, "results": rows, "real": real}, indent=2))
         return
     print(f"{args.frames} frames, {args.width}x{args.height}, seed {args.seed}, OpenCV {cv2.__version__}, 1 thread")
     print("| tracker | mean error (px) | max error (px) | frames ≤ 4 px | frames lost | ms/frame (median) | time / OpenCV Lab box |")

@@ -94,7 +94,7 @@ pub struct TrackerConfig {
     pub window_pad: u32,
     /// A region with more than this many times the target's typical pixels has taken in
     /// background: it is measured again in a window of the target's size (> 1). The default is
-    /// 1.6.
+    /// 1.3.
     pub max_growth: f32,
     /// Fewest pixels, as a share of the target's typical count, for the target to count as
     /// found, in [0, 1]. The default is 0.3.
@@ -113,7 +113,7 @@ impl Default for TrackerConfig {
             max_refinements: 2,
             window_scale: 1.6,
             window_pad: 8,
-            max_growth: 1.6,
+            max_growth: 1.3,
             min_presence: 0.3,
         }
     }
@@ -634,20 +634,29 @@ impl ColorTracker {
         let measured = self.state.typical_measured && typical > 0.0;
         let sigma = m.blob().map(|b| blob_sigma(&b));
         if !measured {
-            // The first region found: the target's size from now on.
-            self.state.typical_pixels = count;
-            if let Some(s) = sigma {
-                self.state.typical_sigma = s;
+            // The first region found gives the target's size — unless it is larger than the
+            // start region allows (then it has taken in background, and the start region's
+            // guess stands).
+            if typical <= 0.0 || count < typical {
+                self.state.typical_pixels = count;
+                if let Some(s) = sigma {
+                    self.state.typical_sigma = s;
+                }
             }
             self.state.typical_measured = true;
-        } else if (0.5 * typical..=1.5 * typical).contains(&count) {
+        }
+        // Only a region of the target's size and spread teaches the tracker (its typical size)
+        // and the model: a larger or more spread out one has taken in background.
+        let ts = self.state.typical_sigma;
+        let consistent = (0.7 * typical..=1.3 * typical).contains(&count)
+            && sigma.is_some_and(|s| ts <= 0.0 || s <= 1.15 * ts);
+        if measured && consistent {
             self.state.typical_pixels = 0.9 * typical + 0.1 * count;
             if let Some(s) = sigma {
-                self.state.typical_sigma = 0.9 * self.state.typical_sigma + 0.1 * s;
+                self.state.typical_sigma = 0.9 * ts + 0.1 * s;
             }
         }
-        // A region much larger than the target has taken in background: it teaches nothing.
-        let clean = !measured || count <= 1.5 * typical;
+        let clean = !measured || consistent;
         if self.config.gamma <= 0.0 || !clean {
             return 0.0;
         }
