@@ -27,8 +27,9 @@ use std::time::Instant;
 /// The largest position error the paper reports for its tracker (Fig. 6: "between 4 pixels").
 pub const PAPER_MAX_ERROR_PX: f64 = 4.0;
 
-/// What [`paper_sequence`] runs.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// What [`paper_sequence`] runs; the default is the paper-sized sequence with the default
+/// tracker and model options.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PaperOptions {
     /// The generated sequence; the default is the paper-sized 640×480, 100 frames.
     pub scene: BallSceneConfig,
@@ -36,16 +37,6 @@ pub struct PaperOptions {
     pub tracker: TrackerConfig,
     /// How the model is fitted on frame 0.
     pub model: ModelOptions,
-}
-
-impl Default for PaperOptions {
-    fn default() -> Self {
-        Self {
-            scene: BallSceneConfig::default(),
-            tracker: TrackerConfig::default(),
-            model: ModelOptions::default(),
-        }
-    }
 }
 
 impl PaperOptions {
