@@ -687,7 +687,53 @@ fn ball_sequence_py<'py>(
     Ok((arr.into_pyarray(py).into_any(), d))
 }
 
+/// The paper's §2.3 experiment (Figs. 6 and 7), `fuzzy_color::experiments::paper_sequence`:
+/// the adaptive and the fixed tracker on the generated ball sequence. Returns the report as a
+/// dict: `adaptive` and `fixed` summaries (`mean_error_px`, `max_error_px`, `frames_within_4px`,
+/// `frames_lost`, `ms_per_frame`), `paper_max_error_px` and `frames` (one dict per frame).
+#[pyfunction(name = "paper_tracking_experiment")]
+#[pyo3(signature = (frames = 100, width = 640, height = 480, seed = 0))]
+fn paper_tracking_experiment<'py>(
+    py: Python<'py>,
+    frames: usize,
+    width: u32,
+    height: u32,
+    seed: u64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let options = fuzzy_color::experiments::PaperOptions {
+        scene: BallSceneConfig {
+            frames,
+            seed,
+            ..BallSceneConfig::scaled(width, height)
+        },
+        ..Default::default()
+    };
+    let report = py
+        .detach(|| fuzzy_color::experiments::paper_sequence(&options))
+        .map_err(|e| to_pyerr(py, e))?;
+    let mut value = serde_json::to_value(&report)
+        .map_err(|e| raise(py, Kind::InvalidParameter, e.to_string()))?;
+    // The adapted model is a FuzzyColorModel object in Python, not its JSON.
+    if let Some(o) = value.as_object_mut() {
+        o.remove("adapted_model");
+    }
+    let dict = py
+        .import("json")?
+        .call_method1("loads", (value.to_string(),))?;
+    dict.set_item(
+        "adapted_model",
+        Py::new(
+            py,
+            PyFuzzyColorModel {
+                model: report.adapted_model,
+            },
+        )?,
+    )?;
+    Ok(dict)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(paper_tracking_experiment, m)?)?;
     m.add_class::<PyFuzzyColorModel>()?;
     m.add_class::<PyColorTracker>()?;
     m.add_class::<PyTrack>()?;

@@ -233,3 +233,15 @@ def test_a_float_roi_is_an_error_that_names_roi(sequence):
     as_numpy_int = tuple(np.int64(v) for v in (x, y, w, h))
     assert sv.FuzzyColorModel.fit(frames[0], roi=as_numpy_int) == model
     assert sv.ColorTracker(model, roi=np.array([x, y, w, h])).update(frames[0]).found
+
+
+def test_the_papers_experiment_is_the_librarys():
+    # The same function the CLI (`track --synthetic`, `reproduce`) formats: fuzzy_color::experiments.
+    r = sv.paper_tracking_experiment(frames=24, width=320, height=240, seed=0)
+    assert len(r["frames"]) == 24 and r["paper_max_error_px"] == 4.0
+    a = r["adaptive"]
+    assert a["max_error_px"] <= 4.0 and a["mean_error_px"] <= 1.0 and a["frames_lost"] == 0, a
+    assert r["fixed"]["mean_error_px"] > a["mean_error_px"]
+    assert isinstance(r["adapted_model"], sv.FuzzyColorModel)
+    f = r["frames"][3]
+    assert f["adaptive"]["found"] and abs(f["adaptive_error_px"]) <= 4.0

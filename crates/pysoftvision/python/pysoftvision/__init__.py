@@ -23,7 +23,8 @@ from .errors import (
 from ._native import srgb_to_lab, lab_to_srgb
 
 # fuzzy colour tracking (paper section 2)
-from ._native import FuzzyColorModel, ColorTracker, Track
+from ._native import FuzzyColorModel, ColorTracker, Track, paper_tracking_experiment
+from . import scenes
 
 # GA circle detection (paper section 3)
 from ._native import Circle, detect_circles, sobel_edges
@@ -52,6 +53,8 @@ __all__ = [
     "FuzzyColorModel",
     "ColorTracker",
     "Track",
+    "paper_tracking_experiment",
+    "scenes",
     # GA circle detection (paper section 3)
     "Circle",
     "detect_circles",

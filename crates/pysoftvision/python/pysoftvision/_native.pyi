@@ -1,5 +1,7 @@
 """Type stubs for the native extension. The public API is re-exported by ``pysoftvision``."""
 
+import typing
+
 import numpy
 import numpy.typing as npt
 
@@ -61,6 +63,13 @@ class Track:
     confidence: float
     search_window: "tuple[int, int, int, int]"
     reacquired: bool
+
+def paper_tracking_experiment(
+    frames: int = 100, width: int = 640, height: int = 480, seed: int = 0
+) -> "dict[str, typing.Any]":
+    """The paper's Figs. 6/7 experiment (``fuzzy_color::experiments``): adaptive and fixed
+    tracker on the generated ball sequence; a dict with ``adaptive``/``fixed`` summaries,
+    ``frames`` and ``adapted_model``."""
 
 class ColorTracker:
     """The adaptive fuzzy colour tracker (gamma=0: a fixed model). Pickles and deep-copies,
