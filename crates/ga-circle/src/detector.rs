@@ -596,9 +596,7 @@ struct CircleProblem<'a> {
     completeness_weight: f32,
     preferred: Option<(f32, f32)>,
     oriented: bool,
-    /// The best [`CANDIDATES`] distinct circles evaluated so far, best first, as (fitness,
-    /// genome); ties and the order of equal-fitness genomes are broken by the genome, so the
-    /// list depends only on the set of genomes evaluated (not on threads or their order).
+    /// The best [`KEPT`] circles evaluated so far, best first (see [`CircleProblem::record`]).
     candidates: Mutex<Vec<Candidate>>,
 }
 
@@ -607,6 +605,9 @@ type Candidate = (f32, [u32; 3], (f32, f32, f32));
 
 /// Distinct circles refined after each GA run.
 const CANDIDATES: usize = 6;
+
+/// Evaluated circles kept to pick the [`CANDIDATES`] from.
+const KEPT: usize = 128;
 
 impl<'a> CircleProblem<'a> {
     fn new(edges: &'a EdgeMap, r_min: f32, r_max: f32, o: &CircleOptions) -> Result<Self, Error> {
@@ -623,7 +624,7 @@ impl<'a> CircleProblem<'a> {
             completeness_weight: o.completeness_weight,
             preferred: o.preferred_radius.map(|p| (p, o.size_weight)),
             oriented: o.oriented_edges,
-            candidates: Mutex::new(Vec::with_capacity(CANDIDATES + 1)),
+            candidates: Mutex::new(Vec::with_capacity(KEPT + 1)),
         })
     }
 
@@ -661,7 +662,9 @@ impl<'a> CircleProblem<'a> {
         (cross.abs() <= TRIPLE_TOLERANCE.sin() * r).then(|| (x - cx) * nx + (y - cy) * ny > 0.0)
     }
 
-    /// Offer an evaluated circle to the candidate list.
+    /// Offer an evaluated circle to the candidate list: the best [`KEPT`] by (fitness, then
+    /// genome) — a top-k by a total order, so the list is the same whatever the order (or the
+    /// threads) the genomes were evaluated in.
     fn record(&self, score: f32, c: (f32, f32, f32), g: &[u32]) {
         let entry = (score, [g[0], g[1], g[2]], c);
         let better =
@@ -669,33 +672,38 @@ impl<'a> CircleProblem<'a> {
         let Ok(mut list) = self.candidates.lock() else {
             return;
         };
-        if list.len() == CANDIDATES && !better(&entry, &list[CANDIDATES - 1]) {
+        if list.len() == KEPT && !better(&entry, &list[KEPT - 1]) {
             return;
-        }
-        // Circles within 2 px (centre and radius) of a listed one are the same circle: keep the
-        // better of the two.
-        let same =
-            |d: &(f32, f32, f32)| (d.0 - c.0).hypot(d.1 - c.1) <= 2.0 && (d.2 - c.2).abs() <= 2.0;
-        if let Some(k) = list.iter().position(|e| same(&e.2)) {
-            if !better(&entry, &list[k]) {
-                return;
-            }
-            list.remove(k);
         }
         let at = list
             .iter()
             .position(|e| better(&entry, e))
             .unwrap_or(list.len());
         list.insert(at, entry);
-        list.truncate(CANDIDATES);
+        list.truncate(KEPT);
     }
 
-    /// The candidate circles, best first.
+    /// Up to [`CANDIDATES`] distinct circles of the list, best first: a circle within 2 px
+    /// (centre and radius) of a better one is the same circle.
     fn candidates(&self) -> Vec<(f32, f32, f32)> {
-        self.candidates
+        let list = self
+            .candidates
             .lock()
-            .map(|l| l.iter().map(|e| e.2).collect())
-            .unwrap_or_default()
+            .map(|l| l.clone())
+            .unwrap_or_default();
+        let mut out: Vec<(f32, f32, f32)> = Vec::with_capacity(CANDIDATES);
+        for (_, _, c) in list {
+            let same = |d: &(f32, f32, f32)| {
+                (d.0 - c.0).hypot(d.1 - c.1) <= 2.0 && (d.2 - c.2).abs() <= 2.0
+            };
+            if !out.iter().any(same) {
+                out.push(c);
+                if out.len() == CANDIDATES {
+                    break;
+                }
+            }
+        }
+        out
     }
 
     #[inline]
