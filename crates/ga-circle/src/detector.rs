@@ -489,13 +489,7 @@ pub fn detect_in_edges(
         ));
     }
     let mut found = Vec::new();
-    let mut ridge = options
-        .thin_edges
-        .then(|| gradients.threshold_thin(edges.threshold()));
-    if let Some(ridge) = &mut ridge {
-        // Only what is left of `edges` (a caller may have removed points).
-        ridge.keep_where(edges);
-    }
+    let mut ridge = options.thin_edges.then(|| edges.ridge(gradients));
     let min_distance = options.min_distance.unwrap_or(r_min);
     // Dropped duplicates use up rounds too, but at most as many again as `max_circles`.
     for round in 0..2 * options.max_circles {

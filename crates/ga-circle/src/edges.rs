@@ -122,47 +122,47 @@ impl Gradients {
 }
 
 impl Gradients {
-    /// Clear the flagged pixels of `mask` that are not a magnitude maximum along their gradient.
-    fn suppress_non_maxima(&self, mask: &mut [u8]) {
+    /// Whether pixel (x, y)'s magnitude is a maximum along its gradient direction (quantised to
+    /// 0°, 45°, 90°, 135°; ≥ the neighbour behind, > the one ahead, so a plateau keeps one).
+    #[inline]
+    fn is_ridge(&self, x: usize, y: usize) -> bool {
         let (w, h) = (self.width as usize, self.height as usize);
         let m2 = |i: usize| {
             let (a, b) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
             a * a + b * b
         };
-        // Decide from the unsuppressed magnitudes: collect first, clear after.
-        let mut clear = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                let i = y * w + x;
-                if mask[i] == 0 {
-                    continue;
-                }
-                let (gx, gy) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
-                // tan 22.5° ≈ 0.4142 ≈ 106 / 256: compare |gy| · 256 with |gx| · 106 and 618.
-                let (ax, ay) = (gx.abs() * 256, gy.abs() * 256);
-                let (dx, dy): (isize, isize) = if ay <= gx.abs() * 106 {
-                    (1, 0)
-                } else if ax <= gy.abs() * 106 {
-                    (0, 1)
-                } else if (gx > 0) == (gy > 0) {
-                    (1, 1)
-                } else {
-                    (1, -1)
-                };
-                let at = |sx: isize, sy: isize| {
-                    let (nx, ny) = (x as isize + sx, y as isize + sy);
-                    if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
-                        0
-                    } else {
-                        m2(ny as usize * w + nx as usize)
-                    }
-                };
-                let m = m2(i);
-                if !(m >= at(-dx, -dy) && m > at(dx, dy)) {
-                    clear.push(i);
-                }
+        let i = y * w + x;
+        let (gx, gy) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
+        // tan 22.5° ≈ 106 / 256.
+        let (ax, ay) = (gx.abs() * 256, gy.abs() * 256);
+        let (dx, dy): (isize, isize) = if ay <= gx.abs() * 106 {
+            (1, 0)
+        } else if ax <= gy.abs() * 106 {
+            (0, 1)
+        } else if (gx > 0) == (gy > 0) {
+            (1, 1)
+        } else {
+            (1, -1)
+        };
+        let at = |sx: isize, sy: isize| {
+            let (nx, ny) = (x as isize + sx, y as isize + sy);
+            if nx < 0 || ny < 0 || nx >= w as isize || ny >= h as isize {
+                0
+            } else {
+                m2(ny as usize * w + nx as usize)
             }
-        }
+        };
+        let m = m2(i);
+        m >= at(-dx, -dy) && m > at(dx, dy)
+    }
+
+    /// Clear the flagged pixels of `mask` that are not a magnitude maximum along their gradient.
+    fn suppress_non_maxima(&self, mask: &mut [u8]) {
+        let w = self.width as usize;
+        // Decide from the unsuppressed magnitudes: collect first, clear after.
+        let clear: Vec<usize> = (0..mask.len())
+            .filter(|&i| mask[i] != 0 && !self.is_ridge(i % w, i / w))
+            .collect();
         for i in clear {
             mask[i] = 0;
         }
@@ -198,6 +198,19 @@ impl EdgeMap {
     /// The Sobel-magnitude threshold it was made with.
     pub fn threshold(&self) -> f32 {
         self.threshold
+    }
+
+    /// The map's points that lie on the ridge of `gradients` (the gradients it was thresholded
+    /// from): [`Gradients::threshold_thin`] of the same threshold, restricted to what is left
+    /// of this map, in O(|V|).
+    pub fn ridge(&self, gradients: &Gradients) -> EdgeMap {
+        let mut out = self.clone();
+        out.thin = true;
+        if gradients.width != self.width || gradients.height != self.height {
+            return out;
+        }
+        out.remove(|x, y| !gradients.is_ridge(x as usize, y as usize));
+        out
     }
 
     /// Keep only the points that are also edge points of `other` (same size).
