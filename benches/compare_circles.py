@@ -58,7 +58,7 @@ SUBSETS = ["clean", "noise10", "noise20", "noise40", "occlusion20", "occlusion40
 # The OpenCV sweep, per subset and mode, scored on the subset's own images (so OpenCV gets the
 # parameters that suit each subset best, which a user would not know in advance): a 5x5
 # Gaussian blur (sigma 1) or none, then every (param1, param2) below; minDist = r_min.
-HG_GRID = [(p1, p2) for p1 in (50, 100, 150, 200, 300) for p2 in (10, 15, 20, 30, 40, 60)]
+HG_GRID = [(p1, p2) for p1 in (50, 100, 200, 300) for p2 in (15, 20, 30, 40, 60)]
 HGA_GRID = [(p1, p2) for p1 in (50, 100, 200, 300) for p2 in (0.3, 0.5, 0.7, 0.8, 0.9)]
 
 
@@ -118,11 +118,18 @@ def run(fn, cases):
 
 
 def sweep(method, grid, cases):
-    """The best (blur, param1, param2) on these cases: most found, then fewest false."""
+    """The best (blur, param1, param2) on these cases: most found, then fewest false. A setting
+    that takes over 0.2 s on the first image (HOUGH_GRADIENT drowning in noise) is skipped."""
     best = None
     for blur in (False, True):
         for p1, p2 in grid:
-            r = run(opencv(method, p1, p2, blur), cases)
+            fn = opencv(method, p1, p2, blur)
+            img, _, rr, k = cases[0]
+            t0 = time.perf_counter()
+            fn(img, rr, k, 0)
+            if time.perf_counter() - t0 > 0.2:
+                continue
+            r = run(fn, cases)
             key = (r["hits"], -r["false"], -r["mean"] if r["mean"] == r["mean"] else -9)
             if best is None or key > best[0]:
                 best = (key, (blur, p1, p2), r)
