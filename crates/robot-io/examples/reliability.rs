@@ -13,6 +13,8 @@
 //! * `timeout`: an emulator *process* is frozen (SIGSTOP: the link stays up, nothing arrives)
 //!   and then killed; how long until the client reports the timeout / disconnection, and how
 //!   long reconnecting to a restarted emulator takes.
+//! * `sessions`: what the robot does when its client goes away, a second client arrives, a
+//!   client restarts on a serial line, or the robot freezes mid-drive (in-process emulators).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -212,11 +214,14 @@ fn watchdog(runs: usize) {
                 .expect("robot stops");
             let t = killed.elapsed().as_secs_f64();
             let truth = emu.truth();
-            assert_eq!(truth.watchdog_trips, 1);
+            // TCP: the closed socket halts the robot at once; a pty cannot tell, so the
+            // watchdog does.
+            assert_eq!(truth.watchdog_trips, u64::from(pty));
             stops.push(t);
         }
-        println!("watchdog ({}): client killed → robot still after median {:.3} s, max {:.3} s over {runs} runs (watchdog 2.000 s, last command ≤ 0.1 s before the kill)",
-            if pty { "pty" } else { "tcp" }, median(stops.clone()), stops.iter().cloned().fold(0.0, f64::max));
+        println!("watchdog ({}): client killed → robot still after median {:.3} s, max {:.3} s over {runs} runs ({})",
+            if pty { "pty" } else { "tcp" }, median(stops.clone()), stops.iter().cloned().fold(0.0, f64::max),
+            if pty { "by the watchdog, 2.000 s; last command ≤ 0.1 s before the kill" } else { "by the closed socket" });
     }
 }
 
@@ -319,4 +324,177 @@ fn main() {
     if what == "timeout" || what == "all" {
         timeout(runs);
     }
+    if what == "sessions" || what == "all" {
+        sessions(runs);
+    }
+}
+
+fn poll_until(limit: Duration, mut f: impl FnMut() -> bool) -> Option<Duration> {
+    let started = Instant::now();
+    while started.elapsed() < limit {
+        if f() {
+            return Some(started.elapsed());
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    None
+}
+
+/// Syncs, opens, enables and drives at 300 mm/s by hand; dropping the link is a crash.
+fn crashing_client(address: &str) -> Box<dyn robot_io::transport::Transport> {
+    let mut t = robot_io::transport::open(address, 9600, Duration::from_secs(2)).expect("opens");
+    for cmd in [
+        Command::Sync0,
+        Command::Sync1,
+        Command::Sync2,
+        Command::Open,
+        Command::Enable(true),
+        Command::Vel(300),
+    ] {
+        t.write_all(&cmd.encode().expect("command"))
+            .expect("writes");
+        std::thread::sleep(Duration::from_millis(30));
+    }
+    t
+}
+
+fn report(what: &str, mut times: Vec<Duration>) {
+    times.sort();
+    let median = times[times.len() / 2];
+    let max = times[times.len() - 1];
+    println!(
+        "  {what}: median {:.3} s, max {:.3} s ({} runs)",
+        median.as_secs_f64(),
+        max.as_secs_f64(),
+        times.len()
+    );
+}
+
+fn sessions(runs: usize) {
+    println!("sessions: what the robot does when …");
+    let still = |emu: &P3atEmulator| {
+        let t = emu.truth();
+        t.velocity_mm_s == 0.0 && !t.motors_enabled
+    };
+    let moving = |emu: &P3atEmulator| emu.truth().velocity_mm_s > 250.0;
+    // 1. Its TCP client goes away mid-motion without CLOSE.
+    let mut times = Vec::new();
+    for _ in 0..runs {
+        let emu =
+            P3atEmulator::serve_tcp("127.0.0.1:0", EmulatorConfig::default()).expect("serves");
+        let link = crashing_client(&emu.address());
+        poll_until(Duration::from_secs(5), || moving(&emu)).expect("drives");
+        let started = Instant::now();
+        drop(link);
+        poll_until(Duration::from_secs(5), || still(&emu)).expect("stops");
+        times.push(started.elapsed());
+    }
+    report(
+        "TCP client's socket closes mid-motion → robot halted, motors off",
+        times,
+    );
+    // 2. Its serial client dies; nothing tells the robot; a restarted client connects.
+    let (mut alone, mut restart) = (Vec::new(), Vec::new());
+    for _ in 0..runs {
+        let emu = P3atEmulator::serve_pty(EmulatorConfig::default()).expect("serves");
+        let link = crashing_client(&emu.address());
+        // The watchdog counts from the last command (sent 30 ms before this).
+        let last_command = Instant::now() - Duration::from_millis(30);
+        poll_until(Duration::from_secs(5), || moving(&emu)).expect("drives");
+        drop(link);
+        let _ = poll_until(Duration::from_secs(5), || emu.truth().velocity_mm_s == 0.0);
+        alone.push(last_command.elapsed());
+        // A fresh robot for the restart (the hand-made handshake above assumes one).
+        let emu = P3atEmulator::serve_pty(EmulatorConfig::default()).expect("serves");
+        let link = crashing_client(&emu.address());
+        poll_until(Duration::from_secs(5), || moving(&emu)).expect("drives again");
+        drop(link);
+        let started = Instant::now();
+        let robot = P3at::connect(&emu.address()).expect("reconnects");
+        poll_until(Duration::from_secs(5), || still(&emu)).expect("stopped by the handshake");
+        restart.push(started.elapsed());
+        drop(robot);
+    }
+    report(
+        "pty client dies, nobody reconnects → watchdog stops it (from its last command)",
+        alone,
+    );
+    report(
+        "pty client dies, a restarted client connects → robot halted",
+        restart,
+    );
+    // 3. A second client arrives while the first drives.
+    let (mut refused, mut gaps) = (Vec::new(), Vec::new());
+    for _ in 0..runs {
+        let emu =
+            P3atEmulator::serve_tcp("127.0.0.1:0", EmulatorConfig::default()).expect("serves");
+        let first = P3at::connect(&emu.address()).expect("connects");
+        first.enable_motors().expect("enables");
+        first.set_velocity(200.0).expect("drives");
+        let addr = emu.address();
+        let second = std::thread::spawn(move || {
+            let started = Instant::now();
+            let r = P3at::connect(&addr);
+            (r.is_err(), started.elapsed())
+        });
+        let mut worst = Duration::ZERO;
+        let mut last = Instant::now();
+        while !second.is_finished() {
+            first.set_velocity(200.0).expect("first keeps driving");
+            first
+                .wait_for_sip(Duration::from_secs(1))
+                .expect("first keeps its SIPs");
+            worst = worst.max(last.elapsed());
+            last = Instant::now();
+        }
+        let (was_refused, took) = second.join().expect("joins");
+        assert!(was_refused, "the second client must not get the robot");
+        refused.push(took);
+        gaps.push(worst);
+    }
+    report(
+        "second TCP client while the first drives → its connect times out",
+        refused,
+    );
+    report(
+        "  … the first client's longest gap between SIPs meanwhile",
+        gaps,
+    );
+    // 4. A silent stale TCP client holds the robot.
+    let mut takeover = Vec::new();
+    for _ in 0..runs {
+        let emu =
+            P3atEmulator::serve_tcp("127.0.0.1:0", EmulatorConfig::default()).expect("serves");
+        let _stale = std::net::TcpStream::connect(emu.address().trim_start_matches("tcp://"))
+            .expect("connects");
+        std::thread::sleep(Duration::from_millis(50));
+        let started = Instant::now();
+        let robot = P3at::connect(&emu.address()).expect("takes over");
+        takeover.push(started.elapsed());
+        drop(robot);
+    }
+    report(
+        "a silent client holds the socket → next client connected after",
+        takeover,
+    );
+    // 5. The robot freezes mid-drive.
+    let mut noticed = Vec::new();
+    for _ in 0..runs {
+        let emu =
+            P3atEmulator::serve_tcp("127.0.0.1:0", EmulatorConfig::default()).expect("serves");
+        let robot = P3at::connect(&emu.address()).expect("connects");
+        robot.enable_motors().expect("enables");
+        robot.set_velocity(200.0).expect("drives");
+        robot.wait_for_sip(Duration::from_secs(1)).expect("SIP");
+        emu.set_silent(true);
+        let started = Instant::now();
+        while robot.set_velocity(200.0).is_ok() {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        noticed.push(started.elapsed());
+    }
+    report(
+        "robot freezes mid-drive (100 ms command loop) → command fails",
+        noticed,
+    );
 }

@@ -28,11 +28,14 @@ pub struct Outcome {
 
 /// Feeds `bytes` (split into chunks at points derived from the bytes themselves) through the
 /// ARCOS decoder, every ARCOS packet parser, the client state update, the P3-AT emulator, the
-/// VISCA decoder, the VISCA command/reply parsers and the EVI-D30 emulator.
+/// VISCA decoders (terminator-only and header-resynchronising), the VISCA command/reply
+/// parsers, the VISCA-over-IP datagram parser (each chunk as a datagram) and the EVI-D30
+/// emulator.
 pub fn exercise(bytes: &[u8]) -> Outcome {
     let mut out = Outcome::default();
     let mut arcos = Decoder::new();
     let mut visca = FrameDecoder::new();
+    let mut visca_resync = FrameDecoder::with_header_resync();
     let params = RobotParams::p3at();
     let mut state = RobotState::default();
     let mut odo = Odometry::new();
@@ -66,6 +69,15 @@ pub fn exercise(bytes: &[u8]) -> Outcome {
                 let _ = ViscaCommand::parse(&f);
                 let _ = Reply::parse(&f);
             }
+        }
+        visca_resync.push(chunk);
+        while let Some(e) = visca_resync.next_event() {
+            if let Ok(f) = e {
+                let _ = ViscaCommand::parse(&f);
+            }
+        }
+        if let Ok(m) = crate::visca::ip::IpMessage::parse(chunk) {
+            out.reply_bytes += camera.receive(&m.payload, t).len() as u64;
         }
         out.reply_bytes += robot.receive(chunk, t).len() as u64;
         out.reply_bytes += robot.advance(t).len() as u64;
