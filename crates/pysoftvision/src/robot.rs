@@ -23,7 +23,8 @@ fn to_pyerr(py: Python<'_>, e: &robot_io::Error) -> PyErr {
         E::BadChecksum { .. } | E::Protocol(_) => Kind::Protocol,
         _ => Kind::Device,
     };
-    raise(py, kind, e.to_string())
+    // The whole chain: an i/o error's message names what failed, its source says why.
+    raise(py, kind, e.full_message())
 }
 
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -81,8 +82,11 @@ impl P3atPy {
 impl P3atPy {
     /// Connect to ``"tcp://host:port"`` or a serial device such as ``"/dev/ttyUSB0"``.
     #[staticmethod]
+    // text_signature spells the defaults out: pyo3 renders `Some(2.0)` as `...`.
     #[pyo3(signature = (address, *, baud=9600, switch_baud=None, connect_timeout=5.0,
-                        silence_timeout=1.0, command_watchdog=Some(2.0)))]
+                        silence_timeout=1.0, command_watchdog=Some(2.0)),
+           text_signature = "(address, *, baud=9600, switch_baud=None, connect_timeout=5.0, \
+                             silence_timeout=1.0, command_watchdog=2.0)")]
     fn connect(
         py: Python<'_>,
         address: &str,
@@ -187,11 +191,26 @@ impl P3atPy {
         self.run(py, |r| r.enable_sonar(on))
     }
 
-    /// ``(x_mm, y_mm, theta_deg)`` from odometry. ``DeviceTimeoutError`` if the robot is silent.
+    /// ``(x_mm, y_mm, theta_deg)`` in the session frame: (0, 0, 0) at connection (as ARIA
+    /// reports it), x forward then. ``DeviceTimeoutError`` if the robot is silent.
     #[getter]
     fn pose(&self, py: Python<'_>) -> PyResult<(f64, f64, f64)> {
         let p = self.run(py, |r| r.pose())?;
         Ok((p.x_mm, p.y_mm, p.theta_deg))
+    }
+
+    /// ``(x_mm, y_mm, theta_deg)`` of the robot's own odometry (ARIA's raw encoder pose).
+    #[getter]
+    fn raw_pose(&self, py: Python<'_>) -> PyResult<(f64, f64, f64)> {
+        let p = self.run(py, |r| r.state())?.raw_pose;
+        Ok((p.x_mm, p.y_mm, p.theta_deg))
+    }
+
+    /// ``(mm_s, deg_s)``: the largest translational and rotational velocity the robot takes
+    /// (its CONFIG's TRANSVELTOP / ROTVELTOP); ``set_velocity`` beyond them is a ``ValueError``.
+    #[getter]
+    fn velocity_limits(&self, py: Python<'_>) -> PyResult<(f64, f64)> {
+        self.run(py, |r| r.velocity_limits())
     }
 
     /// Latest range of each sonar disc in mm, ordered by disc number (16 on the P3-AT).
@@ -229,6 +248,9 @@ impl P3atPy {
         d.set_item("x_mm", s.pose.x_mm)?;
         d.set_item("y_mm", s.pose.y_mm)?;
         d.set_item("theta_deg", s.pose.theta_deg)?;
+        d.set_item("raw_x_mm", s.raw_pose.x_mm)?;
+        d.set_item("raw_y_mm", s.raw_pose.y_mm)?;
+        d.set_item("raw_theta_deg", s.raw_pose.theta_deg)?;
         d.set_item("velocity_mm_s", s.velocity_mm_s)?;
         d.set_item("rotational_velocity_deg_s", s.rotational_velocity_deg_s)?;
         d.set_item("left_velocity_mm_s", s.left_velocity_mm_s)?;
@@ -284,7 +306,30 @@ impl P3atPy {
     }
 }
 
-/// A Sony EVI-D30 pan–tilt camera over VISCA (serial port, pty, or raw TCP).
+/// Warns when the camera cannot run `speed` as given (tilt above its 50 °/s maximum, either
+/// axis below its slowest speed code); out-of-range speeds are the library's error.
+fn warn_speed(py: Python<'_>, speed: Option<f64>) -> PyResult<()> {
+    let Some(s) = speed else { return Ok(()) };
+    let Ok((pan, tilt)) = robot_io::Evid30::effective_speeds(speed) else {
+        return Ok(());
+    };
+    let mut notes = Vec::new();
+    if (tilt - s).abs() > 1.25 {
+        let why = if s > tilt { "maximum" } else { "minimum" };
+        notes.push(format!("tilt runs at {tilt:.1} deg/s, the EVI-D30's {why}"));
+    }
+    if (pan - s).abs() > 5.0 / 3.0 {
+        notes.push(format!("pan runs at {pan:.1} deg/s, the EVI-D30's minimum"));
+    }
+    if notes.is_empty() {
+        return Ok(());
+    }
+    let msg = std::ffi::CString::new(format!("speed {s}: {}", notes.join("; ")))
+        .unwrap_or_else(|_| c"speed limited by the EVI-D30".to_owned());
+    PyErr::warn(py, &py.get_type::<PyRuntimeWarning>(), &msg, 1)
+}
+
+/// A Sony EVI-D30 pan–tilt camera over VISCA (serial port, pty, raw TCP, or VISCA over IP).
 #[pyclass(name = "EVID30", module = "pysoftvision.robot")]
 struct Evid30Py {
     inner: Mutex<Option<robot_io::Evid30>>,
@@ -306,7 +351,8 @@ impl Evid30Py {
 
 #[pymethods]
 impl Evid30Py {
-    /// Open the camera on a serial port / pty path (9600 8N1) or ``"tcp://host:port"``.
+    /// Open the camera on a serial port / pty path (9600 8N1), ``"tcp://host:port"`` (raw
+    /// VISCA) or ``"udp://host:port"`` (Sony's VISCA over IP, port 52381 on Sony cameras).
     #[staticmethod]
     #[pyo3(signature = (port, *, camera=1, reply_timeout=1.0, motion_timeout=10.0))]
     fn open(
@@ -331,8 +377,9 @@ impl Evid30Py {
         })
     }
 
-    /// Move to (pan_deg, tilt_deg) and wait until done. ``speed`` in deg/s (None = maximum,
-    /// 80 °/s pan and 50 °/s tilt).
+    /// Move to (pan_deg, tilt_deg) and wait until done. ``speed`` in deg/s, more than 0 and at
+    /// most 80 (None = maximum, 80 °/s pan and 50 °/s tilt); above 50 tilt runs at its
+    /// maximum 50 with a ``RuntimeWarning``.
     #[pyo3(signature = (pan_deg, tilt_deg, speed=None))]
     fn pan_tilt_absolute(
         &self,
@@ -341,10 +388,12 @@ impl Evid30Py {
         tilt_deg: f64,
         speed: Option<f64>,
     ) -> PyResult<()> {
+        warn_speed(py, speed)?;
         self.run(py, |c| c.pan_tilt_absolute(pan_deg, tilt_deg, speed))
     }
 
-    /// Move by (pan_deg, tilt_deg) and wait.
+    /// Move by (pan_deg, tilt_deg) and wait; a target outside the mechanical range is
+    /// refused by the camera (``DeviceError``). ``speed`` as for ``pan_tilt_absolute``.
     #[pyo3(signature = (pan_deg, tilt_deg, speed=None))]
     fn pan_tilt_relative(
         &self,
@@ -353,6 +402,7 @@ impl Evid30Py {
         tilt_deg: f64,
         speed: Option<f64>,
     ) -> PyResult<()> {
+        warn_speed(py, speed)?;
         self.run(py, |c| c.pan_tilt_relative(pan_deg, tilt_deg, speed))
     }
 
@@ -418,10 +468,28 @@ impl Evid30Py {
 }
 
 /// A software P3-AT; call ``serve_tcp`` or ``serve_pty`` to start it.
+///
+/// The object is also its configuration: it pickles and deep-copies as an unserved emulator
+/// with the same settings (a served one's socket or pty is not copied).
 #[pyclass(name = "P3ATEmulator", module = "pysoftvision.robot")]
 struct P3atEmulatorPy {
     cfg: EmulatorConfig,
+    subtype: String,
+    room_mm: Option<(f64, f64)>,
     running: Mutex<Option<robot_io::P3atEmulator>>,
+}
+
+impl P3atEmulatorPy {
+    fn with_running<T>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&robot_io::P3atEmulator) -> robot_io::Result<T>,
+    ) -> PyResult<T> {
+        match lock(&self.running).as_ref() {
+            None => Err(closed(py, "emulator (not serving)")),
+            Some(e) => f(e).map_err(|e| to_pyerr(py, &e)),
+        }
+    }
 }
 
 #[pymethods]
@@ -430,7 +498,9 @@ impl P3atEmulatorPy {
     /// walled room centred on the start, or None for no walls.
     #[new]
     #[pyo3(signature = (*, subtype="p3at", name="softvision", watchdog_ms=2000, sip_cycle_ms=100,
-                        room_mm=Some((10000.0, 10000.0)), battery_volts=12.5))]
+                        room_mm=Some((10000.0, 10000.0)), battery_volts=12.5),
+           text_signature = "(*, subtype='p3at', name='softvision', watchdog_ms=2000, \
+                             sip_cycle_ms=100, room_mm=(10000.0, 10000.0), battery_volts=12.5)")]
     fn new(
         py: Python<'_>,
         subtype: &str,
@@ -454,6 +524,22 @@ impl P3atEmulatorPy {
                 "sip_cycle_ms must be at least 1",
             ));
         }
+        if let Some((w, h)) = room_mm {
+            if !(w.is_finite() && h.is_finite() && w > 0.0 && h > 0.0) {
+                return Err(raise(
+                    py,
+                    Kind::InvalidParameter,
+                    format!("room_mm must be two positive sizes in mm (or None), got ({w}, {h})"),
+                ));
+            }
+        }
+        if !(battery_volts.is_finite() && (0.0..=25.5).contains(&battery_volts)) {
+            return Err(raise(
+                py,
+                Kind::InvalidParameter,
+                format!("battery_volts must be 0 to 25.5 V, got {battery_volts}"),
+            ));
+        }
         let cfg = EmulatorConfig {
             name: name.to_string(),
             params,
@@ -465,8 +551,37 @@ impl P3atEmulatorPy {
         };
         Ok(Self {
             cfg,
+            subtype: subtype.to_string(),
+            room_mm,
             running: Mutex::new(None),
         })
+    }
+
+    /// Keyword arguments that rebuild this configuration (pickle, ``copy.deepcopy``).
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, pyo3::types::PyTuple>, Bound<'py, PyDict>)> {
+        let kw = PyDict::new(py);
+        kw.set_item("subtype", &self.subtype)?;
+        kw.set_item("name", &self.cfg.name)?;
+        kw.set_item("watchdog_ms", self.cfg.watchdog_ms)?;
+        kw.set_item("sip_cycle_ms", self.cfg.sip_cycle_ms)?;
+        kw.set_item("room_mm", self.room_mm)?;
+        kw.set_item("battery_volts", self.cfg.battery_volts)?;
+        Ok((pyo3::types::PyTuple::empty(py), kw))
+    }
+
+    fn __repr__(&self) -> String {
+        let room = self
+            .room_mm
+            .map_or("None".to_string(), |(w, h)| format!("({w:?}, {h:?})"));
+        format!(
+            "P3ATEmulator(subtype={:?}, name={:?}, watchdog_ms={}, sip_cycle_ms={}, room_mm={room}, \
+             battery_volts={:?})",
+            self.subtype, self.cfg.name, self.cfg.watchdog_ms, self.cfg.sip_cycle_ms,
+            self.cfg.battery_volts
+        )
     }
 
     /// Listen on TCP (default 127.0.0.1:8101, like MobileSim; port 0 = any free port).
@@ -512,6 +627,7 @@ impl P3atEmulatorPy {
         d.set_item("session_open", t.session_open)?;
         d.set_item("watchdog_trips", t.watchdog_trips)?;
         d.set_item("stalled", t.stalled)?;
+        d.set_item("time_s", t.time_s)?;
         Ok(d)
     }
 
@@ -520,6 +636,24 @@ impl P3atEmulatorPy {
         if let Some(e) = lock(&self.running).as_ref() {
             e.set_silent(silent);
         }
+    }
+
+    /// Run the emulator clock at ``scale`` times real time (0 pauses it, at most 1000). SIP
+    /// cycle, watchdog and motion follow it; a client's 500 ms keep-alive does not, so above
+    /// 4× serve with a longer ``watchdog_ms`` (or 0).
+    fn set_time_scale(&self, py: Python<'_>, scale: f64) -> PyResult<()> {
+        self.with_running(py, |e| e.set_time_scale(scale))
+    }
+
+    /// Move the emulator clock forward by ``seconds`` at once (0–3600).
+    fn step_clock(&self, py: Python<'_>, seconds: f64) -> PyResult<()> {
+        self.with_running(py, |e| e.step_clock(seconds))
+    }
+
+    /// The emulator clock now, s.
+    #[getter]
+    fn clock_s(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with_running(py, |e| Ok(e.clock_s()))
     }
 
     /// Stop serving.
@@ -543,26 +677,84 @@ impl P3atEmulatorPy {
     }
 }
 
-/// A software EVI-D30; call ``serve_pty`` (or ``serve_tcp``) to start it.
+/// A software EVI-D30; call ``serve_pty``, ``serve_tcp`` or ``serve_udp`` to start it.
+///
+/// Pickles and deep-copies as an unserved emulator with the same settings.
 #[pyclass(name = "EVID30Emulator", module = "pysoftvision.robot")]
 struct Evid30EmulatorPy {
+    cfg: CameraConfig,
     running: Mutex<Option<robot_io::Evid30Emulator>>,
+}
+
+impl Evid30EmulatorPy {
+    fn with_running<T>(
+        &self,
+        py: Python<'_>,
+        f: impl FnOnce(&robot_io::Evid30Emulator) -> robot_io::Result<T>,
+    ) -> PyResult<T> {
+        match lock(&self.running).as_ref() {
+            None => Err(closed(py, "emulator (not serving)")),
+            Some(e) => f(e).map_err(|e| to_pyerr(py, &e)),
+        }
+    }
+
+    fn start(
+        slf: &PyRef<'_, Self>,
+        py: Python<'_>,
+        serve: impl FnOnce(CameraConfig) -> robot_io::Result<robot_io::Evid30Emulator>,
+    ) -> PyResult<()> {
+        let emu = serve(slf.cfg.clone()).map_err(|e| to_pyerr(py, &e))?;
+        *lock(&slf.running) = Some(emu);
+        Ok(())
+    }
 }
 
 #[pymethods]
 impl Evid30EmulatorPy {
+    /// ``ntsc`` True for the EVI-D30, False for the PAL EVI-D31; ``zoom_full_range_s`` seconds
+    /// for a full wide-to-tele Zoom Direct.
     #[new]
-    fn new() -> Self {
-        Self {
-            running: Mutex::new(None),
+    #[pyo3(signature = (*, ntsc=true, zoom_full_range_s=2.0))]
+    fn new(py: Python<'_>, ntsc: bool, zoom_full_range_s: f64) -> PyResult<Self> {
+        if !(zoom_full_range_s.is_finite() && (0.01..=600.0).contains(&zoom_full_range_s)) {
+            return Err(raise(
+                py,
+                Kind::InvalidParameter,
+                format!("zoom_full_range_s must be 0.01 to 600 s, got {zoom_full_range_s}"),
+            ));
         }
+        Ok(Self {
+            cfg: CameraConfig {
+                ntsc,
+                zoom_full_range_s,
+                ..CameraConfig::default()
+            },
+            running: Mutex::new(None),
+        })
+    }
+
+    /// Keyword arguments that rebuild this configuration (pickle, ``copy.deepcopy``).
+    fn __getnewargs_ex__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, pyo3::types::PyTuple>, Bound<'py, PyDict>)> {
+        let kw = PyDict::new(py);
+        kw.set_item("ntsc", self.cfg.ntsc)?;
+        kw.set_item("zoom_full_range_s", self.cfg.zoom_full_range_s)?;
+        Ok((pyo3::types::PyTuple::empty(py), kw))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "EVID30Emulator(ntsc={}, zoom_full_range_s={:?})",
+            if self.cfg.ntsc { "True" } else { "False" },
+            self.cfg.zoom_full_range_s
+        )
     }
 
     /// Serve on a new pseudo-terminal; ``address`` is its path (what pyserial/pyvisca open).
     fn serve_pty<'py>(slf: PyRef<'py, Self>, py: Python<'py>) -> PyResult<PyRef<'py, Self>> {
-        let emu = robot_io::Evid30Emulator::serve_pty(CameraConfig::default())
-            .map_err(|e| to_pyerr(py, &e))?;
-        *lock(&slf.running) = Some(emu);
+        Self::start(&slf, py, robot_io::Evid30Emulator::serve_pty)?;
         Ok(slf)
     }
 
@@ -573,13 +765,67 @@ impl Evid30EmulatorPy {
         py: Python<'py>,
         address: &str,
     ) -> PyResult<PyRef<'py, Self>> {
-        let emu = robot_io::Evid30Emulator::serve_tcp(address, CameraConfig::default())
-            .map_err(|e| to_pyerr(py, &e))?;
-        *lock(&slf.running) = Some(emu);
+        Self::start(&slf, py, |c| {
+            robot_io::Evid30Emulator::serve_tcp(address, c)
+        })?;
         Ok(slf)
     }
 
-    /// The pty path or ``tcp://...``; None before serving.
+    /// Listen on UDP speaking Sony's VISCA over IP (Sony cameras use port 52381). Clients
+    /// such as ``visca_over_ip`` bind the camera's port number locally too: serve on another
+    /// loopback address than theirs, e.g. ``"127.0.0.2:52381"``.
+    #[pyo3(signature = (address="127.0.0.1:0"))]
+    fn serve_udp<'py>(
+        slf: PyRef<'py, Self>,
+        py: Python<'py>,
+        address: &str,
+    ) -> PyResult<PyRef<'py, Self>> {
+        Self::start(&slf, py, |c| {
+            robot_io::Evid30Emulator::serve_udp(address, c)
+        })?;
+        Ok(slf)
+    }
+
+    /// The camera's true state: ``pan_deg``, ``tilt_deg``, ``zoom`` (unrounded), ``power``,
+    /// ``busy_sockets``, ``time_s``.
+    fn truth<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.with_running(py, |e| Ok(e.truth()))?;
+        let d = PyDict::new(py);
+        d.set_item("pan_deg", t.pan_deg)?;
+        d.set_item("tilt_deg", t.tilt_deg)?;
+        d.set_item("zoom", t.zoom)?;
+        d.set_item("power", t.power)?;
+        // A list of ints (a Vec<u8> would become `bytes`).
+        let busy: Vec<u32> = t.busy_sockets.iter().map(|&y| u32::from(y)).collect();
+        d.set_item("busy_sockets", busy)?;
+        d.set_item("time_s", t.time_s)?;
+        Ok(d)
+    }
+
+    /// Run the emulator clock at ``scale`` times real time (0 pauses it, at most 1000).
+    fn set_time_scale(&self, py: Python<'_>, scale: f64) -> PyResult<()> {
+        self.with_running(py, |e| e.set_time_scale(scale))
+    }
+
+    /// Move the emulator clock forward by ``seconds`` at once (0–3600).
+    fn step_clock(&self, py: Python<'_>, seconds: f64) -> PyResult<()> {
+        self.with_running(py, |e| e.step_clock(seconds))
+    }
+
+    /// The emulator clock now, s.
+    #[getter]
+    fn clock_s(&self, py: Python<'_>) -> PyResult<f64> {
+        self.with_running(py, |e| Ok(e.clock_s()))
+    }
+
+    /// Make the camera fall silent (True) or answer again.
+    fn set_silent(&self, silent: bool) {
+        if let Some(e) = lock(&self.running).as_ref() {
+            e.set_silent(silent);
+        }
+    }
+
+    /// The pty path, ``tcp://...`` or ``udp://...``; None before serving.
     #[getter]
     fn address(&self) -> Option<String> {
         lock(&self.running).as_ref().map(|e| e.address())

@@ -107,8 +107,10 @@ def _raises_device_error(robot):
     return False
 
 
-def test_robot_stops_after_client_process_is_killed():
-    emu = P3ATEmulator(watchdog_ms=1000).serve_tcp("127.0.0.1:0")
+@pytest.mark.parametrize("transport", ["tcp", "pty"])
+def test_robot_stops_after_client_process_is_killed(transport):
+    emu = P3ATEmulator(watchdog_ms=1000)
+    emu = emu.serve_tcp("127.0.0.1:0") if transport == "tcp" else emu.serve_pty()
     child = subprocess.Popen(
         [
             sys.executable,
@@ -130,8 +132,16 @@ def test_robot_stops_after_client_process_is_killed():
     killed = time.monotonic()
     assert wait_until(lambda: emu.truth()["velocity_mm_s"] == 0.0, timeout=10)
     stopped_after = time.monotonic() - killed
-    assert emu.truth()["watchdog_trips"] == 1
-    assert stopped_after < 1.0 + 2.0  # watchdog 1 s; generous margin for a loaded machine
+    truth = emu.truth()
+    assert truth["motors_enabled"] is False or transport == "pty"
+    if transport == "tcp":
+        # The dead process's socket closes: halted at once, no watchdog needed.
+        assert truth["watchdog_trips"] == 0
+        assert stopped_after < 1.0  # generous for a loaded machine; measured ~0.002 s
+    else:
+        # A pty cannot tell its client died: the 1 s watchdog stops the robot.
+        assert truth["watchdog_trips"] == 1
+        assert stopped_after < 1.0 + 2.0
     emu.shutdown()
 
 
@@ -141,7 +151,7 @@ def test_evid30_moves_and_reports(transport):
     emu = emu.serve_pty() if transport == "pty" else emu.serve_tcp()
     with emu, EVID30.open(emu.address) as cam:
         assert cam.power is True
-        cam.pan_tilt_absolute(-45.0, 10.0, speed=60)
+        cam.pan_tilt_absolute(-45.0, 10.0, speed=50)
         pan, tilt = cam.position()
         assert pan == pytest.approx(-45.0, abs=0.12) and tilt == pytest.approx(10.0, abs=0.09)
         assert emu.position_units() == (-396, 120)
