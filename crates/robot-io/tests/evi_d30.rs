@@ -1,9 +1,9 @@
 //! EVI-D30 client ⇄ emulator over TCP and a pty, and the camera's rules on the state machine.
 
-use crate::common::hex;
-use robot_io::sim::{CameraSim, Evid30Emulator};
+use crate::common::{hex, TickedCamera};
+use robot_io::sim::Evid30Emulator;
 use robot_io::visca::command::{Command as V, Corner, PanDirection as P, TiltDirection as T};
-use robot_io::visca::{Evid30, Frame, FrameDecoder, Reply};
+use robot_io::visca::{Evid30, Frame, Reply};
 use robot_io::{Error, ViscaErrorCode};
 use std::time::{Duration, Instant};
 
@@ -164,93 +164,60 @@ fn drive_limits_and_reset() {
     assert!(cam.zoom(Some(true), Some(8)).is_err());
 }
 
-/// The camera's rules, byte by byte on the state machine (deterministic).
+/// The camera's rules, byte by byte on the state machine (deterministic), stepped in the
+/// served emulator's 10 ms tick.
 #[test]
 fn camera_state_machine_rules() {
-    let mut cam = CameraSim::new(Default::default());
-    let mut dec = FrameDecoder::new();
-    let mut talk = |cam: &mut CameraSim, bytes: &str, t: f64| -> Vec<Vec<u8>> {
-        dec.push(&cam.receive(&hex(bytes), t));
-        let mut v = Vec::new();
-        while let Some(f) = dec.next_frame() {
-            v.push(f.encode().unwrap());
-        }
-        v
-    };
-    assert_eq!(talk(&mut cam, "88 30 01 FF", 0.0), vec![hex("88 30 02 FF")]);
-    assert_eq!(
-        talk(&mut cam, "88 01 00 01 FF", 0.0),
-        vec![hex("88 01 00 01 FF")]
-    );
-    assert_eq!(talk(&mut cam, "81 01 00 01 FF", 0.0), vec![hex("90 50 FF")]);
+    let mut cam = TickedCamera::new();
+    assert_eq!(cam.send("88 30 01 FF"), vec![hex("88 30 02 FF")]);
+    assert_eq!(cam.send("88 01 00 01 FF"), vec![hex("88 01 00 01 FF")]);
+    assert_eq!(cam.send("81 01 00 01 FF"), vec![hex("90 50 FF")]);
     // Vector 4: continuous drive → ACK + Completion at once.
     assert_eq!(
-        talk(&mut cam, "81 01 06 01 10 0A 01 03 FF", 0.0),
+        cam.send("81 01 06 01 10 0A 01 03 FF"),
         vec![hex("90 41 FF"), hex("90 51 FF")]
     );
     // pan left at 0x10 = 53.3 °/s for 0.5 s → −26.7° = −234.7 units.
-    talk(&mut cam, "81 01 06 01 18 14 03 03 FF", 0.5);
-    assert_eq!(cam.position_units(), (-235, 0));
+    assert!(cam.run(0.5).is_empty());
+    cam.send("81 01 06 01 18 14 03 03 FF");
+    assert_eq!(cam.sim.position_units(), (-235, 0));
+    cam.run(0.5);
     // Vector 7 at max speed: 396 − 235 = 161 units of pan at 704 units/s and 120 of tilt at 600.
     assert_eq!(
-        talk(
-            &mut cam,
-            "81 01 06 02 18 14 0F 0E 07 04 00 00 07 08 FF",
-            1.0
-        ),
+        cam.send("81 01 06 02 18 14 0F 0E 07 04 00 00 07 08 FF"),
         vec![hex("90 41 FF")]
     );
-    assert!(cam.advance(1.1).is_empty(), "still moving at 0.1 s");
-    let mut out = FrameDecoder::new();
-    out.push(&cam.advance(1.25));
-    assert_eq!(out.next_frame().unwrap().encode().unwrap(), hex("90 51 FF"));
-    assert_eq!(cam.position_units(), (-396, 120));
+    assert!(cam.run(0.1).is_empty(), "still moving at 0.1 s");
+    assert_eq!(cam.run(0.15), vec![hex("90 51 FF")]);
+    assert_eq!(cam.sim.position_units(), (-396, 120));
     // Vector 14 layout.
-    talk(
-        &mut cam,
-        "81 01 06 02 18 14 0F 0C 09 00 00 01 02 0C FF",
-        2.0,
-    );
-    cam.advance(6.0);
+    cam.send("81 01 06 02 18 14 0F 0C 09 00 00 01 02 0C FF");
+    assert_eq!(cam.run(4.0), vec![hex("90 51 FF")]);
     assert_eq!(
-        talk(&mut cam, "81 09 06 12 FF", 6.0),
+        cam.send("81 09 06 12 FF"),
         vec![hex("90 50 0F 0C 09 00 00 01 02 0C FF")]
     );
-    assert_eq!(
-        talk(&mut cam, "81 09 06 11 FF", 6.0),
-        vec![hex("90 50 18 14 FF")]
-    );
+    assert_eq!(cam.send("81 09 06 11 FF"), vec![hex("90 50 18 14 FF")]);
     // Vector 20–23.
     assert_eq!(
-        talk(&mut cam, "81 01 06 01 19 14 01 03 FF", 6.0),
+        cam.send("81 01 06 01 19 14 01 03 FF"),
         vec![hex("90 60 02 FF")]
     );
-    assert_eq!(talk(&mut cam, "81 77 FF", 6.0), vec![hex("90 60 02 FF")]);
-    talk(
-        &mut cam,
-        "81 01 06 02 01 01 00 00 00 00 00 00 00 00 FF",
-        6.0,
-    );
-    talk(&mut cam, "81 01 04 47 00 03 0F 0F FF", 6.0);
-    assert_eq!(
-        talk(&mut cam, "81 01 06 04 FF", 6.0),
-        vec![hex("90 60 03 FF")]
-    );
-    assert_eq!(talk(&mut cam, "81 21 FF", 6.0), vec![hex("90 61 04 FF")]);
-    assert_eq!(talk(&mut cam, "81 21 FF", 6.0), vec![hex("90 61 05 FF")]);
+    assert_eq!(cam.send("81 77 FF"), vec![hex("90 60 02 FF")]);
+    cam.send("81 01 06 02 01 01 00 00 00 00 00 00 00 00 FF");
+    cam.send("81 01 04 47 00 03 0F 0F FF");
+    assert_eq!(cam.send("81 01 06 04 FF"), vec![hex("90 60 03 FF")]);
+    assert_eq!(cam.send("81 21 FF"), vec![hex("90 61 04 FF")]);
+    assert_eq!(cam.send("81 21 FF"), vec![hex("90 61 05 FF")]);
     // Message too long → error 01.
     assert_eq!(
-        talk(
-            &mut cam,
-            "81 01 01 01 01 01 01 01 01 01 01 01 01 01 01 01 FF",
-            6.0
-        ),
+        cam.send("81 01 01 01 01 01 01 01 01 01 01 01 01 01 01 01 FF"),
         vec![hex("90 60 01 FF")]
     );
     // Stop-direction axes take any speed byte (pyvisca sends 0x15 tilt speed).
-    assert_eq!(talk(&mut cam, "81 01 06 01 05 15 01 03 FF", 6.0).len(), 2);
+    assert_eq!(cam.send("81 01 06 01 05 15 01 03 FF").len(), 2);
     // Other cameras' traffic is ignored.
-    assert!(talk(&mut cam, "82 09 06 12 FF", 6.0).is_empty());
+    assert!(cam.send("82 09 06 12 FF").is_empty());
     let _ = Frame::to_camera(1, vec![1]);
     assert!(matches!(
         Reply::parse(&Frame {
@@ -265,20 +232,18 @@ fn camera_state_machine_rules() {
 fn pan_speed_is_the_commanded_speed() {
     // 40° at speed code 0x0C (40 °/s) takes 1 s; at 0x06 (20 °/s) 2 s.
     for (code, secs) in [(0x0Cu8, 1.0f64), (0x06, 2.0)] {
-        let mut cam = CameraSim::new(Default::default());
+        let mut cam = TickedCamera::new();
         let cmd = V::AbsolutePosition {
             pan_speed: code,
             tilt_speed: 1,
             pan: 352,
             tilt: 0,
         };
-        cam.receive(&cmd.to_frame(1).encode().unwrap(), 0.0);
-        cam.advance(secs * 0.5);
-        assert_eq!(cam.position_units().0, 176, "halfway at half time");
-        assert!(cam.advance(secs - 0.02).is_empty());
-        assert!(
-            !cam.advance(secs + 0.01).is_empty(),
-            "Completion when it arrives"
-        );
+        let bytes = cmd.to_frame(1).encode().unwrap();
+        cam.sim.receive(&bytes, 0.0);
+        cam.run(secs * 0.5);
+        assert_eq!(cam.sim.position_units().0, 176, "halfway at half time");
+        assert!(cam.run(secs * 0.5 - 0.02).is_empty());
+        assert!(!cam.run(0.03).is_empty(), "Completion when it arrives");
     }
 }
