@@ -78,9 +78,11 @@ def test_emulator_clock_and_truth():
     with EVID30Emulator().serve_tcp() as emu:
         emu.set_time_scale(4.0)
         with EVID30.open(emu.address) as cam:
-            started = time.monotonic()
-            cam.pan_tilt_absolute(80, 0)  # 1 s at 80 °/s emulated: 0.25 s real
-            assert time.monotonic() - started < 0.9
+            real0, emu0 = time.monotonic(), emu.clock_s
+            cam.pan_tilt_absolute(80, 0)  # 1 s at 80 °/s of emulated time
+            real, emulated = time.monotonic() - real0, emu.clock_s - emu0
+            assert emulated >= 1.0
+            assert emulated / real == pytest.approx(4.0, rel=0.05)
         truth = emu.truth()
         assert truth["pan_deg"] == pytest.approx(80, abs=0.2)
         assert truth["busy_sockets"] == [] and truth["power"] is True
