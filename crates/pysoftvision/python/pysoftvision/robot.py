@@ -7,6 +7,11 @@
 'p3at'
 >>> robot.close(); emu.shutdown()
 
+Cameras open on a serial/pty path, ``"tcp://host:port"`` or ``"udp://host:port"`` (Sony's VISCA
+over IP; ``EVID30Emulator().serve_udp(...)`` serves it). Emulators run on a clock that
+``set_time_scale`` speeds up or pauses and ``step_clock`` moves on; ``truth()`` reads the
+device's true state. A client that goes away leaves its emulated robot halted.
+
 Errors: ``DeviceTimeoutError`` (a ``TimeoutError``) when a device falls silent past its deadline,
 ``ProtocolError`` / ``DeviceError`` (``OSError``) for bad bytes and device failures,
 ``InvalidParameterError`` (``ValueError``) for arguments out of range. Blocking calls release
