@@ -49,7 +49,10 @@ class FuzzyColorModel:
         """Raises ``ParseError`` (with ``line``, ``column``) for text that is not a valid model."""
 
 class Track:
-    """One frame's answer; when ``found`` is False the geometry is the last known position."""
+    """One frame's answer; when ``found`` is False the geometry is the last known position.
+
+    ``center_x`` is the column, ``center_y`` the row, pixel centres at integer coordinates (as
+    OpenCV, scikit-image and ``Circle``). Pickles and deep-copies."""
 
     frame: int
     found: bool
@@ -62,7 +65,8 @@ class Track:
     reacquired: bool
 
 class ColorTracker:
-    """The adaptive fuzzy colour tracker (gamma=0: a fixed model)."""
+    """The adaptive fuzzy colour tracker (gamma=0: a fixed model). Pickles and deep-copies,
+    position and adapted model included."""
 
     def __init__(
         self,
@@ -71,8 +75,9 @@ class ColorTracker:
         gamma: float = 0.5,
         roi: "tuple[int, int, int, int] | None" = None,
     ) -> None: ...
-    def update(self, frame: npt.NDArray[numpy.uint8]) -> Track:
-        """Track in the next ``(H, W, 3)`` uint8 frame; errors leave the tracker unchanged."""
+    def update(self, frame: "npt.NDArray[numpy.uint8] | npt.NDArray[numpy.floating]") -> Track:
+        """Track in the next ``(H, W, 3)`` uint8 frame (or float in [0, 1]); errors leave the
+        tracker unchanged."""
     @property
     def model(self) -> FuzzyColorModel: ...
     def reset(self) -> None: ...
@@ -299,19 +304,32 @@ class Circle:
     def score(self) -> float: ...
     def as_tuple(self) -> tuple[float, float, float]: ...
     def __eq__(self, other: object) -> bool: ...
+    def __getnewargs__(self) -> tuple[float, float, float, float]: ...
+    def __copy__(self) -> Circle: ...
+    def __deepcopy__(self, memo: object) -> Circle: ...
+
+class CircleList(list[Circle]):
+    """The circles ``detect_circles`` found (best score first) and how it made its edge map."""
+
+    automatic: bool
+    noise_sigma: float | None
+    presmooth: bool
+    edge_threshold: float
 
 def detect_circles(
-    image: npt.NDArray[numpy.uint8],
+    image: npt.NDArray[numpy.uint8] | npt.NDArray[numpy.floating],
     max_circles: int = 1,
     min_radius: float = 5.0,
     max_radius: float | None = None,
     seed: int = 0,
     *,
-    edge_threshold: float = 128.0,
-    presmooth: bool = False,
+    edge_threshold: float | None = None,
+    presmooth: bool | None = None,
     refine: bool = True,
     oriented_edges: bool = True,
-    min_score: float = 0.5,
+    min_score: float = 0.3,
+    min_distance: float | None = None,
+    thin_edges: bool = True,
     center_margin: float = 0.0,
     completeness_weight: float = 0.0,
     preferred_radius: float | None = None,
@@ -320,13 +338,13 @@ def detect_circles(
     max_generations: int = 60,
     stall_generations: int = 8,
     parallel: bool = False,
-) -> list[Circle]:
-    """Detect up to ``max_circles`` circles in an ``(H, W)`` or ``(H, W, 3)`` uint8 image, best
-    score first (``[]`` if fewer than three edge points). ``max_radius=None``: half the smaller
-    side. ``edge_threshold`` is a Sobel magnitude (a step of h grey levels gives 4h).
-    Raises ``InvalidParameterError`` (ValueError) for options out of range such as
-    ``min_radius > max_radius``, ``InvalidImageError`` for an empty image, ``TypeError`` for a
-    non-uint8 array. Releases the GIL."""
+) -> CircleList:
+    """Detect up to ``max_circles`` circles in an ``(H, W)`` or ``(H, W, 3)`` uint8 image (or
+    floats in [0, 1]), best score first. ``presmooth=None`` / ``edge_threshold=None`` (defaults):
+    chosen from the image's noise and contrast; the choice is on the result's attributes.
+    Raises ``InvalidParameterError`` (ValueError) for options out of range,
+    ``InvalidImageError`` for an empty image or floats outside [0, 1], ``TypeError`` for other
+    dtypes. Releases the GIL."""
 
 def sobel_edges(image: npt.NDArray[numpy.uint8], /) -> npt.NDArray[numpy.float32]:
     """Sobel gradient magnitude ``sqrt(gx**2 + gy**2)`` of an ``(H, W)`` or ``(H, W, 3)`` uint8
@@ -346,3 +364,8 @@ def _circle_image(
 def _circle_experiment_case(
     set: str, index: int, parameter: float | None = None
 ) -> tuple[npt.NDArray[numpy.uint8], list[tuple[float, float, float]]]: ...
+def _circle_benchmark_case(
+    name: str, index: int
+) -> tuple[
+    npt.NDArray[numpy.uint8], list[tuple[float, float, float]], tuple[float, float], int
+]: ...
