@@ -176,3 +176,36 @@ fn reproduce_quick_stops_with_one_line_on_a_full_disk() {
     assert_eq!(err.matches("softvision: error").count(), 1, "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn lab_reads_png_jpeg_bmp_and_tiff() {
+    let dir = scratch("formats");
+    let mut means = Vec::new();
+    for name in ["a.png", "a.jpg", "a.jpeg", "a.bmp", "a.tif", "a.tiff"] {
+        let img = image_file(&dir, name);
+        let out = softvision()
+            .arg("lab")
+            .arg(&img)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{name}: {}", stderr_of(&out));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(
+            (v["width"].as_u64(), v["height"].as_u64()),
+            (Some(16), Some(8)),
+            "{name}"
+        );
+        means.push((name, v["mean"][0].as_f64().unwrap()));
+    }
+    // The lossless formats decode to the same pixels; JPEG to nearly the same.
+    let png = means[0].1;
+    for (name, l) in &means {
+        let tolerance = if name.contains("jp") { 1.0 } else { 1e-9 };
+        assert!(
+            (l - png).abs() <= tolerance,
+            "{name}: L mean {l} vs PNG {png}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

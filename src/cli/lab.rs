@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// Arguments of `softvision lab`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct Args {
-    /// Image file (PNG or JPEG).
+    /// Image file (PNG, JPEG, BMP or TIFF; the format is read from the file's content).
     image: PathBuf,
     /// Print the statistics as one JSON object.
     #[arg(long)]

@@ -10,3 +10,16 @@ pub(crate) mod output;
 pub(crate) mod reproduce;
 pub(crate) mod robot;
 pub(crate) mod track;
+
+/// File extensions of the image formats the CLI reads (the `image` features the `cli` feature
+/// enables), lower case: for subcommands that pick images out of a directory.
+#[allow(dead_code)] // for `track --frames DIR` and other directory readers as they adopt it
+pub(crate) const IMAGE_EXTENSIONS: &[&str] = &["png", "jpg", "jpeg", "bmp", "tif", "tiff"];
+
+/// Whether `path` names an image the CLI can read, by its extension (any case).
+#[allow(dead_code)]
+pub(crate) fn is_image_path(path: &std::path::Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
+}
