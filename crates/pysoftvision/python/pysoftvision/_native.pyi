@@ -1,22 +1,55 @@
 """Type stubs for the native extension. The public API is re-exported by ``pysoftvision``."""
 
+from typing import final
+
 import numpy
 import numpy.typing as npt
+
+# pyo3 lists every name a module adds; each area adds its names here as it adds them.
+__all__ = [
+    "__version__",
+    # colour
+    "srgb_to_lab",
+    "lab_to_srgb",
+    # GA circle detection
+    "Circle",
+    "detect_circles",
+    "sobel_edges",
+    "_circle_image",
+    "_circle_experiment_case",
+    # fuzzy inference
+    "FuzzyEngine",
+    # robot I/O
+    "P3AT",
+    "EVID30",
+    "P3ATEmulator",
+    "EVID30Emulator",
+    # fuzzy colour tracking
+    "FuzzyColorModel",
+    "ColorTracker",
+    "Track",
+    "_ball_sequence",
+]
 
 __version__: str
 
 # ---- colour (paper section 2) ---------------------------------------------------------------
-def srgb_to_lab(image: npt.NDArray[numpy.uint8], /) -> npt.NDArray[numpy.float32]:
+def srgb_to_lab(
+    image: "npt.NDArray[numpy.uint8] | npt.NDArray[numpy.floating]", /
+) -> npt.NDArray[numpy.float32]:
     """Convert an ``(H, W, 3)`` uint8 sRGB image (any strides) to ``(H, W, 3)`` float32 CIELab.
 
-    D65 white, 2-degree observer; L in [0, 100], a and b roughly in [-128, 127].
-    Raises ``TypeError`` for a non-uint8 array and ``ValueError`` for a wrong shape.
+    D65 white, 2-degree observer; L in [0, 100], a and b roughly in [-128, 127]. A float32/float64
+    image of intensities in [0, 1] is read as ``skimage.util.img_as_ubyte`` reads it; one with
+    values outside [0, 1] raises ``InvalidImageError``. Raises ``TypeError`` for another dtype and
+    ``ValueError`` for a wrong shape.
     """
 
 def lab_to_srgb(image: npt.NDArray[numpy.float32], /) -> npt.NDArray[numpy.uint8]:
     """Convert an ``(H, W, 3)`` float32 CIELab image back to uint8 sRGB (rounded, clamped)."""
 
 # ---- fuzzy colour tracking (paper section 2) ------------------------------------------------
+@final
 class FuzzyColorModel:
     """A target's fuzzy colour model: one membership function per L, a, b for each colour."""
 
@@ -46,6 +79,7 @@ class FuzzyColorModel:
     def from_json(text: str) -> "FuzzyColorModel":
         """Raises ``ParseError`` (with ``line``, ``column``) for text that is not a valid model."""
 
+@final
 class Track:
     """One frame's answer; when ``found`` is False the geometry is the last known position."""
 
@@ -59,16 +93,17 @@ class Track:
     search_window: "tuple[int, int, int, int]"
     reacquired: bool
 
+@final
 class ColorTracker:
     """The adaptive fuzzy colour tracker (gamma=0: a fixed model)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         model: FuzzyColorModel,
         alpha: float = 0.2,
         gamma: float = 0.5,
         roi: "tuple[int, int, int, int] | None" = None,
-    ) -> None: ...
+    ) -> ColorTracker: ...
     def update(self, frame: npt.NDArray[numpy.uint8]) -> Track:
         """Track in the next ``(H, W, 3)`` uint8 frame; errors leave the tracker unchanged."""
     @property
@@ -76,10 +111,16 @@ class ColorTracker:
     def reset(self) -> None: ...
 
 def _ball_sequence(
-    frames: int, width: int, height: int, seed: int, noise_sigma: float, light_changes: bool
+    frames: int = 100,
+    width: int = 640,
+    height: int = 480,
+    seed: int = 0,
+    noise_sigma: float = 2.5,
+    light_changes: bool = True,
 ) -> "tuple[npt.NDArray[numpy.uint8], dict]": ...
 
 # ---- fuzzy inference engine (paper section 4) ----------------------------------------------
+@final
 class FuzzyEngine:
     """A fuzzy inference engine (Mamdani, Takagi-Sugeno, Tsukamoto, hybrid), fuzzylite-compatible.
 
@@ -251,11 +292,14 @@ class EVID30Emulator:
     def __exit__(self, *args: object) -> None: ...
 
 # ---- GA circle detection (paper section 3) ---------------------------------------------------
+@final
 class Circle:
     """A detected circle: ``center_x`` column, ``center_y`` row (pixel centres at integers),
     ``radius`` in pixels, ``score`` the eq. 19 fitness in [0, 1]."""
 
-    def __init__(self, center_x: float, center_y: float, radius: float, score: float = 1.0) -> None: ...
+    def __new__(
+        cls, center_x: float, center_y: float, radius: float, score: float = 1.0
+    ) -> Circle: ...
     @property
     def center_x(self) -> float: ...
     @property
@@ -265,7 +309,7 @@ class Circle:
     @property
     def score(self) -> float: ...
     def as_tuple(self) -> tuple[float, float, float]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 def detect_circles(
     image: npt.NDArray[numpy.uint8],

@@ -1,23 +1,30 @@
 """Deterministic synthetic scenes for the paper's experiments (same seed, same pixels)."""
 
-__all__: list = []
+from __future__ import annotations
+
+from typing import Optional, Sequence, Tuple
+
+import numpy
+import numpy.typing as npt
+
+__all__: list[str] = []
 
 # ---- circles (paper section 3) -------------------------------------------------------------
 from ._native import _circle_image, _circle_experiment_case
 
 
 def circle_image(
-    circles,
-    size=(256, 256),
+    circles: Sequence[Sequence[float]],
+    size: Tuple[int, int] = (256, 256),
     *,
-    background=64,
-    foreground=192,
-    noise_sigma=0.0,
-    occlusion=0.0,
-    clutter=0,
-    ring_width=None,
-    seed=0,
-):
+    background: int = 64,
+    foreground: int = 192,
+    noise_sigma: float = 0.0,
+    occlusion: float = 0.0,
+    clutter: int = 0,
+    ring_width: Optional[float] = None,
+    seed: int = 0,
+) -> npt.NDArray[numpy.uint8]:
     """A grey ``(H, W)`` uint8 image of anti-aliased circles.
 
     ``circles`` is a list of ``(x, y, r)`` (x = column, y = row, pixel centres at integers; any
@@ -33,7 +40,7 @@ def circle_image(
     ((64, 80), 'uint8')
     """
     height, width = size
-    spec = []
+    spec: list[tuple[float, float, float, Optional[float]]] = []
     for c in circles:
         if len(c) == 3:
             spec.append((float(c[0]), float(c[1]), float(c[2]), ring_width))
@@ -47,7 +54,9 @@ def circle_image(
     )
 
 
-def circle_experiment_case(set, index, parameter=None):
+def circle_experiment_case(
+    set: str, index: int, parameter: Optional[float] = None
+) -> Tuple[npt.NDArray[numpy.uint8], list[tuple[float, float, float]]]:
     """Image ``index`` of an experiment set of BENCHMARKS.md and its truth ``[(x, y, r), ...]``.
 
     ``set`` is ``"table1"``, ``"subpixel"``, ``"noise"`` (``parameter`` = sigma, default 40),
@@ -63,7 +72,15 @@ __all__ += ["circle_image", "circle_experiment_case"]
 from ._native import _ball_sequence
 
 
-def ball_sequence(frames=100, width=640, height=480, *, seed=0, noise_sigma=2.5, light_changes=True):
+def ball_sequence(
+    frames: int = 100,
+    width: int = 640,
+    height: int = 480,
+    *,
+    seed: int = 0,
+    noise_sigma: float = 2.5,
+    light_changes: bool = True,
+) -> Tuple[npt.NDArray[numpy.uint8], dict[str, npt.NDArray[numpy.generic]]]:
     """The paper's fuzzy-colour-tracking test sequence (section 2.3), generated deterministically.
 
     A shaded red ball goes once round a circular path over a textured background with distractor
