@@ -37,6 +37,9 @@ enum Command {
     Camera(cli::camera::Args),
     /// Fuzzy engines from FLL/.fis files: `fuzzy eval FILE --input Error=-12`, `fuzzy plot FILE --out DIR`.
     Fuzzy(cli::fuzzy::Args),
+    /// The closed loop of §4.5 (camera → tracker → geno-fuzzy servo → VISCA/ARCOS): on the
+    /// emulators in simulated time, or with `--camera PORT --robot PORT [--frames DIR]` on hardware.
+    Xidoobot(cli::xidoobot::Args),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Robot(args) => cli::robot::run(args),
         Command::Camera(args) => cli::camera::run(args),
         Command::Fuzzy(args) => cli::fuzzy::run(args),
+        Command::Xidoobot(args) => cli::xidoobot::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,3 +8,4 @@ pub(crate) mod lab;
 pub(crate) mod reproduce;
 pub(crate) mod robot;
 pub(crate) mod track;
+pub(crate) mod xidoobot;

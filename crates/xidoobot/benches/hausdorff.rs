@@ -14,16 +14,24 @@ fn bench(c: &mut Criterion) {
     let distance = DistanceImage::from_edges(&edges).unwrap();
     // A grey frame whose Sobel edges are the scene's edge pixels' neighbourhoods.
     let frame = GrayImage::from_fn(edges.width(), edges.height(), |x, y| {
-        Luma([if edges.get_pixel(x, y)[0] != 0 { 220 } else { 40 }])
+        Luma([if edges.get_pixel(x, y)[0] != 0 {
+            220
+        } else {
+            40
+        }])
     });
     let mut mc = HausdorffMatcher::new(model.clone(), MatcherConfig::default()).unwrap();
     let mut g = c.benchmark_group("hausdorff_320x240_200pt_3scales");
     g.bench_function("search_monte_carlo", |b| b.iter(|| mc.locate_in(&distance)));
-    g.bench_function("search_exhaustive", |b| b.iter(|| mc.locate_exhaustive_in(&distance)));
+    g.bench_function("search_exhaustive", |b| {
+        b.iter(|| mc.locate_exhaustive_in(&distance))
+    });
     g.bench_function("distance_transform", |b| {
         b.iter(|| DistanceImage::from_edges(&edges).unwrap())
     });
-    g.bench_function("frame_monte_carlo", |b| b.iter(|| mc.locate(&frame).unwrap()));
+    g.bench_function("frame_monte_carlo", |b| {
+        b.iter(|| mc.locate(&frame).unwrap())
+    });
     g.finish();
 }
 

@@ -134,6 +134,11 @@ impl<D: ByteDevice> VirtualWire<D> {
         s.to_client.extend(out);
     }
 
+    /// The clock the wire runs on.
+    pub fn clock(&self) -> SimClock {
+        self.clock.clone()
+    }
+
     /// Bytes the client has written so far.
     pub fn bytes_to_device(&self) -> u64 {
         lock(&self.state).bytes_to_device
@@ -407,9 +412,13 @@ impl SimBase {
             odometry: Odometry::new(),
             params: RobotParams::p3at(),
         };
-        for (step, cmd) in [ArcosCommand::Sync0, ArcosCommand::Sync1, ArcosCommand::Sync2]
-            .into_iter()
-            .enumerate()
+        for (step, cmd) in [
+            ArcosCommand::Sync0,
+            ArcosCommand::Sync1,
+            ArcosCommand::Sync2,
+        ]
+        .into_iter()
+        .enumerate()
         {
             base.send(&cmd)?;
             let mut buf = [0u8; 512];

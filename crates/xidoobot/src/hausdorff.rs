@@ -57,8 +57,14 @@ impl EdgeModel {
         if points.is_empty() {
             return Err(Error::EmptyModel);
         }
-        if let Some(p) = points.iter().find(|p| !(p[0].is_finite() && p[1].is_finite())) {
-            return Err(Error::invalid("points", format!("must be finite, got {p:?}")));
+        if let Some(p) = points
+            .iter()
+            .find(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(Error::invalid(
+                "points",
+                format!("must be finite, got {p:?}"),
+            ));
         }
         Ok(Self { points })
     }
@@ -87,7 +93,10 @@ impl EdgeModel {
     /// [`Error::InvalidParameter`] unless `radius > 0` and `points ≥ 1`.
     pub fn circle(radius: f32, points: usize) -> Result<Self> {
         if !(radius.is_finite() && radius > 0.0) {
-            return Err(Error::invalid("radius", format!("must be > 0, got {radius}")));
+            return Err(Error::invalid(
+                "radius",
+                format!("must be > 0, got {radius}"),
+            ));
         }
         if points == 0 {
             return Err(Error::invalid("points", "must be >= 1"));
@@ -159,7 +168,13 @@ impl DistanceImage {
         let distance = squared
             .into_raw()
             .into_iter()
-            .map(|d2| if d2.is_finite() { d2.sqrt() as f32 } else { f32::INFINITY })
+            .map(|d2| {
+                if d2.is_finite() {
+                    d2.sqrt() as f32
+                } else {
+                    f32::INFINITY
+                }
+            })
             .collect();
         Ok(Self {
             width,
@@ -199,10 +214,27 @@ impl DistanceImage {
 /// # Errors
 /// [`Error::BadFrame`] for an empty frame.
 pub fn edge_image(frame: &GrayImage, threshold: f32) -> Result<GrayImage> {
-    let gradients = ga_circle::sobel_edges(frame).map_err(|e| Error::BadFrame {
+    let g = ga_circle::sobel_edges(frame).map_err(|e| Error::BadFrame {
         reason: e.to_string(),
     })?;
-    Ok(gradients.threshold(threshold).to_image())
+    // Squared magnitudes are exact in i32 (≤ 2 · 1020²): compare them with ⌊t²⌋.
+    let t2 = (f64::from(threshold.max(0.0)).powi(2)).min(f64::from(i32::MAX)) as i32;
+    let data = g
+        .gx()
+        .iter()
+        .zip(g.gy())
+        .map(|(&a, &b)| {
+            let (a, b) = (i32::from(a), i32::from(b));
+            if a * a + b * b > t2 {
+                255
+            } else {
+                0
+            }
+        })
+        .collect();
+    GrayImage::from_raw(g.width(), g.height(), data).ok_or_else(|| Error::BadFrame {
+        reason: "edge image size".into(),
+    })
 }
 
 /// The exact directed Hausdorff distance `max_{a∈A} min_{b∈B} |a − b|` (what SciPy's
@@ -248,7 +280,10 @@ pub fn partial_hausdorff(
     fraction: f32,
 ) -> Result<f32> {
     if !(fraction > 0.0 && fraction <= 1.0) {
-        return Err(Error::invalid("fraction", format!("must be in (0, 1], got {fraction}")));
+        return Err(Error::invalid(
+            "fraction",
+            format!("must be in (0, 1], got {fraction}"),
+        ));
     }
     if !(scale.is_finite() && scale > 0.0) {
         return Err(Error::invalid("scale", format!("must be > 0, got {scale}")));
@@ -311,7 +346,10 @@ impl MatcherConfig {
     /// [`Error::InvalidParameter`] naming the first bad field.
     pub fn validate(&self) -> Result<()> {
         if !(self.tau.is_finite() && self.tau > 0.0) {
-            return Err(Error::invalid("tau", format!("must be > 0, got {}", self.tau)));
+            return Err(Error::invalid(
+                "tau",
+                format!("must be > 0, got {}", self.tau),
+            ));
         }
         if !(self.fraction > 0.0 && self.fraction <= 1.0) {
             return Err(Error::invalid(
@@ -334,8 +372,15 @@ impl MatcherConfig {
         if self.scales.is_empty() {
             return Err(Error::invalid("scales", "must hold at least one scale"));
         }
-        if let Some(s) = self.scales.iter().find(|s| !(s.is_finite() && **s > 0.0 && **s <= 64.0)) {
-            return Err(Error::invalid("scales", format!("each must be in (0, 64], got {s}")));
+        if let Some(s) = self
+            .scales
+            .iter()
+            .find(|s| !(s.is_finite() && **s > 0.0 && **s <= 64.0))
+        {
+            return Err(Error::invalid(
+                "scales",
+                format!("each must be in (0, 64], got {s}"),
+            ));
         }
         if !(self.edge_threshold.is_finite() && self.edge_threshold >= 0.0) {
             return Err(Error::invalid(
@@ -427,12 +472,22 @@ impl CostImage {
         }
     }
 
-    fn cost_at(&self, x: usize, y: usize, offsets: &[isize]) -> u64 {
+    /// The placement's full cost, or `None` as soon as it exceeds `bound` (it cannot win; a
+    /// placement of cost exactly `bound` still can, on the tie-break).
+    fn cost_at_most(&self, x: usize, y: usize, offsets: &[isize], bound: u64) -> Option<u64> {
         let base = self.base(x, y) as isize;
-        offsets
-            .iter()
-            .map(|&off| u64::from(self.cost[(base + off) as usize]))
-            .sum()
+        let cost = &self.cost[..];
+        let mut sum = 0u64;
+        for chunk in offsets.chunks(16) {
+            sum += chunk
+                .iter()
+                .map(|&off| u64::from(cost[(base + off) as usize]))
+                .sum::<u64>();
+            if sum > bound {
+                return None;
+            }
+        }
+        Some(sum)
     }
 }
 
@@ -543,7 +598,18 @@ impl HausdorffMatcher {
 
     /// The Monte Carlo search on a distance transform; draws the next sample of model points.
     pub fn locate_in(&mut self, distance: &DistanceImage) -> Match {
+        self.locate_in_window(distance, [0, 0, u32::MAX, u32::MAX])
+    }
+
+    /// [`Self::locate_in`] with the model origin restricted to the columns `window[0]..window[2]`
+    /// and rows `window[1]..window[3]` (clamped to the frame): a tracker's search around the
+    /// last position.
+    pub fn locate_in_window(&mut self, distance: &DistanceImage, window: [u32; 4]) -> Match {
         let costs = self.cost_image(distance);
+        let x0 = (window[0] as usize).min(costs.width.saturating_sub(1));
+        let y0 = (window[1] as usize).min(costs.height.saturating_sub(1));
+        let x1 = (window[2] as usize).clamp(x0 + 1, costs.width);
+        let y1 = (window[3] as usize).clamp(y0 + 1, costs.height);
         let n = self.model.len();
         let sample: Vec<usize> = if self.config.sample_size >= n {
             (0..n).collect()
@@ -564,14 +630,14 @@ impl HausdorffMatcher {
             .collect();
         for (si, offsets) in full.iter().enumerate() {
             let sampled: Vec<isize> = sample.iter().map(|&i| offsets[i]).collect();
-            for y in 0..costs.height {
+            for y in y0..y1 {
                 costs.accumulate_row(y, &sampled, &mut acc);
                 let mut worst = if best.len() < self.config.candidates {
                     u64::MAX
                 } else {
                     best[best.len() - 1].cost
                 };
-                for (x, &c) in acc.iter().enumerate() {
+                for (x, &c) in acc.iter().enumerate().take(x1).skip(x0) {
                     let c = u64::from(c);
                     if c < worst {
                         let p = Placement {
@@ -588,7 +654,9 @@ impl HausdorffMatcher {
                 }
             }
         }
-        // Re-score every candidate and its 8 neighbours with the whole model.
+        // Re-score every candidate and its neighbourhood with the whole model, best sampled
+        // first so the running winner is good early and most placements are abandoned after
+        // a few points (a partial sum only grows).
         let mut winner: Option<Placement> = None;
         for cand in &best {
             for dy in -SUPPRESSION..=SUPPRESSION {
@@ -598,8 +666,12 @@ impl HausdorffMatcher {
                         continue;
                     }
                     let (x, y) = (x as usize, y as usize);
+                    let bound = winner.map_or(u64::MAX, |w| w.cost);
+                    let Some(cost) = costs.cost_at_most(x, y, &full[cand.scale], bound) else {
+                        continue;
+                    };
                     let p = Placement {
-                        cost: costs.cost_at(x, y, &full[cand.scale]),
+                        cost,
                         scale: cand.scale,
                         y,
                         x,
@@ -611,12 +683,15 @@ impl HausdorffMatcher {
             }
         }
         // `best` holds at least one placement: the frame is non-empty and candidates ≥ 1.
-        self.report(distance, winner.unwrap_or(Placement {
-            cost: u64::MAX,
-            scale: 0,
-            y: 0,
-            x: 0,
-        }))
+        self.report(
+            distance,
+            winner.unwrap_or(Placement {
+                cost: u64::MAX,
+                scale: 0,
+                y: 0,
+                x: 0,
+            }),
+        )
     }
 
     /// The exhaustive search on a distance transform.
@@ -641,12 +716,15 @@ impl HausdorffMatcher {
                 }
             }
         }
-        self.report(distance, winner.unwrap_or(Placement {
-            cost: u64::MAX,
-            scale: 0,
-            y: 0,
-            x: 0,
-        }))
+        self.report(
+            distance,
+            winner.unwrap_or(Placement {
+                cost: u64::MAX,
+                scale: 0,
+                y: 0,
+                x: 0,
+            }),
+        )
     }
 
     fn report(&self, distance: &DistanceImage, p: Placement) -> Match {
@@ -655,9 +733,8 @@ impl HausdorffMatcher {
         let outliers = (p.cost / u64::from(OUTLIER_COST)).min(n);
         let inlier_fraction = (n - outliers) as f32 / n as f32;
         let (x, y) = (p.x as i32, p.y as i32);
-        let partial =
-            partial_hausdorff(&self.model, distance, x, y, scale, self.config.fraction)
-                .unwrap_or(f32::INFINITY);
+        let partial = partial_hausdorff(&self.model, distance, x, y, scale, self.config.fraction)
+            .unwrap_or(f32::INFINITY);
         Match {
             found: inlier_fraction >= self.config.min_inlier_fraction && p.cost != u64::MAX,
             center_x: x as f32,
@@ -708,14 +785,24 @@ impl Default for EdgeSceneConfig {
 
 /// Draws one [`EdgeSceneConfig`] scene of `model` from `seed`: the edge image and the true
 /// placement of the origin.
-pub fn edge_scene(model: &EdgeModel, config: &EdgeSceneConfig, seed: u64) -> (GrayImage, (i32, i32)) {
+pub fn edge_scene(
+    model: &EdgeModel,
+    config: &EdgeSceneConfig,
+    seed: u64,
+) -> (GrayImage, (i32, i32)) {
     use rand::Rng;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (w, h) = (config.width.max(1), config.height.max(1));
     let mut img = GrayImage::new(w, h);
     let reach = (model.reach() * config.scale).ceil() as i32 + 1;
-    let (lo_x, hi_x) = (reach.min(w as i32 / 2), (w as i32 - reach).max(w as i32 / 2 + 1));
-    let (lo_y, hi_y) = (reach.min(h as i32 / 2), (h as i32 - reach).max(h as i32 / 2 + 1));
+    let (lo_x, hi_x) = (
+        reach.min(w as i32 / 2),
+        (w as i32 - reach).max(w as i32 / 2 + 1),
+    );
+    let (lo_y, hi_y) = (
+        reach.min(h as i32 / 2),
+        (h as i32 - reach).max(h as i32 / 2 + 1),
+    );
     let truth = (rng.random_range(lo_x..hi_x), rng.random_range(lo_y..hi_y));
     let put = |img: &mut GrayImage, x: i32, y: i32| {
         if x >= 0 && y >= 0 && x < w as i32 && y < h as i32 {
@@ -757,11 +844,19 @@ pub fn edge_scene(model: &EdgeModel, config: &EdgeSceneConfig, seed: u64) -> (Gr
         let len: f32 = rng.random_range(10.0..60.0);
         for i in 0..len as i32 {
             let t = i as f32;
-            put(&mut img, (x0 + t * a.cos()).round() as i32, (y0 + t * a.sin()).round() as i32);
+            put(
+                &mut img,
+                (x0 + t * a.cos()).round() as i32,
+                (y0 + t * a.sin()).round() as i32,
+            );
         }
     }
     for _ in 0..config.clutter_points {
-        put(&mut img, rng.random_range(0..w) as i32, rng.random_range(0..h) as i32);
+        put(
+            &mut img,
+            rng.random_range(0..w) as i32,
+            rng.random_range(0..h) as i32,
+        );
     }
     (img, truth)
 }

@@ -13,4 +13,6 @@ pub mod run;
 pub mod scene;
 
 pub use error::{Error, Result};
-pub use run::{run_loop, run_simulated, ControllerChoice, DetectorKind, Run, RunConfig, Step, Summary};
+pub use run::{
+    run_loop, run_simulated, ControllerChoice, DetectorKind, Run, RunConfig, Step, Summary,
+};

@@ -112,7 +112,11 @@ pub fn write_plot(run: &Run, path: &Path) -> Result<()> {
         root.fill(&WHITE)?;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("XidooBot: {} controller, {} motion", run.controller, run.motion.name()),
+                format!(
+                    "XidooBot: {} controller, {} motion",
+                    run.controller,
+                    run.motion.name()
+                ),
                 ("sans-serif", 20),
             )
             .margin(12)
@@ -127,7 +131,10 @@ pub fn write_plot(run: &Run, path: &Path) -> Result<()> {
         let red = RGBColor(200, 30, 40);
         let blue = RGBColor(40, 60, 200);
         chart
-            .draw_series(LineSeries::new(measured.iter().copied(), red.stroke_width(2)))?
+            .draw_series(LineSeries::new(
+                measured.iter().copied(),
+                red.stroke_width(2),
+            ))?
             .label("measured (detector)")
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], red));
         chart
@@ -175,13 +182,23 @@ pub fn annotate(frame: &RgbImage, past: &[Step], seen: Option<(f64, f64, f64)>) 
         put(&mut img, cx, cy + d, Rgb([255, 255, 255]));
     }
     for s in past.iter().rev().take(40).filter(|s| s.found) {
-        put(&mut img, s.target_x.round() as i64, s.target_y.round() as i64, Rgb([255, 230, 0]));
+        put(
+            &mut img,
+            s.target_x.round() as i64,
+            s.target_y.round() as i64,
+            Rgb([255, 230, 0]),
+        );
     }
     if let Some((x, y, r)) = seen {
         let n = (r * 8.0).clamp(16.0, 400.0) as usize;
         for i in 0..n {
             let a = i as f64 * std::f64::consts::TAU / n as f64;
-            put(&mut img, (x + r * a.cos()).round() as i64, (y + r * a.sin()).round() as i64, Rgb([0, 255, 0]));
+            put(
+                &mut img,
+                (x + r * a.cos()).round() as i64,
+                (y + r * a.sin()).round() as i64,
+                Rgb([0, 255, 0]),
+            );
         }
     }
     img
@@ -199,12 +216,18 @@ pub fn write_gif(run: &Run, loop_rate_hz: f64, path: &Path) -> Result<()> {
     {
         // Speed 30: the fastest colour quantisation; a camera view needs no better.
         let mut enc = GifEncoder::new_with_speed(&mut writer, 30);
-        enc.set_repeat(Repeat::Infinite).map_err(|e| output_error(path, e))?;
+        enc.set_repeat(Repeat::Infinite)
+            .map_err(|e| output_error(path, e))?;
         let ms = (1000.0 / loop_rate_hz.max(0.1)).round() as u32;
         for f in &run.frames {
             let rgba = image::DynamicImage::ImageRgb8(f.clone()).to_rgba8();
-            enc.encode_frame(Frame::from_parts(rgba, 0, 0, Delay::from_numer_denom_ms(ms, 1)))
-                .map_err(|e| output_error(path, e))?;
+            enc.encode_frame(Frame::from_parts(
+                rgba,
+                0,
+                0,
+                Delay::from_numer_denom_ms(ms, 1),
+            ))
+            .map_err(|e| output_error(path, e))?;
         }
     }
     writer.flush().map_err(|e| output_error(path, e))

@@ -23,9 +23,7 @@
 //! However the loop ends — its planned steps, the stop flag (Ctrl-C), or an error — it stops
 //! the head and the base before returning.
 
-use crate::devices::{
-    Base, BaseState, Head, HeadState, SimBase, SimClock, ViscaHead, VirtualWire,
-};
+use crate::devices::{Base, BaseState, Head, HeadState, SimBase, SimClock, VirtualWire, ViscaHead};
 use crate::error::{Error, Result};
 use crate::hausdorff::{EdgeModel, HausdorffMatcher, MatcherConfig};
 use crate::scene::{hfov_deg_for_zoom, CameraPose, Scene, SceneConfig};
@@ -210,9 +208,15 @@ impl RunConfig {
     /// [`Error::InvalidParameter`] naming the first bad field.
     pub fn validate(&self) -> Result<()> {
         if !(self.seconds.is_finite() && self.seconds > 0.0 && self.seconds <= 86_400.0) {
-            return Err(Error::invalid("seconds", format!("must be in (0, 86400], got {}", self.seconds)));
+            return Err(Error::invalid(
+                "seconds",
+                format!("must be in (0, 86400], got {}", self.seconds),
+            ));
         }
-        if !(self.loop_rate_hz.is_finite() && self.loop_rate_hz > 0.0 && self.loop_rate_hz <= 1000.0) {
+        if !(self.loop_rate_hz.is_finite()
+            && self.loop_rate_hz > 0.0
+            && self.loop_rate_hz <= 1000.0)
+        {
             return Err(Error::invalid(
                 "loop_rate_hz",
                 format!("must be in (0, 1000], got {}", self.loop_rate_hz),
@@ -337,8 +341,20 @@ impl Run {
             .map(|s| norm(s.truth_error_x_px, s.truth_error_y_px))
             .filter(|v| v.is_finite())
             .collect();
-        let max = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().copied().fold(0.0, f64::max) };
-        let mean = |v: &[f64]| if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 };
+        let max = |v: &[f64]| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().copied().fold(0.0, f64::max)
+            }
+        };
+        let mean = |v: &[f64]| {
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        };
         let mut times: Vec<f64> = self.steps.iter().map(|s| s.step_us).collect();
         times.sort_by(f64::total_cmp);
         Summary {
@@ -465,7 +481,9 @@ impl FrameSource for RenderedRoom {
 
     fn truth_radius_px(&self, c: &FrameContext) -> Option<f64> {
         let pose = pose_of(&c.head, &c.base);
-        self.scene.ball_image(&pose, self.ball_at(c.step)).map(|(_, r)| r)
+        self.scene
+            .ball_image(&pose, self.ball_at(c.step))
+            .map(|(_, r)| r)
     }
 
     fn truth_error(&self, c: &FrameContext) -> Option<[f64; 2]> {
@@ -504,7 +522,12 @@ struct Seen {
 
 enum Detector {
     Color(Box<ColorTracker>),
-    Hausdorff { matcher: HausdorffMatcher, radius: f64 },
+    Hausdorff {
+        matcher: HausdorffMatcher,
+        radius: f64,
+        /// Where the target was last seen: the next search looks around it.
+        last: Option<(f64, f64, f64)>,
+    },
 }
 
 impl std::fmt::Debug for Detector {
@@ -528,7 +551,12 @@ impl Detector {
                 let side = (2.0 * half).round() as u32;
                 let w = side.min(frame.width().saturating_sub(x0));
                 let h = side.min(frame.height().saturating_sub(y0));
-                let roi = Rect { x: x0, y: y0, width: w, height: h };
+                let roi = Rect {
+                    x: x0,
+                    y: y0,
+                    width: w,
+                    height: h,
+                };
                 let tracker = ColorTracker::from_selection(
                     frame,
                     Selection::Roi(roi),
@@ -547,6 +575,7 @@ impl Detector {
                 Ok(Self::Hausdorff {
                     matcher: HausdorffMatcher::new(model, config)?,
                     radius: r,
+                    last: Some((center[0], center[1], r)),
                 })
             }
         }
@@ -562,14 +591,33 @@ impl Detector {
                     radius: (track.pixels as f64 / std::f64::consts::PI).sqrt(),
                 }))
             }
-            Self::Hausdorff { matcher, radius } => {
+            Self::Hausdorff {
+                matcher,
+                radius,
+                last,
+            } => {
                 let grey = image::imageops::grayscale(frame);
-                let m = matcher.locate(&grey)?;
-                Ok(m.found.then(|| Seen {
+                let edges = crate::hausdorff::edge_image(&grey, matcher.config().edge_threshold)?;
+                let distance = crate::hausdorff::DistanceImage::from_edges(&edges)?;
+                // Search three radii around the last sighting (the whole frame once lost):
+                // the room's circular landmarks are circles too.
+                let window = last.map_or([0, 0, u32::MAX, u32::MAX], |(x, y, r)| {
+                    let reach = 3.0 * r + 8.0;
+                    [
+                        (x - reach).max(0.0) as u32,
+                        (y - reach).max(0.0) as u32,
+                        (x + reach).max(0.0) as u32 + 1,
+                        (y + reach).max(0.0) as u32 + 1,
+                    ]
+                });
+                let m = matcher.locate_in_window(&distance, window);
+                let seen = m.found.then(|| Seen {
                     x: f64::from(m.center_x),
                     y: f64::from(m.center_y),
                     radius: *radius * f64::from(m.scale),
-                }))
+                });
+                *last = seen.map(|s| (s.x, s.y, s.radius));
+                Ok(seen)
             }
         }
     }
@@ -646,7 +694,11 @@ impl SimulatedRobot {
     /// [`Error::Device`] if a handshake fails (a bug, on emulators).
     pub fn new(scene: &SceneConfig) -> Result<Self> {
         let clock = SimClock::new();
-        let camera_wire = VirtualWire::new(CameraSim::new(CameraConfig::default()), clock.clone(), "evi-d30");
+        let camera_wire = VirtualWire::new(
+            CameraSim::new(CameraConfig::default()),
+            clock.clone(),
+            "evi-d30",
+        );
         let robot_wire = VirtualWire::new(
             P3atSim::new(EmulatorConfig {
                 world: scene.world(),
@@ -841,13 +893,23 @@ fn run_steps(
         step.tilt_command_deg_s = -tilt_cmd_down;
         step.pan_sent_deg_s = sent[0];
         step.tilt_sent_deg_s = sent[1];
-        let (v, w) = follow(&config.follow, &head_state, &base_state, seen, reference_radius);
+        let (v, w) = follow(
+            &config.follow,
+            &head_state,
+            &base_state,
+            seen,
+            reference_radius,
+        );
         base.drive(v, w)?;
         step.base_velocity_mm_s = v;
         step.base_rotation_deg_s = w;
         step.collided = collided();
         if config.gif_every > 0 && k % config.gif_every == 0 {
-            run.frames.push(crate::report::annotate(&frame, &run.steps, seen.map(|s| (s.x, s.y, s.radius))));
+            run.frames.push(crate::report::annotate(
+                &frame,
+                &run.steps,
+                seen.map(|s| (s.x, s.y, s.radius)),
+            ));
         }
         step.step_us = started.elapsed().as_secs_f64() * 1e6;
         run.steps.push(step);
@@ -883,10 +945,18 @@ fn follow(
     if v.abs() < 20.0 {
         v = 0.0;
     }
-    if v > 0.0 && base.front_clearance_mm.is_none_or(|c| c < f.min_clearance_mm) {
+    if v > 0.0
+        && base
+            .front_clearance_mm
+            .is_none_or(|c| c < f.min_clearance_mm)
+    {
         v = 0.0;
     }
-    if v < 0.0 && base.rear_clearance_mm.is_none_or(|c| c < f.min_clearance_mm) {
+    if v < 0.0
+        && base
+            .rear_clearance_mm
+            .is_none_or(|c| c < f.min_clearance_mm)
+    {
         v = 0.0;
     }
     (v, w)
@@ -895,4 +965,51 @@ fn follow(
 /// A stop flag that Ctrl-C (or anything else) can raise.
 pub fn stop_flag() -> Arc<AtomicBool> {
     Arc::new(AtomicBool::new(false))
+}
+
+/// Frames from a directory of PNG/JPEG files in name order (a recorded or live-dumped camera
+/// sequence); the run ends at the last file.
+#[derive(Debug, Clone)]
+pub struct FrameDir {
+    files: Vec<std::path::PathBuf>,
+    next: usize,
+}
+
+impl FrameDir {
+    /// The image files of `dir`, sorted by name.
+    ///
+    /// # Errors
+    /// [`Error::FrameSource`] when the directory cannot be read or holds no image.
+    pub fn open(dir: &std::path::Path) -> Result<Self> {
+        let entries = std::fs::read_dir(dir)
+            .map_err(|e| Error::FrameSource(format!("cannot read {}: {e}", dir.display())))?;
+        let mut files: Vec<_> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                    matches!(e.to_ascii_lowercase().as_str(), "png" | "jpg" | "jpeg")
+                })
+            })
+            .collect();
+        files.sort();
+        if files.is_empty() {
+            return Err(Error::FrameSource(format!(
+                "{} holds no .png/.jpg frame",
+                dir.display()
+            )));
+        }
+        Ok(Self { files, next: 0 })
+    }
+}
+
+impl FrameSource for FrameDir {
+    fn next_frame(&mut self, _c: &FrameContext) -> Result<Option<RgbImage>> {
+        let Some(path) = self.files.get(self.next) else {
+            return Ok(None);
+        };
+        self.next += 1;
+        let img = image::open(path)
+            .map_err(|e| Error::FrameSource(format!("cannot decode {}: {e}", path.display())))?;
+        Ok(Some(img.to_rgb8()))
+    }
 }

@@ -25,7 +25,9 @@ pub fn hfov_deg_for_zoom(zoom: u16) -> f64 {
     let z = f64::from(zoom.min(robot_io::visca::command::ZOOM_MAX))
         / f64::from(robot_io::visca::command::ZOOM_MAX);
     let f = 1.0 + (ZOOM_RATIO - 1.0) * z;
-    2.0 * ((WIDE_HFOV_DEG.to_radians() / 2.0).tan() / f).atan().to_degrees()
+    2.0 * ((WIDE_HFOV_DEG.to_radians() / 2.0).tan() / f)
+        .atan()
+        .to_degrees()
 }
 
 /// The scene's constants; every field's default is in [`SceneConfig::default`].
@@ -92,7 +94,10 @@ impl SceneConfig {
         if self.width < 2 || self.height < 2 || self.width > 4096 || self.height > 4096 {
             return Err(Error::invalid(
                 "width/height",
-                format!("must be 2..=4096 pixels, got {}x{}", self.width, self.height),
+                format!(
+                    "must be 2..=4096 pixels, got {}x{}",
+                    self.width, self.height
+                ),
             ));
         }
         for (name, v) in [
@@ -109,10 +114,16 @@ impl SceneConfig {
         if !(self.camera_height_mm > 0.0 && self.camera_height_mm < self.wall_height_mm) {
             return Err(Error::invalid(
                 "camera_height_mm",
-                format!("must lie between the floor and the ceiling, got {}", self.camera_height_mm),
+                format!(
+                    "must lie between the floor and the ceiling, got {}",
+                    self.camera_height_mm
+                ),
             ));
         }
-        for (name, v) in [("noise_sigma", self.noise_sigma), ("exposure_s", self.exposure_s)] {
+        for (name, v) in [
+            ("noise_sigma", self.noise_sigma),
+            ("exposure_s", self.exposure_s),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::invalid(name, format!("must be >= 0, got {v}")));
             }
@@ -179,7 +190,11 @@ impl Frame {
     fn new(pose: &CameraPose, config: &SceneConfig) -> Self {
         let yaw = (pose.heading_deg - pose.pan_deg).to_radians();
         let pitch = pose.tilt_deg.to_radians();
-        let forward = [yaw.cos() * pitch.cos(), yaw.sin() * pitch.cos(), pitch.sin()];
+        let forward = [
+            yaw.cos() * pitch.cos(),
+            yaw.sin() * pitch.cos(),
+            pitch.sin(),
+        ];
         let right = [yaw.sin(), -yaw.cos(), 0.0];
         let up = cross(right, forward);
         let hfov = pose.hfov_deg.clamp(0.5, 170.0);
@@ -204,7 +219,11 @@ impl Frame {
     }
 
     fn project(&self, p: V3) -> Option<[f64; 2]> {
-        let d = [p[0] - self.origin[0], p[1] - self.origin[1], p[2] - self.origin[2]];
+        let d = [
+            p[0] - self.origin[0],
+            p[1] - self.origin[1],
+            p[2] - self.origin[2],
+        ];
         let z = dot(d, self.forward);
         if z <= 1e-6 {
             return None;
@@ -256,10 +275,22 @@ impl Scene {
             let f = (i as f64 + 0.5) / n as f64;
             let z = config.camera_height_mm + 500.0 + 200.0 * (i % 2) as f64;
             let r = 180.0;
-            landmarks.push(Landmark { center: [hx, -hy + f * 2.0 * hy, z], radius_mm: r });
-            landmarks.push(Landmark { center: [-hx, -hy + f * 2.0 * hy, z], radius_mm: r });
-            landmarks.push(Landmark { center: [-hx + f * 2.0 * hx, hy, z], radius_mm: r });
-            landmarks.push(Landmark { center: [-hx + f * 2.0 * hx, -hy, z], radius_mm: r });
+            landmarks.push(Landmark {
+                center: [hx, -hy + f * 2.0 * hy, z],
+                radius_mm: r,
+            });
+            landmarks.push(Landmark {
+                center: [-hx, -hy + f * 2.0 * hy, z],
+                radius_mm: r,
+            });
+            landmarks.push(Landmark {
+                center: [-hx + f * 2.0 * hx, hy, z],
+                radius_mm: r,
+            });
+            landmarks.push(Landmark {
+                center: [-hx + f * 2.0 * hx, -hy, z],
+                radius_mm: r,
+            });
         }
         Ok(Self { config, landmarks })
     }
@@ -279,7 +310,11 @@ impl Scene {
     pub fn ball_image(&self, pose: &CameraPose, ball: [f64; 3]) -> Option<([f64; 2], f64)> {
         let frame = Frame::new(pose, &self.config);
         let c = frame.project(ball)?;
-        let d = [ball[0] - frame.origin[0], ball[1] - frame.origin[1], ball[2] - frame.origin[2]];
+        let d = [
+            ball[0] - frame.origin[0],
+            ball[1] - frame.origin[1],
+            ball[2] - frame.origin[2],
+        ];
         let z = dot(d, frame.forward);
         Some((c, frame.focal_px * self.config.ball_radius_mm / z))
     }
@@ -362,25 +397,55 @@ impl Scene {
         };
         // The room box.
         let (hx, hy) = (c.room_x_mm / 2.0, c.room_y_mm / 2.0);
-        let tx = if d[0] > 0.0 { (hx - o[0]) / d[0] } else if d[0] < 0.0 { (-hx - o[0]) / d[0] } else { f64::INFINITY };
-        let ty = if d[1] > 0.0 { (hy - o[1]) / d[1] } else if d[1] < 0.0 { (-hy - o[1]) / d[1] } else { f64::INFINITY };
-        let tz = if d[2] > 0.0 { (c.wall_height_mm - o[2]) / d[2] } else if d[2] < 0.0 { -o[2] / d[2] } else { f64::INFINITY };
+        let tx = if d[0] > 0.0 {
+            (hx - o[0]) / d[0]
+        } else if d[0] < 0.0 {
+            (-hx - o[0]) / d[0]
+        } else {
+            f64::INFINITY
+        };
+        let ty = if d[1] > 0.0 {
+            (hy - o[1]) / d[1]
+        } else if d[1] < 0.0 {
+            (-hy - o[1]) / d[1]
+        } else {
+            f64::INFINITY
+        };
+        let tz = if d[2] > 0.0 {
+            (c.wall_height_mm - o[2]) / d[2]
+        } else if d[2] < 0.0 {
+            -o[2] / d[2]
+        } else {
+            f64::INFINITY
+        };
         let t_room = tx.min(ty).min(tz).max(0.0);
         if let Some(t) = t_ball.filter(|&t| t < t_room) {
             let p = [o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]];
-            let n = [(p[0] - ball[0]) / c.ball_radius_mm, (p[1] - ball[1]) / c.ball_radius_mm, (p[2] - ball[2]) / c.ball_radius_mm];
+            let n = [
+                (p[0] - ball[0]) / c.ball_radius_mm,
+                (p[1] - ball[1]) / c.ball_radius_mm,
+                (p[2] - ball[2]) / c.ball_radius_mm,
+            ];
             let l = normalize([lamp[0] - p[0], lamp[1] - p[1], lamp[2] - p[2]]);
             let diffuse = dot(n, l).max(0.0);
             let k = 0.35 + 0.65 * diffuse;
             let base = c.ball_rgb.map(|v| f64::from(v) / 255.0);
             return [base[0] * k, base[1] * k, base[2] * k];
         }
-        let p = [o[0] + t_room * d[0], o[1] + t_room * d[1], o[2] + t_room * d[2]];
+        let p = [
+            o[0] + t_room * d[0],
+            o[1] + t_room * d[1],
+            o[2] + t_room * d[2],
+        ];
         let (albedo, normal) = if t_room == tz {
             if d[2] < 0.0 {
                 // Floor: 500 mm tiles, two greys, each tile a little different.
                 let (i, j) = ((p[0] / 500.0).floor() as i64, (p[1] / 500.0).floor() as i64);
-                let v = if (i + j).rem_euclid(2) == 0 { 0.55 } else { 0.35 };
+                let v = if (i + j).rem_euclid(2) == 0 {
+                    0.55
+                } else {
+                    0.35
+                };
                 let jit = 0.06 * (unit(mix(c.seed ^ mix((i as u64) << 32 ^ j as u64))) - 0.5);
                 ([v + jit, v + jit, v * 0.95 + jit], [0.0, 0.0, 1.0])
             } else {
@@ -405,15 +470,25 @@ impl Scene {
 
     fn wall(&self, p: V3, u: f64) -> [f64; 3] {
         for lm in &self.landmarks {
-            let d2 = (p[0] - lm.center[0]).powi(2) + (p[1] - lm.center[1]).powi(2) + (p[2] - lm.center[2]).powi(2);
+            let d2 = (p[0] - lm.center[0]).powi(2)
+                + (p[1] - lm.center[1]).powi(2)
+                + (p[2] - lm.center[2]).powi(2);
             if d2 <= lm.radius_mm * lm.radius_mm {
                 let r = d2.sqrt() / lm.radius_mm;
-                return if r > 0.6 { [0.08, 0.08, 0.1] } else { [0.95, 0.95, 0.95] };
+                return if r > 0.6 {
+                    [0.08, 0.08, 0.1]
+                } else {
+                    [0.95, 0.95, 0.95]
+                };
             }
         }
         // Bricks 300 × 100 mm with 12 mm mortar, alternate rows offset by half a brick.
         let row = (p[2] / 100.0).floor();
-        let shift = if (row as i64).rem_euclid(2) == 0 { 0.0 } else { 150.0 };
+        let shift = if (row as i64).rem_euclid(2) == 0 {
+            0.0
+        } else {
+            150.0
+        };
         let col = ((u + shift) / 300.0).floor();
         let (fu, fz) = ((u + shift) - col * 300.0, p[2] - row * 100.0);
         if fu < 12.0 || fz < 12.0 {
@@ -434,7 +509,13 @@ fn normalize(v: V3) -> V3 {
 /// A running box filter of `len` pixels along rows (`horizontal`) or columns, edges clamped.
 fn box_blur(px: &mut [[f32; 3]], w: usize, h: usize, len: usize, horizontal: bool) {
     let (lines, span) = if horizontal { (h, w) } else { (w, h) };
-    let at = |line: usize, i: usize| if horizontal { line * w + i } else { i * w + line };
+    let at = |line: usize, i: usize| {
+        if horizontal {
+            line * w + i
+        } else {
+            i * w + line
+        }
+    };
     let half = len as isize / 2;
     let mut buf = vec![[0f32; 3]; span];
     for line in 0..lines {

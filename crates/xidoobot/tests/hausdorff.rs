@@ -21,13 +21,20 @@ fn distance_transform_hausdorff_equals_brute_force_on_integer_points() {
             b.push([f64::from(x), f64::from(y)]);
         }
         let a: Vec<[f32; 2]> = (0..50)
-            .map(|_| [rng.random_range(-10..10) as f32, rng.random_range(-8..8) as f32])
+            .map(|_| {
+                [
+                    rng.random_range(-10..10) as f32,
+                    rng.random_range(-8..8) as f32,
+                ]
+            })
             .collect();
         let model = EdgeModel::new(a.clone()).unwrap();
         let dt = DistanceImage::from_edges(&edges).unwrap();
         let (tx, ty) = (30, 22);
-        let placed: Vec<[f64; 2]> =
-            a.iter().map(|p| [f64::from(p[0]) + 30.0, f64::from(p[1]) + 22.0]).collect();
+        let placed: Vec<[f64; 2]> = a
+            .iter()
+            .map(|p| [f64::from(p[0]) + 30.0, f64::from(p[1]) + 22.0])
+            .collect();
         let want = directed_hausdorff(&placed, &b);
         let got = partial_hausdorff(&model, &dt, tx, ty, 1.0, 1.0).unwrap();
         assert!((f64::from(got) - want).abs() < 1e-4, "{got} vs {want}");
@@ -38,9 +45,15 @@ fn distance_transform_hausdorff_equals_brute_force_on_integer_points() {
 fn directed_hausdorff_edge_cases() {
     assert_eq!(directed_hausdorff(&[], &[[0.0, 0.0]]), 0.0);
     assert_eq!(directed_hausdorff(&[[0.0, 0.0]], &[]), f64::INFINITY);
-    assert_eq!(directed_hausdorff(&[[0.0, 0.0], [3.0, 4.0]], &[[0.0, 0.0]]), 5.0);
+    assert_eq!(
+        directed_hausdorff(&[[0.0, 0.0], [3.0, 4.0]], &[[0.0, 0.0]]),
+        5.0
+    );
     // Directed: from the far set's side it is small.
-    assert_eq!(directed_hausdorff(&[[0.0, 0.0]], &[[0.0, 0.0], [3.0, 4.0]]), 0.0);
+    assert_eq!(
+        directed_hausdorff(&[[0.0, 0.0]], &[[0.0, 0.0], [3.0, 4.0]]),
+        0.0
+    );
 }
 
 fn agreement(config: &EdgeSceneConfig, frames: u64) -> (u64, u64) {
@@ -54,14 +67,19 @@ fn agreement(config: &EdgeSceneConfig, frames: u64) -> (u64, u64) {
         let b = mc.locate_exhaustive_in(&dt);
         assert!(b.found, "seed {seed}: exhaustive lost the model");
         exhaustive_right += u64::from(
-            (b.center_x - truth.0 as f32).abs() <= 1.0 && (b.center_y - truth.1 as f32).abs() <= 1.0,
+            (b.center_x - truth.0 as f32).abs() <= 1.0
+                && (b.center_y - truth.1 as f32).abs() <= 1.0,
         );
-        same += u64::from(a.center_x == b.center_x && a.center_y == b.center_y && a.scale == b.scale);
+        same +=
+            u64::from(a.center_x == b.center_x && a.center_y == b.center_y && a.scale == b.scale);
         right += u64::from(
-            (a.center_x - truth.0 as f32).abs() <= 1.0 && (a.center_y - truth.1 as f32).abs() <= 1.0,
+            (a.center_x - truth.0 as f32).abs() <= 1.0
+                && (a.center_y - truth.1 as f32).abs() <= 1.0,
         );
     }
-    eprintln!("same {same}, monte carlo right {right}, exhaustive right {exhaustive_right} of {frames}");
+    eprintln!(
+        "same {same}, monte carlo right {right}, exhaustive right {exhaustive_right} of {frames}"
+    );
     (same, right)
 }
 
@@ -88,9 +106,14 @@ fn the_scene_discriminates_a_sampled_search_without_rescoring() {
         let (edges, truth) = edge_scene(&model, &EdgeSceneConfig::default(), seed);
         let dt = DistanceImage::from_edges(&edges).unwrap();
         let m = naive.locate_in(&dt);
-        wrong += u32::from((m.center_x - truth.0 as f32).abs() > 1.0 || (m.center_y - truth.1 as f32).abs() > 1.0);
+        wrong += u32::from(
+            (m.center_x - truth.0 as f32).abs() > 1.0 || (m.center_y - truth.1 as f32).abs() > 1.0,
+        );
     }
-    assert!(wrong >= 5, "the naive sampled search was wrong on only {wrong}/100");
+    assert!(
+        wrong >= 5,
+        "the naive sampled search was wrong on only {wrong}/100"
+    );
 }
 
 #[test]
@@ -106,8 +129,16 @@ fn finds_the_scale_the_model_was_drawn_at() {
         let m = mc.locate_in(&DistanceImage::from_edges(&edges).unwrap());
         assert_eq!(m.scale, 1.1, "seed {seed}");
         // Rounded offsets at 1.1 make neighbouring placements nearly equal: ±1 px.
-        assert!((m.center_x - truth.0 as f32).abs() <= 1.0 && (m.center_y - truth.1 as f32).abs() <= 1.0, "seed {seed}");
-        assert!(m.inlier_fraction > 0.6 && m.inlier_fraction < 0.95, "seed {seed}: {}", m.inlier_fraction);
+        assert!(
+            (m.center_x - truth.0 as f32).abs() <= 1.0
+                && (m.center_y - truth.1 as f32).abs() <= 1.0,
+            "seed {seed}"
+        );
+        assert!(
+            m.inlier_fraction > 0.6 && m.inlier_fraction < 0.95,
+            "seed {seed}: {}",
+            m.inlier_fraction
+        );
     }
 }
 
@@ -129,10 +160,24 @@ fn nothing_to_match_is_not_found_and_no_panic() {
 fn same_seed_same_answers() {
     let model = landmark_model();
     let run = || {
-        let mut mc = HausdorffMatcher::new(model.clone(), MatcherConfig { seed: 9, ..MatcherConfig::default() }).unwrap();
+        let mut mc = HausdorffMatcher::new(
+            model.clone(),
+            MatcherConfig {
+                seed: 9,
+                ..MatcherConfig::default()
+            },
+        )
+        .unwrap();
         (0..10)
             .map(|s| {
-                let (e, _) = edge_scene(&model, &EdgeSceneConfig { missing: 0.5, ..EdgeSceneConfig::default() }, s);
+                let (e, _) = edge_scene(
+                    &model,
+                    &EdgeSceneConfig {
+                        missing: 0.5,
+                        ..EdgeSceneConfig::default()
+                    },
+                    s,
+                );
                 mc.locate_in(&DistanceImage::from_edges(&e).unwrap())
             })
             .collect::<Vec<_>>()
@@ -148,12 +193,30 @@ fn bad_parameters_are_errors() {
     assert!(EdgeModel::from_edges(&GrayImage::new(4, 4)).is_err());
     let model = landmark_model();
     for bad in [
-        MatcherConfig { tau: 0.0, ..MatcherConfig::default() },
-        MatcherConfig { fraction: 1.5, ..MatcherConfig::default() },
-        MatcherConfig { sample_size: 0, ..MatcherConfig::default() },
-        MatcherConfig { candidates: 0, ..MatcherConfig::default() },
-        MatcherConfig { scales: vec![], ..MatcherConfig::default() },
-        MatcherConfig { scales: vec![-1.0], ..MatcherConfig::default() },
+        MatcherConfig {
+            tau: 0.0,
+            ..MatcherConfig::default()
+        },
+        MatcherConfig {
+            fraction: 1.5,
+            ..MatcherConfig::default()
+        },
+        MatcherConfig {
+            sample_size: 0,
+            ..MatcherConfig::default()
+        },
+        MatcherConfig {
+            candidates: 0,
+            ..MatcherConfig::default()
+        },
+        MatcherConfig {
+            scales: vec![],
+            ..MatcherConfig::default()
+        },
+        MatcherConfig {
+            scales: vec![-1.0],
+            ..MatcherConfig::default()
+        },
     ] {
         assert!(HausdorffMatcher::new(model.clone(), bad).is_err());
     }
