@@ -523,7 +523,7 @@ struct Seen {
 enum Detector {
     Color(Box<ColorTracker>),
     Hausdorff {
-        matcher: HausdorffMatcher,
+        matcher: Box<HausdorffMatcher>,
         radius: f64,
         /// Where the target was last seen: the next search looks around it.
         last: Option<(f64, f64, f64)>,
@@ -573,7 +573,7 @@ impl Detector {
                     ..MatcherConfig::default()
                 };
                 Ok(Self::Hausdorff {
-                    matcher: HausdorffMatcher::new(model, config)?,
+                    matcher: Box::new(HausdorffMatcher::new(model, config)?),
                     radius: r,
                     last: Some((center[0], center[1], r)),
                 })
