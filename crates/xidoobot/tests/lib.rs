@@ -1,3 +1,4 @@
 //! Integration tests of the xidoobot crate.
 mod hausdorff;
 mod run;
+mod tcp;
