@@ -13,6 +13,7 @@ mod errors;
 mod fuzzy;
 mod robot;
 mod tracking;
+mod xidoobot;
 
 /// The private native module; the public API is the `pysoftvision` package that re-exports it.
 #[pymodule]
@@ -23,5 +24,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     fuzzy::register(m)?;
     robot::register(m)?;
     tracking::register(m)?;
+    xidoobot::register(m)?;
     Ok(())
 }

@@ -1,0 +1,144 @@
+//! The Monte Carlo Hausdorff matcher of XidooBot (§4.5): `directed_hausdorff`,
+//! `partial_hausdorff`, `hausdorff_locate` and the seeded edge scenes its tests use.
+
+use crate::arrays;
+use crate::errors::{raise, Kind};
+use image::GrayImage;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use xidoobot::hausdorff::{
+    edge_scene, landmark_model, DistanceImage, EdgeModel, EdgeSceneConfig, HausdorffMatcher,
+    MatcherConfig,
+};
+
+fn to_pyerr(py: Python<'_>, e: xidoobot::Error) -> PyErr {
+    match e {
+        xidoobot::Error::BadFrame { .. } => raise(py, Kind::InvalidImage, e.to_string()),
+        other => raise(py, Kind::InvalidParameter, other.to_string()),
+    }
+}
+
+fn edges_image(edges: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
+    let arr = arrays::gray_u8(edges, "edges")?;
+    let view = arr.as_array();
+    let (h, w) = (arr.shape()[0] as u32, arr.shape()[1] as u32);
+    let data = arrays::contiguous2(view);
+    GrayImage::from_raw(w, h, data)
+        .ok_or_else(|| raise(edges.py(), Kind::InvalidImage, "edges buffer size"))
+}
+
+fn model_of(py: Python<'_>, points: Vec<(f32, f32)>) -> PyResult<EdgeModel> {
+    EdgeModel::new(points.into_iter().map(|(x, y)| [x, y]).collect()).map_err(|e| to_pyerr(py, e))
+}
+
+/// Exact directed Hausdorff distance max_a min_b |a − b| of two (x, y) point lists (SciPy's
+/// `directed_hausdorff` value).
+#[pyfunction(name = "directed_hausdorff")]
+fn directed_hausdorff_py(a: Vec<(f64, f64)>, b: Vec<(f64, f64)>) -> f64 {
+    let a: Vec<[f64; 2]> = a.into_iter().map(|(x, y)| [x, y]).collect();
+    let b: Vec<[f64; 2]> = b.into_iter().map(|(x, y)| [x, y]).collect();
+    xidoobot::hausdorff::directed_hausdorff(&a, &b)
+}
+
+/// Partial directed Hausdorff distance of `model` (points relative to its origin) placed at
+/// pixel (x, y) and `scale` to the non-zero pixels of `edges` (`fraction` = 1: the full one),
+/// through the exact Euclidean distance transform.
+#[pyfunction(name = "partial_hausdorff")]
+#[pyo3(signature = (edges, model, x, y, scale = 1.0, fraction = 1.0))]
+fn partial_hausdorff_py(
+    edges: &Bound<'_, PyAny>,
+    model: Vec<(f32, f32)>,
+    x: i32,
+    y: i32,
+    scale: f32,
+    fraction: f32,
+) -> PyResult<f32> {
+    let py = edges.py();
+    let img = edges_image(edges)?;
+    let model = model_of(py, model)?;
+    let dt = DistanceImage::from_edges(&img).map_err(|e| to_pyerr(py, e))?;
+    xidoobot::hausdorff::partial_hausdorff(&model, &dt, x, y, scale, fraction)
+        .map_err(|e| to_pyerr(py, e))
+}
+
+/// Locates `model` in the edge image `edges` ((H, W) uint8, non-zero = edge): the Monte Carlo
+/// search (default) or the exhaustive one. Returns a dict with found, center_x, center_y,
+/// scale, inlier_fraction, partial_hausdorff.
+#[pyfunction(name = "hausdorff_locate")]
+#[pyo3(signature = (edges, model, *, exhaustive = false, seed = 0, sample_size = 20, candidates = 64, scales = None, tau = 1.0))]
+#[allow(clippy::too_many_arguments)]
+fn hausdorff_locate_py<'py>(
+    edges: &Bound<'py, PyAny>,
+    model: Vec<(f32, f32)>,
+    exhaustive: bool,
+    seed: u64,
+    sample_size: usize,
+    candidates: usize,
+    scales: Option<Vec<f32>>,
+    tau: f32,
+) -> PyResult<Bound<'py, PyDict>> {
+    let py = edges.py();
+    let img = edges_image(edges)?;
+    let model = model_of(py, model)?;
+    let config = MatcherConfig {
+        seed,
+        sample_size,
+        candidates,
+        tau,
+        scales: scales.unwrap_or_else(|| MatcherConfig::default().scales),
+        ..MatcherConfig::default()
+    };
+    let mut matcher = HausdorffMatcher::new(model, config).map_err(|e| to_pyerr(py, e))?;
+    let m = py
+        .detach(|| {
+            DistanceImage::from_edges(&img).map(|dt| {
+                if exhaustive {
+                    matcher.locate_exhaustive_in(&dt)
+                } else {
+                    matcher.locate_in(&dt)
+                }
+            })
+        })
+        .map_err(|e| to_pyerr(py, e))?;
+    let d = PyDict::new(py);
+    d.set_item("found", m.found)?;
+    d.set_item("center_x", m.center_x)?;
+    d.set_item("center_y", m.center_y)?;
+    d.set_item("scale", m.scale)?;
+    d.set_item("inlier_fraction", m.inlier_fraction)?;
+    d.set_item("partial_hausdorff", m.partial_hausdorff)?;
+    Ok(d)
+}
+
+/// The 200-point landmark model's points and one seeded 320×240 edge scene of it (30 %
+/// occluded, clutter, distractors): `(edges, (x, y), model_points)`.
+#[pyfunction(name = "hausdorff_edge_scene")]
+#[pyo3(signature = (seed, missing = 0.3))]
+#[allow(clippy::type_complexity)]
+fn hausdorff_edge_scene_py(
+    py: Python<'_>,
+    seed: u64,
+    missing: f32,
+) -> PyResult<(Bound<'_, PyArray2<u8>>, (i32, i32), Vec<(f32, f32)>)> {
+    let model = landmark_model();
+    let config = EdgeSceneConfig {
+        missing,
+        ..EdgeSceneConfig::default()
+    };
+    let (img, truth) = edge_scene(&model, &config, seed);
+    let (w, h) = img.dimensions();
+    let arr = Array2::from_shape_vec((h as usize, w as usize), img.into_raw())
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    let pts = model.points().iter().map(|p| (p[0], p[1])).collect();
+    Ok((arr.into_pyarray(py), truth, pts))
+}
+
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(directed_hausdorff_py, m)?)?;
+    m.add_function(wrap_pyfunction!(partial_hausdorff_py, m)?)?;
+    m.add_function(wrap_pyfunction!(hausdorff_locate_py, m)?)?;
+    m.add_function(wrap_pyfunction!(hausdorff_edge_scene_py, m)?)?;
+    Ok(())
+}
