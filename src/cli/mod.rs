@@ -11,6 +11,7 @@ pub(crate) mod report;
 pub(crate) mod reproduce;
 pub(crate) mod robot;
 pub(crate) mod track;
+pub(crate) mod xidoobot;
 
 /// File extensions of the image formats the CLI reads (the `image` features the `cli` feature
 /// enables), lower case: for subcommands that pick images out of a directory.
