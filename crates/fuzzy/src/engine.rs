@@ -24,7 +24,7 @@ use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::formula::op_gt;
+use crate::formula::{fires, op_gt};
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{Expression, Rule, VariableRef};
 use crate::term::{Env, Term};
@@ -997,7 +997,7 @@ impl Engine {
 
     fn trigger(&self, r: usize, block: &CompiledBlock, state: &mut State) {
         let degree = state.degrees[r];
-        if !op_gt(degree, 0.0) {
+        if !fires(degree) {
             return;
         }
         state.triggered[r] = true;
@@ -1102,7 +1102,7 @@ impl Engine {
                     };
                 for r in order {
                     let d = self.rule_degree(r, block, state);
-                    if fired < n && op_gt(d, 0.0) && d >= threshold {
+                    if fired < n && fires(d) && d >= threshold {
                         self.trigger(r, block, state);
                         fired += 1;
                     }
@@ -1114,7 +1114,7 @@ impl Engine {
                 order.clear();
                 for r in rules {
                     let d = self.rule_degree(r, block, state);
-                    if op_gt(d, 0.0) {
+                    if fires(d) {
                         order.push((if highest { -d } else { d }, r));
                     }
                 }
@@ -1128,12 +1128,12 @@ impl Engine {
                 let mut sum = 0.0;
                 for r in rules.clone() {
                     let d = self.rule_degree(r, block, state);
-                    if op_gt(d, 0.0) {
+                    if fires(d) {
                         sum += d;
                     }
                 }
                 for r in rules {
-                    if op_gt(state.degrees[r], 0.0) {
+                    if fires(state.degrees[r]) {
                         state.degrees[r] /= sum;
                         self.trigger(r, block, state);
                     }

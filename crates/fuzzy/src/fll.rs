@@ -561,7 +561,11 @@ impl Engine {
                 Some(d @ (Defuzzifier::WeightedAverage(k) | Defuzzifier::WeightedSum(k))) => {
                     format!("{} {}", d.name(), k.name())
                 }
-                Some(d) => format!("{} {}", d.name(), d.resolution().unwrap_or(100)),
+                Some(d) => format!(
+                    "{} {}",
+                    d.name(),
+                    d.resolution().unwrap_or(Defuzzifier::DEFAULT_RESOLUTION)
+                ),
             };
             let _ = writeln!(s, "  defuzzifier: {d}");
             let _ = writeln!(s, "  default: {}", num(v.default_value));

@@ -17,6 +17,17 @@ use crate::Error;
 /// fuzzylite's tolerance for comparisons (`fl::lib.abs_tolerance`).
 pub(crate) const TOLERANCE: f64 = 1e-5;
 
+/// A rule fires when its activation degree is at least this (fuzzylite 7's `Op::isGt(degree,
+/// 0)` with its machine epsilon 1e-6); the reference datasets tell 1e-6 from the 1e-5 of the
+/// comparisons above on rules whose degree falls in between.
+pub(crate) const FIRING_THRESHOLD: f64 = 1e-6;
+
+/// Whether a rule of activation degree `d` fires (false for NaN).
+#[inline(always)]
+pub(crate) fn fires(d: f64) -> bool {
+    d >= FIRING_THRESHOLD
+}
+
 pub(crate) fn op_eq(a: f64, b: f64) -> bool {
     a == b || (a - b).abs() < TOLERANCE || (a.is_nan() && b.is_nan())
 }

@@ -105,7 +105,7 @@ impl WeightedKind {
 pub enum Defuzzifier {
     /// Centre of gravity `Σ x μ(x) / Σ μ(x)`.
     Centroid {
-        /// Number of samples (fuzzylite's default is 100).
+        /// Number of samples ([`Defuzzifier::DEFAULT_RESOLUTION`] when FLL names none).
         resolution: usize,
     },
     /// The `x` that splits the area in half.
@@ -140,6 +140,11 @@ impl Defuzzifier {
     pub const CENTER_OF_AVERAGE: Defuzzifier =
         Defuzzifier::WeightedAverage(WeightedKind::TakagiSugeno);
 
+    /// The resolution of an integral defuzzifier that names none: fuzzylite 7's (and
+    /// pyfuzzylite 8's) 1000 midpoints — its reference datasets need it (at 100 the centroid of
+    /// a ramp is off by 1.6e-5).
+    pub const DEFAULT_RESOLUTION: usize = 1000;
+
     /// fuzzylite's class name.
     pub fn name(&self) -> &'static str {
         match self {
@@ -170,7 +175,7 @@ impl Defuzzifier {
     pub fn from_name(name: &str, parameter: Option<&str>) -> Result<Self, String> {
         let resolution = || -> Result<usize, String> {
             match parameter {
-                None => Ok(100),
+                None => Ok(Self::DEFAULT_RESOLUTION),
                 Some(p) => match p.parse::<usize>() {
                     Ok(r) if r > 0 => Ok(r),
                     _ => Err(format!("resolution must be a positive integer, got '{p}'")),
@@ -239,8 +244,8 @@ pub struct OutputVariable {
 }
 
 impl OutputVariable {
-    /// An enabled output over `[minimum, maximum]`, Maximum aggregation, centroid at resolution
-    /// 100, default NaN.
+    /// An enabled output over `[minimum, maximum]`, Maximum aggregation, centroid at
+    /// [`Defuzzifier::DEFAULT_RESOLUTION`], default NaN.
     pub fn new(name: impl Into<String>, minimum: f64, maximum: f64) -> Self {
         Self {
             name: name.into(),
@@ -250,7 +255,9 @@ impl OutputVariable {
             maximum,
             lock_range: false,
             aggregation: Some(SNorm::Maximum),
-            defuzzifier: Some(Defuzzifier::Centroid { resolution: 100 }),
+            defuzzifier: Some(Defuzzifier::Centroid {
+                resolution: Defuzzifier::DEFAULT_RESOLUTION,
+            }),
             default_value: f64::NAN,
             lock_previous: false,
             terms: Vec::new(),
@@ -393,6 +400,11 @@ impl Comparator {
 }
 
 impl Activation {
+    /// The resolution of an integral defuzzifier that names none: fuzzylite 7's (and
+    /// pyfuzzylite 8's) 1000 midpoints — its reference datasets need it (at 100 the centroid of
+    /// a ramp is off by 1.6e-5).
+    pub const DEFAULT_RESOLUTION: usize = 1000;
+
     /// fuzzylite's class name.
     pub fn name(&self) -> &'static str {
         match self {

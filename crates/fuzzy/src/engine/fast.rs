@@ -30,7 +30,7 @@
 //! time when it can.
 //!
 //! Results are bit-for-bit the general path's: memberships use the same formulas, a rule's
-//! degree is the same left fold times its weight, fired rules (`op_gt(degree, 0)`) are summed in
+//! degree is the same left fold times its weight, fired rules (`fires(degree)`) are summed in
 //! rule order, and outputs with no fired rule get the same default (or, through
 //! [`Engine::evaluate`], previous) value. Terms outside the candidate set are provably zero
 //! there: every term is zero outside its closed support, whose ends are breakpoints.
@@ -38,7 +38,7 @@
 use std::sync::Arc;
 
 use super::{Activated, CompiledBlock, Engine, InputTerm, SparseIndex, State};
-use crate::formula::op_gt;
+use crate::formula::fires;
 use crate::norm::TNorm;
 use crate::term::Term;
 use crate::variable::{Activation, Defuzzifier, InputVariable, WeightedKind};
@@ -442,7 +442,7 @@ impl FastPath {
         self.fuzzify(x, memberships, segments);
         sums.fill((0.0, 0.0, false));
         self.rules(memberships, segments, fired, |r, d| {
-            if op_gt(d, 0.0) {
+            if fires(d) {
                 let s = &mut sums[self.output[r]];
                 s.0 += d * self.value[r];
                 s.1 += d;
@@ -523,7 +523,7 @@ impl FastPath {
         } = state;
         self.rules(memberships, &segments, &mut fired, |r, d| {
             degrees[r] = d;
-            if op_gt(d, 0.0) {
+            if fires(d) {
                 triggered[r] = true;
                 activated[self.output[r]].push(Activated {
                     term: self.term[r],
@@ -838,10 +838,9 @@ impl Grid {
         let mut cell = |cell: usize, v: f64| {
             let d = self.weight[cell] * v;
             // adding +0.0 leaves a sum that starts at +0.0 unchanged, so this select is
-            // the general path's `if fired { sum += … }` without a branch; `op_gt(d, 0)` is
-            // `d >= TOLERANCE` for every d (NaN included), written so it stays a compare
-            let fired = d >= crate::formula::TOLERANCE;
-            debug_assert_eq!(fired, op_gt(d, 0.0));
+            // the general path's `if fired { sum += … }` without a branch; `fires(d)` is
+            // a compare for every d (NaN included), so it stays branch-free
+            let fired = fires(d);
             sum += if fired { d * self.value[cell] } else { 0.0 };
             weights += if fired { d } else { 0.0 };
             any |= fired;
@@ -927,7 +926,7 @@ impl Grid {
             let r = r as usize;
             let d = path.weight[r] * v;
             degrees[r] = d;
-            if op_gt(d, 0.0) {
+            if fires(d) {
                 triggered[r] = true;
                 activated[0].push(Activated {
                     term: path.term[r],
@@ -1219,7 +1218,7 @@ impl Blocks {
                 };
                 // as in `Grid::cells`
                 let d = cells[l][i][j] * v;
-                let fired = d >= crate::formula::TOLERANCE;
+                let fired = fires(d);
                 sum += if fired { d * cells[l][2 + i][j] } else { 0.0 };
                 weights += if fired { d } else { 0.0 };
                 any |= fired;

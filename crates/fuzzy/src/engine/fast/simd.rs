@@ -221,7 +221,7 @@ fn step<const UNIT_HEIGHT: bool, const UNIT_WEIGHT: bool, const START_CHECK: boo
     };
     let (v00, v01) = transpose(cells.map(|c| &c[2]));
     let (v10, v11) = transpose(cells.map(|c| &c[3]));
-    let tolerance = _mm256_set1_pd(crate::formula::TOLERANCE);
+    let tolerance = _mm256_set1_pd(crate::formula::FIRING_THRESHOLD);
     let (mut sum, mut weights, mut any) = (
         _mm256_setzero_pd(),
         _mm256_setzero_pd(),
@@ -240,7 +240,7 @@ fn step<const UNIT_HEIGHT: bool, const UNIT_WEIGHT: bool, const START_CHECK: boo
             _mm256_min_pd(c, a)
         };
         let d = if UNIT_WEIGHT { t } else { _mm256_mul_pd(w, t) };
-        // `d >= TOLERANCE` (false for NaN); unfired cells add +0.0, as the scalar select does
+        // `d >= FIRING_THRESHOLD` (false for NaN); unfired cells add +0.0, as the scalar select does
         let fired = _mm256_cmp_pd::<_CMP_GE_OQ>(d, tolerance);
         sum = _mm256_add_pd(sum, _mm256_and_pd(fired, _mm256_mul_pd(d, v)));
         weights = _mm256_add_pd(weights, _mm256_and_pd(fired, d));
