@@ -24,7 +24,7 @@ use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::formula::{fires, op_gt};
+use crate::formula::fires;
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{Expression, Rule, VariableRef};
 use crate::term::{Env, Term};
@@ -517,7 +517,8 @@ impl Engine {
     /// genes[4] = 0;
     /// let mutant = e.with_consequents(&genes)?;
     /// assert_eq!(mutant.rule_blocks()[0].rules[4], "if Error is NM and Velocity is ZE then Correction is NL");
-    /// assert_eq!(mutant.evaluate_once(&[-320.0 / 3.0, 0.0])?, vec![-40.0]);
+    /// let u = mutant.evaluate_once(&[-320.0 / 3.0, 0.0])?[0];
+    /// assert!((u + 40.0).abs() < 1e-9, "{u}"); // NM at its centre now concludes NL
     /// assert!(e.with_consequents(&[7; 28]).is_err()); // there is no 8th output term
     /// # Ok::<(), fuzzy::Error>(())
     /// ```
@@ -1364,7 +1365,6 @@ fn accumulate_row(buf: &mut [f64], row: &[f64], degree: f64, imp: TNorm, agg: SN
 }
 
 fn defuzzify_samples(d: Defuzzifier, y: &[f64], x: &[f64], minimum: f64, maximum: f64) -> f64 {
-    use crate::formula::{op_eq, op_ge, op_lt};
     let n = y.len();
     match d {
         Defuzzifier::Centroid { .. } => {
@@ -1394,53 +1394,41 @@ fn defuzzify_samples(d: Defuzzifier, y: &[f64], x: &[f64], minimum: f64, maximum
             }
             (left_area * x_right + right_area * x_left) / (left_area + right_area)
         }
-        Defuzzifier::SmallestOfMaximum { .. } => {
+        // fuzzylite 7's maxima: every sample equal to the (positive) maximum counts, across
+        // plateaus (the mean of the first plateau alone misses laundry.fld by 16); no positive
+        // maximum, or a NaN sample, is NaN
+        Defuzzifier::SmallestOfMaximum { .. }
+        | Defuzzifier::LargestOfMaximum { .. }
+        | Defuzzifier::MeanOfMaximum { .. } => {
             let mut y_max = f64::NEG_INFINITY;
-            let mut best = minimum;
-            for (&yi, &xi) in y.iter().zip(x) {
-                if op_gt_strict(yi, y_max) {
+            for &yi in y {
+                if yi.is_nan() {
+                    return f64::NAN;
+                }
+                if yi > y_max {
                     y_max = yi;
-                    best = xi;
                 }
             }
-            best
-        }
-        Defuzzifier::LargestOfMaximum { .. } => {
-            let mut y_max = f64::NEG_INFINITY;
-            let mut best = maximum;
-            for (&yi, &xi) in y.iter().zip(x) {
-                if op_ge(yi, y_max) {
-                    y_max = yi;
-                    best = xi;
+            if y_max <= 0.0 {
+                return f64::NAN;
+            }
+            let at_max = || {
+                y.iter()
+                    .zip(x)
+                    .filter(|(&yi, _)| yi == y_max)
+                    .map(|(_, &xi)| xi)
+            };
+            match d {
+                Defuzzifier::SmallestOfMaximum { .. } => at_max().next().unwrap_or(f64::NAN),
+                Defuzzifier::LargestOfMaximum { .. } => at_max().next_back().unwrap_or(f64::NAN),
+                _ => {
+                    let (sum, count) = at_max().fold((0.0, 0usize), |(s, n), xi| (s + xi, n + 1));
+                    sum / count as f64
                 }
             }
-            best
-        }
-        Defuzzifier::MeanOfMaximum { .. } => {
-            let mut y_max = f64::NEG_INFINITY;
-            let (mut smallest, mut largest) = (minimum, maximum);
-            let mut find_largest = false;
-            for (&yi, &xi) in y.iter().zip(x) {
-                if op_gt_strict(yi, y_max) {
-                    y_max = yi;
-                    smallest = xi;
-                    largest = xi;
-                    find_largest = true;
-                } else if find_largest && op_eq(yi, y_max) {
-                    largest = xi;
-                } else if op_lt(yi, y_max) {
-                    find_largest = false;
-                }
-            }
-            (largest + smallest) / 2.0
         }
         Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_) => f64::NAN,
     }
-}
-
-#[inline]
-fn op_gt_strict(a: f64, b: f64) -> bool {
-    op_gt(a, b)
 }
 
 fn compile(

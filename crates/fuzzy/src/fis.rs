@@ -147,6 +147,10 @@ fn term_to_fis(t: &Term) -> (&'static str, String) {
             height,
         } => ("concavemf", h(*height, vec![*inflection, *end])),
         Term::Ramp { start, end, height } => ("rampmf", h(*height, vec![*start, *end])),
+        Term::Arc { start, end, height } => ("arcmf", h(*height, vec![*start, *end])),
+        Term::SemiEllipse { start, end, height } => {
+            ("semiellipsemf", h(*height, vec![*start, *end]))
+        }
         Term::Binary {
             start,
             direction,
@@ -194,6 +198,8 @@ fn term_from_fis(kind: &str, p: &[f64]) -> Result<Term, String> {
         "spikemf" => ("Spike", reorder(&[0, 1], 2)?),
         "concavemf" => ("Concave", reorder(&[0, 1], 2)?),
         "rampmf" => ("Ramp", reorder(&[0, 1], 2)?),
+        "arcmf" => ("Arc", reorder(&[0, 1], 2)?),
+        "semiellipsemf" => ("SemiEllipse", reorder(&[0, 1], 2)?),
         "binarymf" => ("Binary", reorder(&[0, 1], 2)?),
         "discretemf" => ("Discrete", p.to_vec()),
         "constant" => ("Constant", p.to_vec()),

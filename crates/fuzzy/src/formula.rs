@@ -17,15 +17,16 @@ use crate::Error;
 /// fuzzylite's tolerance for comparisons (`fl::lib.abs_tolerance`).
 pub(crate) const TOLERANCE: f64 = 1e-5;
 
-/// A rule fires when its activation degree is at least this (fuzzylite 7's `Op::isGt(degree,
-/// 0)` with its machine epsilon 1e-6); the reference datasets tell 1e-6 from the 1e-5 of the
-/// comparisons above on rules whose degree falls in between.
-pub(crate) const FIRING_THRESHOLD: f64 = 1e-6;
+/// A rule fires when its activation degree is above this: fuzzylite 7 and pyfuzzylite 8 fire
+/// every rule of positive degree. The reference datasets tell it from a tolerance: with 1e-5
+/// (the comparisons above) twelve of them lose rules of degree between 1e-6 and 1e-5, with 1e-6
+/// four still lose rules of degree ≈ 5e-7 (a far Gaussian tail).
+pub(crate) const FIRING_THRESHOLD: f64 = 0.0;
 
 /// Whether a rule of activation degree `d` fires (false for NaN).
 #[inline(always)]
 pub(crate) fn fires(d: f64) -> bool {
-    d >= FIRING_THRESHOLD
+    d > FIRING_THRESHOLD
 }
 
 pub(crate) fn op_eq(a: f64, b: f64) -> bool {

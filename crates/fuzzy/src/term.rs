@@ -184,6 +184,26 @@ pub enum Term {
         /// Height.
         height: f64,
     },
+    /// Quarter circle from 0 at `start` to 1 at `end` (either direction), 1 beyond `end`
+    /// (fuzzylite 7's `Arc`).
+    Arc {
+        /// Start (membership 0).
+        start: f64,
+        /// End (membership 1).
+        end: f64,
+        /// Height.
+        height: f64,
+    },
+    /// Half ellipse over `[start, end]` (either order), 1 at the middle (fuzzylite 7's
+    /// `SemiEllipse`).
+    SemiEllipse {
+        /// One end (membership 0).
+        start: f64,
+        /// The other end (membership 0).
+        end: f64,
+        /// Height.
+        height: f64,
+    },
     /// Linear edge from 0 at `start` to 1 at `end` (either direction).
     Ramp {
         /// Start (membership 0).
@@ -257,6 +277,8 @@ impl Term {
             Term::Binary { .. } => "Binary",
             Term::Concave { .. } => "Concave",
             Term::Ramp { .. } => "Ramp",
+            Term::Arc { .. } => "Arc",
+            Term::SemiEllipse { .. } => "SemiEllipse",
             Term::Sigmoid { .. } => "Sigmoid",
             Term::SShape { .. } => "SShape",
             Term::ZShape { .. } => "ZShape",
@@ -332,6 +354,8 @@ impl Term {
             }
             Term::Rectangle { start, end, height }
             | Term::Ramp { start, end, height }
+            | Term::Arc { start, end, height }
+            | Term::SemiEllipse { start, end, height }
             | Term::SShape { start, end, height }
             | Term::ZShape { start, end, height } => with_height(vec![*start, *end], *height),
             Term::Discrete { points, height } => {
@@ -505,6 +529,16 @@ impl Term {
                 end: p[1],
             },
             "Ramp" => Term::Ramp {
+                height: n(2)?,
+                start: p[0],
+                end: p[1],
+            },
+            "Arc" => Term::Arc {
+                height: n(2)?,
+                start: p[0],
+                end: p[1],
+            },
+            "SemiEllipse" => Term::SemiEllipse {
                 height: n(2)?,
                 start: p[0],
                 end: p[1],
@@ -781,6 +815,33 @@ impl Term {
                     height
                 }
             }
+            Term::Arc { start, end, height } => {
+                // a quarter circle of radius |end - start| centred at (end, 0)
+                let r = end - start;
+                if x.is_nan() {
+                    f64::NAN
+                } else if (start < end && start <= x && x <= end)
+                    || (start > end && end <= x && x <= start)
+                {
+                    height * (r * r - (x - end) * (x - end)).sqrt() / r.abs()
+                } else if (start < end && x > end) || (start > end && x < end) {
+                    height
+                } else {
+                    0.0
+                }
+            }
+            Term::SemiEllipse { start, end, height } => {
+                let (s, e) = (start.min(end), start.max(end));
+                let r = (e - s) / 2.0;
+                let c = s + r;
+                if x.is_nan() {
+                    f64::NAN
+                } else if s <= x && x <= e {
+                    height * (r * r - (x - c) * (x - c)).sqrt() / r
+                } else {
+                    0.0
+                }
+            }
             Term::Ramp { start, end, height } => {
                 if x.is_nan() {
                     f64::NAN
@@ -849,25 +910,52 @@ impl Term {
         }
     }
 
-    /// fuzzylite's Tsukamoto value: the `x` at which a monotonic term reaches `degree`.
-    ///
-    /// fuzzylite inverts Ramp and Concave exactly; for every other term its Tsukamoto value is
-    /// the membership *at* `degree`, which this reproduces so Tsukamoto files agree. Discrete
-    /// terms have no Tsukamoto value in fuzzylite (an error there); here it is NaN.
+    /// fuzzylite's Tsukamoto value: the `x` at which a monotonic term (Arc, Concave, Ramp,
+    /// Sigmoid, SShape, ZShape) reaches `degree`, by fuzzylite 7's inverses (its reference
+    /// dataset `tsukamoto/tsukamoto.fld` tells them apart from the pre-2024 forms). Other terms
+    /// have no Tsukamoto value in fuzzylite (an error there); here it is their membership at
+    /// `degree`, NaN for Discrete.
     pub fn tsukamoto(&self, degree: f64, env: &Env<'_>) -> f64 {
+        let y = degree;
         match *self {
             Term::Ramp { start, end, height } => {
-                if degree.is_nan() {
+                if y.is_nan() {
                     f64::NAN
                 } else {
-                    scale(degree, 0.0, height, start, end)
+                    scale(y, 0.0, height, start, end)
                 }
             }
+            Term::Arc { start, end, height } => {
+                let r = end - start;
+                let sign = if start < end { -1.0 } else { 1.0 };
+                end + sign * (r * r - (y * r / height) * (y * r / height)).sqrt()
+            }
             Term::Concave {
-                inflection, end, ..
-            } => (inflection - end) / self.membership(degree, env) + 2.0 * end - inflection,
+                inflection,
+                end,
+                height,
+            } => height * (inflection - end) / y + 2.0 * end - inflection,
+            Term::Sigmoid {
+                inflection,
+                slope,
+                height,
+            } => inflection + (height / y - 1.0).ln() / -slope,
+            Term::SShape { start, end, height } => {
+                if y <= height / 2.0 {
+                    start + (end - start) * (y / (2.0 * height)).sqrt()
+                } else {
+                    end - (end - start) * ((height - y) / (2.0 * height)).sqrt()
+                }
+            }
+            Term::ZShape { start, end, height } => {
+                if y <= height / 2.0 {
+                    end - (end - start) * (y / (2.0 * height)).sqrt()
+                } else {
+                    start + (end - start) * ((height - y) / (2.0 * height)).sqrt()
+                }
+            }
             Term::Discrete { .. } => f64::NAN,
-            _ => self.membership(degree, env),
+            _ => self.membership(y, env),
         }
     }
 
@@ -879,6 +967,7 @@ impl Term {
             Term::Triangle { left, right, .. } => Some((left, right)),
             Term::Trapezoid { a, d, .. } | Term::PiShape { a, d, .. } => Some((a, d)),
             Term::Rectangle { start, end, .. } => Some((start, end)),
+            Term::SemiEllipse { start, end, .. } => Some((start.min(end), start.max(end))),
             Term::Cosine { center, width, .. } => {
                 Some((center - 0.5 * width.abs(), center + 0.5 * width.abs()))
             }
@@ -911,7 +1000,11 @@ impl Term {
             Term::SigmoidDifference { left, right, .. }
             | Term::SigmoidProduct { left, right, .. } => 0.5 * (left + right),
             Term::Binary { start, .. } => start,
-            Term::Concave { end, .. } | Term::Ramp { end, .. } | Term::SShape { end, .. } => end,
+            Term::Concave { end, .. }
+            | Term::Ramp { end, .. }
+            | Term::Arc { end, .. }
+            | Term::SShape { end, .. } => end,
+            Term::SemiEllipse { start, end, .. } => 0.5 * (start + end),
             Term::ZShape { start, .. } => start,
             Term::Sigmoid { inflection, .. } => inflection,
             Term::Discrete { ref points, .. } => {
@@ -979,6 +1072,8 @@ impl Term {
             }
             Term::Rectangle { start, end, .. }
             | Term::Ramp { start, end, .. }
+            | Term::Arc { start, end, .. }
+            | Term::SemiEllipse { start, end, .. }
             | Term::SShape { start, end, .. }
             | Term::ZShape { start, end, .. } => {
                 *start *= g;

@@ -14,7 +14,11 @@ use fuzzy::Engine;
 
 /// Datasets fuzzylite itself does not reproduce, with the reason; they are still evaluated
 /// (no error) but not required to agree.
-const REFERENCE_DISAGREES: &[(&str, &str)] = &[];
+const REFERENCE_DISAGREES: &[(&str, &str)] = &[(
+    "terms/discrete",
+    "pyfuzzylite 8.0.6 misses this dataset by 7.6e-5 too; this engine agrees with pyfuzzylite \
+     there to 1e-14 (pysoftvision's test_fuzzy_reference.py checks it)",
+)];
 
 /// How many datasets pyfuzzylite 8.0.x ships: a packaging change must not shrink the suite.
 const SHIPPED: usize = 61;

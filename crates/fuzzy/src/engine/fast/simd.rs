@@ -240,8 +240,8 @@ fn step<const UNIT_HEIGHT: bool, const UNIT_WEIGHT: bool, const START_CHECK: boo
             _mm256_min_pd(c, a)
         };
         let d = if UNIT_WEIGHT { t } else { _mm256_mul_pd(w, t) };
-        // `d >= FIRING_THRESHOLD` (false for NaN); unfired cells add +0.0, as the scalar select does
-        let fired = _mm256_cmp_pd::<_CMP_GE_OQ>(d, tolerance);
+        // `d > FIRING_THRESHOLD` (false for NaN); unfired cells add +0.0, as the scalar select does
+        let fired = _mm256_cmp_pd::<_CMP_GT_OQ>(d, tolerance);
         sum = _mm256_add_pd(sum, _mm256_and_pd(fired, _mm256_mul_pd(d, v)));
         weights = _mm256_add_pd(weights, _mm256_and_pd(fired, d));
         any = _mm256_or_pd(any, fired);
