@@ -95,6 +95,10 @@ pub enum Error {
         /// What went wrong (from plotters or the file system).
         message: String,
     },
+    /// An engine file (FLL or FIS) that is empty or holds only comments and blank lines: there
+    /// is nothing to build, which is an error rather than an engine with no variables.
+    #[error("no engine: the text is empty or holds only comments")]
+    NoEngine,
     /// An engine that is structurally unusable (e.g. an output with rules but no defuzzifier).
     #[error("invalid engine: {reason}")]
     InvalidEngine {

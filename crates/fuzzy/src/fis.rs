@@ -486,9 +486,11 @@ impl Engine {
         let mut inputs: Vec<InputVariable> = Vec::new();
         let mut outputs: Vec<OutputVariable> = Vec::new();
         let mut rule_lines: Vec<(usize, String)> = Vec::new();
+        let mut any = false;
         for (i, raw) in text.lines().enumerate() {
             let n = i + 1;
-            let content = match raw.find('%') {
+            // MATLAB comments with `%`; fuzzylite's exporter starts every file with `#` lines
+            let content = match raw.find(['%', '#']) {
                 Some(k) => &raw[..k],
                 None => raw,
             };
@@ -496,6 +498,7 @@ impl Engine {
             if line.is_empty() {
                 continue;
             }
+            any = true;
             let indent = content.len() - content.trim_start().len();
             let err = |col: usize, m: String| Error::parse(n, indent + col, m);
             if line.starts_with('[') {
@@ -666,6 +669,9 @@ impl Engine {
                     }
                 }
             }
+        }
+        if !any {
+            return Err(Error::NoEngine);
         }
         let weighted = |k| match sys.defuzz.as_str() {
             "wtsum" => Defuzzifier::WeightedSum(k),
@@ -872,5 +878,15 @@ mod tests {
         .unwrap();
         let err = e.to_fis().unwrap_err();
         assert!(err.to_string().contains("hedge"), "{err}");
+    }
+
+    #[test]
+    fn empty_and_comment_only_files_are_no_engine() {
+        for text in ["", "\n\n", "% only a comment\n", "# fuzzylite's header\n  % and more\n"] {
+            assert_eq!(Engine::from_fis(text).unwrap_err(), Error::NoEngine, "{text:?}");
+        }
+        for text in ["", "  \n", "# a comment\n\n# another\n"] {
+            assert_eq!(Engine::from_fll(text).unwrap_err(), Error::NoEngine, "{text:?}");
+        }
     }
 }

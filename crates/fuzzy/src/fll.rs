@@ -309,6 +309,9 @@ impl Engine {
 
     fn from_fll_with(text: &str, rename_shadowed: bool) -> Result<Engine, Error> {
         let all = lines(text)?;
+        if all.is_empty() {
+            return Err(Error::NoEngine);
+        }
         let mut name = String::new();
         let mut description = String::new();
         let mut inputs: Vec<InputVariable> = Vec::new();
