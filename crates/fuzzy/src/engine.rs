@@ -24,7 +24,7 @@ use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
-use crate::formula::op_gt;
+use crate::formula::fires;
 use crate::norm::{Hedge, SNorm, TNorm};
 use crate::rule::{Expression, Rule, VariableRef};
 use crate::term::{Env, Term};
@@ -517,7 +517,8 @@ impl Engine {
     /// genes[4] = 0;
     /// let mutant = e.with_consequents(&genes)?;
     /// assert_eq!(mutant.rule_blocks()[0].rules[4], "if Error is NM and Velocity is ZE then Correction is NL");
-    /// assert_eq!(mutant.evaluate_once(&[-320.0 / 3.0, 0.0])?, vec![-40.0]);
+    /// let u = mutant.evaluate_once(&[-320.0 / 3.0, 0.0])?[0];
+    /// assert!((u + 40.0).abs() < 1e-9, "{u}"); // NM at its centre now concludes NL
     /// assert!(e.with_consequents(&[7; 28]).is_err()); // there is no 8th output term
     /// # Ok::<(), fuzzy::Error>(())
     /// ```
@@ -997,7 +998,7 @@ impl Engine {
 
     fn trigger(&self, r: usize, block: &CompiledBlock, state: &mut State) {
         let degree = state.degrees[r];
-        if !op_gt(degree, 0.0) {
+        if !fires(degree) {
             return;
         }
         state.triggered[r] = true;
@@ -1102,7 +1103,7 @@ impl Engine {
                     };
                 for r in order {
                     let d = self.rule_degree(r, block, state);
-                    if fired < n && op_gt(d, 0.0) && d >= threshold {
+                    if fired < n && fires(d) && d >= threshold {
                         self.trigger(r, block, state);
                         fired += 1;
                     }
@@ -1114,7 +1115,7 @@ impl Engine {
                 order.clear();
                 for r in rules {
                     let d = self.rule_degree(r, block, state);
-                    if op_gt(d, 0.0) {
+                    if fires(d) {
                         order.push((if highest { -d } else { d }, r));
                     }
                 }
@@ -1128,12 +1129,12 @@ impl Engine {
                 let mut sum = 0.0;
                 for r in rules.clone() {
                     let d = self.rule_degree(r, block, state);
-                    if op_gt(d, 0.0) {
+                    if fires(d) {
                         sum += d;
                     }
                 }
                 for r in rules {
-                    if op_gt(state.degrees[r], 0.0) {
+                    if fires(state.degrees[r]) {
                         state.degrees[r] /= sum;
                         self.trigger(r, block, state);
                     }
@@ -1364,7 +1365,6 @@ fn accumulate_row(buf: &mut [f64], row: &[f64], degree: f64, imp: TNorm, agg: SN
 }
 
 fn defuzzify_samples(d: Defuzzifier, y: &[f64], x: &[f64], minimum: f64, maximum: f64) -> f64 {
-    use crate::formula::{op_eq, op_ge, op_lt};
     let n = y.len();
     match d {
         Defuzzifier::Centroid { .. } => {
@@ -1394,53 +1394,41 @@ fn defuzzify_samples(d: Defuzzifier, y: &[f64], x: &[f64], minimum: f64, maximum
             }
             (left_area * x_right + right_area * x_left) / (left_area + right_area)
         }
-        Defuzzifier::SmallestOfMaximum { .. } => {
+        // fuzzylite 7's maxima: every sample equal to the (positive) maximum counts, across
+        // plateaus (the mean of the first plateau alone misses laundry.fld by 16); no positive
+        // maximum, or a NaN sample, is NaN
+        Defuzzifier::SmallestOfMaximum { .. }
+        | Defuzzifier::LargestOfMaximum { .. }
+        | Defuzzifier::MeanOfMaximum { .. } => {
             let mut y_max = f64::NEG_INFINITY;
-            let mut best = minimum;
-            for (&yi, &xi) in y.iter().zip(x) {
-                if op_gt_strict(yi, y_max) {
+            for &yi in y {
+                if yi.is_nan() {
+                    return f64::NAN;
+                }
+                if yi > y_max {
                     y_max = yi;
-                    best = xi;
                 }
             }
-            best
-        }
-        Defuzzifier::LargestOfMaximum { .. } => {
-            let mut y_max = f64::NEG_INFINITY;
-            let mut best = maximum;
-            for (&yi, &xi) in y.iter().zip(x) {
-                if op_ge(yi, y_max) {
-                    y_max = yi;
-                    best = xi;
+            if y_max <= 0.0 {
+                return f64::NAN;
+            }
+            let at_max = || {
+                y.iter()
+                    .zip(x)
+                    .filter(|(&yi, _)| yi == y_max)
+                    .map(|(_, &xi)| xi)
+            };
+            match d {
+                Defuzzifier::SmallestOfMaximum { .. } => at_max().next().unwrap_or(f64::NAN),
+                Defuzzifier::LargestOfMaximum { .. } => at_max().next_back().unwrap_or(f64::NAN),
+                _ => {
+                    let (sum, count) = at_max().fold((0.0, 0usize), |(s, n), xi| (s + xi, n + 1));
+                    sum / count as f64
                 }
             }
-            best
-        }
-        Defuzzifier::MeanOfMaximum { .. } => {
-            let mut y_max = f64::NEG_INFINITY;
-            let (mut smallest, mut largest) = (minimum, maximum);
-            let mut find_largest = false;
-            for (&yi, &xi) in y.iter().zip(x) {
-                if op_gt_strict(yi, y_max) {
-                    y_max = yi;
-                    smallest = xi;
-                    largest = xi;
-                    find_largest = true;
-                } else if find_largest && op_eq(yi, y_max) {
-                    largest = xi;
-                } else if op_lt(yi, y_max) {
-                    find_largest = false;
-                }
-            }
-            (largest + smallest) / 2.0
         }
         Defuzzifier::WeightedAverage(_) | Defuzzifier::WeightedSum(_) => f64::NAN,
     }
-}
-
-#[inline]
-fn op_gt_strict(a: f64, b: f64) -> bool {
-    op_gt(a, b)
 }
 
 fn compile(

@@ -147,6 +147,10 @@ fn term_to_fis(t: &Term) -> (&'static str, String) {
             height,
         } => ("concavemf", h(*height, vec![*inflection, *end])),
         Term::Ramp { start, end, height } => ("rampmf", h(*height, vec![*start, *end])),
+        Term::Arc { start, end, height } => ("arcmf", h(*height, vec![*start, *end])),
+        Term::SemiEllipse { start, end, height } => {
+            ("semiellipsemf", h(*height, vec![*start, *end]))
+        }
         Term::Binary {
             start,
             direction,
@@ -194,6 +198,8 @@ fn term_from_fis(kind: &str, p: &[f64]) -> Result<Term, String> {
         "spikemf" => ("Spike", reorder(&[0, 1], 2)?),
         "concavemf" => ("Concave", reorder(&[0, 1], 2)?),
         "rampmf" => ("Ramp", reorder(&[0, 1], 2)?),
+        "arcmf" => ("Arc", reorder(&[0, 1], 2)?),
+        "semiellipsemf" => ("SemiEllipse", reorder(&[0, 1], 2)?),
         "binarymf" => ("Binary", reorder(&[0, 1], 2)?),
         "discretemf" => ("Discrete", p.to_vec()),
         "constant" => ("Constant", p.to_vec()),
@@ -480,9 +486,11 @@ impl Engine {
         let mut inputs: Vec<InputVariable> = Vec::new();
         let mut outputs: Vec<OutputVariable> = Vec::new();
         let mut rule_lines: Vec<(usize, String)> = Vec::new();
+        let mut any = false;
         for (i, raw) in text.lines().enumerate() {
             let n = i + 1;
-            let content = match raw.find('%') {
+            // MATLAB comments with `%`; fuzzylite's exporter starts every file with `#` lines
+            let content = match raw.find(['%', '#']) {
                 Some(k) => &raw[..k],
                 None => raw,
             };
@@ -490,6 +498,7 @@ impl Engine {
             if line.is_empty() {
                 continue;
             }
+            any = true;
             let indent = content.len() - content.trim_start().len();
             let err = |col: usize, m: String| Error::parse(n, indent + col, m);
             if line.starts_with('[') {
@@ -660,6 +669,9 @@ impl Engine {
                     }
                 }
             }
+        }
+        if !any {
+            return Err(Error::NoEngine);
         }
         let weighted = |k| match sys.defuzz.as_str() {
             "wtsum" => Defuzzifier::WeightedSum(k),
@@ -866,5 +878,15 @@ mod tests {
         .unwrap();
         let err = e.to_fis().unwrap_err();
         assert!(err.to_string().contains("hedge"), "{err}");
+    }
+
+    #[test]
+    fn empty_and_comment_only_files_are_no_engine() {
+        for text in ["", "\n\n", "% only a comment\n", "# fuzzylite's header\n  % and more\n"] {
+            assert_eq!(Engine::from_fis(text).unwrap_err(), Error::NoEngine, "{text:?}");
+        }
+        for text in ["", "  \n", "# a comment\n\n# another\n"] {
+            assert_eq!(Engine::from_fll(text).unwrap_err(), Error::NoEngine, "{text:?}");
+        }
     }
 }

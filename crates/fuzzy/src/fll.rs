@@ -309,6 +309,9 @@ impl Engine {
 
     fn from_fll_with(text: &str, rename_shadowed: bool) -> Result<Engine, Error> {
         let all = lines(text)?;
+        if all.is_empty() {
+            return Err(Error::NoEngine);
+        }
         let mut name = String::new();
         let mut description = String::new();
         let mut inputs: Vec<InputVariable> = Vec::new();
@@ -561,7 +564,11 @@ impl Engine {
                 Some(d @ (Defuzzifier::WeightedAverage(k) | Defuzzifier::WeightedSum(k))) => {
                     format!("{} {}", d.name(), k.name())
                 }
-                Some(d) => format!("{} {}", d.name(), d.resolution().unwrap_or(100)),
+                Some(d) => format!(
+                    "{} {}",
+                    d.name(),
+                    d.resolution().unwrap_or(Defuzzifier::DEFAULT_RESOLUTION)
+                ),
             };
             let _ = writeln!(s, "  defuzzifier: {d}");
             let _ = writeln!(s, "  default: {}", num(v.default_value));
