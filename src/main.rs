@@ -37,6 +37,11 @@ enum Command {
     Camera(cli::camera::Args),
     /// Fuzzy engines from FLL/.fis files: `fuzzy eval FILE --input Error=-12`, `fuzzy plot FILE --out DIR`.
     Fuzzy(cli::fuzzy::Args),
+    /// Simulate the visual servo (paper section 4): `servo --controller p|fuzzy|FILE.fll
+    /// --motion step|ramp|sine|random [--plot OUT.png]`, or `servo table [--json]` for Table 3.
+    Servo(cli::servo::Args),
+    /// GA-tune the fuzzy servo controller: `tune --case rules|gains|both -o OUT.fll`.
+    Tune(cli::servo::TuneArgs),
 }
 
 fn main() -> ExitCode {
@@ -51,6 +56,8 @@ fn main() -> ExitCode {
         Command::Robot(args) => cli::robot::run(args),
         Command::Camera(args) => cli::camera::run(args),
         Command::Fuzzy(args) => cli::fuzzy::run(args),
+        Command::Servo(args) => cli::servo::run(args),
+        Command::Tune(args) => cli::servo::run_tune(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,4 +7,5 @@ pub(crate) mod fuzzy;
 pub(crate) mod lab;
 pub(crate) mod reproduce;
 pub(crate) mod robot;
+pub(crate) mod servo;
 pub(crate) mod track;

@@ -10,7 +10,8 @@ mod genome;
 mod operators;
 
 pub use engine::{
-    evolve, evolve_observed, evolve_with, FnProblem, GaConfig, Generation, GenerationRecord, Outcome, Problem, StopReason,
+    evolve, evolve_observed, evolve_with, FnProblem, GaConfig, Generation, GenerationRecord,
+    Outcome, Problem, StopReason,
 };
 pub use error::Error;
 pub use genome::{decode_quantised, encode_quantised, Gene, GenomeLayout};

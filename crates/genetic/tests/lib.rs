@@ -337,7 +337,9 @@ fn known_genomes_start_generation_zero() {
     assert!(plain.best_fitness < 64.0);
     let seeded = evolve(
         &onemax(),
-        &config.clone().initial_genomes(vec![vec![0, 0, 0, 0], ones.clone()]),
+        &config
+            .clone()
+            .initial_genomes(vec![vec![0, 0, 0, 0], ones.clone()]),
     )
     .unwrap();
     assert_eq!(seeded.best_fitness, 64.0);
@@ -384,14 +386,18 @@ fn known_genomes_are_checked() {
 fn the_callback_sees_each_generations_best_genome() {
     let problem = onemax();
     let mut checked = 0;
-    let out = evolve_observed(&problem, &GaConfig::default().max_generations(20).seed(9), |g| {
-        use genetic::Problem;
-        assert_eq!(problem.fitness(g.best_genome), g.record.best);
-        assert_eq!(problem.fitness(g.run_best_genome), g.run_best_fitness);
-        assert!(g.run_best_fitness >= g.record.best);
-        checked += 1;
-        ControlFlow::Continue(())
-    })
+    let out = evolve_observed(
+        &problem,
+        &GaConfig::default().max_generations(20).seed(9),
+        |g| {
+            use genetic::Problem;
+            assert_eq!(problem.fitness(g.best_genome), g.record.best);
+            assert_eq!(problem.fitness(g.run_best_genome), g.run_best_fitness);
+            assert!(g.run_best_fitness >= g.record.best);
+            checked += 1;
+            ControlFlow::Continue(())
+        },
+    )
     .unwrap();
     assert_eq!(checked, out.generations);
     // the same run as without observing it

@@ -32,7 +32,9 @@ fn tuning(c: &mut Criterion) {
     let s = Scenario::default();
     let config = TuneConfig::default();
     let mut group = c.benchmark_group("servo/tune_50x100_step_ramp");
-    group.sample_size(10).measurement_time(Duration::from_secs(10));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(10));
     group.bench_function("case_iv_gains", |b| {
         b.iter(|| tune_gains(&s, black_box(&config), |_| {}).unwrap())
     });

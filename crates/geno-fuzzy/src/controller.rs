@@ -246,9 +246,7 @@ impl RuleTable {
             ["PS", "PS", "PS", "PL"],
             ["PS", "PL", "PL", "PL"],
         ])
-        .unwrap_or(Self {
-            cells: [[3; 4]; 7],
-        })
+        .unwrap_or(Self { cells: [[3; 4]; 7] })
     }
 
     /// A table from labels, rows NL…PL, columns ZE…LA.
@@ -260,10 +258,7 @@ impl RuleTable {
         if table.len() != 7 {
             return Err(Error::invalid(
                 "rules",
-                format!(
-                    "a BIOFAM has 7 rows (Error NL…PL), got {}",
-                    table.len()
-                ),
+                format!("a BIOFAM has 7 rows (Error NL…PL), got {}", table.len()),
             ));
         }
         let mut cells = [[0u8; 4]; 7];
@@ -621,15 +616,18 @@ mod tests {
         let mut back = FuzzyController::from_fll(&text).unwrap();
         assert_eq!(back.gains(), Gains::UNIT);
         assert_eq!(back.rules(), Some(&RuleTable::paper()));
-        for (e, v) in [(-30.0, 4.0), (5.0, 60.0), (77.0, 0.0), (-1.0, -3.0), (400.0, 10.0)] {
+        for (e, v) in [
+            (-30.0, 4.0),
+            (5.0, 60.0),
+            (77.0, 0.0),
+            (-1.0, -3.0),
+            (400.0, 10.0),
+        ] {
             let a = c.command(Axis::Pan, &obs(e, v));
             let b = back.command(Axis::Pan, &obs(e, v));
             assert!((a - b).abs() < 1e-9, "{e} {v}: {a} vs {b}");
         }
-        let zero = c.with_gains(Gains {
-            velocity: 0.0,
-            ..g
-        });
+        let zero = c.with_gains(Gains { velocity: 0.0, ..g });
         assert!(zero.unwrap().to_fll().is_err());
     }
 

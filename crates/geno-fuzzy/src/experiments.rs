@@ -206,7 +206,11 @@ impl Table3Report {
         [
             ("proportional", "Case I: Proportional", &self.proportional),
             ("fuzzy", "Case II: Fuzzy", &self.fuzzy),
-            ("ga_rules", "Case III: Geno-fuzzy, rule base", &self.ga_rules),
+            (
+                "ga_rules",
+                "Case III: Geno-fuzzy, rule base",
+                &self.ga_rules,
+            ),
             ("ga_gains", "Case IV: Geno-fuzzy, data base", &self.ga_gains),
             ("ga_both", "Beyond: rules + gains", &self.ga_both),
             ("pid", "Beyond: GA-tuned PID + feed-forward", &self.pid),
@@ -295,7 +299,11 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
     let motions = config.motions.clone();
     let rules = tune_rules(scenario, config, |_| {})?;
     let gains = tune_gains(scenario, config, |_| {})?;
-    let rules_table = rules.controller.rules().copied().unwrap_or(RuleTable::paper());
+    let rules_table = rules
+        .controller
+        .rules()
+        .copied()
+        .unwrap_or(RuleTable::paper());
     let both_config = TuneConfig {
         starts: vec![
             (rules_table, gains.controller.gains()),

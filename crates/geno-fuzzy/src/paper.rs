@@ -3,50 +3,36 @@
 //! scaling gains into an engine's terms for FLL.
 
 use crate::controller::{Gains, RuleTable, ERROR_LABELS, OUTPUT_LABELS, VELOCITY_LABELS};
-use crate::scenario::Scenario;
+use crate::scenario::{Axis, Scenario};
 use crate::Error;
-use fuzzy::{Engine, InputVariable, OutputVariable, TNorm, Term};
+use fuzzy::examples::{paper_servo_controller_for, ServoRanges};
+use fuzzy::Engine;
 
-/// The paper's three variables for `scenario`: Error over ± half the image's larger side (the
-/// one controller serves both axes), Velocity and Correction as `fuzzy`'s paper controller.
+/// The paper's controller drawn to `scenario` (`fuzzy`'s [`ServoRanges::for_frame`]: Error over
+/// half the image's larger side — one controller serves both axes — Velocity up to 3/32 of it
+/// per frame, Correction up to half the pan speed limit), Table 2 as printed; other BIOFAMs are
+/// consequent swaps of it.
 #[derive(Debug, Clone)]
 pub(crate) struct Variables {
-    error: InputVariable,
-    velocity: InputVariable,
-    correction: OutputVariable,
+    base: Engine,
 }
 
 impl Variables {
     pub(crate) fn new(scenario: &Scenario) -> Result<Self, Error> {
-        let base = fuzzy::examples::paper_servo_controller()?;
-        let mut error = base.inputs()[0].clone();
-        let velocity = base.inputs()[1].clone();
-        let correction = base.outputs()[0].clone();
-        let half = f64::from(scenario.image_width.max(scenario.image_height)) / 2.0;
-        let scale = half / error.maximum;
-        scale_input(&mut error, scale)?;
-        Ok(Self {
-            error,
-            velocity,
-            correction,
-        })
-    }
-
-    /// The engine of `rules` over these variables.
-    pub(crate) fn engine(&self, rules: &RuleTable) -> Result<Engine, Error> {
-        let labels = rules.labels();
-        let engine = fuzzy::examples::biofam(
-            "servo",
-            self.error.clone(),
-            self.velocity.clone(),
-            self.correction.clone(),
-            &labels,
-            TNorm::Minimum,
-        )?;
-        Ok(engine.with_description(
+        let side = f64::from(scenario.image_width.max(scenario.image_height));
+        let ranges = ServoRanges::for_frame(side, Axis::Pan.max_speed_deg_s());
+        let base = paper_servo_controller_for(&ranges)?.with_description(
             "softvision servo controller (Perez-Garcia et al. section 4): camera speed = \
              target velocity + Correction",
-        ))
+        );
+        Ok(Self { base })
+    }
+
+    /// The engine of `rules` over these variables: the base's 28 rules, row-major as a BIOFAM,
+    /// concluding `rules`' cells.
+    pub(crate) fn engine(&self, rules: &RuleTable) -> Result<Engine, Error> {
+        let cells: Vec<usize> = rules.genes().iter().map(|&g| g as usize).collect();
+        Ok(self.base.with_consequents(&cells)?)
     }
 }
 
@@ -93,7 +79,8 @@ pub(crate) fn recognise(engine: &Engine) -> Option<RuleTable> {
 }
 
 /// `engine` with `gains` folded into its variables: evaluating the result at (e, v) gives
-/// `gains.output · engine(gains.error · e, gains.velocity · v)`.
+/// `gains.output · engine(gains.error · e, gains.velocity · v)` (`fuzzy`'s `with_gains`
+/// stretches an input's universe by its gain, so an input gain g is a stretch by 1/g).
 pub(crate) fn bake(engine: &Engine, gains: Gains) -> Result<Engine, Error> {
     gains.validate()?;
     if gains == Gains::UNIT {
@@ -111,75 +98,14 @@ pub(crate) fn bake(engine: &Engine, gains: Gains) -> Result<Engine, Error> {
             ));
         }
     }
-    let mut inputs = engine.inputs().to_vec();
-    let mut outputs = engine.outputs().to_vec();
-    scale_input(&mut inputs[0], 1.0 / gains.error)?;
-    scale_input(&mut inputs[1], 1.0 / gains.velocity)?;
-    let out = &mut outputs[0];
-    out.minimum *= gains.output;
-    out.maximum *= gains.output;
-    for t in &mut out.terms {
-        t.term = scale_term(&t.term, gains.output)?;
-    }
-    if out.default_value.is_finite() {
-        out.default_value *= gains.output;
-    }
-    let e = Engine::new(
-        engine.name(),
-        inputs,
-        outputs,
-        engine.rule_blocks().to_vec(),
-    )?;
-    Ok(e.with_description(format!(
+    let baked = engine
+        .with_gains(&[1.0 / gains.error, 1.0 / gains.velocity], &[gains.output])
+        .map_err(|e| Error::NotAController(format!("cannot fold the gains into the terms: {e}")))?;
+    Ok(baked.with_description(format!(
         "{} (gains error {}, velocity {}, output {} folded into the terms)",
         engine.description(),
         gains.error,
         gains.velocity,
         gains.output
     )))
-}
-
-fn scale_input(v: &mut InputVariable, s: f64) -> Result<(), Error> {
-    v.minimum *= s;
-    v.maximum *= s;
-    for t in &mut v.terms {
-        t.term = scale_term(&t.term, s)?;
-    }
-    Ok(())
-}
-
-/// The term whose membership at `s·x` is this term's at `x` (positive `s`).
-fn scale_term(term: &Term, s: f64) -> Result<Term, Error> {
-    Ok(match *term {
-        Term::Constant { value } => Term::Constant { value: value * s },
-        Term::Triangle {
-            left,
-            top,
-            right,
-            height,
-        } => Term::Triangle {
-            left: left * s,
-            top: top * s,
-            right: right * s,
-            height,
-        },
-        Term::Trapezoid { a, b, c, d, height } => Term::Trapezoid {
-            a: a * s,
-            b: b * s,
-            c: c * s,
-            d: d * s,
-            height,
-        },
-        Term::Rectangle { start, end, height } => Term::Rectangle {
-            start: start * s,
-            end: end * s,
-            height,
-        },
-        _ => {
-            return Err(Error::NotAController(format!(
-                "cannot scale a {} term by a gain; use triangles, trapezoids, rectangles or constants",
-                term.type_name()
-            )))
-        }
-    })
 }

@@ -322,7 +322,12 @@ pub fn tune_gains(
         build,
     };
     let mut known = vec![genes_from_gains(Gains::UNIT).to_vec()];
-    known.extend(config.starts.iter().map(|(_, g)| genes_from_gains(*g).to_vec()));
+    known.extend(
+        config
+            .starts
+            .iter()
+            .map(|(_, g)| genes_from_gains(*g).to_vec()),
+    );
     let ga = GaConfig::default()
         .crossover(Crossover::TwoPoint)
         .mutation(Mutation::BitFlip)
@@ -375,8 +380,7 @@ pub fn tune_both(
         .mutation_rate(1.0 / 76.0);
     let out = run_ga(&problem, config, ga, known, &mut on_generation)?;
     let rules = RuleTable::from_genes(&out.0[..28])?;
-    let controller =
-        FuzzyController::with_rules(scenario, &rules, gains_from_genes(&out.0[28..]))?;
+    let controller = FuzzyController::with_rules(scenario, &rules, gains_from_genes(&out.0[28..]))?;
     Ok(finish(controller, out))
 }
 

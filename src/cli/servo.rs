@@ -1,0 +1,452 @@
+//! `softvision servo …` (simulate one controller, or reproduce Table 3) and `softvision tune …`
+//! (GA-tune a fuzzy controller into an FLL file). Everything here formats what `geno_fuzzy`
+//! computes.
+
+use anyhow::Context;
+use geno_fuzzy::experiments::{self, Table3Report};
+use geno_fuzzy::{
+    metrics, simulate, Case, Controller, FuzzyController, Motion, Proportional, Response, Scenario,
+    TuneConfig,
+};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `softvision servo`.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub(crate) struct Args {
+    #[command(subcommand)]
+    command: Option<ServoCommand>,
+    /// The controller: `p` (Case I, K = 0.15), `fuzzy` (Case II, Table 2) or an FLL file
+    /// (e.g. one written by `softvision tune`).
+    #[arg(long, default_value = "fuzzy")]
+    controller: String,
+    /// The target's motion: step, ramp, sine or random.
+    #[arg(long, default_value = "step")]
+    motion: String,
+    /// Write a plot of the error response (pixels against seconds) to this PNG.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// A scenario JSON file (fields not named keep their defaults); default: the documented one.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Print the metrics and every sample as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum ServoCommand {
+    /// Reproduce Table 3 beside the paper's figures; write CSV and the Fig. 17 plots.
+    Table(TableArgs),
+}
+
+/// Arguments of `softvision servo table`.
+#[derive(Debug, clap::Args)]
+struct TableArgs {
+    /// Print the report as JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Output directory for table3.csv, responses.csv, fig17_step.png, fig17_ramp.png and the
+    /// tuned controllers' FLL files (created).
+    #[arg(long, default_value = "out/servo")]
+    out: PathBuf,
+    /// Seed of the GA runs.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+}
+
+/// Arguments of `softvision tune`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct TuneArgs {
+    /// What the GA tunes: rules (Case III), gains (Case IV) or both.
+    #[arg(long)]
+    case: String,
+    /// Generations (the initial one included).
+    #[arg(long, default_value_t = 100)]
+    generations: usize,
+    /// Individuals per generation.
+    #[arg(long, default_value_t = 50)]
+    population: usize,
+    /// Seed of the GA.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// A scenario JSON file; default: the documented one.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Where to write the tuned controller (FLL).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+}
+
+/// Bad input (a bad flag value, an unreadable scenario or controller file) ends the program with
+/// exit code 2 and a message, as clap does for bad flags.
+fn bad_input(e: impl std::fmt::Display) -> ! {
+    eprintln!("softvision: error: {e}");
+    std::process::exit(2)
+}
+
+fn load_scenario(path: Option<&Path>) -> Scenario {
+    let Some(path) = path else {
+        return Scenario::default();
+    };
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| bad_input(format!("cannot read {}: {e}", path.display())));
+    Scenario::from_json(&text).unwrap_or_else(|e| bad_input(format!("{}: {e}", path.display())))
+}
+
+fn load_controller(spec: &str, scenario: &Scenario) -> Box<dyn Controller> {
+    match spec {
+        "p" | "proportional" => Box::new(Proportional::paper()),
+        "fuzzy" => Box::new(FuzzyController::paper(scenario).unwrap_or_else(|e| bad_input(e))),
+        path => {
+            let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
+                bad_input(format!(
+                    "--controller {path}: not p, fuzzy or a readable FLL file ({e})"
+                ))
+            });
+            Box::new(
+                FuzzyController::from_fll(&text)
+                    .unwrap_or_else(|e| bad_input(format!("{path}: {e}"))),
+            )
+        }
+    }
+}
+
+pub(crate) fn run(args: Args) -> anyhow::Result<()> {
+    if let Some(ServoCommand::Table(t)) = args.command {
+        return table(t);
+    }
+    let scenario = load_scenario(args.scenario.as_deref());
+    let motion: Motion = args.motion.parse().unwrap_or_else(|e| bad_input(e));
+    let mut controller = load_controller(&args.controller, &scenario);
+    let response =
+        simulate(controller.as_mut(), motion, &scenario).unwrap_or_else(|e| bad_input(e));
+    let m = metrics(&response, &scenario);
+    if let Some(path) = &args.plot {
+        let label = format!("{} on {motion}", args.controller);
+        plot(
+            path,
+            &format!("Error response: {label}"),
+            &[(label.clone(), &response, (200, 30, 40))],
+        )?;
+    }
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        let v = serde_json::json!({"metrics": m, "response": response, "scenario": scenario});
+        writeln!(out, "{v:#}")?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "{} on {motion}: max error {:.3} px (from t = Δt), settling time {}, steady-state error {:.4} px, q = {:.3} px{}",
+        args.controller,
+        m.max_error_px,
+        m.settling_time_s
+            .map_or("never".to_string(), |t| format!("{t:.2} s")),
+        m.steady_state_error_px,
+        m.q,
+        m.lost_at_s
+            .map_or(String::new(), |t| format!(", target lost at {t:.2} s")),
+    )?;
+    Ok(())
+}
+
+fn fmt_opt(x: Option<f64>) -> String {
+    x.map_or("never".into(), |v| format!("{v:.2}"))
+}
+
+fn table(args: TableArgs) -> anyhow::Result<()> {
+    let report = experiments::table3(args.seed)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create {}", args.out.display()))?;
+    write_files(&args.out, &report)?;
+    let mut out = std::io::stdout().lock();
+    if args.json {
+        writeln!(out, "{}", report.to_json())?;
+        return Ok(());
+    }
+    writeln!(
+        out,
+        "Table 3 in our scenario (ours | paper). Step: max error px, settling s; ramp: max error px, steady-state px."
+    )?;
+    writeln!(
+        out,
+        "{:<38} {:>17} {:>15} {:>15} {:>15}",
+        "controller", "step max", "settling", "ramp max", "ramp ss"
+    )?;
+    for (key, label, row) in report.rows() {
+        let paper = report.paper.get(key);
+        let p = |f: fn(&experiments::PaperRow) -> f64| {
+            paper.map_or("     ".to_string(), |r| format!("{:>5.2}", f(r)))
+        };
+        writeln!(
+            out,
+            "{:<38} {:>8.2} | {} {:>6} | {} {:>6.2} | {} {:>6.3} | {}",
+            label,
+            row.step_max_error_px,
+            p(|r| r.step_max_error_px),
+            fmt_opt(row.step_settling_time_s),
+            p(|r| r.step_settling_time_s),
+            row.ramp_max_error_px,
+            p(|r| r.ramp_max_error_px),
+            row.ramp_steady_state_error_px,
+            p(|r| r.ramp_steady_state_error_px),
+        )?;
+    }
+    let c = &report.checks;
+    writeln!(out, "\nThe qualitative result:")?;
+    for (claim, ok) in [
+        (
+            "fuzzy beats proportional on every metric",
+            c.fuzzy_beats_proportional_on_every_metric,
+        ),
+        (
+            "Case III beats the hand-tuned fuzzy on step max error",
+            c.ga_rules_beats_fuzzy_on_step_max_error,
+        ),
+        (
+            "Case IV beats the hand-tuned fuzzy on step max error",
+            c.ga_gains_beats_fuzzy_on_step_max_error,
+        ),
+        (
+            "Case IV's ramp steady-state error is ≈ 0 (< 0.05 px)",
+            c.ga_gains_ramp_steady_state_error_near_zero,
+        ),
+        (
+            "Case III trained on the step alone is worse on the ramp",
+            c.ga_rules_step_only_degrades_on_ramp,
+        ),
+    ] {
+        writeln!(out, "  [{}] {claim}", if ok { "yes" } else { "NO" })?;
+    }
+    let vs: Vec<String> = c
+        .ga_both_vs_ga_gains
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    writeln!(out, "  rules + gains against Case IV: {}", vs.join(", "))?;
+    writeln!(
+        out,
+        "\nGeneralisation: q (px) per motion (* = trained on it)"
+    )?;
+    let motions: Vec<&String> = report
+        .generalisation
+        .values()
+        .next()
+        .map(|m| m.keys().collect())
+        .unwrap_or_default();
+    write!(out, "{:<20}", "controller")?;
+    for m in &motions {
+        write!(out, " {m:>14}")?;
+    }
+    writeln!(out)?;
+    for (key, _, _) in report.rows() {
+        let Some(per) = report.generalisation.get(key) else {
+            continue;
+        };
+        write!(out, "{key:<20}")?;
+        for m in &motions {
+            let g = &per[*m];
+            let mark = if g.trained { "*" } else { " " };
+            write!(out, " {:>13.2}{mark}", g.q)?;
+        }
+        writeln!(out)?;
+    }
+    writeln!(out, "\nWhy our figures differ from the paper's:")?;
+    for n in &report.notes {
+        writeln!(out, "  - {n}")?;
+    }
+    writeln!(out, "\nFiles in {}", args.out.display())?;
+    Ok(())
+}
+
+fn write_files(dir: &Path, report: &Table3Report) -> anyhow::Result<()> {
+    let write = |name: &str, text: String| -> anyhow::Result<()> {
+        let p = dir.join(name);
+        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
+    };
+    let mut csv = String::from(
+        "controller,step_max_error_px,step_settling_time_s,ramp_max_error_px,ramp_steady_state_error_px,step_q,ramp_q,paper_step_max_error_px,paper_step_settling_time_s,paper_ramp_max_error_px,paper_ramp_steady_state_error_px\n",
+    );
+    for (key, _, r) in report.rows() {
+        let paper = report.paper.get(key).map_or(",,,".to_string(), |p| {
+            format!(
+                "{},{},{},{}",
+                p.step_max_error_px,
+                p.step_settling_time_s,
+                p.ramp_max_error_px,
+                p.ramp_steady_state_error_px
+            )
+        });
+        csv += &format!(
+            "{key},{},{},{},{},{},{},{paper}\n",
+            r.step_max_error_px,
+            r.step_settling_time_s
+                .map_or(String::new(), |t| t.to_string()),
+            r.ramp_max_error_px,
+            r.ramp_steady_state_error_px,
+            r.step_q,
+            r.ramp_q
+        );
+    }
+    write("table3.csv", csv)?;
+    let mut series = String::from(
+        "controller,motion,time_s,error_x_px,error_y_px,command_pan_deg_s,command_tilt_deg_s\n",
+    );
+    for (key, step, ramp) in &report.runs {
+        for r in [step, ramp] {
+            for k in 0..r.time_s.len() {
+                series += &format!(
+                    "{key},{},{},{},{},{},{}\n",
+                    r.motion,
+                    r.time_s[k],
+                    r.error_px[k][0],
+                    r.error_px[k][1],
+                    r.command_deg_s[k][0],
+                    r.command_deg_s[k][1]
+                );
+            }
+        }
+    }
+    write("responses.csv", series)?;
+    for (key, c) in &report.tuned {
+        match c.to_fll() {
+            Ok(text) => write(&format!("{key}.fll"), text)?,
+            Err(e) => eprintln!("softvision: not writing {key}.fll: {e}"),
+        }
+    }
+    write("table3.json", report.to_json() + "\n")?;
+    let colours = [
+        (40, 40, 40),
+        (60, 60, 200),
+        (200, 30, 40),
+        (30, 150, 60),
+        (200, 120, 0),
+        (140, 40, 160),
+        (0, 150, 170),
+    ];
+    for (i, name) in ["step", "ramp"].iter().enumerate() {
+        let series: Vec<(String, &Response, (u8, u8, u8))> = report
+            .runs
+            .iter()
+            .zip(colours)
+            .map(|((key, s, r), c)| (key.clone(), if i == 0 { s } else { r }, c))
+            .collect();
+        plot(
+            &dir.join(format!("fig17_{name}.png")),
+            &format!("Error response to a {name} input (Fig. 17)"),
+            &series,
+        )?;
+    }
+    Ok(())
+}
+
+/// Plots |e| (pixels) against time for each response.
+fn plot(
+    path: &Path,
+    title: &str,
+    series: &[(String, &Response, (u8, u8, u8))],
+) -> anyhow::Result<()> {
+    use plotters::prelude::*;
+    let points = |r: &Response| -> Vec<(f64, f64)> {
+        r.time_s
+            .iter()
+            .zip(&r.error_px)
+            .map(|(&t, e)| (t, e[0].hypot(e[1])))
+            .collect()
+    };
+    let draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::new(path, (800, 450)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let x_max = series
+            .iter()
+            .flat_map(|s| s.1.time_s.last().copied())
+            .fold(1.0, f64::max);
+        let y_max = series
+            .iter()
+            .flat_map(|s| points(s.1).into_iter().map(|p| p.1))
+            .filter(|y| y.is_finite())
+            .fold(1.0, f64::max)
+            * 1.1;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("|error| (px)")
+            .draw()?;
+        for (name, r, (cr, cg, cb)) in series {
+            let color = RGBColor(*cr, *cg, *cb);
+            chart
+                .draw_series(LineSeries::new(points(r), color.stroke_width(2)))?
+                .label(name.as_str())
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color));
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()?;
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
+}
+
+pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
+    let case: Case = args.case.parse().unwrap_or_else(|e| bad_input(e));
+    if case == Case::Pid {
+        bad_input("--case pid: a PID is not a fuzzy controller and has no FLL form; use rules, gains or both");
+    }
+    let scenario = load_scenario(args.scenario.as_deref());
+    let config = TuneConfig {
+        population: args.population,
+        generations: args.generations,
+        seed: args.seed,
+        ..TuneConfig::default()
+    };
+    let bar =
+        ProgressBar::with_draw_target(Some(args.generations as u64), ProgressDrawTarget::stderr());
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} generations, best q {msg} px {eta}")
+    {
+        bar.set_style(style);
+    }
+    let tuned = geno_fuzzy::tune(case, &scenario, &config, |g| {
+        bar.set_message(format!("{:.3}", -g.run_best_fitness));
+        bar.inc(1);
+    })
+    .unwrap_or_else(|e| bad_input(e));
+    bar.finish_and_clear();
+    let fll = tuned.controller.to_fll()?;
+    std::fs::write(&args.output, &fll)
+        .with_context(|| format!("cannot write {}", args.output.display()))?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "tuned {} ({} generations, {} evaluations): q {:.3} px -> {:.3} px on {:?}; wrote {}",
+        case.name(),
+        tuned.history.len(),
+        tuned.evaluations,
+        tuned.initial_q,
+        tuned.q,
+        config.motions.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        args.output.display()
+    )?;
+    let g = tuned.controller.gains();
+    writeln!(
+        out,
+        "gains: error {:.5}, velocity {:.5}, output {:.5}",
+        g.error, g.velocity, g.output
+    )?;
+    if let Some(r) = tuned.controller.rules() {
+        write!(out, "{r}")?;
+    }
+    Ok(())
+}
