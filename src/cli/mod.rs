@@ -10,6 +10,7 @@ pub(crate) mod output;
 pub(crate) mod report;
 pub(crate) mod reproduce;
 pub(crate) mod robot;
+pub(crate) mod servo;
 pub(crate) mod track;
 pub(crate) mod xidoobot;
 
