@@ -72,7 +72,9 @@ fn quiet_end(out: &Output) {
         out.status,
         stderr_of(out)
     );
-    assert!(stderr_of(out).is_empty(), "{}", stderr_of(out));
+    // Diagnostics (an emulator's "serving on …") may still go to stderr; no error, no panic.
+    let err = stderr_of(out);
+    assert!(!err.contains("error") && !err.contains("panicked"), "{err}");
 }
 
 fn one_line_error(out: &Output, needle: &str) {

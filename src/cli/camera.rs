@@ -1,10 +1,9 @@
 //! `softvision camera ADDR pan-tilt|position|home|stop|zoom`: an EVI-D30 over VISCA.
 
-use super::robot::quiet_on_closed_pipe;
+use super::output::{errln, outln};
 use anyhow::{bail, Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::Evid30;
-use std::io::Write;
 
 /// Point a Sony EVI-D30: ADDR is a serial device / pty path, `tcp://host:port` (raw VISCA) or
 /// `udp://host:port` (VISCA over IP).
@@ -46,10 +45,6 @@ enum Action {
     },
 }
 
-pub(crate) fn run(args: Args) -> Result<()> {
-    quiet_on_closed_pipe(run_action(args))
-}
-
 /// Checks `--speed` before any device is touched; warns when the camera cannot run it as given
 /// (the D30's speed codes: pan 3.33 °/s steps, tilt 2.5 °/s steps up to 50 °/s).
 fn check_speed(speed: Option<f64>) -> Result<()> {
@@ -59,47 +54,41 @@ fn check_speed(speed: Option<f64>) -> Result<()> {
             "--speed must be more than 0 and at most 80 deg/s (the EVI-D30's fastest pan), got {s}"
         );
     };
-    let mut err = std::io::stderr();
     if (tilt - s).abs() > 1.25 {
         let why = if s > tilt { "maximum" } else { "minimum" };
-        let _ = writeln!(
-            err,
+        errln!(
             "softvision: warning: tilt runs at {tilt:.1} deg/s, the EVI-D30's {why} (--speed {s})"
         );
     }
     if (pan - s).abs() > 5.0 / 3.0 {
-        let _ = writeln!(
-            err,
+        errln!(
             "softvision: warning: pan runs at {pan:.1} deg/s, the EVI-D30's minimum (--speed {s})"
         );
     }
     Ok(())
 }
 
-fn run_action(args: Args) -> Result<()> {
+pub(crate) fn run(args: Args) -> Result<()> {
     if let Action::PanTilt { speed, .. } = &args.action {
         check_speed(*speed)?;
     }
     let mut cam = Evid30::open(&args.address)
         .with_context(|| format!("opening the camera at {}", args.address))?;
-    let mut out = std::io::stdout().lock();
     match args.action {
         Action::PanTilt { pan, tilt, speed } => {
             cam.pan_tilt_absolute(pan, tilt, speed)?;
             let p = cam.position()?;
-            writeln!(out, "pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg)
-                .context("writing to stdout")?;
+            outln!("pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg)?;
         }
         Action::Position => {
             let p = cam.position()?;
-            writeln!(out, "pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg)
-                .context("writing to stdout")?;
+            outln!("pan {:.2}° tilt {:.2}°", p.pan_deg, p.tilt_deg)?;
         }
         Action::Home => cam.home()?,
         Action::Stop => cam.stop()?,
         Action::Zoom { position } => {
             cam.zoom_to(position)?;
-            writeln!(out, "zoom {}", cam.zoom_position()?).context("writing to stdout")?;
+            outln!("zoom {}", cam.zoom_position()?)?;
         }
     }
     Ok(())

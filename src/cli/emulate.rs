@@ -1,11 +1,10 @@
 //! `softvision emulate p3at|evi-d30`: serve a software robot or camera until interrupted.
 
-use super::robot::quiet_on_closed_pipe;
+use super::output::{errln, outln};
 use anyhow::{bail, Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::arcos::params::RobotParams;
 use robot_io::sim::{CameraConfig, EmulatorConfig, Evid30Emulator, P3atEmulator, World};
-use std::io::Write;
 use std::time::{Duration, Instant};
 
 /// Emulate a device so clients (ours, ARIA programs, pyvisca, …) can connect without hardware.
@@ -79,10 +78,6 @@ fn run_for(seconds: Option<f64>, mut report: impl FnMut()) {
     }
 }
 
-pub(crate) fn run(args: Args) -> Result<()> {
-    quiet_on_closed_pipe(run_device(args))
-}
-
 fn check_seconds(seconds: Option<f64>) -> Result<()> {
     match seconds {
         Some(s) if !(s.is_finite() && s > 0.0) => {
@@ -99,8 +94,7 @@ fn check_time_scale(scale: f64) -> Result<()> {
     Ok(())
 }
 
-fn run_device(args: Args) -> Result<()> {
-    let mut out = std::io::stdout().lock();
+pub(crate) fn run(args: Args) -> Result<()> {
     match args.device {
         Device::P3at {
             tcp,
@@ -135,18 +129,14 @@ fn run_device(args: Args) -> Result<()> {
                 P3atEmulator::serve_tcp(&tcp, cfg).with_context(|| format!("listening on {tcp}"))?
             };
             emu.set_time_scale(time_scale)?;
-            writeln!(out, "{}", emu.address()).context("writing to stdout")?;
-            // Diagnostics on stderr are best effort: a closed stderr must not stop the robot.
-            let _ = writeln!(
-                std::io::stderr(),
+            outln!("{}", emu.address())?;
+            errln!(
                 "P3-AT emulator ({subtype}) serving on {}; Ctrl-C stops it",
                 emu.address()
             );
             run_for(seconds, || {
                 let t = emu.truth();
-                let _ = writeln!(
-                    std::io::stderr(),
-                    "x {:.0} mm, y {:.0} mm, th {:.1}°, v {:.0} mm/s, w {:.1}°/s, motors {}, session {}",
+                errln!("x {:.0} mm, y {:.0} mm, th {:.1}°, v {:.0} mm/s, w {:.1}°/s, motors {}, session {}",
                     t.x_mm,
                     t.y_mm,
                     t.theta_deg,
@@ -176,16 +166,14 @@ fn run_device(args: Args) -> Result<()> {
                 }
             };
             emu.set_time_scale(time_scale)?;
-            writeln!(out, "{}", emu.address()).context("writing to stdout")?;
-            let _ = writeln!(
-                std::io::stderr(),
+            outln!("{}", emu.address())?;
+            errln!(
                 "EVI-D30 emulator serving on {}; Ctrl-C stops it",
                 emu.address()
             );
             run_for(seconds, || {
                 let t = emu.truth();
-                let _ = writeln!(
-                    std::io::stderr(),
+                errln!(
                     "pan {:.2}°, tilt {:.2}°, zoom {:.0}",
                     t.pan_deg,
                     t.tilt_deg,

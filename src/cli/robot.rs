@@ -1,9 +1,9 @@
 //! `softvision robot status|drive ADDR`: talk to a P3-AT (or MobileSim, or our emulator).
 
+use super::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::{P3at, P3atConfig};
-use std::io::Write;
 use std::time::{Duration, Instant};
 
 /// Drive a Pioneer P3-AT over ARCOS: ADDR is `tcp://host:port` or a serial device.
@@ -48,28 +48,7 @@ fn connect(address: &str) -> Result<P3at> {
         .with_context(|| format!("connecting to the robot at {address}"))
 }
 
-/// Ends a command quietly when stdout is a closed pipe (`| head -1`): the reader has all it
-/// wanted, which is not an error. Anything else (a full disk) stays an error.
-pub(crate) fn quiet_on_closed_pipe(result: Result<()>) -> Result<()> {
-    match result {
-        Err(e)
-            if e.chain().any(|c| {
-                c.downcast_ref::<std::io::Error>()
-                    .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
-            }) =>
-        {
-            Ok(())
-        }
-        other => other,
-    }
-}
-
 pub(crate) fn run(args: Args) -> Result<()> {
-    quiet_on_closed_pipe(run_action(args))
-}
-
-fn run_action(args: Args) -> Result<()> {
-    let mut out = std::io::stdout().lock();
     match args.action {
         Action::Status { address, json } => {
             let robot = connect(&address)?;
@@ -91,13 +70,10 @@ fn run_action(args: Args) -> Result<()> {
                     "front_bumpers": s.stall.front_bumpers, "rear_bumpers": s.stall.rear_bumpers,
                     "flags": s.flags, "sonar_mm": sonar,
                 });
-                writeln!(out, "{}", serde_json::to_string_pretty(&v)?)
-                    .context("writing to stdout")?;
+                outln!("{}", serde_json::to_string_pretty(&v)?)?;
             } else {
-                writeln!(out, "robot      {} ({} {})", id.name, id.class, id.subclass)
-                    .context("writing to stdout")?;
-                writeln!(
-                    out,
+                outln!("robot      {} ({} {})", id.name, id.class, id.subclass)?;
+                outln!(
                     "pose       x {:.1} mm, y {:.1} mm, theta {:.2}° (raw odometry x {:.1} mm, \
                      y {:.1} mm, theta {:.2}°)",
                     s.pose.x_mm,
@@ -106,18 +82,14 @@ fn run_action(args: Args) -> Result<()> {
                     s.raw_pose.x_mm,
                     s.raw_pose.y_mm,
                     s.raw_pose.theta_deg
-                )
-                .context("writing to stdout")?;
-                writeln!(
-                    out,
+                )?;
+                outln!(
                     "velocity   {:.0} mm/s, {:.1}°/s",
-                    s.velocity_mm_s, s.rotational_velocity_deg_s
-                )
-                .context("writing to stdout")?;
-                writeln!(out, "battery    {:.1} V", s.battery_volts)
-                    .context("writing to stdout")?;
-                writeln!(
-                    out,
+                    s.velocity_mm_s,
+                    s.rotational_velocity_deg_s
+                )?;
+                outln!("battery    {:.1} V", s.battery_volts)?;
+                outln!(
                     "motors     {}; stall L {} R {}; bumpers front {:#04x} rear {:#04x}",
                     if s.motors_enabled {
                         "enabled"
@@ -128,10 +100,9 @@ fn run_action(args: Args) -> Result<()> {
                     s.stall.right_wheel,
                     s.stall.front_bumpers,
                     s.stall.rear_bumpers
-                )
-                .context("writing to stdout")?;
+                )?;
                 let text: Vec<String> = sonar.iter().map(|r| format!("{r:.0}")).collect();
-                writeln!(out, "sonar mm   {}", text.join(" ")).context("writing to stdout")?;
+                outln!("sonar mm   {}", text.join(" "))?;
             }
         }
         Action::Drive {
@@ -180,12 +151,13 @@ fn run_action(args: Args) -> Result<()> {
                     break s;
                 }
             };
-            writeln!(
-                out,
+            outln!(
                 "stopped at x {:.1} mm, y {:.1} mm, theta {:.2}° after {:.1} s",
-                s.pose.x_mm, s.pose.y_mm, s.pose.theta_deg, seconds
-            )
-            .context("writing to stdout")?;
+                s.pose.x_mm,
+                s.pose.y_mm,
+                s.pose.theta_deg,
+                seconds
+            )?;
         }
     }
     Ok(())
