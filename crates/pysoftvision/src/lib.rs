@@ -12,6 +12,7 @@ mod color;
 mod errors;
 mod fuzzy;
 mod robot;
+mod servo;
 mod tracking;
 
 /// The private native module; the public API is the `pysoftvision` package that re-exports it.
@@ -22,6 +23,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     circle::register(m)?;
     fuzzy::register(m)?;
     robot::register(m)?;
+    servo::register(m)?;
     tracking::register(m)?;
     Ok(())
 }

@@ -35,6 +35,9 @@ from ._native import FuzzyEngine
 # robot I/O (P3-AT over ARCOS, EVI-D30 over VISCA): the `pysoftvision.robot` namespace
 from . import robot
 
+# geno-fuzzy visual servoing (paper section 4): the `pysoftvision.servo` namespace
+from . import servo
+
 __all__ = [
     "__version__",
     # errors
@@ -61,4 +64,6 @@ __all__ = [
     "FuzzyEngine",
     # robot I/O
     "robot",
+    # geno-fuzzy visual servoing (paper section 4)
+    "servo",
 ]
