@@ -12,6 +12,7 @@ mod color;
 mod errors;
 mod fuzzy;
 mod robot;
+mod servo;
 mod tracking;
 mod xidoobot;
 
@@ -23,6 +24,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     circle::register(m)?;
     fuzzy::register(m)?;
     robot::register(m)?;
+    servo::register(m)?;
     tracking::register(m)?;
     xidoobot::register(m)?;
     Ok(())
