@@ -78,7 +78,7 @@ def test_bad_input_raises_clear_errors():
     with pytest.raises(sv.InvalidImageError, match="empty"):
         sv.detect_circles(np.zeros((0, 4), np.uint8))
     with pytest.raises(TypeError, match="uint8"):
-        sv.detect_circles(np.zeros((8, 8), np.float64))
+        sv.detect_circles(np.zeros((8, 8), np.int64))
     with pytest.raises(ValueError, match=r"\(H, W\) or \(H, W, 3\)"):
         sv.detect_circles(np.zeros((2, 2, 2, 2), np.uint8))
     with pytest.raises(ValueError, match="occlusion"):

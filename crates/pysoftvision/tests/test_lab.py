@@ -107,8 +107,8 @@ def test_round_trip(rng):
 
 
 def test_wrong_dtype_is_type_error():
-    with pytest.raises(TypeError, match="uint8.*float64"):
-        sv.srgb_to_lab(np.zeros((4, 4, 3)))
+    with pytest.raises(TypeError, match="uint8.*int64"):
+        sv.srgb_to_lab(np.zeros((4, 4, 3), np.int64))
     with pytest.raises(TypeError, match="numpy.ndarray"):
         sv.srgb_to_lab([[1, 2, 3]])
 

@@ -145,6 +145,8 @@ def test_bad_input_is_a_clear_error_and_loses_nothing(sequence):
     with pytest.raises(sv.InvalidImageError, match="grayscale"):
         tracker.update(frames[1][..., 0])
     with pytest.raises(TypeError, match="uint8"):
+        tracker.update(frames[1].astype(np.int64))
+    with pytest.raises(sv.InvalidImageError, match=r"astype\(numpy.uint8\)"):
         tracker.update(frames[1].astype(np.float32))
     assert tracker.model == before
     second = tracker.update(frames[1])
