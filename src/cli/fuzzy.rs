@@ -9,6 +9,7 @@
 
 use anyhow::{bail, Context};
 use softvision::fuzzy::Engine;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `softvision fuzzy`.
@@ -42,8 +43,9 @@ enum FuzzyCommand {
         #[arg(long)]
         out: PathBuf,
         /// Grid points per axis of the control surface.
-        #[arg(long, default_value_t = 80)]
-        resolution: usize,
+        /// Surface points per axis, 2 to 400 (the plot's own limits).
+        #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(u16).range(2..=400))]
+        resolution: u16,
     },
     /// Print the paper's 7x4 servo controller (Table 2 BIOFAM, centre-of-average).
     Paper {
@@ -83,7 +85,17 @@ fn load(path: &Path) -> anyhow::Result<Engine> {
     } else {
         Engine::from_fll(&text)
     };
-    engine.with_context(|| format!("{}", path.display()))
+    match engine {
+        // nothing to evaluate is bad input, like a bad flag: exit 2, as clap does
+        Err(softvision::fuzzy::Error::NoEngine) => {
+            eprintln!(
+                "softvision: error: no engine in {} (it is empty or holds only comments)",
+                path.display()
+            );
+            std::process::exit(2)
+        }
+        engine => engine.with_context(|| format!("{}", path.display())),
+    }
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
@@ -98,21 +110,20 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             file,
             out,
             resolution,
-        } => plot(&file, &out, resolution),
+        } => plot(&file, &out, usize::from(resolution)),
         FuzzyCommand::Paper { fis } => {
             let engine = softvision::fuzzy::examples::paper_servo_controller()?;
-            print!(
-                "{}",
-                if fis {
-                    engine.to_fis()?
-                } else {
-                    engine.to_fll()
-                }
-            );
+            let text = if fis {
+                engine.to_fis()?
+            } else {
+                engine.to_fll()
+            };
+            write!(std::io::stdout().lock(), "{text}")?;
             Ok(())
         }
         FuzzyCommand::Coverage { file, samples } => {
-            println!("{}", load(&file)?.coverage(samples)?);
+            let report = load(&file)?.coverage(samples)?;
+            writeln!(std::io::stdout().lock(), "{report}")?;
             Ok(())
         }
     }
@@ -141,6 +152,7 @@ fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow
     }
     let mut state = engine.state();
     let e = engine.evaluate(&x, &mut state)?;
+    let mut out = std::io::stdout().lock();
     let texts: Vec<&String> = engine
         .rule_blocks()
         .iter()
@@ -162,14 +174,14 @@ fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow
                 .map(|((t, a), f)| serde_json::json!({"rule": t, "activation": a, "fired": f}))
                 .collect();
         }
-        println!("{v}");
+        writeln!(out, "{v}")?;
     } else {
         for (n, v) in engine.output_names().iter().zip(e.outputs) {
-            println!("{n} = {v}");
+            writeln!(out, "{n} = {v}")?;
         }
         if rules {
             for ((t, a), f) in texts.iter().zip(e.rule_activations).zip(e.triggered) {
-                println!("{:>8.5} {} {t}", a, if *f { "*" } else { " " });
+                writeln!(out, "{:>8.5} {} {t}", a, if *f { "*" } else { " " })?;
             }
         }
     }
@@ -195,8 +207,9 @@ fn plot(file: &Path, out: &Path, resolution: usize) -> anyhow::Result<()> {
         plot_surface(&engine, name, resolution, &path)?;
         written.push(path);
     }
+    let mut stdout = std::io::stdout().lock();
     for p in written {
-        println!("{}", p.display());
+        writeln!(stdout, "{}", p.display())?;
     }
     Ok(())
 }

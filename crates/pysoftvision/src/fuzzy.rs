@@ -329,6 +329,39 @@ impl PyFuzzyEngine {
         Ok(state.rule_activations().to_vec())
     }
 
+    /// A copy with its own evaluation state (a copy of this one's).
+    fn __copy__(&self) -> PyResult<Self> {
+        let state = self
+            .state
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("engine state poisoned"))?
+            .clone();
+        Ok(Self {
+            engine: Arc::clone(&self.engine),
+            state: Mutex::new(state),
+            input_keys: self.input_keys.clone(),
+            output_keys: self.output_keys.clone(),
+        })
+    }
+
+    /// Engines are immutable, so a deep copy is `__copy__`: the same engine, its own state.
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.__copy__()
+    }
+
+    /// Pickles as its FLL text (which reads back to the same engine); an unpickled engine
+    /// starts with a fresh state, like fuzzylite's `restart`.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let cls = py.get_type::<PyFuzzyEngine>();
+        Ok((cls.getattr("_from_fll_text")?, (self.engine.to_fll(),)))
+    }
+
+    /// `from_fll(text, strict=False)` as one positional call, for unpickling.
+    #[staticmethod]
+    fn _from_fll_text(py: Python<'_>, text: &str) -> PyResult<Self> {
+        Self::from_fll(py, text, false)
+    }
+
     /// Forget the state `evaluate` carries between calls (fuzzylite's `restart`).
     fn reset(&self) -> PyResult<()> {
         self.state
@@ -338,12 +371,17 @@ impl PyFuzzyEngine {
         Ok(())
     }
 
-    /// Evaluate an `(N, n_inputs)` array (any real dtype) into an `(N, n_outputs)` float64 array.
-    /// Rows are independent; runs on all cores with the GIL released.
+    /// Evaluate an `(N, n_inputs)` array (any real dtype) into an `(N, n_outputs)` float64 array,
+    /// with the GIL released. By default rows are independent (each starts fresh) and run on all
+    /// cores. `sequential=True` evaluates them in order with one state carried from row to row,
+    /// as fuzzylite produces its datasets (`lock-previous` sees the previous row): for a
+    /// recorded signal. It starts from a fresh state and leaves `evaluate`'s state alone.
+    #[pyo3(signature = (inputs, *, sequential = false))]
     fn evaluate_many<'py>(
         &self,
         py: Python<'py>,
         inputs: &Bound<'py, PyAny>,
+        sequential: bool,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let numpy = py.import("numpy")?;
         let arr = numpy.call_method1("ascontiguousarray", (inputs, "float64"))?;
@@ -367,7 +405,13 @@ impl PyFuzzyEngine {
         let engine = Arc::clone(&self.engine);
         let result = py.detach(|| {
             let mut out = vec![0.0; rows * no];
-            engine.evaluate_many(slice, &mut out).map(|_| out)
+            if sequential {
+                engine
+                    .evaluate_sequence(slice, &mut out, &mut engine.state())
+                    .map(|_| out)
+            } else {
+                engine.evaluate_many(slice, &mut out).map(|_| out)
+            }
         });
         let out = result.map_err(|e| to_pyerr(py, e))?;
         let out = Array2::from_shape_vec((rows, no), out)

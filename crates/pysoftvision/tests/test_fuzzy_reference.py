@@ -1,4 +1,4 @@
-"""pysoftvision.FuzzyEngine against pyfuzzylite 7.1.1 on every example FLL file it ships.
+"""pysoftvision.FuzzyEngine against pyfuzzylite 8.0.x on every example FLL file it ships.
 
 The files are read from the installed ``fuzzylite`` package at test time (they are not copied
 into this repository). Each engine is evaluated on a grid over its input ranges by both
@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-fl = pytest.importorskip("fuzzylite", minversion="7.1.1")
+fl = pytest.importorskip("fuzzylite", minversion="8.0")
 
 import pysoftvision  # noqa: E402
 
@@ -91,8 +91,8 @@ def test_agrees_with_pyfuzzylite(path: Path) -> None:
 
 
 def test_every_example_file_is_found() -> None:
-    # pyfuzzylite 7.1.1 ships 59 example engines; a packaging change must not shrink the suite
-    assert len(FILES) == 59
+    # pyfuzzylite 8.0.x ships 61 example engines; a packaging change must not shrink the suite
+    assert len(FILES) == 61
 
 
 def test_strict_reading_refuses_only_the_repeated_term_names() -> None:

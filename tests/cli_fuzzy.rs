@@ -1,0 +1,79 @@
+//! `softvision fuzzy`: bad input is a clear error with exit code 2, never an empty success or a
+//! panic, and output to a closed pipe does not panic.
+
+use std::io::Read;
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+fn softvision() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_softvision"))
+}
+
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("softvision-cli-fuzzy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn empty_and_comment_only_engine_files_exit_2() {
+    for (name, text) in [
+        ("empty.fll", ""),
+        ("comments.fll", "# nothing here\n\n# at all\n"),
+        ("empty.fis", "\n"),
+        ("comments.fis", "% MATLAB comment\n# fuzzylite comment\n"),
+    ] {
+        let path = scratch(name, text);
+        let out = softvision()
+            .args(["fuzzy", "eval"])
+            .arg(&path)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{name}: {out:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(&format!("no engine in {}", path.display())),
+            "{name}: {err}"
+        );
+        assert!(out.stdout.is_empty(), "{name}");
+    }
+}
+
+#[test]
+fn plot_resolution_outside_its_range_is_an_error_naming_the_range() {
+    let fll = scratch("paper.fll", "");
+    for bad in ["0", "1", "401"] {
+        let out = softvision()
+            .args(["fuzzy", "plot"])
+            .arg(&fll)
+            .args(["--out", "/nonexistent", "--resolution", bad])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "--resolution {bad}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("2..=400"), "--resolution {bad}: {err}");
+    }
+}
+
+#[test]
+fn a_closed_stdout_does_not_panic() {
+    let mut child = softvision()
+        .args(["fuzzy", "paper"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first write
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+    assert_ne!(status.code(), Some(101), "{err}");
+}
