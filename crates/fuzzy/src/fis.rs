@@ -882,11 +882,24 @@ mod tests {
 
     #[test]
     fn empty_and_comment_only_files_are_no_engine() {
-        for text in ["", "\n\n", "% only a comment\n", "# fuzzylite's header\n  % and more\n"] {
-            assert_eq!(Engine::from_fis(text).unwrap_err(), Error::NoEngine, "{text:?}");
+        for text in [
+            "",
+            "\n\n",
+            "% only a comment\n",
+            "# fuzzylite's header\n  % and more\n",
+        ] {
+            assert_eq!(
+                Engine::from_fis(text).unwrap_err(),
+                Error::NoEngine,
+                "{text:?}"
+            );
         }
         for text in ["", "  \n", "# a comment\n\n# another\n"] {
-            assert_eq!(Engine::from_fll(text).unwrap_err(), Error::NoEngine, "{text:?}");
+            assert_eq!(
+                Engine::from_fll(text).unwrap_err(),
+                Error::NoEngine,
+                "{text:?}"
+            );
         }
     }
 }

@@ -126,8 +126,8 @@ fn run<C: Controller + ?Sized>(
         previous_estimate = Some(estimate);
         sink(&sample);
         if k + 1 < n {
-            for a in 0..2 {
-                plants[a].step(sample.command[a]);
+            for (plant, &command) in plants.iter_mut().zip(&sample.command) {
+                plant.step(command);
             }
         }
     }

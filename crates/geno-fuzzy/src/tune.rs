@@ -211,13 +211,17 @@ fn check(scenario: &Scenario, config: &TuneConfig) -> Result<Vec<Prepared>, Erro
         .collect())
 }
 
+/// What one GA run hands back: the best genome, its fitness q, the initial best q, the
+/// per-generation record and the number of fitness evaluations.
+type GaRun = (Vec<u32>, f64, f64, Vec<GenerationRecord>, u64);
+
 fn run_ga<B, C>(
     problem: &ServoProblem<'_, B>,
     config: &TuneConfig,
     ga: GaConfig,
     known: Vec<Vec<u32>>,
     on_generation: &mut dyn FnMut(&Generation<'_>),
-) -> Result<(Vec<u32>, f64, f64, Vec<GenerationRecord>, u64), Error>
+) -> Result<GaRun, Error>
 where
     B: Fn(&[u32]) -> Option<C> + Sync,
     C: Controller,
@@ -246,10 +250,7 @@ where
     ))
 }
 
-fn finish<C>(
-    controller: C,
-    (genome, q, initial_q, history, evaluations): (Vec<u32>, f64, f64, Vec<GenerationRecord>, u64),
-) -> Tuned<C> {
+fn finish<C>(controller: C, (genome, q, initial_q, history, evaluations): GaRun) -> Tuned<C> {
     Tuned {
         controller,
         genome,

@@ -330,7 +330,7 @@ impl PyFuzzyEngine {
     }
 
     /// A copy with its own evaluation state (a copy of this one's).
-    fn __copy__(&self) -> PyResult<Self> {
+    fn __copy__(&self, py: Python<'_>) -> PyResult<Self> {
         let state = self
             .state
             .lock()
@@ -339,14 +339,14 @@ impl PyFuzzyEngine {
         Ok(Self {
             engine: Arc::clone(&self.engine),
             state: Mutex::new(state),
-            input_keys: self.input_keys.clone(),
-            output_keys: self.output_keys.clone(),
+            input_keys: self.input_keys.iter().map(|k| k.clone_ref(py)).collect(),
+            output_keys: self.output_keys.iter().map(|k| k.clone_ref(py)).collect(),
         })
     }
 
     /// Engines are immutable, so a deep copy is `__copy__`: the same engine, its own state.
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
-        self.__copy__()
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.__copy__(py)
     }
 
     /// Pickles as its FLL text (which reads back to the same engine); an unpickled engine
