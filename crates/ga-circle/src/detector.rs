@@ -653,7 +653,7 @@ impl<'a> CircleProblem<'a> {
         let (x, y) = self.edges.point(i as usize);
         let (nx, ny) = self.edges.normal(i as usize);
         let cross = (x - cx) * ny - (y - cy) * nx;
-        (cross.abs() <= TRIPLE_TOLERANCE.sin() * r).then(|| (x - cx) * nx + (y - cy) * ny > 0.0)
+        (cross.abs() <= TRIPLE_TOLERANCE.sin() * r).then_some((x - cx) * nx + (y - cy) * ny > 0.0)
     }
 
     /// Offer an evaluated circle to the candidate list: the best [`KEPT`] by (fitness, then
