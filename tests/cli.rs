@@ -111,7 +111,7 @@ fn circles_finds_a_drawn_disc_with_sub_pixel_accuracy() {
             .arg(&overlay),
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let c = &v.as_array().unwrap()[0];
+    let c = &v["circles"].as_array().unwrap()[0];
     let at = |k: &str| c[k].as_f64().unwrap() as f32;
     assert!((at("center_x") - cx).abs() < 0.5, "{c}");
     assert!((at("center_y") - cy).abs() < 0.5, "{c}");

@@ -135,7 +135,93 @@ fn hausdorff_edge_scene_py(
     Ok((arr.into_pyarray(py), truth, pts))
 }
 
+/// The closed loop on the emulators and the rendered room, in simulated time: one dict with the
+/// run's `summary` and its per-step `steps` as numpy arrays (`pysoftvision.xidoobot.run`).
+#[pyfunction(name = "_xidoobot_run")]
+#[pyo3(signature = (seconds, motion, controller, detector, loop_rate_hz, seed, settle_s))]
+#[allow(clippy::too_many_arguments)]
+fn xidoobot_run_py<'py>(
+    py: Python<'py>,
+    seconds: f64,
+    motion: &str,
+    controller: &str,
+    detector: &str,
+    loop_rate_hz: f64,
+    seed: u64,
+    settle_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let invalid = |e: String| raise(py, Kind::InvalidParameter, e);
+    let mut config = xidoobot::RunConfig {
+        seconds,
+        loop_rate_hz,
+        motion: motion
+            .parse()
+            .map_err(|e: geno_fuzzy::Error| invalid(e.to_string()))?,
+        controller: xidoobot::run::ControllerChoice::parse(controller)
+            .map_err(|e| to_pyerr(py, e))?,
+        detector: detector.parse().map_err(|e| to_pyerr(py, e))?,
+        gif_every: 0,
+        ..xidoobot::RunConfig::default()
+    };
+    config.scene.seed = seed;
+    config.validate().map_err(|e| to_pyerr(py, e))?;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let run = py
+        .detach(|| xidoobot::run::run_simulated(&config, &stop))
+        .map_err(|e| to_pyerr(py, e))?;
+    let summary = run.summary(settle_s);
+    let out = PyDict::new(py);
+    let s = PyDict::new(py);
+    s.set_item("steps", summary.steps)?;
+    s.set_item("found", summary.found)?;
+    s.set_item(
+        "max_error_after_settle_px",
+        summary.max_error_after_settle_px,
+    )?;
+    s.set_item(
+        "mean_error_after_settle_px",
+        summary.mean_error_after_settle_px,
+    )?;
+    s.set_item(
+        "max_truth_error_after_settle_px",
+        summary.max_truth_error_after_settle_px,
+    )?;
+    s.set_item(
+        "mean_truth_error_after_settle_px",
+        summary.mean_truth_error_after_settle_px,
+    )?;
+    s.set_item("settle_s", summary.settle_s)?;
+    s.set_item("collided", summary.collided)?;
+    s.set_item("median_step_us", summary.median_step_us)?;
+    s.set_item("controller", run.controller)?;
+    s.set_item("motion", run.motion.name())?;
+    out.set_item("summary", s)?;
+    let steps = PyDict::new(py);
+    let column =
+        |f: fn(&xidoobot::run::Step) -> f64| -> Vec<f64> { run.steps.iter().map(f).collect() };
+    for (name, values) in [
+        ("time_s", column(|s| s.time_s)),
+        ("error_x_px", column(|s| s.error_x_px)),
+        ("error_y_px", column(|s| s.error_y_px)),
+        ("truth_error_x_px", column(|s| s.truth_error_x_px)),
+        ("truth_error_y_px", column(|s| s.truth_error_y_px)),
+        ("pan_command_deg_s", column(|s| s.pan_command_deg_s)),
+        ("tilt_command_deg_s", column(|s| s.tilt_command_deg_s)),
+        ("base_velocity_mm_s", column(|s| s.base_velocity_mm_s)),
+        ("base_rotation_deg_s", column(|s| s.base_rotation_deg_s)),
+    ] {
+        steps.set_item(name, values.into_pyarray(py))?;
+    }
+    let found: Vec<bool> = run.steps.iter().map(|s| s.found).collect();
+    steps.set_item("found", found.into_pyarray(py))?;
+    let collided: Vec<bool> = run.steps.iter().map(|s| s.collided).collect();
+    steps.set_item("collided", collided.into_pyarray(py))?;
+    out.set_item("steps", steps)?;
+    Ok(out)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(xidoobot_run_py, m)?)?;
     m.add_function(wrap_pyfunction!(directed_hausdorff_py, m)?)?;
     m.add_function(wrap_pyfunction!(partial_hausdorff_py, m)?)?;
     m.add_function(wrap_pyfunction!(hausdorff_locate_py, m)?)?;

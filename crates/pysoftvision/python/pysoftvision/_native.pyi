@@ -487,3 +487,13 @@ def _servo_simulate(controller: Proportional | FuzzyController | Pid, motion: st
 def _servo_plant_response(commands: list[float], scenario: str | None = None, axis: str = "pan") -> npt.NDArray[numpy.float64]: ...
 def _servo_tune(case: str, generations: int, seed: int, population: int, scenario: str | None = None) -> Tuned: ...
 def _servo_table3(seed: int = 0) -> str: ...
+
+def _xidoobot_run(
+    seconds: float,
+    motion: str,
+    controller: str,
+    detector: str,
+    loop_rate_hz: float,
+    seed: int,
+    settle_s: float,
+) -> dict[str, typing.Any]: ...
