@@ -119,8 +119,16 @@ for ax, motion in zip(axes, ("step", "ramp")):
 plt.tight_layout(); plt.show()"""),
     ("md", "Tune the gains (Case IV) with a small budget; the result is an FLL file a user can read:"),
     ("code", """tuned = servo.tune(case="gains", generations=10, seed=1)
-print(type(tuned).__name__)
-print(str(tuned)[:400])"""),
+print(f"q (eq. 23): {tuned.initial_q:.1f} for the hand-tuned controller -> {tuned.q:.1f} after {tuned.evaluations} evaluations")
+print("gains (error, velocity, output):", tuple(round(g, 3) for g in tuned.controller.gains))
+plt.plot(tuned.best_q_per_generation, ".-"); plt.xlabel("generation"); plt.ylabel("best q"); plt.title("Case IV: GA on the gains"); plt.show()
+assert tuned.q <= tuned.initial_q"""),
+    ("md", "The tuned controller is an FLL file: save it, read it, reuse it."),
+    ("code", """fll = tuned.controller.to_fll()
+print(fll[:600])
+again = servo.FuzzyController.from_fll(fll)
+r1, r2 = servo.simulate(tuned.controller, "step"), servo.simulate(again, "step")
+assert np.allclose(r1.error, r2.error)"""),
 ]
 
 NOTEBOOKS["04_robot_io_emulators.ipynb"] = [
@@ -168,8 +176,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 from pysoftvision import xidoobot
 
-run = xidoobot.run(seconds=10, seed=0)
-print({k: v for k, v in run.summary().items()} if hasattr(run, "summary") else run)"""),
+runs = {c: xidoobot.run(seconds=20, motion="sine", controller=c, seed=0) for c in ("proportional", "fuzzy")}
+for c, r in runs.items():
+    s = r["summary"]
+    print(f"{c:12s} found {s['found']}/{s['steps']} frames; after {s['settle_s']:.0f} s: mean error "
+          f"{s['mean_error_after_settle_px']:.1f} px, max {s['max_error_after_settle_px']:.1f} px; collided: {s['collided']}")
+    assert not s["collided"]"""),
+    ("code", """fig, ax = plt.subplots(figsize=(9, 3))
+for c, r in runs.items():
+    st = r["steps"]
+    ax.plot(st["time_s"], np.hypot(st["error_x_px"], st["error_y_px"]), label=c)
+ax.set(xlabel="time (s)", ylabel="|image error| (px)", title="XidooBot: the ball kept near the image centre")
+ax.legend(); plt.show()"""),
 ]
 
 
