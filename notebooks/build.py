@@ -30,7 +30,7 @@ import pysoftvision as sv
 
 frames, truth = sv.synthetic.ball_sequence(frames=100, width=320, height=240, seed=0)
 cx, cy, r = truth["center_x"][0], truth["center_y"][0], truth["radius"][0]
-roi = (int(cx - r / 2), int(cy - r / 2), int(r), int(r))
+roi = (round(cx - r), round(cy - r), round(2 * r), round(2 * r))  # the ball's bounding box
 model = sv.FuzzyColorModel.fit(frames[0], roi=roi)
 print(model.n_colors, "colour(s); centres (L, a, b):", [tuple(round(v, 1) for v in c) for c in model.centers])"""),
     ("md", "Track every frame with the default options, starting on the same ROI:"),
