@@ -24,6 +24,10 @@ pub(crate) enum System {
     Tracking,
     /// §3: Table 1, Fig. 9 and the harder circle sets (sub-pixel, noise, occlusion, several, clutter).
     Circles,
+    /// §4: Table 3 and Fig. 17, the four controllers and the beyond-paper rows.
+    Servo,
+    /// §4.5: the XidooBot closed loop on the emulators.
+    Xidoobot,
 }
 
 /// Arguments of `softvision reproduce`.
@@ -52,6 +56,8 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             tracking as Step,
         ),
         (System::Circles, "§3 GA circle detection", circles as Step),
+        (System::Servo, "§4 geno-fuzzy servoing", servo as Step),
+        (System::Xidoobot, "§4.5 XidooBot", xidoobot as Step),
     ]
     .into_iter()
     .filter(|(system, _, _)| want(*system))
@@ -68,6 +74,8 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             System::All => "",
             System::Tracking => " tracking",
             System::Circles => " circles",
+            System::Servo => " servo",
+            System::Xidoobot => " xidoobot",
         },
         if args.quick { " --quick" } else { "" }
     );
@@ -324,4 +332,146 @@ fn circles(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
         summary: "noise, occlusion, clutter, several circles: see report".into(),
     });
     Ok(sections)
+}
+
+fn servo(out: &Path, _quick: bool) -> anyhow::Result<Vec<Section>> {
+    let dir = out.join("servo");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    errln!("== §4 geno-fuzzy servoing → {}", dir.display());
+    // Table 3 is one seeded GA budget either way; `--quick` does not shorten it (it takes
+    // seconds), so quick and full reports show the same table.
+    let report = geno_fuzzy::experiments::table3(0)?;
+    super::servo::write_files(&dir, &report)?;
+    let opt = |x: Option<f64>| x.map_or_else(|| "never".to_string(), |v| format!("{v:.2}"));
+    let mut body = String::from(
+        "Step and ramp inputs in our documented scenario (`servo/table3.json` holds it, with every \
+         constant and its reason in `geno_fuzzy`'s docs). Ours first, the paper's in brackets.\n\n\
+         | controller | step max error (px) | settling time (s) | ramp max error (px) | ramp steady-state error (px) |\n\
+         |---|---|---|---|---|\n",
+    );
+    for (key, label, row) in report.rows() {
+        let paper = report.paper.get(key);
+        let p = |f: fn(&geno_fuzzy::experiments::PaperRow) -> f64| {
+            paper.map_or(String::new(), |r| format!(" ({:.2})", f(r)))
+        };
+        body.push_str(&format!(
+            "| {label} | {:.2}{} | {}{} | {:.2}{} | {:.3}{} |\n",
+            row.step_max_error_px,
+            p(|r| r.step_max_error_px),
+            opt(row.step_settling_time_s),
+            p(|r| r.step_settling_time_s),
+            row.ramp_max_error_px,
+            p(|r| r.ramp_max_error_px),
+            row.ramp_steady_state_error_px,
+            p(|r| r.ramp_steady_state_error_px),
+        ));
+    }
+    let c = &report.checks;
+    let claims = [
+        (
+            "the fuzzy controller beats the proportional one on every metric",
+            c.fuzzy_beats_proportional_on_every_metric,
+        ),
+        (
+            "Case III beats the hand-tuned fuzzy controller on step maximum error",
+            c.ga_rules_beats_fuzzy_on_step_max_error,
+        ),
+        (
+            "Case IV beats the hand-tuned fuzzy controller on step maximum error",
+            c.ga_gains_beats_fuzzy_on_step_max_error,
+        ),
+        (
+            "Case IV drives the ramp steady-state error to ≈ 0",
+            c.ga_gains_ramp_steady_state_error_near_zero,
+        ),
+        (
+            "Case III tuned on the step alone degrades on the ramp",
+            c.ga_rules_step_only_degrades_on_ramp,
+        ),
+    ];
+    body.push_str("\n**The paper's qualitative result, checked in our simulation:**\n\n");
+    for (claim, ok) in claims {
+        body.push_str(&format!("- {} {claim}\n", if ok { "✔ holds:" } else { "✘ does not hold:" }));
+    }
+    let held = claims.iter().filter(|(_, ok)| *ok).count();
+    Ok(vec![Section {
+        heading: "Table 3 and Fig. 17: geno-fuzzy visual servoing (§4.5)".into(),
+        paper: "Table 3: Case I proportional 16.40 px / 5.25 s / 11.12 px / 11.12 px; Case II fuzzy \
+                12.00 / 1.50 / 0.18 / 0.17; Case III rule base adaptation 4.48 / 2.00 / 0.22 / 0.01; \
+                Case IV data base adaptation 3.31 / 1.50 / 0.16 / 0.00 (step maximum error, settling \
+                time, ramp maximum error, ramp steady-state error)."
+            .into(),
+        body,
+        figures: [
+            figure(out, "servo/fig17_step.png", "Fig. 17 (a), (b) reproduced: error response to a step."),
+            figure(out, "servo/fig17_ramp.png", "Fig. 17 (c), (d) reproduced: error response to a ramp."),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
+        differences: report.notes.clone(),
+        summary: format!("{held}/{} of the paper's claims hold", claims.len()),
+    }])
+}
+
+fn xidoobot(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
+    let dir = out.join("xidoobot");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    errln!("== §4.5 XidooBot closed loop → {}", dir.display());
+    let config = xidoobot::RunConfig {
+        seconds: if quick { 15.0 } else { 60.0 },
+        gif_every: if quick { 2 } else { 1 },
+        ..xidoobot::RunConfig::default()
+    };
+    config.validate()?;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let run = xidoobot::run_simulated(&config, &stop)?;
+    let summary = run.summary(3.0);
+    xidoobot::report::write_all(&run, &summary, config.loop_rate_hz, &dir)?;
+    let body = format!(
+        "The three systems as one robot, over the real byte protocols: frames rendered from the \
+         emulated EVI-D30's pan, tilt and zoom on the emulated P3-AT → the fuzzy colour tracker → \
+         the Case II fuzzy controller → VISCA pan/tilt speed commands; the base follows over ARCOS. \
+         {:.0} s of simulated time at {} Hz, the ball on a {} path.\n\n\
+         | after {:.0} s | mean |error| (px) | max |error| (px) |\n|---|---|---|\n\
+         | measured by the tracker | {:.2} | {:.2} |\n\
+         | true (emulators' ground truth) | {:.2} | {:.2} |\n\n\
+         Target found in {} of {} frames; collided with a wall: {}; median step {:.1} ms.",
+        config.seconds,
+        config.loop_rate_hz,
+        run.motion,
+        summary.settle_s,
+        summary.mean_error_after_settle_px,
+        summary.max_error_after_settle_px,
+        summary.mean_truth_error_after_settle_px,
+        summary.max_truth_error_after_settle_px,
+        summary.found,
+        summary.steps,
+        if summary.collided { "yes" } else { "no" },
+        summary.median_step_us / 1000.0,
+    );
+    Ok(vec![Section {
+        heading: "XidooBot: the closed loop on the robot (§4.5, functional performance evaluation)".into(),
+        paper: "\"We have tested our fuzzy visual servocontroller on a real time robotic platform. We \
+                aim to center an object in the image acquired by the vision system of a robot.\" The \
+                paper gives no figures for it beyond a frame rate of about 10 frames/s."
+            .into(),
+        body,
+        figures: [
+            figure(out, "xidoobot/pixel_error.png", "Pixel error over time, beside Table 3's figure for the same controller."),
+            figure(out, "xidoobot/camera.gif", "The camera's view with the track drawn."),
+        ]
+        .into_iter()
+        .flatten()
+        .collect(),
+        differences: vec![
+            "No hardware here: the run is on the emulators and a rendered room (the same code runs \
+             on a P3-AT and an EVI-D30 with `softvision xidoobot --camera PORT --robot PORT`)."
+                .into(),
+        ],
+        summary: format!(
+            "mean |error| {:.1} px after {:.0} s, {} of {} frames found",
+            summary.mean_error_after_settle_px, summary.settle_s, summary.found, summary.steps
+        ),
+    }])
 }

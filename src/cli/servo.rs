@@ -262,7 +262,7 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_files(dir: &Path, report: &Table3Report) -> anyhow::Result<()> {
+pub(crate) fn write_files(dir: &Path, report: &Table3Report) -> anyhow::Result<()> {
     let write = |name: &str, text: String| -> anyhow::Result<()> {
         let p = dir.join(name);
         std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))
