@@ -391,7 +391,14 @@ fn servo(out: &Path, _quick: bool) -> anyhow::Result<Vec<Section>> {
     ];
     body.push_str("\n**The paper's qualitative result, checked in our simulation:**\n\n");
     for (claim, ok) in claims {
-        body.push_str(&format!("- {} {claim}\n", if ok { "✔ holds:" } else { "✘ does not hold:" }));
+        body.push_str(&format!(
+            "- {} {claim}\n",
+            if ok {
+                "✔ holds:"
+            } else {
+                "✘ does not hold:"
+            }
+        ));
     }
     let held = claims.iter().filter(|(_, ok)| *ok).count();
     Ok(vec![Section {

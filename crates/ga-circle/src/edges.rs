@@ -321,7 +321,11 @@ impl EdgeMap {
 
     /// The mask as a 0/255 image.
     pub fn to_image(&self) -> GrayImage {
-        let data = self.mask.iter().map(|&m| m * 255).collect();
+        let data = self
+            .mask
+            .iter()
+            .map(|&m| if m != 0 { 255 } else { 0 })
+            .collect();
         GrayImage::from_raw(self.width, self.height, data).unwrap_or_default()
     }
 }

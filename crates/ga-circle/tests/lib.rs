@@ -465,3 +465,17 @@ fn concentric_duplicates_are_dropped_unless_asked_for() {
         "{both:?}"
     );
 }
+
+#[test]
+fn an_oriented_edge_map_draws_as_a_zero_or_255_image() {
+    // Oriented masks hold 1 + an orientation bin (up to 16): drawing them must not overflow.
+    let image = ga_circle::synthetic::Scene::new(64, 64)
+        .disk(31.5, 30.2, 17.3)
+        .render();
+    let gradients = sobel_edges(&image).unwrap();
+    for map in [gradients.threshold(64.0), gradients.threshold_thin(64.0)] {
+        let drawn = map.to_image();
+        assert!(drawn.pixels().all(|p| p[0] == 0 || p[0] == 255));
+        assert!(drawn.pixels().filter(|p| p[0] == 255).count() > 40);
+    }
+}
