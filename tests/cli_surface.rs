@@ -150,10 +150,14 @@ fn reproduce_quick_writes_every_result_when_the_reader_has_gone() {
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     // The results do not depend on anyone reading stdout.
-    for file in ["tracking/tracking.csv", "circles/fig9.png"] {
+    for file in [
+        "tracking/tracking.csv",
+        "circles/fig9.png",
+        "report.md",
+        "report.html",
+    ] {
         assert!(dir.join(file).is_file(), "{file} missing; stderr: {err}");
     }
-    assert!(err.contains("== done in"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

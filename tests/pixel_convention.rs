@@ -2,7 +2,8 @@
 //! scikit-image), so pixel `(x, y)` covers `[x − ½, x + ½] × [y − ½, y + ½]`.
 //!
 //! One disc is drawn and every component that reports an image position must agree on its
-//! centre to 0.01 px: the colour tracker (`fuzzy_color`) and the circle detector (`ga_circle`).
+//! centre to 0.01 px: the colour tracker (`fuzzy_color`), the circle detector (`ga_circle`) and
+//! the servo's image error (`geno_fuzzy`, target minus the frame's centre ((W − 1)/2, (H − 1)/2)).
 //! A component using "centres at integer + ½" would be off by 0.5 px here.
 
 use softvision::fuzzy_color::{ColorTracker, ModelOptions, Rect, Selection, TrackerConfig};
@@ -65,5 +66,30 @@ fn tracker_and_circle_detector_agree_on_a_discs_centre() {
             (tracked.0 - detected.0).abs() <= 0.01 && (tracked.1 - detected.1).abs() <= 0.01,
             "tracker {tracked:?} vs circle detector {detected:?}"
         );
+    }
+}
+
+#[test]
+fn the_servos_image_error_agrees_with_what_tracker_and_detector_report() {
+    let scenario = softvision::geno_fuzzy::Scenario {
+        image_width: 120,
+        image_height: 100,
+        ..Default::default()
+    };
+    // (59.5, 49.5) is the 120 × 100 frame's centre: a disc drawn there must give zero error.
+    for (cx, cy) in [(59.5f32, 49.5f32), (40.0, 60.0), (70.5, 45.5)] {
+        let img = disc(cx, cy, 12.0);
+        let roi = Rect::around(cx, cy, 8.0, 8.0, 120, 100);
+        let want = [f64::from(cx) - 59.5, f64::from(cy) - 49.5];
+        for (name, (x, y)) in [
+            ("tracker", tracker_centre(&img, roi)),
+            ("circle detector", detector_centre(&img)),
+        ] {
+            let e = scenario.image_error(f64::from(x), f64::from(y));
+            assert!(
+                (e[0] - want[0]).abs() <= 0.01 && (e[1] - want[1]).abs() <= 0.01,
+                "servo error from the {name}'s ({x}, {y}) is {e:?}, want {want:?}"
+            );
+        }
     }
 }

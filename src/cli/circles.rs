@@ -402,9 +402,13 @@ fn table1(out: &Path, quick: bool) -> anyhow::Result<()> {
     writeln!(
         md,
         "# Table 1 reproduction\n\n256 × 256 grey images, one anti-aliased filled disk (level 192 on 64, 8 × 8 \
-         sub-samples at the boundary), no noise; {runs} runs per image with seeds 0..{runs}; options: {:?}.\n\
+         sub-samples at the boundary), no noise; {runs} runs per image with seeds 0..{runs}; the \
+         detector's defaults with radius range [{}, {}] px.\n\
          Time: median ms per image of `detect_circles`, single thread. Detected = all three errors ≤ 0.5 px.\n",
+        experiment_options(ExperimentSet::Table1).min_radius,
         experiment_options(ExperimentSet::Table1)
+            .max_radius
+            .map_or_else(|| "half the image".to_string(), |r| r.to_string()),
     )?;
     md.push_str(
         "| Img | Time ms (median) | Position | x̄ | ȳ | r̄ | Error | \\|e_x\\| | \\|e_y\\| | \\|e_r\\| | paper \\|e_x\\| | paper \\|e_y\\| | paper \\|e_r\\| | paper time s |\n\

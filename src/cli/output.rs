@@ -38,9 +38,21 @@ pub(crate) fn stdout_closed() -> bool {
     STDOUT_CLOSED.load(Ordering::Relaxed)
 }
 
+/// Set while [`quietly`] runs a subcommand's body inside another command.
+static QUIET: AtomicBool = AtomicBool::new(false);
+
+/// Runs `f` with stdout output discarded: a command that runs another one's work (`reproduce`
+/// running each experiment) shows its own summary, not every table the parts print.
+pub(crate) fn quietly<T>(f: impl FnOnce() -> T) -> T {
+    let was = QUIET.swap(true, Ordering::Relaxed);
+    let result = f();
+    QUIET.store(was, Ordering::Relaxed);
+    result
+}
+
 /// Writes formatted text to stdout under the policy above. Use through [`out!`] / [`outln!`].
 pub(crate) fn write_stdout(args: fmt::Arguments<'_>) -> io::Result<()> {
-    if stdout_closed() {
+    if stdout_closed() || QUIET.load(Ordering::Relaxed) {
         return Ok(());
     }
     let result = io::stdout().lock().write_fmt(args);

@@ -172,7 +172,7 @@ fn tracking(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
     let dir = out.join("tracking");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     errln!("== §2 fuzzy colour tracking → {}", dir.display());
-    super::track::reproduce(&dir, quick)?;
+    super::output::quietly(|| super::track::reproduce(&dir, quick))?;
     let summary: serde_json::Value = serde_json::from_str(&read(&dir.join("summary.json"))?)
         .context("tracking/summary.json is not JSON")?;
     let num = |who: &str, key: &str| summary[who][key].as_f64().unwrap_or(f64::NAN);
@@ -238,7 +238,7 @@ fn circles(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
     let dir = out.join("circles");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     errln!("== §3 GA circle detection → {}", dir.display());
-    super::circles::reproduce(&dir, quick)?;
+    super::output::quietly(|| super::circles::reproduce(&dir, quick))?;
     let mut sections = vec![Section {
         heading: "Table 1: circles on synthetic images with one circle (§3.2)".into(),
         paper:

@@ -124,11 +124,15 @@ pub fn gene_from_gain(gain: f64) -> u32 {
     (gain * 32768.0).round().clamp(0.0, 65535.0) as u32
 }
 
+/// The controller's gains for a genome. Level 0 (gain 0) is read as the lowest positive level,
+/// 2/65536: a zero gain ignores its input (or silences the output) and cannot be folded into FLL
+/// terms, so a tuned controller could not be saved; one level above zero scales its variable by
+/// 3 × 10⁻⁵ instead, nearly the same controller, and one that can be written.
 fn gains_from_genes(g: &[u32]) -> Gains {
     Gains {
-        error: gain_from_gene(g[0]),
-        velocity: gain_from_gene(g[1]),
-        output: gain_from_gene(g[2]),
+        error: gain_from_gene(g[0].max(1)),
+        velocity: gain_from_gene(g[1].max(1)),
+        output: gain_from_gene(g[2].max(1)),
     }
 }
 
