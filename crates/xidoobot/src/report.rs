@@ -83,6 +83,7 @@ pub fn write_json(run: &Run, summary: &Summary, path: &Path) -> Result<()> {
 ///
 /// # Errors
 /// [`Error::Output`] when drawing or writing fails.
+#[cfg(feature = "plot")]
 pub fn write_plot(run: &Run, path: &Path) -> Result<()> {
     use plotters::prelude::*;
     let norm = |x: f64, y: f64| (x * x + y * y).sqrt();
@@ -241,6 +242,7 @@ pub fn write_all(run: &Run, summary: &Summary, loop_rate_hz: f64, dir: &Path) ->
     std::fs::create_dir_all(dir).map_err(|e| output_error(dir, e))?;
     write_csv(run, &dir.join("xidoobot.csv"))?;
     write_json(run, summary, &dir.join("xidoobot.json"))?;
+    #[cfg(feature = "plot")]
     write_plot(run, &dir.join("pixel_error.png"))?;
     if !run.frames.is_empty() {
         write_gif(run, loop_rate_hz, &dir.join("camera.gif"))?;
