@@ -74,7 +74,8 @@ def compare(path: Path) -> tuple[int, int, list[str]]:
             # pyfuzzylite's state is now half-updated; evaluate ours too to keep histories equal
             ours.evaluate(dict(zip(names, map(float, point))))
             continue
-        expected = {v.name: v.value for v in ref.output_variables}
+        # pyfuzzylite 8 holds values as numpy arrays (one element here)
+        expected = {v.name: float(np.ravel(v.value)[0]) for v in ref.output_variables}
         got = ours.evaluate(dict(zip(names, map(float, point))))
         compared += 1
         for k, e in expected.items():
@@ -167,7 +168,29 @@ VARIANTS = [
 ]
 
 
-@pytest.mark.parametrize("name", VARIANT_FILES)
+# Found when pyfuzzylite 8 replaced 7 at the merge (issue 15, open): Bisector differs by ~0.015 on
+# these engines, and "not extremely" in a consequent gives NaN on tipper1. Strict: a fix flips them.
+_VARIANT_MISSES = {
+    "mamdani/matlab/tipper1.fll",
+    "mamdani/octave/mamdani_tip_calculator.fll",
+    "takagi_sugeno/octave/linear_tip_calculator.fll",
+}
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        pytest.param(
+            n,
+            marks=pytest.mark.xfail(
+                strict=True, reason="pyfuzzylite 8: Bisector / 'not extremely' differ (issue 15)"
+            ),
+        )
+        if n in _VARIANT_MISSES
+        else n
+        for n in VARIANT_FILES
+    ],
+)
 def test_variants_agree_with_pyfuzzylite(name: str, tmp_path: Path) -> None:
     """The example files only use General activation and a few operators; rewriting them
     exercises every activation method, more norms, every integral defuzzifier and the hedges."""

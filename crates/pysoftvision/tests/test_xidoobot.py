@@ -53,5 +53,6 @@ def test_monte_carlo_finds_the_model_like_the_exhaustive_search():
 def test_bad_input_is_a_clear_error():
     with pytest.raises(ValueError):
         hausdorff_locate(np.zeros((10, 10), np.uint8), [])
+    # float edge images in [0, 1] are read like uint8 ones; values outside are an error
     with pytest.raises((TypeError, ValueError)):
-        hausdorff_locate(np.zeros((10, 10), np.float32), [(0.0, 0.0)])
+        hausdorff_locate(np.full((10, 10), 5.0, np.float32), [(0.0, 0.0)])

@@ -497,3 +497,28 @@ def _xidoobot_run(
     seed: int,
     settle_s: float,
 ) -> dict[str, typing.Any]: ...
+
+# ---- XidooBot's Monte Carlo Hausdorff matcher (paper section 4.5); public in pysoftvision.xidoobot
+def directed_hausdorff(a: list[tuple[float, float]], b: list[tuple[float, float]]) -> float: ...
+def partial_hausdorff(
+    edges: npt.NDArray[typing.Any],
+    model: list[tuple[float, float]],
+    x: int,
+    y: int,
+    scale: float = 1.0,
+    fraction: float = 1.0,
+) -> float: ...
+def hausdorff_locate(
+    edges: npt.NDArray[typing.Any],
+    model: list[tuple[float, float]],
+    *,
+    exhaustive: bool = False,
+    seed: int = 0,
+    sample_size: int = 20,
+    candidates: int = 64,
+    scales: list[float] | None = None,
+    tau: float = 1.0,
+) -> dict[str, typing.Any]: ...
+def hausdorff_edge_scene(
+    seed: int, missing: float = 0.3
+) -> tuple[npt.NDArray[numpy.uint8], tuple[int, int], list[tuple[float, float]]]: ...

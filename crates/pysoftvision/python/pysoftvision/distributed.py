@@ -122,8 +122,9 @@ def _track_task(sequence: tuple, **options: Any) -> list:
     from . import ColorTracker, FuzzyColorModel
 
     frames, roi = sequence
-    model = FuzzyColorModel.fit(frames[0], roi=tuple(int(v) for v in roi))
-    tracker = ColorTracker(model, roi=tuple(int(v) for v in roi), **options)
+    box = (int(roi[0]), int(roi[1]), int(roi[2]), int(roi[3]))
+    model = FuzzyColorModel.fit(frames[0], roi=box)
+    tracker = ColorTracker(model, roi=box, **options)
     return [tracker.update(frame) for frame in frames]
 
 
