@@ -18,6 +18,8 @@ __all__ = [
     "sobel_edges",
     "_circle_image",
     "_circle_experiment_case",
+    "_circle_benchmark_case",
+    "CircleList",
     # fuzzy inference
     "FuzzyEngine",
     # robot I/O
@@ -30,6 +32,26 @@ __all__ = [
     "ColorTracker",
     "Track",
     "_ball_sequence",
+    "_restore",
+    "paper_tracking_experiment",
+    # geno-fuzzy visual servoing
+    "Proportional",
+    "Pid",
+    "FuzzyController",
+    "Response",
+    "Tuned",
+    "_servo_default_scenario",
+    "_servo_check_scenario",
+    "_servo_simulate",
+    "_servo_plant_response",
+    "_servo_tune",
+    "_servo_table3",
+    # XidooBot and its Monte Carlo Hausdorff matcher
+    "_xidoobot_run",
+    "directed_hausdorff",
+    "partial_hausdorff",
+    "hausdorff_locate",
+    "hausdorff_edge_scene",
 ]
 
 __version__: str
@@ -76,6 +98,8 @@ class FuzzyColorModel:
     @property
     def centers(self) -> "list[tuple[float, float, float]]": ...
     def to_json(self) -> str: ...
+    def __copy__(self) -> FuzzyColorModel: ...
+    def __deepcopy__(self, memo: object, /) -> FuzzyColorModel: ...
     @staticmethod
     def from_json(text: str) -> "FuzzyColorModel":
         """Raises ``ParseError`` (with ``line``, ``column``) for text that is not a valid model."""
@@ -96,6 +120,8 @@ class Track:
     confidence: float
     search_window: "tuple[int, int, int, int]"
     reacquired: bool
+    def __copy__(self) -> Track: ...
+    def __deepcopy__(self, memo: object, /) -> Track: ...
 
 def paper_tracking_experiment(
     frames: int = 100, width: int = 640, height: int = 480, seed: int = 0
@@ -122,6 +148,8 @@ class ColorTracker:
     @property
     def model(self) -> FuzzyColorModel: ...
     def reset(self) -> None: ...
+    def __copy__(self) -> ColorTracker: ...
+    def __deepcopy__(self, memo: object, /) -> ColorTracker: ...
 
 def _ball_sequence(
     frames: int = 100,
@@ -178,12 +206,19 @@ class FuzzyEngine:
     def output_names(self) -> list[str]: ...
     def evaluate(self, inputs: dict[str, float]) -> dict[str, float]:
         """``{"Error": -12.0, "Velocity": 3.0}`` -> ``{"Correction": ...}``; every input required."""
-    def evaluate_many(self, inputs: npt.ArrayLike) -> npt.NDArray[numpy.float64]:
-        """``(N, n_inputs)`` array (columns in ``input_names`` order) -> ``(N, n_outputs)`` float64."""
+    def evaluate_many(
+        self, inputs: npt.ArrayLike, *, sequential: bool = False
+    ) -> npt.NDArray[numpy.float64]:
+        """``(N, n_inputs)`` array (columns in ``input_names`` order) -> ``(N, n_outputs)`` float64.
+
+        Rows are independent (in parallel, GIL released) unless ``sequential=True``: then rows run
+        in order with the state carried, as fuzzylite's datasets were generated."""
     def rule_activations(self) -> list[float]:
         """Activation degree of every rule in the last ``evaluate`` call."""
     def reset(self) -> None:
         """Forget the state ``evaluate`` carries between calls."""
+    def __copy__(self) -> FuzzyEngine: ...
+    def __deepcopy__(self, memo: object, /) -> FuzzyEngine: ...
     def coverage(self, samples: int = 21) -> dict[str, object]:
         """Grid cells where no rule fires: keys ``samples``, ``covered_fraction``, ``uncovered``
         (list of (bounds per input, outputs)), ``report`` (text)."""
@@ -422,26 +457,31 @@ def _circle_benchmark_case(
 
 # --- geno-fuzzy visual servoing (paper section 4); the public API is `pysoftvision.servo` ---
 
+@final
 class Proportional:
     """Case I: the camera turns by ``k`` of the measured error per loop period."""
-    def __init__(self, k: float = 0.15) -> None: ...
+    def __new__(cls, k: float = 0.15) -> Proportional: ...
     @property
     def k(self) -> float: ...
 
+@final
 class Pid:
     """PID with velocity feed-forward, in Case I's units."""
-    def __init__(self, kp: float, ki: float = 0.0, kd: float = 0.0, kff: float = 0.0) -> None: ...
+    def __new__(
+        cls, kp: float, ki: float = 0.0, kd: float = 0.0, kff: float = 0.0
+    ) -> Pid: ...
     @property
     def gains(self) -> tuple[float, float, float, float]: ...
 
+@final
 class FuzzyController:
-    """The fuzzy visual servo controller (Cases II-IV)."""
-    def __init__(
-        self,
+    """The fuzzy visual servo controller (Cases II-IV); ``gains`` defaults to unit gains."""
+    def __new__(
+        cls,
         rules: list[list[str]] | None = None,
-        gains: tuple[float, float, float] = (1.0, 1.0, 1.0),
+        gains: tuple[float, float, float] = ...,
         scenario: str | None = None,
-    ) -> None: ...
+    ) -> FuzzyController: ...
     @staticmethod
     def paper(scenario: str | None = None) -> FuzzyController: ...
     @staticmethod
@@ -452,6 +492,7 @@ class FuzzyController:
     @property
     def rules(self) -> list[list[str]] | None: ...
 
+@final
 class Response:
     """One simulated run."""
     @property
@@ -473,6 +514,7 @@ class Response:
     def metrics(self) -> dict[str, float | None]: ...
     def __len__(self) -> int: ...
 
+@final
 class Tuned:
     """A GA run's result."""
     controller: FuzzyController
@@ -480,6 +522,9 @@ class Tuned:
     initial_q: float
     best_q_per_generation: list[float]
     evaluations: int
+
+def _restore(kind: str, json: str) -> typing.Any:
+    """Rebuilds a pickled ``FuzzyColorModel``, ``ColorTracker`` or ``Track`` from its JSON."""
 
 def _servo_default_scenario() -> str: ...
 def _servo_check_scenario(json: str) -> str: ...
