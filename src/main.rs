@@ -52,8 +52,8 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => return clap_exit(&e),
     };
-    // Once, for every subcommand's plots: they name the family `plot_font::FAMILY`.
-    plot_font::register();
+    // Once, for every subcommand's plots: they name the family `chart::FAMILY`.
+    chart::register();
     let result = match cli.command {
         Command::Reproduce(args) => cli::reproduce::run(args),
         Command::Lab(args) => cli::lab::run(args),

@@ -577,28 +577,14 @@ fn fig9(out: &Path, quick: bool) -> anyhow::Result<()> {
 }
 
 fn plot_fig9(path: &Path, points: &[(f64, f64)]) -> anyhow::Result<()> {
-    use plotters::prelude::*;
-    let root = BitMapBackend::new(path, (720, 480)).into_drawing_area();
-    root.fill(&WHITE)?;
-    let ymax = points.iter().map(|p| p.1).fold(0.0, f64::max) * 1.15 + 1e-3;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "Fig. 9: time to find one circle vs radius (256x256, single thread)",
-            ("sans-serif", 18),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(56)
-        .build_cartesian_2d(0.0..125.0, 0.0..ymax)?;
-    chart
-        .configure_mesh()
-        .x_desc("radius (px)")
-        .y_desc("median time (ms)")
-        .draw()?;
-    chart.draw_series(LineSeries::new(points.iter().copied(), &BLUE))?;
-    chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, BLUE.filled())))?;
-    root.present()?;
-    Ok(())
+    let panel = chart::Panel::new(
+        "Fig. 9: time to find one circle vs radius (256x256, single thread)",
+        "radius (px)",
+        "median time (ms)",
+    )
+    .line(chart::Line::new("", points.to_vec(), (0, 0, 255)).markers())
+    .x_max(125.0);
+    Ok(chart::draw_png(path, 720, 480, &[panel])?)
 }
 
 /// A harder set: detection within 1 px, errors of the detected, time, false circles.

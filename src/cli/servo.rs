@@ -349,54 +349,19 @@ fn plot(
     title: &str,
     series: &[(String, &Response, (u8, u8, u8))],
 ) -> anyhow::Result<()> {
-    use plotters::prelude::*;
-    let points = |r: &Response| -> Vec<(f64, f64)> {
-        r.time_s
-            .iter()
-            .zip(&r.error_px)
-            .map(|(&t, e)| (t, e[0].hypot(e[1])))
-            .collect()
-    };
-    let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(path, (800, 450)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let x_max = series
-            .iter()
-            .flat_map(|s| s.1.time_s.last().copied())
-            .fold(1.0, f64::max);
-        let y_max = series
-            .iter()
-            .flat_map(|s| points(s.1).into_iter().map(|p| p.1))
-            .filter(|y| y.is_finite())
-            .fold(1.0, f64::max)
-            * 1.1;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("|error| (px)")
-            .draw()?;
-        for (name, r, (cr, cg, cb)) in series {
-            let color = RGBColor(*cr, *cg, *cb);
-            chart
-                .draw_series(LineSeries::new(points(r), color.stroke_width(2)))?
-                .label(name.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color));
-        }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
-        root.present()?;
-        Ok(())
-    };
-    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
+    let panel = series.iter().fold(
+        chart::Panel::new(title, "time (s)", "|error| (px)"),
+        |panel, (name, r, color)| {
+            let points = r
+                .time_s
+                .iter()
+                .zip(&r.error_px)
+                .map(|(&t, e)| (t, e[0].hypot(e[1])))
+                .collect();
+            panel.line(chart::Line::new(name.as_str(), points, *color))
+        },
+    );
+    Ok(chart::draw_png(path, 800, 450, &[panel])?)
 }
 
 pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {

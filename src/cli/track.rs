@@ -548,54 +548,18 @@ fn plot(path: &Path, title: &str, y_label: &str, series: &[Series<'_>]) -> anyho
 
 /// One PNG of `panels` stacked vertically, each `(title, y label, series)` over frames.
 fn plot_panels(path: &Path, panels: &[(&str, &str, Vec<Series<'_>>)]) -> anyhow::Result<()> {
-    use plotters::prelude::*;
-    let draw = || -> Result<(), Box<dyn std::error::Error>> {
-        let height = 450 * panels.len() as u32;
-        let root = BitMapBackend::new(path, (800, height)).into_drawing_area();
-        root.fill(&WHITE)?;
-        for (area, (title, y_label, series)) in
-            root.split_evenly((panels.len(), 1)).iter().zip(panels)
-        {
-            let x_max = series
-                .iter()
-                .flat_map(|s| s.1.iter().map(|p| p.0))
-                .fold(1.0, f64::max);
-            let y_max = series
-                .iter()
-                .flat_map(|s| s.1.iter().map(|p| p.1))
-                .fold(1.0, f64::max)
-                * 1.1;
-            let mut chart = ChartBuilder::on(area)
-                .caption(*title, ("sans-serif", 22))
-                .margin(12)
-                .x_label_area_size(40)
-                .y_label_area_size(60)
-                .build_cartesian_2d(0f64..x_max, 0f64..y_max)?;
-            chart
-                .configure_mesh()
-                .x_desc("frame")
-                .y_desc(*y_label)
-                .draw()?;
-            for (name, points, (r, g, b)) in series {
-                let color = RGBColor(*r, *g, *b);
-                chart
-                    .draw_series(LineSeries::new(
-                        points.iter().copied(),
-                        color.stroke_width(2),
-                    ))?
-                    .label(*name)
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], color));
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()?;
-        }
-        root.present()?;
-        Ok(())
-    };
-    draw().map_err(|e| anyhow::anyhow!("cannot draw {}: {e}", path.display()))
+    let panels: Vec<chart::Panel> = panels
+        .iter()
+        .map(|(title, y_label, series)| {
+            series.iter().fold(
+                chart::Panel::new(*title, "frame", *y_label),
+                |panel, (name, points, color)| {
+                    panel.line(chart::Line::new(*name, points.clone(), *color))
+                },
+            )
+        })
+        .collect();
+    Ok(chart::draw_png(path, 800, 450, &panels)?)
 }
 
 /// The paper's §2.3 experiment (Figs. 6 and 7) into `out_dir`: `tracking.csv`,

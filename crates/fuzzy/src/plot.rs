@@ -1,5 +1,5 @@
 //! Pictures (feature `plot`): a variable's membership functions, and an engine's control surface,
-//! as PNG files drawn with plotters' bitmap backend (text in the font `plot-font` embeds).
+//! as PNG files drawn with plotters' bitmap backend (text in the font `softvision-chart` embeds).
 
 use std::path::Path;
 
@@ -50,7 +50,7 @@ fn terms_of<'e>(engine: &'e Engine, variable: &str) -> Result<(&'e [NamedTerm], 
 /// Constant (singleton) terms are drawn as stems of height 1; Linear and Function terms, which
 /// depend on the engine's inputs rather than on `x`, are listed in the legend but not drawn.
 pub fn plot_variable(engine: &Engine, variable: &str, path: &Path) -> Result<(), Error> {
-    plot_font::register();
+    chart::register();
     let (terms, minimum, maximum) = terms_of(engine, variable)?;
     let (lo, hi) = finite_range(variable, minimum, maximum)?;
     let root = BitMapBackend::new(path, (900, 500)).into_drawing_area();
@@ -121,7 +121,7 @@ pub fn plot_surface(
     resolution: usize,
     path: &Path,
 ) -> Result<(), Error> {
-    plot_font::register();
+    chart::register();
     let o = engine
         .output_index(output)
         .ok_or_else(|| Error::UnknownVariable {

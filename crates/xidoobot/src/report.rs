@@ -85,7 +85,6 @@ pub fn write_json(run: &Run, summary: &Summary, path: &Path) -> Result<()> {
 /// [`Error::Output`] when drawing or writing fails.
 #[cfg(feature = "plot")]
 pub fn write_plot(run: &Run, path: &Path) -> Result<()> {
-    use plotters::prelude::*;
     let norm = |x: f64, y: f64| (x * x + y * y).sqrt();
     let measured: Vec<(f64, f64)> = run
         .steps
@@ -101,67 +100,33 @@ pub fn write_plot(run: &Run, path: &Path) -> Result<()> {
         .collect();
     let t_max = run.steps.last().map_or(1.0, |s| s.time_s.max(1.0));
     let paper = paper_row(run.controller);
-    let y_max = measured
-        .iter()
-        .chain(&truth)
-        .map(|p| p.1)
-        .chain(paper.map(|r| r[0]))
-        .fold(1.0, f64::max)
-        * 1.1;
-    let draw = || -> std::result::Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::new(path, (900, 450)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "XidooBot: {} controller, {} motion",
-                    run.controller,
-                    run.motion.name()
-                ),
-                ("sans-serif", 20),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d(0f64..t_max, 0f64..y_max)?;
-        chart
-            .configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("|pixel error|")
-            .draw()?;
-        let red = RGBColor(200, 30, 40);
-        let blue = RGBColor(40, 60, 200);
-        chart
-            .draw_series(LineSeries::new(
-                measured.iter().copied(),
-                red.stroke_width(2),
-            ))?
-            .label("measured (detector)")
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], red));
-        chart
-            .draw_series(LineSeries::new(truth.iter().copied(), blue.stroke_width(1)))?
-            .label("true (emulators)")
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], blue));
-        if let Some(r) = paper {
-            for (v, name, c) in [
-                (r[0], "paper: step max error", RGBColor(90, 90, 90)),
-                (r[2], "paper: ramp max error", RGBColor(20, 140, 60)),
-            ] {
-                chart
-                    .draw_series(LineSeries::new([(0.0, v), (t_max, v)], c.stroke_width(1)))?
-                    .label(format!("{name} {v} px"))
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 18, y)], c));
-            }
+    let red = (200, 30, 40);
+    let mut panel = chart::Panel::new(
+        format!(
+            "XidooBot: {} controller, {} motion",
+            run.controller,
+            run.motion.name()
+        ),
+        "time (s)",
+        "|pixel error|",
+    )
+    .line(chart::Line::new("measured (detector)", measured, red))
+    .line(chart::Line::new("true (emulators)", truth, (40, 60, 200)).width(1))
+    .x_max(t_max);
+    if let Some(r) = paper {
+        for (v, name, c) in [
+            (r[0], "paper: step max error", (90, 90, 90)),
+            (r[2], "paper: ramp max error", (20, 140, 60)),
+        ] {
+            panel = panel.line(chart::Line::horizontal(
+                format!("{name} {v} px"),
+                v,
+                t_max,
+                c,
+            ));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()?;
-        root.present()?;
-        Ok(())
-    };
-    draw().map_err(|e| output_error(path, e))
+    }
+    chart::draw_png(path, 900, 450, &[panel]).map_err(|e| output_error(path, e))
 }
 
 fn put(img: &mut RgbImage, x: i64, y: i64, c: Rgb<u8>) {

@@ -1,31 +1,38 @@
-//! The font softvision's plots draw their text with.
+//! The look of every softvision plot: the font its text is drawn with, and the one line chart
+//! the CLI, `fuzzy` and XidooBot share.
 //!
-//! plotters can draw text two ways: its `ttf` feature asks the system for fonts through
-//! fontconfig and freetype (system libraries, and their development files at build time), its
-//! `ab_glyph` feature draws with fonts the program registers. softvision uses the second, with
+//! **The font.** plotters can draw text two ways: its `ttf` feature asks the system for fonts
+//! through fontconfig and freetype (system libraries, and their development files at build time),
+//! its `ab_glyph` feature draws with fonts the program registers. softvision uses the second, with
 //! DejaVu Sans embedded here, so a build needs nothing beyond a Rust and C toolchain and every
-//! machine draws the same pixels.
+//! machine draws the same pixels. Every function that draws text with plotters calls
+//! [`register`] first and names the family [`FAMILY`]; text in a family nobody registered fails
+//! with plotters' `FontUnavailable`.
 //!
-//! Every function that draws text with plotters calls [`register`] first and names the family
-//! [`FAMILY`]. Text in a family nobody registered fails with plotters' `FontUnavailable`.
+//! **The line chart.** [`draw_png`] draws [`Panel`]s of [`Line`]s stacked in one PNG, with axes
+//! from 0 to the data's maximum, a legend and the font registered, so a plot is its data and
+//! labels, not forty lines of plotters set-up.
 //!
 //! ```
-//! use plotters::prelude::*;
-//!
-//! plot_font::register();
-//! let mut pixels = vec![255u8; 200 * 60 * 3];
-//! {
-//!     let root = BitMapBackend::with_buffer(&mut pixels, (200, 60)).into_drawing_area();
-//!     root.draw_text("Fig. 6 — 4 px", &(plot_font::FAMILY, 20).into_font().color(&BLACK), (5, 20))
-//!         .unwrap();
-//! }
-//! assert!(pixels.iter().any(|&v| v < 128), "the text put dark pixels on the white canvas");
+//! let dir = std::env::temp_dir().join(format!("chart-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir)?;
+//! let error: Vec<(f64, f64)> = (0..50).map(|k| (k as f64 * 0.25, 12.0 * (-0.3 * k as f64).exp())).collect();
+//! let panel = chart::Panel::new("Step response", "time (s)", "|error| (px)")
+//!     .line(chart::Line::new("fuzzy", error, (200, 30, 40)))
+//!     .line(chart::Line::horizontal("paper: 12.00 px", 12.0, 12.25, (90, 90, 90)));
+//! chart::draw_png(&dir.join("step.png"), 800, 450, &[panel])?;
+//! assert!(std::fs::metadata(dir.join("step.png"))?.len() > 1000);
+//! # std::fs::remove_dir_all(&dir)?;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
 use plotters::style::FontStyle;
 use std::sync::Once;
+
+mod line;
+pub use line::{draw_png, Error, Line, Panel};
 
 /// The family name plots use for their text (plotters' conventional default family name, so
 /// `("sans-serif", size)` tuples written before this crate keep working).
@@ -64,7 +71,7 @@ mod tests {
     #[test]
     fn the_embedded_font_parses() {
         assert!(
-            plotters::style::register_font("plot-font-test", FontStyle::Normal, DEJAVU_SANS)
+            plotters::style::register_font("chart-font-test", FontStyle::Normal, DEJAVU_SANS)
                 .is_ok()
         );
     }
