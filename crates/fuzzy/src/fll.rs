@@ -622,7 +622,7 @@ impl Engine {
 
 /// Renames every term shadowed by a later one of the same name to `NAME_k` (k = 1, 2, …,
 /// skipping names in use).
-fn rename_shadowed_terms(terms: &mut [NamedTerm]) {
+pub(crate) fn rename_shadowed_terms(terms: &mut [NamedTerm]) {
     for i in 0..terms.len() {
         if terms[i + 1..].iter().any(|t| t.name == terms[i].name) {
             let base = terms[i].name.clone();

@@ -1,0 +1,447 @@
+//! `.fis` files from other tools, read by this crate, and this crate's `.fis` read by fuzzylite.
+//!
+//! The reference material is installed by `scripts/test` (GPL and FuzzyLite-licensed files:
+//! downloaded, never committed): Debian's `fuzzylite` package (the C++ fuzzylite 6.0 command
+//! line tool, its library and its examples, 29 `.fis` files) and `octave-fuzzy-logic-toolkit`
+//! (Octave's six example `.fis` files), unpacked with `dpkg-deb -x` into one folder passed in
+//! `SOFTVISION_FIS_REFERENCE`; pyfuzzylite 8's 61 FLL engines with their datasets come through
+//! `SOFTVISION_FUZZYLITE_EXAMPLES` as for `fuzzylite_conformance.rs`. Without the folders the
+//! tests are skipped with a message, except under `CI=true`, where they fail.
+//!
+//! * every shipped `.fis` loads, and each fuzzylite example agrees to 1e-9 with the `.fll`
+//!   fuzzylite wrote beside it;
+//! * every `.fis` fuzzylite exports from pyfuzzylite 8's engines loads and agrees to 1e-9 with
+//!   the FLL engine on its dataset's inputs (state carried row to row);
+//! * every `.fis` this crate writes for those engines is read by fuzzylite's `FisImporter` (its
+//!   command line tool converts it to FLL) into an engine that agrees to 1e-9 with ours, and
+//!   reads back here into the same `.fis`.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use fuzzy::rule::{Expression, VariableRef};
+use fuzzy::{Defuzzifier, Engine};
+
+/// `.fis` files the two Debian packages ship (fuzzylite 6.0: 29, Octave's toolkit 0.4.6: 6).
+const SHIPPED_FIS: usize = 35;
+/// FLL engines pyfuzzylite 8.0.x ships.
+const SHIPPED_FLL: usize = 61;
+
+fn folder(var: &str, what: &str) -> Option<PathBuf> {
+    match std::env::var_os(var) {
+        Some(p) => {
+            let p = PathBuf::from(p);
+            assert!(p.is_dir(), "{var}={} is not a folder", p.display());
+            Some(p)
+        }
+        None => {
+            assert!(
+                std::env::var("CI").as_deref() != Ok("true"),
+                "CI=true but {var} is not set: scripts/test sets it to {what}"
+            );
+            eprintln!("skipped: set {var} to {what}");
+            None
+        }
+    }
+}
+
+fn reference() -> Option<PathBuf> {
+    folder(
+        "SOFTVISION_FIS_REFERENCE",
+        "the folder Debian's fuzzylite and octave-fuzzy-logic-toolkit packages are unpacked into",
+    )
+}
+
+fn fuzzylite_examples() -> Option<PathBuf> {
+    folder(
+        "SOFTVISION_FUZZYLITE_EXAMPLES",
+        "pyfuzzylite 8's fuzzylite/examples folder",
+    )
+}
+
+fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
+    let mut entries: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("readable folder")
+        .map(|e| e.expect("a directory entry").path())
+        .collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            files(&p, ext, out);
+        } else if p.extension().is_some_and(|e| e == ext) {
+            out.push(p);
+        }
+    }
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Runs fuzzylite 6's command line tool from the unpacked package.
+fn fuzzylite(reference: &Path, args: &[&str]) -> Result<String, String> {
+    let out = Command::new(reference.join("usr/bin/fuzzylite"))
+        .args(args)
+        .env(
+            "LD_LIBRARY_PATH",
+            reference.join("usr/lib/x86_64-linux-gnu"),
+        )
+        .output()
+        .map_err(|e| format!("cannot run fuzzylite: {e}"))?;
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    // the tool reports import errors on stderr (or stdout) and still exits 0
+    if !out.status.success() || stderr.contains("error") || stdout.contains("[factory error]") {
+        return Err(format!("fuzzylite {args:?}: {stderr}{stdout}"));
+    }
+    Ok(stdout)
+}
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("softvision-fis-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary folder");
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("temporary file");
+    p
+}
+
+fn close(got: f64, want: f64, tolerance: f64) -> bool {
+    (got.is_nan() && want.is_nan())
+        || got == want
+        || (got - want).abs() <= tolerance * want.abs().max(1.0)
+}
+
+/// Rows of inputs covering every input's range: a grid of up to 4096 points.
+fn grid(engine: &Engine) -> Vec<f64> {
+    let ni = engine.inputs().len();
+    let per = match ni {
+        0 => return Vec::new(),
+        1 => 4096,
+        2 => 64,
+        3 => 16,
+        4 => 8,
+        5 | 6 => 4,
+        _ => 2,
+    };
+    let total = (per as u64).pow(ni as u32).min(4096) as usize;
+    let mut rows = Vec::with_capacity(total * ni);
+    for k in 0..total {
+        let mut rest = k;
+        for v in engine.inputs() {
+            let i = rest % per;
+            rest /= per;
+            let t = i as f64 / (per - 1) as f64;
+            rows.push(v.minimum + t * (v.maximum - v.minimum));
+        }
+    }
+    rows
+}
+
+/// The inputs of a `.fld` dataset, row after row.
+fn dataset_inputs(fld: &Path, inputs: usize) -> Vec<f64> {
+    let text = read(fld);
+    let mut rows = Vec::new();
+    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let values: Vec<f64> = line
+            .split_whitespace()
+            .map(|v| v.parse::<f64>().expect("a number"))
+            .collect();
+        rows.extend_from_slice(&values[..inputs]);
+    }
+    rows
+}
+
+/// `Ok(())` if both engines give the same outputs to `tolerance` on `rows`, state carried.
+fn agree(a: &Engine, b: &Engine, rows: &[f64], tolerance: f64) -> Result<(), String> {
+    let (ni, no) = (a.inputs().len(), a.outputs().len());
+    if b.inputs().len() != ni || b.outputs().len() != no {
+        return Err(format!(
+            "{ni} inputs and {no} outputs against {} and {}",
+            b.inputs().len(),
+            b.outputs().len()
+        ));
+    }
+    let mut ya = vec![0.0; rows.len() / ni.max(1) * no];
+    let mut yb = ya.clone();
+    a.evaluate_sequence(rows, &mut ya, &mut a.state())
+        .map_err(|e| format!("evaluate: {e}"))?;
+    b.evaluate_sequence(rows, &mut yb, &mut b.state())
+        .map_err(|e| format!("evaluate: {e}"))?;
+    for (k, (&x, &y)) in ya.iter().zip(&yb).enumerate() {
+        if !close(x, y, tolerance) {
+            let row = k / no;
+            return Err(format!(
+                "row {row} {:?}: output {} = {x} against {y}",
+                &rows[row * ni..(row + 1) * ni],
+                k % no
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// What fuzzylite's `FisExporter` leaves out of an engine (it writes one defuzzifier and
+/// aggregation, Name/Range/terms per variable, and 0 for every output a rule's antecedent
+/// reads), found on the engine itself: an engine with none of these must agree exactly.
+fn dropped_by_fuzzylite_export(e: &Engine) -> Vec<String> {
+    let mut lost = Vec::new();
+    let outputs = e.outputs();
+    if let Some(first) = outputs.first() {
+        if outputs.iter().any(|o| o.defuzzifier != first.defuzzifier) {
+            lost.push("outputs with different defuzzifiers".to_string());
+        }
+        if outputs.iter().any(|o| o.aggregation != first.aggregation) {
+            lost.push("outputs with different aggregations".to_string());
+        }
+    }
+    for o in outputs {
+        if o.lock_previous {
+            lost.push(format!("{}: lock-previous", o.name));
+        }
+        if !o.default_value.is_nan() {
+            lost.push(format!("{}: default {}", o.name, o.default_value));
+        }
+        if o.lock_range {
+            lost.push(format!("{}: lock-range", o.name));
+        }
+    }
+    for v in e.inputs() {
+        if v.lock_range {
+            lost.push(format!("{}: lock-range", v.name));
+        }
+    }
+    fn reads_output(x: &Expression) -> bool {
+        match x {
+            Expression::Proposition(p) => matches!(p.variable, VariableRef::Output(_)),
+            Expression::And(a, b) | Expression::Or(a, b) => reads_output(a) || reads_output(b),
+        }
+    }
+    for b in 0..e.rule_blocks().len() {
+        if e.rules(b).iter().any(|r| reads_output(&r.antecedent)) {
+            lost.push("rules reading output variables".to_string());
+        }
+    }
+    if e.rule_blocks().len() > 1 {
+        lost.push(format!("{} rule blocks", e.rule_blocks().len()));
+    }
+    lost
+}
+
+/// FLL text with every integral defuzzifier at [`Defuzzifier::DEFAULT_RESOLUTION`]: `.fis` has
+/// no resolution, so any reader gives its default.
+fn default_resolution(fll: &str) -> String {
+    fll.lines()
+        .map(|l| {
+            let t = l.trim_start();
+            match t.strip_prefix("defuzzifier:").map(str::split_whitespace) {
+                Some(mut w) => match (w.next(), w.next()) {
+                    (Some(d), Some(r)) if r.parse::<usize>().is_ok() => {
+                        format!("  defuzzifier: {d} {}", Defuzzifier::DEFAULT_RESOLUTION)
+                    }
+                    _ => l.to_string(),
+                },
+                None => l.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+#[test]
+fn every_shipped_fis_file_loads_and_agrees_with_its_fll() {
+    let Some(root) = reference() else { return };
+    let mut fis = Vec::new();
+    files(&root.join("usr/share"), "fis", &mut fis);
+    assert!(
+        fis.len() >= SHIPPED_FIS,
+        "{} .fis files under {}, the packages ship {SHIPPED_FIS}",
+        fis.len(),
+        root.display()
+    );
+    let mut failures = Vec::new();
+    let (mut loaded, mut compared, mut agreed) = (0, 0, 0);
+    for path in &fis {
+        let name = path
+            .strip_prefix(&root)
+            .unwrap_or(path)
+            .display()
+            .to_string();
+        let engine = match Engine::from_fis(&read(path)) {
+            Ok(e) => e,
+            Err(e) => {
+                failures.push(format!("{name}: {e}"));
+                continue;
+            }
+        };
+        loaded += 1;
+        // only where fuzzylite wrote this .fis from the .fll beside it (the `original/` .fll
+        // files are fuzzylite's edited versions of the MATLAB/Octave files)
+        let fll = path.with_extension("fll");
+        if !fll.exists() || !read(path).starts_with("#Code automatically generated with fuzzylite")
+        {
+            continue;
+        }
+        match Engine::from_fll_fuzzylite(&default_resolution(&read(&fll))) {
+            Ok(reference) => {
+                let lost = dropped_by_fuzzylite_export(&reference);
+                if !lost.is_empty() {
+                    eprintln!("{name}: not compared, its .fll has what .fis drops: {lost:?}");
+                    continue;
+                }
+                compared += 1;
+                match agree(&engine, &reference, &grid(&reference), 1e-9) {
+                    Ok(()) => agreed += 1,
+                    Err(e) => failures.push(format!("{name} against its .fll: {e}")),
+                }
+            }
+            Err(e) => failures.push(format!("{}: {e}", fll.display())),
+        }
+    }
+    eprintln!(
+        "{loaded} of {} shipped .fis files load; {agreed} of the {compared} beside an .fll that \
+         .fis can hold agree with it to 1e-9",
+        fis.len()
+    );
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn fis_exported_by_fuzzylite_agrees_with_the_fll_engine() {
+    let (Some(root), Some(examples)) = (reference(), fuzzylite_examples()) else {
+        return;
+    };
+    let mut fll = Vec::new();
+    files(&examples, "fll", &mut fll);
+    assert!(fll.len() >= SHIPPED_FLL, "{} FLL engines", fll.len());
+    let (mut exported, mut agreed) = (0, 0);
+    let mut failures = Vec::new();
+    for path in &fll {
+        let name = path
+            .strip_prefix(&examples)
+            .unwrap_or(path)
+            .display()
+            .to_string();
+        let Some(p) = path.to_str() else { continue };
+        // fuzzylite 6 does not know every term pyfuzzylite 8 has (Arc, SemiEllipse)
+        let Ok(fis) = fuzzylite(
+            &root,
+            &["-i", p, "-if", "fll", "-of", "fis", "-decimals", "17"],
+        ) else {
+            continue;
+        };
+        exported += 1;
+        let engine = Engine::from_fll_fuzzylite(&read(path)).expect("pyfuzzylite's FLL loads");
+        let lost = dropped_by_fuzzylite_export(&engine);
+        if !lost.is_empty() {
+            // still read: it must load
+            if let Err(e) = Engine::from_fis(&fis) {
+                failures.push(format!("{name}: {e}"));
+            }
+            eprintln!("{name}: not compared, fuzzylite's .fis drops {lost:?}");
+            continue;
+        }
+        match Engine::from_fis(&fis) {
+            Ok(back) => {
+                let rows = dataset_inputs(&path.with_extension("fld"), engine.inputs().len());
+                match agree(&back, &engine, &rows, 1e-9) {
+                    Ok(()) => agreed += 1,
+                    Err(e) => failures.push(format!("{name}: {e}")),
+                }
+            }
+            Err(e) => failures.push(format!("{name}: {e}\n{fis}")),
+        }
+    }
+    eprintln!(
+        "fuzzylite exports {exported} of {} engines as .fis; {agreed} hold nothing it drops, load \
+         and agree to 1e-9",
+        fll.len()
+    );
+    assert!(exported > 0);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// What the fuzzylite 6.0 that Debian packages cannot read in a `.fis` fuzzylite 7 reads.
+fn beyond_fuzzylite_6(fis: &str) -> Option<&'static str> {
+    if fis.contains(":'Arc',") || fis.contains(":'SemiEllipse',") {
+        return Some("fuzzylite 6 has no Arc or SemiEllipse term");
+    }
+    let comma_in_formula = fis.lines().any(|l| {
+        l.split_once(":'function',")
+            .is_some_and(|(_, formula)| formula.contains(','))
+    });
+    if comma_in_formula {
+        return Some("fuzzylite 6's FisImporter splits a function's formula at its commas");
+    }
+    None
+}
+
+#[test]
+fn fuzzylite_reads_the_fis_this_crate_writes() {
+    let (Some(root), Some(examples)) = (reference(), fuzzylite_examples()) else {
+        return;
+    };
+    let mut fll = Vec::new();
+    files(&examples, "fll", &mut fll);
+    let (mut written, mut agreed) = (0, 0);
+    let mut failures = Vec::new();
+    for path in &fll {
+        let name = path
+            .strip_prefix(&examples)
+            .unwrap_or(path)
+            .display()
+            .to_string();
+        let engine = Engine::from_fll_fuzzylite(&read(path)).expect("pyfuzzylite's FLL loads");
+        // what .fis cannot hold (several rule blocks, activations, ...) is an error, not a file
+        let Ok(fis) = engine.to_fis() else { continue };
+        written += 1;
+        let ours = match Engine::from_fis(&fis) {
+            Ok(e) => e,
+            Err(e) => {
+                failures.push(format!("{name}: our reader: {e}\n{fis}"));
+                continue;
+            }
+        };
+        if ours.to_fis().as_deref() != Ok(fis.as_str()) {
+            failures.push(format!("{name}: the .fis does not round-trip"));
+        }
+        if let Some(why) = beyond_fuzzylite_6(&fis) {
+            eprintln!("{name}: not given to fuzzylite: {why}");
+            continue;
+        }
+        let file = temp_file(&format!("{}.fis", name.replace('/', "_")), &fis);
+        let Some(f) = file.to_str() else { continue };
+        let theirs = match fuzzylite(
+            &root,
+            &["-i", f, "-if", "fis", "-of", "fll", "-decimals", "17"],
+        ) {
+            Ok(text) => text,
+            Err(e) => {
+                failures.push(format!("{name}: fuzzylite refuses our .fis: {e}\n{fis}"));
+                continue;
+            }
+        };
+        // fuzzylite 6's FisImporter gives integral defuzzifiers its default resolution (100),
+        // fuzzylite 7's (and ours) 1000: .fis has no key for it
+        let theirs = theirs.replace(
+            " 100\n",
+            &format!(" {}\n", fuzzy::Defuzzifier::DEFAULT_RESOLUTION),
+        );
+        match Engine::from_fll_fuzzylite(&theirs) {
+            Ok(theirs) => {
+                let rows = dataset_inputs(&path.with_extension("fld"), engine.inputs().len());
+                match agree(&ours, &theirs, &rows, 1e-9) {
+                    Ok(()) => agreed += 1,
+                    Err(e) => failures.push(format!("{name}: fuzzylite's reading differs: {e}")),
+                }
+            }
+            Err(e) => failures.push(format!("{name}: fuzzylite's FLL: {e}\n{theirs}")),
+        }
+    }
+    eprintln!(
+        "this crate writes {written} of {} engines as .fis; fuzzylite reads {agreed} of them into \
+         the same engine",
+        fll.len()
+    );
+    assert!(written > 0);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
