@@ -7,9 +7,9 @@
 //! softvision fuzzy coverage FILE.fll [--samples 21]
 //! ```
 
+use super::output::{out, outln};
 use anyhow::{bail, Context};
 use softvision::fuzzy::Engine;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `softvision fuzzy`.
@@ -87,13 +87,11 @@ fn load(path: &Path) -> anyhow::Result<Engine> {
     };
     match engine {
         // nothing to evaluate is bad input, like a bad flag: exit 2, as clap does
-        Err(softvision::fuzzy::Error::NoEngine) => {
-            eprintln!(
-                "softvision: error: no engine in {} (it is empty or holds only comments)",
-                path.display()
-            );
-            std::process::exit(2)
-        }
+        Err(softvision::fuzzy::Error::NoEngine) => Err(super::BadInput(format!(
+            "no engine in {} (it is empty or holds only comments)",
+            path.display()
+        ))
+        .into()),
         engine => engine.with_context(|| format!("{}", path.display())),
     }
 }
@@ -118,12 +116,12 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             } else {
                 engine.to_fll()
             };
-            write!(std::io::stdout().lock(), "{text}")?;
+            out!("{text}")?;
             Ok(())
         }
         FuzzyCommand::Coverage { file, samples } => {
             let report = load(&file)?.coverage(samples)?;
-            writeln!(std::io::stdout().lock(), "{report}")?;
+            outln!("{report}")?;
             Ok(())
         }
     }
@@ -152,7 +150,6 @@ fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow
     }
     let mut state = engine.state();
     let e = engine.evaluate(&x, &mut state)?;
-    let mut out = std::io::stdout().lock();
     let texts: Vec<&String> = engine
         .rule_blocks()
         .iter()
@@ -174,14 +171,14 @@ fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow
                 .map(|((t, a), f)| serde_json::json!({"rule": t, "activation": a, "fired": f}))
                 .collect();
         }
-        writeln!(out, "{v}")?;
+        outln!("{v}")?;
     } else {
         for (n, v) in engine.output_names().iter().zip(e.outputs) {
-            writeln!(out, "{n} = {v}")?;
+            outln!("{n} = {v}")?;
         }
         if rules {
             for ((t, a), f) in texts.iter().zip(e.rule_activations).zip(e.triggered) {
-                writeln!(out, "{:>8.5} {} {t}", a, if *f { "*" } else { " " })?;
+                outln!("{:>8.5} {} {t}", a, if *f { "*" } else { " " })?;
             }
         }
     }
@@ -207,9 +204,8 @@ fn plot(file: &Path, out: &Path, resolution: usize) -> anyhow::Result<()> {
         plot_surface(&engine, name, resolution, &path)?;
         written.push(path);
     }
-    let mut stdout = std::io::stdout().lock();
     for p in written {
-        writeln!(stdout, "{}", p.display())?;
+        outln!("{}", p.display())?;
     }
     Ok(())
 }

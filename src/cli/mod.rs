@@ -26,3 +26,26 @@ pub(crate) fn is_image_path(path: &std::path::Path) -> bool {
         .and_then(|e| e.to_str())
         .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
+
+/// Bad input (an empty engine file, a bad value clap cannot check): `main` prints it like any
+/// error but exits with code 2, as clap does for bad flags. Wrap it in an `anyhow::Error` and
+/// return it; contexts may be added around it.
+#[derive(Debug)]
+pub(crate) struct BadInput(pub(crate) String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// Exit code 2 for [`BadInput`] anywhere in the error's chain, 1 for anything else.
+pub(crate) fn exit_code(error: &anyhow::Error) -> u8 {
+    if error.chain().any(|c| c.is::<BadInput>()) {
+        2
+    } else {
+        1
+    }
+}

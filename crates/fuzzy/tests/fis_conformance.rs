@@ -445,3 +445,140 @@ fn fuzzylite_reads_the_fis_this_crate_writes() {
     assert!(written > 0);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// The engines where pyfuzzylite 8 disagrees with this crate on a variant
+/// (`crates/pysoftvision/tests/test_fuzzy_reference.py`), and the variants.
+const PYFUZZYLITE_DEPARTURES: [&str; 3] = [
+    "mamdani/matlab/tipper1.fll",
+    "mamdani/octave/mamdani_tip_calculator.fll",
+    "takagi_sugeno/octave/linear_tip_calculator.fll",
+];
+
+/// `(what, FLL text)` of the variants pyfuzzylite 8 evaluates differently from C++ fuzzylite:
+/// Bisector (pyfuzzylite 8 takes the midpoint where the cumulative area is nearest one half;
+/// C++ fuzzylite walks in from both ends and interpolates) and "not extremely" in consequents
+/// (pyfuzzylite 8 modifies the consequent of every rule, so `not` turns a rule of degree 0 into
+/// a full activation; C++ fuzzylite triggers only rules of positive degree). The resolution is
+/// written out: fuzzylite 6's default is 100.
+fn departing_variants(fll: &str) -> Vec<(&'static str, String)> {
+    let resolution = format!(" {}", Defuzzifier::DEFAULT_RESOLUTION);
+    let explicit = fll
+        .lines()
+        .map(|l| {
+            if l.trim() == "defuzzifier: Centroid" {
+                format!("{l}{resolution}")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let mut out = Vec::new();
+    if explicit.contains("defuzzifier: Centroid") {
+        out.push((
+            "Bisector",
+            explicit.replace("defuzzifier: Centroid", "defuzzifier: Bisector"),
+        ));
+    }
+    let hedged = explicit
+        .lines()
+        .map(|l| {
+            if l.trim_start().starts_with("rule:") {
+                l.replace(" is ", " is not extremely ")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    out.push(("'not extremely'", hedged));
+    out
+}
+
+#[test]
+fn where_pyfuzzylite_departs_from_cpp_fuzzylite_this_engine_agrees_with_cpp() {
+    let (Some(root), Some(examples)) = (reference(), fuzzylite_examples()) else {
+        return;
+    };
+    let mut failures = Vec::new();
+    for name in PYFUZZYLITE_DEPARTURES {
+        for (what, fll) in departing_variants(&read(&examples.join(name))) {
+            let engine = Engine::from_fll_fuzzylite(&fll).expect("the variant loads");
+            let ni = engine.inputs().len();
+            let rows = grid(&engine);
+            let names: Vec<&str> = engine.input_names();
+            let mut input = names.join(" ");
+            for row in rows.chunks(ni) {
+                input.push('\n');
+                input.push_str(
+                    &row.iter()
+                        .map(|x| format!("{x:.17}"))
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                );
+            }
+            let fll_file = temp_file("departure.fll", &fll);
+            let fld_file = temp_file("departure.fld", &input);
+            let (Some(f), Some(d)) = (fll_file.to_str(), fld_file.to_str()) else {
+                continue;
+            };
+            let cpp = fuzzylite(
+                &root,
+                &[
+                    "-i",
+                    f,
+                    "-if",
+                    "fll",
+                    "-of",
+                    "fld",
+                    "-d",
+                    d,
+                    "-decimals",
+                    "17",
+                ],
+            )
+            .unwrap_or_else(|e| panic!("{name} {what}: {e}"));
+            let cpp_rows: Vec<Vec<f64>> = cpp
+                .lines()
+                .skip(1)
+                .filter(|l| !l.trim().is_empty())
+                .map(|l| {
+                    l.split_whitespace()
+                        .map(|v| v.parse().unwrap_or(f64::NAN))
+                        .collect()
+                })
+                .collect();
+            assert_eq!(cpp_rows.len() * ni, rows.len(), "{name} {what}: {cpp}");
+            // C++ fuzzylite 6 triggers a rule above its tolerance 1e-6, this crate (and the
+            // reference datasets, `fuzzylite_conformance.rs`) above 0: rows with a rule of
+            // degree in between are left out
+            let mut state = engine.state();
+            let (mut compared, mut skipped) = (0, 0);
+            for (row, want) in rows.chunks(ni).zip(&cpp_rows) {
+                let e = engine.evaluate(row, &mut state).expect("evaluates");
+                if e.rule_activations.iter().any(|&d| d > 0.0 && d < 1e-6) {
+                    skipped += 1;
+                    continue;
+                }
+                compared += 1;
+                for (k, (&got, &cpp)) in e.outputs.iter().zip(&want[ni..]).enumerate() {
+                    if !close(got, cpp, 1e-9) {
+                        failures.push(format!(
+                            "{name} {what}: {row:?}: output {k} = {got}, C++ fuzzylite {cpp}"
+                        ));
+                    }
+                }
+            }
+            eprintln!(
+                "{name} {what}: {compared} grid points agree with C++ fuzzylite to 1e-9 \
+                 ({skipped} with a rule of degree in (0, 1e-6) left out)"
+            );
+            assert!(
+                compared * 2 > rows.len() / ni,
+                "{name} {what}: too few compared"
+            );
+        }
+    }
+    failures.truncate(10);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -168,29 +168,25 @@ VARIANTS = [
 ]
 
 
-# Found when pyfuzzylite 8 replaced 7 at the merge (issue 15, open): Bisector differs by ~0.015 on
-# these engines, and "not extremely" in a consequent gives NaN on tipper1. Strict: a fix flips them.
-_VARIANT_MISSES = {
-    "mamdani/matlab/tipper1.fll",
-    "mamdani/octave/mamdani_tip_calculator.fll",
-    "takagi_sugeno/octave/linear_tip_calculator.fll",
+# Where pyfuzzylite 8 departs from C++ fuzzylite, this engine follows C++ fuzzylite:
+# crates/fuzzy/tests/fis_conformance.rs (`where_pyfuzzylite_departs_from_cpp_fuzzylite_...`) runs
+# these variants through C++ fuzzylite's command line tool and agrees with it to 1e-9.
+# - Bisector: pyfuzzylite 8 takes the sample midpoint where the cumulative area is nearest one
+#   half; C++ fuzzylite walks in from both ends and interpolates (~0.015 apart here).
+# - "not extremely" in consequents: pyfuzzylite 8's General activation modifies the consequent of
+#   every rule, so `not` turns a rule of degree 0 into a full activation (a value where C++
+#   fuzzylite, triggering only rules of positive degree, has none: NaN).
+# Checked here to still differ, so a pyfuzzylite that changes shows up.
+PYFUZZYLITE_DEPARTS = {
+    ("mamdani/matlab/tipper1.fll", "Bisector"),
+    ("mamdani/matlab/tipper1.fll", " is not extremely "),
+    ("mamdani/octave/mamdani_tip_calculator.fll", "Bisector"),
+    ("mamdani/octave/mamdani_tip_calculator.fll", " is not extremely "),
+    ("takagi_sugeno/octave/linear_tip_calculator.fll", " is not extremely "),
 }
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        pytest.param(
-            n,
-            marks=pytest.mark.xfail(
-                strict=True, reason="pyfuzzylite 8: Bisector / 'not extremely' differ (issue 15)"
-            ),
-        )
-        if n in _VARIANT_MISSES
-        else n
-        for n in VARIANT_FILES
-    ],
-)
+@pytest.mark.parametrize("name", VARIANT_FILES)
 def test_variants_agree_with_pyfuzzylite(name: str, tmp_path: Path) -> None:
     """The example files only use General activation and a few operators; rewriting them
     exercises every activation method, more norms, every integral defuzzifier and the hedges."""
@@ -206,6 +202,9 @@ def test_variants_agree_with_pyfuzzylite(name: str, tmp_path: Path) -> None:
         path = tmp_path / f"variant{tried}.fll"
         path.write_text(variant)
         compared, _raised, mismatches = compare(path)
-        assert not mismatches, (new, mismatches[:3])
+        if (name, new) in PYFUZZYLITE_DEPARTS:
+            assert mismatches, f"pyfuzzylite now agrees on {new!r}: drop it from PYFUZZYLITE_DEPARTS"
+        else:
+            assert not mismatches, (new, mismatches[:3])
         tried += 1
     assert tried >= 10
