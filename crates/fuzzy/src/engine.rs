@@ -947,6 +947,7 @@ impl Engine {
         match node {
             Node::Membership(k) => state.memberships[*k],
             Node::Conjunction(ks) => {
+                // built only from two or more memberships (`compile_node`): never empty
                 let mut r = state.memberships[ks[0]];
                 for &k in &ks[1..] {
                     r = block.conjunction.compute(r, state.memberships[k]);
@@ -1043,6 +1044,7 @@ impl Engine {
             nz.extend((0..n).filter(|&t| state.memberships[offset + t] != 0.0));
         }
         let one = [0usize];
+        // a sparse index has one or two pivots (`sparse_index`), one `nonzero` list each
         let (first, second): (&[usize], &[usize]) = match index.pivots.len() {
             1 => (&state.nonzero[0], &one),
             _ => (&state.nonzero[0], &state.nonzero[1]),
@@ -1055,6 +1057,8 @@ impl Engine {
                     &index.rules[index.starts[key] as usize..index.starts[key + 1] as usize];
                 for &r in bucket {
                     let r = r as usize;
+                    // every indexed rule is a conjunction of memberships (`conjunction_members`),
+                    // so `ks` is never empty
                     let ks = &index.members[r - block.rules.start];
                     let m = &state.memberships;
                     let mut v = m[ks[0]];
@@ -1198,6 +1202,7 @@ impl Engine {
         let ts = match kind {
             WeightedKind::TakagiSugeno => true,
             WeightedKind::Tsukamoto => false,
+            // `defuzzify` calls this only with at least one activated term
             WeightedKind::Automatic => var.terms[activated[0].term].term.is_takagi_sugeno(),
         };
         let mut sum = 0.0;
@@ -1276,6 +1281,7 @@ impl Engine {
                     };
                 }
             }
+            // non-empty: `defuzzify` handles "nothing activated" before integrating
             let implication = activated[0].implication;
             for (t, &d) in degrees.iter().enumerate() {
                 if d != f64::NEG_INFINITY {
