@@ -392,7 +392,13 @@ fn fuzzylite_reads_the_fis_this_crate_writes() {
             .to_string();
         let engine = Engine::from_fll_fuzzylite(&read(path)).expect("pyfuzzylite's FLL loads");
         // what .fis cannot hold (several rule blocks, activations, ...) is an error, not a file
-        let Ok(fis) = engine.to_fis() else { continue };
+        let fis = match engine.to_fis() {
+            Ok(fis) => fis,
+            Err(e) => {
+                eprintln!("{name}: {e}");
+                continue;
+            }
+        };
         written += 1;
         let ours = match Engine::from_fis(&fis) {
             Ok(e) => e,
