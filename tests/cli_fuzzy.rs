@@ -77,3 +77,22 @@ fn a_closed_stdout_does_not_panic() {
     assert!(!err.contains("panicked"), "{err}");
     assert_ne!(status.code(), Some(101), "{err}");
 }
+
+#[test]
+fn a_fis_error_names_its_line_and_column() {
+    let path = scratch(
+        "bad_operator.fis",
+        "[System]\nName='x'\n  AndMethod='lukasiewicz'\n",
+    );
+    let out = softvision()
+        .args(["fuzzy", "eval"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("line 3, column 13") && err.contains("unknown AndMethod 'lukasiewicz'"),
+        "{err}"
+    );
+}
