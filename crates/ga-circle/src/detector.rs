@@ -1,7 +1,9 @@
 //! `detect_circles`: edges, then one GA run per circle, then refinement.
 
 use crate::edges::{binomial_blur, estimate_noise, sobel_edges, EdgeMap, Gradients};
-use crate::geometry::{circle_through, circumference_fitness, refine};
+use crate::geometry::{
+    circle_through, circumference_fitness_within, curved_fitness, refine, ORIENTATION_TOLERANCE,
+};
 use crate::Error;
 use genetic::rand::Rng;
 use genetic::{ChaCha8Rng, Crossover, GaConfig, GenomeLayout, Mutation, Problem, Selection};
@@ -53,8 +55,11 @@ pub struct CircleOptions {
     /// The default is 0.
     pub center_margin: f32,
     /// Count a circumference sample as an edge hit only if the edge pixel's gradient points
-    /// roughly along the radius (within ~40°) — beyond the paper's plain E(x, y), it keeps
-    /// straight edges, corners and noise from scoring as arcs. The default is `true`.
+    /// along the radius, with one polarity all round — beyond the paper's plain E(x, y), it
+    /// keeps straight edges, corners and noise from scoring as arcs. The GA's fitness allows
+    /// ~8° ([`ORIENTATION_TOLERANCE`](crate::ORIENTATION_TOLERANCE)); the rescoring of its refined
+    /// candidates allows ~34° and drops runs of hits that lie on a straight edge
+    /// ([`curved_fitness`](crate::curved_fitness)). The default is `true`.
     pub oriented_edges: bool,
     /// Score the circles the GA proposes on the edge map thinned to one pixel (non-maximum
     /// suppression along the gradient, as Canny): the GA searches the thick thresholded band
@@ -496,12 +501,14 @@ pub fn detect_in_edges(
         if edges.len() < 3 || found.len() == options.max_circles {
             break;
         }
-        let problem = CircleProblem::new(edges, r_min, r_max, options)?;
-        let judge = match &ridge {
-            Some(ridge) => Some(CircleProblem::new(ridge, r_min, r_max, options)?),
-            None => None,
-        };
-        let judge = judge.as_ref().unwrap_or(&problem);
+        let problem = CircleProblem::new(edges, r_min, r_max, options, ORIENTATION_TOLERANCE)?;
+        let judge = CircleProblem::new(
+            ridge.as_ref().unwrap_or(edges),
+            r_min,
+            r_max,
+            options,
+            RESCORE_TOLERANCE,
+        )?;
         let config = GaConfig::default()
             .population_size(options.population_size)
             .max_generations(options.max_generations)
@@ -533,16 +540,16 @@ pub fn detect_in_edges(
         for ga_circle in problem.candidates() {
             let mut circle = ga_circle;
             if options.refine {
-                if let Some(refined) = refine(edges, gradients, circle, 3.0) {
+                if let Some(refined) = refine(edges, gradients, circle, REFINE_BAND) {
                     // Keep the refinement only if it stays a feasible circle near the GA's.
                     let moved = (refined.0 - circle.0).hypot(refined.1 - circle.1)
                         + (refined.2 - circle.2).abs();
-                    if problem.feasible(refined) && moved <= 3.0 {
+                    if problem.feasible(refined) && moved <= REFINE_MOVE {
                         circle = refined;
                     }
                 }
             }
-            let score = judge.score(circle);
+            let score = judge.curved_score(circle, gradients);
             if best.is_none_or(|(_, s)| score > s) {
                 best = Some((circle, score));
             }
@@ -579,6 +586,22 @@ pub fn detect_in_edges(
 /// and two other points for the triple to be feasible (when `oriented_edges` is on).
 const TRIPLE_TOLERANCE: f32 = 0.35;
 
+/// Orientation tolerance, bins of 360° / [`ORIENTATION_BINS`](crate::ORIENTATION_BINS), of a hit
+/// when the refined candidates are rescored (12 bins, about 34°): looser than the GA's
+/// [`ORIENTATION_TOLERANCE`] (3 bins, about 8°), so that the reported score of a real rim, whose
+/// gradient wanders more than a synthetic one's, stays the fraction of its circumference on
+/// edges; the straight-edge support the looser tolerance lets in is removed by
+/// [`curved_fitness`] instead.
+const RESCORE_TOLERANCE: u8 = 12;
+
+/// The least-squares refinement looks at edge points within this many px of the GA's circle.
+const REFINE_BAND: f32 = 3.0;
+
+/// A refined circle is kept only if its centre and radius moved by at most this much in all
+/// (|Δcentre| + |Δr|, px): its first pass admits points within `REFINE_BAND` + 1 px of the
+/// GA's circle, so a fit that moved further was pulled by something else.
+const REFINE_MOVE: f32 = REFINE_BAND + 1.0;
+
 /// Individuals are three indices into V (eq. 16).
 struct CircleProblem<'a> {
     edges: &'a EdgeMap,
@@ -590,6 +613,8 @@ struct CircleProblem<'a> {
     completeness_weight: f32,
     preferred: Option<(f32, f32)>,
     oriented: bool,
+    /// Orientation tolerance of a circumference hit, bins.
+    tolerance: u8,
     /// The best [`KEPT`] circles evaluated so far, best first (see [`CircleProblem::record`]).
     candidates: Mutex<Vec<Candidate>>,
 }
@@ -604,7 +629,13 @@ const CANDIDATES: usize = 6;
 const KEPT: usize = 128;
 
 impl<'a> CircleProblem<'a> {
-    fn new(edges: &'a EdgeMap, r_min: f32, r_max: f32, o: &CircleOptions) -> Result<Self, Error> {
+    fn new(
+        edges: &'a EdgeMap,
+        r_min: f32,
+        r_max: f32,
+        o: &CircleOptions,
+        tolerance: u8,
+    ) -> Result<Self, Error> {
         let n = u32::try_from(edges.len())
             .map_err(|_| Error::invalid("image", "more than 2^32 edge points"))?;
         let m = o.center_margin;
@@ -618,6 +649,7 @@ impl<'a> CircleProblem<'a> {
             completeness_weight: o.completeness_weight,
             preferred: o.preferred_radius.map(|p| (p, o.size_weight)),
             oriented: o.oriented_edges,
+            tolerance,
             candidates: Mutex::new(Vec::with_capacity(KEPT + 1)),
         })
     }
@@ -710,19 +742,47 @@ impl<'a> CircleProblem<'a> {
             && y <= self.y_range.1
     }
 
-    fn score(&self, (x, y, r): (f32, f32, f32)) -> f32 {
+    /// [`CircleProblem::score`] without the support of straight edges ([`curved_fitness`]).
+    fn curved_score(&self, (x, y, r): (f32, f32, f32), gradients: &Gradients) -> f32 {
         let sectors = if self.completeness_weight > 0.0 {
             16
         } else {
             0
         };
-        let (f, completeness) = circumference_fitness(self.edges, x, y, r, sectors, self.oriented);
+        let (f, completeness) = curved_fitness(
+            self.edges,
+            gradients,
+            (x, y, r),
+            sectors,
+            self.oriented.then_some(self.tolerance),
+        );
+        self.weigh(f, completeness, r)
+    }
+
+    fn weigh(&self, f: f32, completeness: f32, r: f32) -> f32 {
         let mut score =
             f * (1.0 - self.completeness_weight + self.completeness_weight * completeness);
         if let Some((p, weight)) = self.preferred {
             score *= (-weight * ((r - p) / p).powi(2)).exp();
         }
         score
+    }
+
+    fn score(&self, (x, y, r): (f32, f32, f32)) -> f32 {
+        let sectors = if self.completeness_weight > 0.0 {
+            16
+        } else {
+            0
+        };
+        let (f, completeness) = circumference_fitness_within(
+            self.edges,
+            x,
+            y,
+            r,
+            sectors,
+            self.oriented.then_some(self.tolerance),
+        );
+        self.weigh(f, completeness, r)
     }
 }
 

@@ -171,7 +171,7 @@ impl Gradients {
 
 /// Number of direction bins over [0, 2π) stored for each edge pixel (the gradient's direction,
 /// towards brighter, so the two sides of a line differ by `ORIENTATION_BINS / 2`).
-pub const ORIENTATION_BINS: u32 = 32;
+pub const ORIENTATION_BINS: u32 = 128;
 
 /// The bin in `0..ORIENTATION_BINS` of the gradient direction `atan2(gy, gx)` in [0, 2π).
 #[inline]
@@ -264,6 +264,21 @@ impl EdgeMap {
     #[inline]
     pub fn is_edge(&self, x: f32, y: f32) -> bool {
         self.mask_at(x, y) != 0
+    }
+
+    /// The row-major index of the pixel nearest to (x, y), if it is an edge pixel.
+    #[inline]
+    pub(crate) fn pixel_index(&self, x: f32, y: f32) -> Option<usize> {
+        let (fx, fy) = (x + 0.5, y + 0.5);
+        if !(fx >= 0.0 && fy >= 0.0) {
+            return None;
+        }
+        let (xi, yi) = (fx as u32, fy as u32);
+        if xi >= self.width || yi >= self.height {
+            return None;
+        }
+        let i = yi as usize * self.width as usize + xi as usize;
+        (self.mask[i] != 0).then_some(i)
     }
 
     /// The mask byte of the pixel nearest to (x, y): 0, or 1 + orientation bin; 0 outside.

@@ -58,6 +58,28 @@ pub fn circumference_fitness(
     sectors: usize,
     oriented: bool,
 ) -> (f32, f32) {
+    circumference_fitness_within(
+        edges,
+        x0,
+        y0,
+        r,
+        sectors,
+        oriented.then_some(ORIENTATION_TOLERANCE),
+    )
+}
+
+/// [`circumference_fitness`] with the orientation tolerance given, in bins of
+/// 360° / [`ORIENTATION_BINS`] (`None`: plain E(x, y), any direction).
+pub fn circumference_fitness_within(
+    edges: &EdgeMap,
+    x0: f32,
+    y0: f32,
+    r: f32,
+    sectors: usize,
+    tolerance: Option<u8>,
+) -> (f32, f32) {
+    let oriented = tolerance.is_some();
+    let tolerance = tolerance.unwrap_or(0);
     let n = sample_count(r);
     let sectors = sectors.min(MAX_SECTORS).min(n);
     // Rotate (cos, sin) by 2π/N_s per sample instead of calling sin/cos N_s times; the f64
@@ -74,7 +96,7 @@ pub fn circumference_fitness(
     // in both.
     let mut hits = [0usize; 2];
     let mut per_sector = [[0u32; 3]; MAX_SECTORS];
-    let near = |d: u8| d.min(bins - d) <= ORIENTATION_TOLERANCE;
+    let near = |d: u8| d.min(bins - d) <= tolerance;
     for i in 0..n {
         let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
         let hit = if oriented {
@@ -113,8 +135,140 @@ pub fn circumference_fitness(
     (hits[side] as f32 / n as f32, completeness)
 }
 
-/// Orientation tolerance of an oriented hit, in bins of 360°/32: 3 bins, i.e. the edge's
-/// gradient is within about 34–45° of the radial direction.
+/// [`circumference_fitness_within`] that does not count support from straight edges: each run
+/// of consecutive oriented hits is kept only if the edge it lies on turns with the circle.
+///
+/// Along an arc of the circle the edge pixels' gradient direction (from `gradients`, exact,
+/// not binned) rotates with the circle's normal; along a straight edge tangent to the circle —
+/// a side of an occluder, a rectangle the circle is inscribed in — it stays fixed while the
+/// circle's normal rotates through the contact. So for each run spanning at least
+/// [`STRAIGHT_RUN_SPAN`] of the circle, the slope of (edge direction − circle normal) against
+/// the sample angle is fitted: about 0 on an arc, about −1 on a straight edge; a run whose edge
+/// turns less than half as fast as the circle (slope < −0.5) is dropped. Shorter runs cannot be
+/// told from a line and count as hits. `tolerance` is in bins as for
+/// [`circumference_fitness_within`]; `None` (unoriented) gives that function's result.
+pub fn curved_fitness(
+    edges: &EdgeMap,
+    gradients: &Gradients,
+    (x0, y0, r): (f32, f32, f32),
+    sectors: usize,
+    tolerance: Option<u8>,
+) -> (f32, f32) {
+    let Some(tolerance) = tolerance else {
+        return circumference_fitness_within(edges, x0, y0, r, sectors, None);
+    };
+    if gradients.width() != edges.width() || gradients.height() != edges.height() {
+        return circumference_fitness_within(edges, x0, y0, r, sectors, Some(tolerance));
+    }
+    let n = sample_count(r);
+    let sectors = sectors.min(MAX_SECTORS).min(n);
+    let bins = ORIENTATION_BINS as u8;
+    let near = |d: u8| d.min(bins - d) <= tolerance;
+    let step = std::f64::consts::TAU / n as f64;
+    // Per sample: the hit pixel (if any) for each polarity.
+    let mut hit: Vec<[Option<usize>; 2]> = Vec::with_capacity(n);
+    let mut count = [0usize; 2];
+    for i in 0..n {
+        let t = step * i as f64;
+        let (x, y) = (
+            (f64::from(x0) + f64::from(r) * t.cos()) as f32,
+            (f64::from(y0) + f64::from(r) * t.sin()) as f32,
+        );
+        let bin = ((i as u64 * u64::from(ORIENTATION_BINS) / n as u64)
+            % u64::from(ORIENTATION_BINS)) as u8;
+        let h = match (edges.direction_offset(x, y, bin), edges.pixel_index(x, y)) {
+            (Some(d), Some(p)) => [
+                near(d).then_some(p),
+                near(d.wrapping_add(bins / 2) % bins).then_some(p),
+            ],
+            _ => [None, None],
+        };
+        count[0] += usize::from(h[0].is_some());
+        count[1] += usize::from(h[1].is_some());
+        hit.push(h);
+    }
+    let side = usize::from(count[1] > count[0]);
+    let mut keep: Vec<bool> = hit.iter().map(|h| h[side].is_some()).collect();
+    // Runs, starting after a miss so none wraps across the start (a full ring is one arc).
+    if let Some(start) = keep.iter().position(|k| !k) {
+        let min_len = (f64::from(STRAIGHT_RUN_SPAN) / step).ceil() as usize;
+        let mut i = 0;
+        while i < n {
+            let at = (start + i) % n;
+            if !keep[at] {
+                i += 1;
+                continue;
+            }
+            let mut len = 0;
+            while i + len < n && keep[(start + i + len) % n] {
+                len += 1;
+            }
+            if len >= min_len.max(4) {
+                // Least-squares slope of the unwrapped angle offset against the sample angle.
+                let normal_offset = if side == 0 { 0.0 } else { std::f64::consts::PI };
+                let mut prev: Option<f64> = None;
+                let (mut st, mut sd, mut stt, mut std_) = (0.0, 0.0, 0.0, 0.0);
+                for j in 0..len {
+                    let k = (start + i + j) % n;
+                    let p = hit[k][side].unwrap_or(0);
+                    let (gx, gy) = (f64::from(gradients.gx()[p]), f64::from(gradients.gy()[p]));
+                    let theta = step * (i + j) as f64;
+                    let mut d = gy.atan2(gx) - (step * k as f64 + normal_offset);
+                    d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                        - std::f64::consts::PI;
+                    if let Some(q) = prev {
+                        // Unwrap against the previous sample (offsets move by < π per sample).
+                        d = q + (d - q + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                            - std::f64::consts::PI;
+                    }
+                    prev = Some(d);
+                    st += theta;
+                    sd += d;
+                    stt += theta * theta;
+                    std_ += theta * d;
+                }
+                let m = len as f64;
+                let var = stt - st * st / m;
+                let slope = if var > 0.0 {
+                    (std_ - st * sd / m) / var
+                } else {
+                    0.0
+                };
+                if slope < -0.5 {
+                    for j in 0..len {
+                        keep[(start + i + j) % n] = false;
+                    }
+                }
+            }
+            i += len;
+        }
+    }
+    let kept = keep.iter().filter(|k| **k).count();
+    let completeness = if sectors > 0 {
+        let mut per = [[0u32; 2]; MAX_SECTORS];
+        for (i, k) in keep.iter().enumerate() {
+            let s = i * sectors / n;
+            per[s][0] += u32::from(*k);
+            per[s][1] += 1;
+        }
+        per[..sectors].iter().filter(|t| 2 * t[0] >= t[1]).count() as f32 / sectors as f32
+    } else {
+        1.0
+    };
+    (kept as f32 / n as f32, completeness)
+}
+
+/// Shortest run of hits, as an angle of the circle in radians, whose straightness
+/// [`curved_fitness`] judges (15°): a straight edge touches a circle of radius R over about
+/// 2·√(1/R) rad on a one-pixel ridge, more than this for every R below ~60 px.
+pub const STRAIGHT_RUN_SPAN: f32 = 0.26;
+
+/// Orientation tolerance of an oriented hit in the GA's fitness, in bins of 360°/128: 3 bins,
+/// i.e. the edge's gradient is within about 8–10° of the radial direction. Tight on purpose: a
+/// straight edge tangent to a candidate then supports it over ±8° of arc at most, whatever its
+/// length, so circles inscribed in an occluder's rectangle (three or four such tangents) no
+/// longer outscore a real arc of 40 % of a rim. The GA only needs enough hits to find a
+/// candidate, which the rims of the benchmark's noisy subsets and of `coins` still give.
 pub const ORIENTATION_TOLERANCE: u8 = 3;
 
 /// Most arcs [`circumference_fitness`] splits a circle into for its completeness.

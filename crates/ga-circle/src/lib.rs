@@ -21,6 +21,7 @@ pub use edges::{
 };
 pub use error::Error;
 pub use geometry::{
-    circle_through, circumference_fitness, refine, sample_count, MAX_SECTORS, ORIENTATION_TOLERANCE,
+    circle_through, circumference_fitness, circumference_fitness_within, curved_fitness, refine,
+    sample_count, MAX_SECTORS, ORIENTATION_TOLERANCE, STRAIGHT_RUN_SPAN,
 };
 pub use image;

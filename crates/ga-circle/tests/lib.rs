@@ -347,9 +347,10 @@ fn defaults_find_discs_behind_a_straight_occluder() {
         assert_eq!((found, false_circles), (1.0, 0), "cut {cut}: {mean:?}");
         assert!(mean.iter().all(|&m| m <= 0.1), "cut {cut}: {mean:?}");
     }
-    // 60 % hidden: the goal is 95 %; this asserts what the detector achieves.
-    let (found, _, _) = short(Benchmark::Occlusion(0.6), 20);
-    assert!(found >= 0.8, "{found}");
+    // 60 % hidden (the goal: 95 % within 1 px), and no circle inscribed in the occluder.
+    let (found, mean, false_circles) = short(Benchmark::Occlusion(0.6), 40);
+    assert!(found >= 0.95, "{found}: {mean:?}");
+    assert_eq!(false_circles, 0);
 }
 
 #[test]
@@ -478,4 +479,34 @@ fn an_oriented_edge_map_draws_as_a_zero_or_255_image() {
         assert!(drawn.pixels().all(|p| p[0] == 0 || p[0] == 255));
         assert!(drawn.pixels().filter(|p| p[0] == 255).count() > 40);
     }
+}
+
+#[test]
+fn straight_edges_tangent_to_a_circle_do_not_support_it() {
+    // A bright square and, apart, a disc of the same radius as the square's inscribed circle.
+    let mut image = Scene::new(160, 80).disk(120.4, 40.3, 20.0).render();
+    for y in 20..=60 {
+        for x in 10..=50 {
+            image.put_pixel(x, y, image::Luma([192]));
+        }
+    }
+    let gradients = sobel_edges(&image).unwrap();
+    let ridge = gradients.threshold_thin(64.0);
+    let loose = |c: (f32, f32, f32)| {
+        ga_circle::circumference_fitness_within(&ridge, c.0, c.1, c.2, 0, Some(12)).0
+    };
+    let curved =
+        |c: (f32, f32, f32)| ga_circle::curved_fitness(&ridge, &gradients, c, 0, Some(12)).0;
+    let inscribed = (30.0, 40.0, 20.5);
+    let disc = (120.4, 40.3, 20.0);
+    // Four tangents give the inscribed circle half the score of a rim 40 % visible ...
+    assert!(loose(inscribed) > 0.15, "{}", loose(inscribed));
+    // ... which goes when runs along straight edges are dropped; the disc keeps its own.
+    assert!(curved(inscribed) < 0.05, "{}", curved(inscribed));
+    assert!(
+        curved(disc) > 0.95 && loose(disc) > 0.95,
+        "{} {}",
+        curved(disc),
+        loose(disc)
+    );
 }
