@@ -213,3 +213,36 @@ fn a_closed_stdout_is_no_panic() {
     assert!(!err.contains("panicked"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn table1_writes_its_report_and_one_contact_sheet_of_the_ten_images() {
+    let dir = scratch("table1");
+    succeeds(
+        softvision()
+            .args(["circles-experiment", "table1", "--quick", "--out"])
+            .arg(&dir),
+    );
+    // The library's report as JSON: ten images beside the paper's rows, every run detected.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("table1.json")).unwrap()).unwrap();
+    assert_eq!(json["images"].as_array().unwrap().len(), 10);
+    assert_eq!(json["all"]["detected"], json["all"]["runs"]);
+    assert_eq!(json["images"][7]["paper"]["max_error"][0], 0.194);
+    let md = std::fs::read_to_string(dir.join("table1.md")).unwrap();
+    assert!(md.contains("| 8 |") && md.contains("0.194"), "{md}");
+    // One sheet: 5 × 2 tiles of 256 px with captions, each tile with its circle drawn in red.
+    let sheet = image::open(dir.join("table1_contact_sheet.png"))
+        .unwrap()
+        .to_rgb8();
+    assert!(
+        sheet.width() >= 5 * 256 && sheet.height() >= 2 * 256,
+        "{:?}",
+        sheet.dimensions()
+    );
+    let red = sheet.pixels().filter(|p| p.0 == [255, 0, 0]).count();
+    assert!(red > 10 * 50, "{red} red pixels");
+    let fig9: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("fig9.json")).unwrap()).unwrap();
+    assert_eq!(fig9["points"].as_array().unwrap().len(), 15);
+    std::fs::remove_dir_all(&dir).ok();
+}

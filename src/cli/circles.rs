@@ -6,10 +6,11 @@
 //! Timing is single-threaded wall time of `detect_circles` alone (edges included, image synthesis
 //! excluded).
 
-use anyhow::{bail, Context};
-use ga_circle::synthetic::{experiment_case, Case, ExperimentSet, Scene, TABLE1};
-use ga_circle::{detect_circles, Circle, CircleOptions};
-use image::{GrayImage, Rgb, RgbImage};
+use anyhow::Context;
+use ga_circle::experiments::{Fig9Report, Table1Report, TABLE1_TOLERANCE};
+use ga_circle::synthetic::{experiment_case, Case, ExperimentSet, TABLE1};
+use ga_circle::{Circle, CircleOptions};
+use image::{Rgb, RgbImage};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -278,302 +279,252 @@ pub(crate) struct ExperimentArgs {
 }
 
 pub(crate) fn run_experiment(args: ExperimentArgs) -> anyhow::Result<()> {
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("cannot create {}", args.out.display()))?;
-    let all = args.experiment == Experiment::All;
-    let want = |e| all || args.experiment == e;
-    if want(Experiment::Table1) {
-        table1(&args.out, args.quick)?;
-        fig9(&args.out, args.quick)?;
-    }
-    if want(Experiment::Subpixel) {
-        harder(&args.out, "subpixel", ExperimentSet::Subpixel, args.quick)?;
-    }
-    if want(Experiment::Noise) {
-        harder(&args.out, "noise20", ExperimentSet::Noise(20.0), args.quick)?;
-        harder(&args.out, "noise40", ExperimentSet::Noise(40.0), args.quick)?;
-    }
-    if want(Experiment::Occlusion) {
-        harder(
-            &args.out,
-            "occlusion40",
-            ExperimentSet::Occlusion(0.4),
-            args.quick,
-        )?;
-    }
-    if want(Experiment::Multi) {
-        harder(&args.out, "multi5", ExperimentSet::Multi(5), args.quick)?;
-    }
-    if want(Experiment::Benchmark) {
-        benchmark_table(&args.out, args.quick)?;
-    }
-    if want(Experiment::Clutter) {
-        harder(
-            &args.out,
-            "clutter20",
-            ExperimentSet::Clutter(20),
-            args.quick,
-        )?;
+    let out = &args.out;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let quick = args.quick;
+    match args.experiment {
+        Experiment::All => {
+            reproduce(out, quick)?;
+        }
+        Experiment::Table1 => {
+            table1(out, quick)?;
+            fig9(out, quick)?;
+        }
+        Experiment::Subpixel => harder(out, "subpixel", ExperimentSet::Subpixel, quick)?,
+        Experiment::Noise => {
+            harder(out, "noise20", ExperimentSet::Noise(20.0), quick)?;
+            harder(out, "noise40", ExperimentSet::Noise(40.0), quick)?;
+        }
+        Experiment::Occlusion => {
+            harder(out, "occlusion40", ExperimentSet::Occlusion(0.4), quick)?;
+        }
+        Experiment::Multi => harder(out, "multi5", ExperimentSet::Multi(5), quick)?,
+        Experiment::Clutter => harder(out, "clutter20", ExperimentSet::Clutter(20), quick)?,
+        Experiment::Benchmark => benchmark_table(out, quick)?,
     }
     Ok(())
 }
 
-/// Table 1 and the harder sets, for `softvision reproduce` (quick = a few seeds each).
-pub(crate) fn reproduce(out_dir: &Path, quick: bool) -> anyhow::Result<()> {
-    run_experiment(ExperimentArgs {
-        experiment: Experiment::All,
-        out: out_dir.to_path_buf(),
-        quick,
-    })
+/// The circle results `softvision reproduce` shows beside the paper's.
+#[derive(Debug)]
+pub(crate) struct Reproduced {
+    /// Table 1.
+    pub(crate) table1: Table1Report,
+    /// Fig. 9.
+    pub(crate) fig9: Fig9Report,
 }
 
-/// The options every experiment uses for `set` (documented in BENCHMARKS.md). The radius range
-/// brackets the set's true radii with a margin, as a user who knows the scene would set it.
-pub(crate) fn experiment_options(set: ExperimentSet) -> CircleOptions {
-    let base = CircleOptions::default();
-    match set {
-        ExperimentSet::Table1 | ExperimentSet::Occlusion(_) => {
-            base.min_radius(8.0).max_radius(80.0)
-        }
-        ExperimentSet::Noise(_) => base.min_radius(8.0).max_radius(80.0),
-        ExperimentSet::Subpixel => base.min_radius(8.0).max_radius(70.0),
-        ExperimentSet::Multi(n) => base.min_radius(8.0).max_radius(48.0).max_circles(n),
-        ExperimentSet::Clutter(_) => base.min_radius(8.0).max_radius(60.0).population_size(128),
+/// Table 1, Fig. 9 and the harder sets, for `softvision reproduce` (quick = a few seeds each):
+/// the files of `circles-experiment all` in `out_dir`, and the two paper reports.
+pub(crate) fn reproduce(out_dir: &Path, quick: bool) -> anyhow::Result<Reproduced> {
+    std::fs::create_dir_all(out_dir)
+        .with_context(|| format!("cannot create {}", out_dir.display()))?;
+    let table1 = table1(out_dir, quick)?;
+    let fig9 = fig9(out_dir, quick)?;
+    for (name, set) in HARDER {
+        harder(out_dir, name, set, quick)?;
     }
+    benchmark_table(out_dir, quick)?;
+    Ok(Reproduced { table1, fig9 })
 }
 
-/// One detection run: the circles and the time `detect_circles` took, ms.
-fn timed(image: &GrayImage, options: &CircleOptions) -> anyhow::Result<(Vec<Circle>, f64)> {
-    let t = Instant::now();
-    let found = detect_circles(image, options)?;
-    Ok((found, t.elapsed().as_secs_f64() * 1e3))
-}
-
-/// Errors of the detected circle nearest to a truth circle (by centre), if any.
-fn match_error(found: &[Circle], (x, y, r): (f32, f32, f32)) -> Option<[f32; 3]> {
-    found
-        .iter()
-        .min_by(|a, b| {
-            let da = (a.center_x - x).hypot(a.center_y - y);
-            let db = (b.center_x - x).hypot(b.center_y - y);
-            da.total_cmp(&db)
-        })
-        .map(|c| {
-            [
-                (c.center_x - x).abs(),
-                (c.center_y - y).abs(),
-                (c.radius - r).abs(),
-            ]
-        })
-}
-
-fn within(e: &[f32; 3], tolerance: f32) -> bool {
-    e.iter().all(|&v| v <= tolerance)
-}
-
-fn median(v: &mut [f64]) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-/// The paper's Table 1: per image time (s) then avg and max |e_x|, |e_y|, |e_r|.
-const PAPER_TABLE1: [(f64, [f64; 3], [f64; 3]); 10] = [
-    (0.003, [0.046, 0.023, 0.023], [0.046, 0.023, 0.023]),
-    (0.001, [0.052, 0.042, 0.052], [0.056, 0.056, 0.056]),
-    (0.000, [0.069, 0.023, 0.069], [0.103, 0.035, 0.104]),
-    (0.004, [0.003, 0.005, 0.013], [0.005, 0.009, 0.018]),
-    (0.025, [0.001, 0.005, 0.013], [0.009, 0.022, 0.018]),
-    (0.000, [0.110, 0.077, 0.118], [0.144, 0.126, 0.126]),
-    (0.001, [0.014, 0.018, 0.035], [0.044, 0.059, 0.050]),
-    (0.001, [0.101, 0.117, 0.171], [0.194, 0.160, 0.194]),
-    (0.484, [0.001, 0.001, 0.009], [0.029, 0.009, 0.019]),
-    (0.001, [0.068, 0.150, 0.086], [0.068, 0.150, 0.086]),
+/// The harder sets `circles-experiment all` runs, by file name.
+const HARDER: [(&str, ExperimentSet); 6] = [
+    ("subpixel", ExperimentSet::Subpixel),
+    ("noise20", ExperimentSet::Noise(20.0)),
+    ("noise40", ExperimentSet::Noise(40.0)),
+    ("occlusion40", ExperimentSet::Occlusion(0.4)),
+    ("multi5", ExperimentSet::Multi(5)),
+    ("clutter20", ExperimentSet::Clutter(20)),
 ];
 
-fn table1(out: &Path, quick: bool) -> anyhow::Result<()> {
-    let runs = if quick { 5 } else { 100 };
+/// `[a, b, c]` as "a / b / c" with `digits` decimals.
+fn triple<T: Into<f64> + Copy>(v: [T; 3], digits: usize) -> String {
+    v.map(|x| format!("{:.digits$}", x.into())).join(" / ")
+}
+
+/// `table1.md`: the paper's layout, ours beside its errors and times.
+fn table1_markdown(r: &Table1Report) -> String {
+    let o = &r.options;
+    let runs = r.runs_per_image;
+    let mut md = format!(
+        "# Table 1 reproduction\n\n{size} × {size} grey images, one anti-aliased filled disk (level \
+         192 on 64, 8 × 8 sub-samples at the boundary), no noise; {runs} runs per image with seeds \
+         0..{runs}; the detector's defaults with radius range [{}, {}] px \
+         (`ga_circle::experiments::table1`).\nTime: median ms per image of `detect`, single \
+         thread. Detected = all three errors ≤ {TABLE1_TOLERANCE} px.\n\n\
+         | Img | Time ms (median) | Position | x̄ | ȳ | r̄ | Error | \\|e_x\\| | \\|e_y\\| | \\|e_r\\| | \
+         paper \\|e_x\\| | paper \\|e_y\\| | paper \\|e_r\\| | paper time s |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        o.min_radius,
+        o.max_radius.unwrap_or(f32::NAN),
+        size = r.image_size,
+    );
+    for im in &r.images {
+        let (t, e, m, p, d) = (
+            im.truth,
+            im.mean_error,
+            im.max_error,
+            im.paper,
+            im.mean_detected,
+        );
+        md.push_str(&format!(
+            "| {} | {:.3} | Real | {:.2} | {:.2} | {:.2} | avg | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |\n\
+             | | | Detected | {:.2} | {:.2} | {:.2} | max | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | |\n",
+            im.image, im.median_ms, t[0], t[1], t[2], e[0], e[1], e[2],
+            p.mean_error[0], p.mean_error[1], p.mean_error[2], p.time_s,
+            d[0], d[1], d[2], m[0], m[1], m[2], p.max_error[0], p.max_error[1], p.max_error[2],
+        ));
+    }
+    let (a, plain) = (&r.all, &r.without_refinement);
+    md.push_str(&format!(
+        "\n**All {} runs:** detected {}/{} ({:.1} %), mean |e_x| / |e_y| / |e_r| {} px; max {} px; \
+         median time {:.3} ms per image (paper: max error {} px, {} ms average).\n\n\
+         **Without the least-squares refinement** (`refine: false`, the paper's three-point \
+         circles; same images and seeds): within 1 px {}/{}, mean {} px; max {} px; median time \
+         {:.3} ms.\n",
+        a.runs,
+        a.detected,
+        a.runs,
+        100.0 * a.detected as f64 / a.runs.max(1) as f64,
+        triple(a.mean_error, 4),
+        triple(a.max_error, 4),
+        a.median_ms,
+        r.paper_max_error_px,
+        r.paper_time_ms,
+        plain.detected,
+        plain.runs,
+        triple(plain.mean_error, 3),
+        triple(plain.max_error, 3),
+        plain.median_ms,
+    ));
+    md
+}
+
+/// `table1.csv`: one row per run.
+fn table1_csv(r: &Table1Report) -> String {
     let mut csv = String::from(
         "image,seed,x,y,r,det_x,det_y,det_r,score,abs_ex,abs_ey,abs_er,time_ms,detected\n",
     );
-    let mut md = String::new();
-    writeln!(
-        md,
-        "# Table 1 reproduction\n\n256 × 256 grey images, one anti-aliased filled disk (level 192 on 64, 8 × 8 \
-         sub-samples at the boundary), no noise; {runs} runs per image with seeds 0..{runs}; the \
-         detector's defaults with radius range [{}, {}] px.\n\
-         Time: median ms per image of `detect_circles`, single thread. Detected = all three errors ≤ 0.5 px.\n",
-        experiment_options(ExperimentSet::Table1).min_radius,
-        experiment_options(ExperimentSet::Table1)
-            .max_radius
-            .map_or_else(|| "half the image".to_string(), |r| r.to_string()),
-    )?;
-    md.push_str(
-        "| Img | Time ms (median) | Position | x̄ | ȳ | r̄ | Error | \\|e_x\\| | \\|e_y\\| | \\|e_r\\| | paper \\|e_x\\| | paper \\|e_y\\| | paper \\|e_r\\| | paper time s |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-    );
-    let (mut all_times, mut all_err_sum, mut all_err_max, mut detected, mut total) =
-        (Vec::new(), [0f64; 3], [0f32; 3], 0usize, 0usize);
-    let mut first_overlay = None;
-    for (img_i, &truth) in TABLE1.iter().enumerate() {
-        let case = experiment_case(ExperimentSet::Table1, img_i);
-        let (mut times, mut sum_det, mut sum_err, mut max_err, mut n_ok) =
-            (Vec::new(), [0f64; 3], [0f64; 3], [0f32; 3], 0usize);
-        for seed in 0..runs {
-            let opts = experiment_options(ExperimentSet::Table1).seed(seed as u64);
-            let (found, ms) = timed(&case.image, &opts)?;
-            times.push(ms);
-            total += 1;
-            let c = found.first();
-            let e = match_error(&found, truth);
-            let ok = e.is_some_and(|e| within(&e, 0.5));
-            if let (Some(c), Some(e)) = (c, e) {
-                for k in 0..3 {
-                    sum_err[k] += f64::from(e[k]);
-                    max_err[k] = max_err[k].max(e[k]);
-                    all_err_max[k] = all_err_max[k].max(e[k]);
-                    all_err_sum[k] += f64::from(e[k]);
-                }
-                sum_det[0] += f64::from(c.center_x);
-                sum_det[1] += f64::from(c.center_y);
-                sum_det[2] += f64::from(c.radius);
-                n_ok += 1;
-                if img_i == 0 && seed == 0 {
-                    first_overlay = Some(found.clone());
-                }
-            }
-            detected += usize::from(ok);
-            let (dx, dy, dr, sc) = c.map_or((f32::NAN, f32::NAN, f32::NAN, f32::NAN), |c| {
+    for run in &r.runs {
+        let t = r.images[run.image - 1].truth;
+        let (dx, dy, dr, sc) = run
+            .found
+            .map_or((f32::NAN, f32::NAN, f32::NAN, f32::NAN), |c| {
                 (c.center_x, c.center_y, c.radius, c.score)
             });
-            let e = e.unwrap_or([f32::NAN; 3]);
-            writeln!(
-                csv,
-                "{},{seed},{},{},{},{dx:.4},{dy:.4},{dr:.4},{sc:.4},{:.4},{:.4},{:.4},{ms:.4},{}",
-                img_i + 1,
-                truth.0,
-                truth.1,
-                truth.2,
-                e[0],
-                e[1],
-                e[2],
-                u8::from(ok)
-            )?;
-        }
-        let n = n_ok.max(1) as f64;
-        let med = median(&mut times.clone());
-        all_times.extend(times);
-        let p = PAPER_TABLE1[img_i];
-        writeln!(
-            md,
-            "| {} | {med:.3} | Real | {:.2} | {:.2} | {:.2} | avg | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-            img_i + 1,
-            truth.0,
-            truth.1,
-            truth.2,
-            sum_err[0] / n,
-            sum_err[1] / n,
-            sum_err[2] / n,
-            p.1[0],
-            p.1[1],
-            p.1[2],
-            p.0
-        )?;
-        writeln!(
-            md,
-            "| | | Detected | {:.2} | {:.2} | {:.2} | max | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | |",
-            sum_det[0] / n,
-            sum_det[1] / n,
-            sum_det[2] / n,
-            max_err[0],
-            max_err[1],
-            max_err[2],
-            p.2[0],
-            p.2[1],
-            p.2[2]
-        )?;
+        let e = run.error.unwrap_or([f32::NAN; 3]);
+        csv.push_str(&format!(
+            "{},{},{},{},{},{dx:.4},{dy:.4},{dr:.4},{sc:.4},{:.4},{:.4},{:.4},{:.4},{}\n",
+            run.image,
+            run.seed,
+            t[0],
+            t[1],
+            t[2],
+            e[0],
+            e[1],
+            e[2],
+            run.time_ms,
+            u8::from(run.detected)
+        ));
     }
-    let n = total as f64;
-    writeln!(
-        md,
-        "\n**All {total} runs:** detected {detected}/{total} ({:.1} %), mean |e_x| {:.4}, |e_y| {:.4}, |e_r| {:.4} px; \
-         max {:.4}, {:.4}, {:.4} px; median time {:.3} ms per image (paper: max error 0.194 px, 5 ms average).",
-        100.0 * detected as f64 / n,
-        all_err_sum[0] / n,
-        all_err_sum[1] / n,
-        all_err_sum[2] / n,
-        all_err_max[0],
-        all_err_max[1],
-        all_err_max[2],
-        median(&mut all_times)
-    )?;
-    // The paper's plain three-point circles (no refinement) on the same images and seeds.
-    let (mut sum, mut max, mut within_1px, mut times) = ([0f64; 3], [0f32; 3], 0usize, Vec::new());
-    for (img_i, &truth) in TABLE1.iter().enumerate() {
-        let case = experiment_case(ExperimentSet::Table1, img_i);
-        for seed in 0..runs {
-            let opts = experiment_options(ExperimentSet::Table1)
-                .seed(seed as u64)
-                .refine(false);
-            let (found, ms) = timed(&case.image, &opts)?;
-            times.push(ms);
-            if let Some(e) = match_error(&found, truth) {
-                within_1px += usize::from(within(&e, 1.0));
-                for k in 0..3 {
-                    sum[k] += f64::from(e[k]) / n;
-                    max[k] = max[k].max(e[k]);
-                }
-            }
-        }
-    }
-    writeln!(
-        md,
-        "\n**Without the least-squares refinement** (`refine: false`, the paper's three-point circles; same \
-         images and seeds): within 1 px {within_1px}/{total}, mean |e_x| {:.3}, |e_y| {:.3}, |e_r| {:.3} px; \
-         max {:.3}, {:.3}, {:.3} px; median time {:.3} ms.",
-        sum[0],
-        sum[1],
-        sum[2],
-        max[0],
-        max[1],
-        max[2],
-        median(&mut times)
-    )?;
-    write_outputs(out, "table1", &csv, &md)?;
-    if let Some(found) = first_overlay {
-        let case = experiment_case(ExperimentSet::Table1, 0);
-        save_overlay(out, "table1", &case, &found)?;
-    }
-    super::output::out!("{md}")?;
-    Ok(())
+    csv
 }
 
-/// Fig. 9: median detection time against radius (one centred disk per radius, 20 seeds).
-fn fig9(out: &Path, quick: bool) -> anyhow::Result<()> {
-    let seeds = if quick { 3 } else { 20 };
-    let radii: Vec<f32> = (1..=15).map(|k| 8.0 * k as f32).collect();
-    let mut csv = String::from("radius,median_ms\n");
-    let mut points = Vec::new();
-    for &r in &radii {
-        let image = Scene::new(256, 256).disk(127.5, 127.5, r).render();
-        let mut times = Vec::new();
-        for seed in 0..seeds {
-            let opts = CircleOptions::default()
-                .min_radius(5.0)
-                .max_radius(125.0)
-                .seed(seed);
-            times.push(timed(&image, &opts)?.1);
-        }
-        let m = median(&mut times);
-        writeln!(csv, "{r},{m:.4}")?;
-        points.push((f64::from(r), m));
+/// Table 1 ([`ga_circle::experiments::table1`], 100 seeds or 5 with `quick`): `table1.md`,
+/// `.csv`, `.json`, image 1's overlay and the contact sheet of all ten.
+fn table1(out: &Path, quick: bool) -> anyhow::Result<Table1Report> {
+    let report = ga_circle::experiments::table1(if quick { 5 } else { 100 })?;
+    let md = table1_markdown(&report);
+    write_outputs(out, "table1", &table1_csv(&report), &md)?;
+    write_file(&out.join("table1.json"), report.to_json().as_bytes())?;
+    let case = experiment_case(ExperimentSet::Table1, 0);
+    let found: Vec<Circle> = report
+        .first_run(0)
+        .and_then(|r| r.found)
+        .into_iter()
+        .collect();
+    save_overlay(out, "table1", &case, &found)?;
+    let sheet = out.join(TABLE1_CONTACT_SHEET);
+    table1_contact_sheet(&report)?
+        .save(&sheet)
+        .with_context(|| format!("cannot write {}", sheet.display()))?;
+    super::output::out!("{md}")?;
+    Ok(report)
+}
+
+/// The file name of the Table 1 contact sheet (`softvision reproduce` links it).
+pub(crate) const TABLE1_CONTACT_SHEET: &str = "table1_contact_sheet.png";
+
+/// All ten Table 1 images side by side (5 × 2), each with its seed-0 detection drawn (red, with
+/// its score) over the truth (green) and a caption with its errors.
+fn table1_contact_sheet(report: &Table1Report) -> anyhow::Result<RgbImage> {
+    use plotters::prelude::{BitMapBackend, IntoDrawingArea, IntoFont, Text, BLACK};
+    let tile = report.image_size;
+    let (cols, caption, gap) = (5u32, 40u32, 8u32);
+    let rows = (TABLE1.len() as u32).div_ceil(cols);
+    let (w, h) = (
+        cols * tile + (cols + 1) * gap,
+        rows * (tile + caption) + (rows + 1) * gap,
+    );
+    let mut sheet = RgbImage::from_pixel(w, h, Rgb([255, 255, 255]));
+    let mut captions = Vec::new();
+    for i in 0..TABLE1.len() {
+        let case = experiment_case(ExperimentSet::Table1, i);
+        let run = report.first_run(i);
+        let found: Vec<Circle> = run.and_then(|r| r.found).into_iter().collect();
+        let rgb = image::DynamicImage::ImageLuma8(case.image).to_rgb8();
+        let drawn = draw_overlay(&rgb, &found, &case.truth);
+        let (x0, y0) = (
+            gap + (i as u32 % cols) * (tile + gap),
+            gap + (i as u32 / cols) * (tile + caption + gap),
+        );
+        image::imageops::replace(&mut sheet, &drawn, i64::from(x0), i64::from(y0));
+        let t = case.truth[0];
+        let text = match run.and_then(|r| r.error) {
+            Some(e) => format!("{}: e = {} px", i + 1, triple(e.map(f64::from), 3)),
+            None => format!("{}: no circle", i + 1),
+        };
+        captions.push((
+            (x0 as i32, (y0 + tile + 4) as i32),
+            text,
+            format!("truth ({}, {}, {})", t.0, t.1, t.2),
+        ));
     }
-    std::fs::write(out.join("fig9.csv"), csv)?;
+    {
+        let root = BitMapBackend::with_buffer(sheet.as_mut(), (w, h)).into_drawing_area();
+        let style = ("sans-serif", 15).into_font().color(&BLACK);
+        for ((x, y), line1, line2) in &captions {
+            root.draw(&Text::new(line1.as_str(), (*x, *y), style.clone()))?;
+            root.draw(&Text::new(line2.as_str(), (*x, *y + 17), style.clone()))?;
+        }
+        root.present()?;
+    }
+    Ok(sheet)
+}
+
+/// Fig. 9 ([`ga_circle::experiments::fig9`], 20 seeds per radius or 3 with `quick`):
+/// `fig9.csv`, `.json` and `.png`.
+fn fig9(out: &Path, quick: bool) -> anyhow::Result<Fig9Report> {
+    let report = ga_circle::experiments::fig9(if quick { 3 } else { 20 })?;
+    let mut csv = String::from("radius,median_ms\n");
+    for p in &report.points {
+        csv.push_str(&format!("{},{:.4}\n", p.radius, p.median_ms));
+    }
+    write_file(&out.join("fig9.csv"), csv.as_bytes())?;
+    write_file(&out.join("fig9.json"), report.to_json().as_bytes())?;
+    let points: Vec<(f64, f64)> = report
+        .points
+        .iter()
+        .map(|p| (f64::from(p.radius), p.median_ms))
+        .collect();
     plot_fig9(&out.join("fig9.png"), &points)?;
-    super::output::outln!("fig9: {}", out.join("fig9.png").display())?;
-    Ok(())
+    super::output::outln!(
+        "fig9: {} (time ∝ radius^{:.2})",
+        out.join("fig9.png").display(),
+        report.growth_exponent
+    )?;
+    Ok(report)
 }
 
 fn plot_fig9(path: &Path, points: &[(f64, f64)]) -> anyhow::Result<()> {
@@ -601,81 +552,60 @@ fn plot_fig9(path: &Path, points: &[(f64, f64)]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A harder set: detection within 1 px, errors of the detected, time, false circles.
+/// A harder set ([`ga_circle::experiments::experiment`], 200 images or 10 with `quick`):
+/// detection within 1 px, errors of the detected, time, false circles.
 fn harder(out: &Path, name: &str, set: ExperimentSet, quick: bool) -> anyhow::Result<()> {
     let cases = if quick { 10 } else { 200 };
-    let options = experiment_options(set);
+    let r = ga_circle::experiments::experiment(name, set, 0..cases)?;
     let mut csv =
         String::from("case,truth_x,truth_y,truth_r,abs_ex,abs_ey,abs_er,within_1px,time_ms\n");
-    let (mut times, mut n_truth, mut n_within, mut n_found, mut sums, mut maxs) =
-        (Vec::new(), 0usize, 0usize, 0usize, [0f64; 3], [0f32; 3]);
-    let mut n_false = 0usize;
-    for i in 0..cases {
-        let case = experiment_case(set, i);
-        let (found, ms) = timed(&case.image, &options.clone().seed(i as u64))?;
-        times.push(ms);
-        n_found += found.len();
-        let mut used = vec![false; found.len()];
-        for &t in &case.truth {
-            n_truth += 1;
-            let e = match_error(&found, t);
-            let ok = e.is_some_and(|e| within(&e, 1.0));
-            if let (true, Some(e)) = (ok, e) {
-                n_within += 1;
-                for k in 0..3 {
-                    sums[k] += f64::from(e[k]);
-                    maxs[k] = maxs[k].max(e[k]);
-                }
-                if let Some(j) = found.iter().position(|c| {
-                    within(
-                        &[
-                            (c.center_x - t.0).abs(),
-                            (c.center_y - t.1).abs(),
-                            (c.radius - t.2).abs(),
-                        ],
-                        1.0,
-                    )
-                }) {
-                    used[j] = true;
-                }
-            }
-            let e = e.unwrap_or([f32::NAN; 3]);
-            writeln!(
-                csv,
-                "{i},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{},{ms:.4}",
+    for (i, im) in r.images.iter().enumerate() {
+        for (t, e) in im.truth.iter().zip(&im.errors) {
+            let v = e.unwrap_or([f32::NAN; 3]);
+            csv.push_str(&format!(
+                "{i},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{},{:.4}\n",
                 t.0,
                 t.1,
                 t.2,
-                e[0],
-                e[1],
-                e[2],
-                u8::from(ok)
-            )?;
-        }
-        n_false += used.iter().filter(|u| !**u).count();
-        if i == 0 {
-            save_overlay(out, name, &case, &found)?;
+                v[0],
+                v[1],
+                v[2],
+                u8::from(e.is_some()),
+                im.time_ms
+            ));
         }
     }
-    let k = n_within.max(1) as f64;
-    let mut md = String::new();
-    writeln!(
-        md,
-        "# {name}\n\n{cases} images ({set:?}, 256 × 256, seeds 0..{cases}), options {options:?}.\n\n\
-         | circles | within 1 px | false circles | mean \\|e_x\\| | mean \\|e_y\\| | mean \\|e_r\\| | max \\|e_x\\| | max \\|e_y\\| | max \\|e_r\\| | median ms |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n\
-         | {n_truth} | {n_within} ({:.1} %) | {n_false} | {:.4} | {:.4} | {:.4} | {:.3} | {:.3} | {:.3} | {:.3} |\n\n\
-         Errors are over the circles detected within 1 px; {n_found} circles returned in all.",
-        100.0 * n_within as f64 / n_truth.max(1) as f64,
-        sums[0] / k,
-        sums[1] / k,
-        sums[2] / k,
-        maxs[0],
-        maxs[1],
-        maxs[2],
-        median(&mut times)
-    )?;
+    let o = &r.options;
+    let md = format!(
+        "# {name}\n\n{cases} images ({set:?}, 256 × 256, seeds 0..{cases}); the detector's \
+         defaults with radius range [{}, {}] px{}{} (`ga_circle::experiments::experiment`).\n\n\
+         | circles | within 1 px | false circles | mean \\|e_x\\| / \\|e_y\\| / \\|e_r\\| | max \\|e_x\\| / \\|e_y\\| / \\|e_r\\| | median ms |\n\
+         |---|---|---|---|---|---|\n\
+         | {} | {} ({:.1} %) | {} | {} | {} | {:.3} |\n\n\
+         Errors are over the circles found within 1 px; {} circles returned in all.",
+        o.min_radius,
+        o.max_radius.unwrap_or(f32::NAN),
+        if o.max_circles > 1 {
+            format!(", max_circles {}", o.max_circles)
+        } else {
+            String::new()
+        },
+        if o.population_size != CircleOptions::default().population_size {
+            format!(", population {}", o.population_size)
+        } else {
+            String::new()
+        },
+        r.circles(),
+        r.found(),
+        100.0 * r.found_fraction(),
+        r.false_circles(),
+        triple(r.mean_error(), 4),
+        triple(r.max_error(), 3),
+        r.median_ms(),
+        r.images.iter().map(|i| i.found.len()).sum::<usize>(),
+    );
     write_outputs(out, name, &csv, &md)?;
+    save_overlay(out, name, &experiment_case(set, 0), &r.images[0].found)?;
     super::output::out!("{md}\n\n")?;
     Ok(())
 }
@@ -720,13 +650,15 @@ fn benchmark_table(out: &Path, quick: bool) -> anyhow::Result<()> {
 
 fn write_outputs(out: &Path, name: &str, csv: &str, md: &str) -> anyhow::Result<()> {
     for (ext, body) in [("csv", csv), ("md", md)] {
-        if body.is_empty() {
-            continue;
+        if !body.is_empty() {
+            write_file(&out.join(format!("{name}.{ext}")), body.as_bytes())?;
         }
-        let path = out.join(format!("{name}.{ext}"));
-        std::fs::write(&path, body).with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
+}
+
+fn write_file(path: &Path, body: &[u8]) -> anyhow::Result<()> {
+    std::fs::write(path, body).with_context(|| format!("cannot write {}", path.display()))
 }
 
 fn save_overlay(out: &Path, name: &str, case: &Case, found: &[Circle]) -> anyhow::Result<()> {
@@ -734,9 +666,5 @@ fn save_overlay(out: &Path, name: &str, case: &Case, found: &[Circle]) -> anyhow
     let path = out.join(format!("{name}_overlay.png"));
     draw_overlay(&rgb, found, &case.truth)
         .save(&path)
-        .with_context(|| format!("cannot write {}", path.display()))?;
-    if !path.exists() {
-        bail!("{} was not written", path.display());
-    }
-    Ok(())
+        .with_context(|| format!("cannot write {}", path.display()))
 }

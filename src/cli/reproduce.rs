@@ -135,31 +135,6 @@ fn figure(out: &Path, rel: &str, caption: &str) -> Option<Figure> {
     })
 }
 
-/// The slope of log(median_ms) against log(radius) over `fig9.csv`'s rows (NaN if under two).
-fn fig9_exponent(csv: &str) -> f64 {
-    let points: Vec<(f64, f64)> = csv
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let (r, t) = l.split_once(',')?;
-            let (r, t) = (r.trim().parse::<f64>().ok()?, t.trim().parse::<f64>().ok()?);
-            (r > 0.0 && t > 0.0).then(|| (r.ln(), t.ln()))
-        })
-        .collect();
-    let n = points.len() as f64;
-    let (mx, my) = points
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
-    let (sxy, sxx) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
-        (a + (x - mx) * (y - my), b + (x - mx) * (x - mx))
-    });
-    if points.len() < 2 || sxx == 0.0 {
-        f64::NAN
-    } else {
-        sxy / sxx
-    }
-}
-
 /// The Markdown an experiment wrote, without its own top-level title (the section has one).
 fn body_of(md: &str) -> String {
     md.lines()
@@ -238,7 +213,9 @@ fn circles(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
     let dir = out.join("circles");
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     errln!("== §3 GA circle detection → {}", dir.display());
-    super::output::quietly(|| super::circles::reproduce(&dir, quick))?;
+    let results = super::output::quietly(|| super::circles::reproduce(&dir, quick))?;
+    let t1 = &results.table1;
+    let worst = t1.all.max_error.iter().fold(0f32, |a, &b| a.max(b));
     let mut sections = vec![Section {
         heading: "Table 1: circles on synthetic images with one circle (§3.2)".into(),
         paper:
@@ -250,8 +227,9 @@ fn circles(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
         figures: [
             figure(
                 out,
-                "circles/table1_contact_sheet.png",
-                "All ten Table 1 images with the detected circle (red) over the truth (green).",
+                &format!("circles/{}", super::circles::TABLE1_CONTACT_SHEET),
+                "All ten Table 1 images with the detected circle of seed 0 (red, with its score) \
+                 over the truth (green), each captioned with its |e_x| / |e_y| / |e_r|.",
             ),
             figure(
                 out,
@@ -269,16 +247,28 @@ fn circles(out: &Path, quick: bool) -> anyhow::Result<Vec<Section>> {
                 .into(),
             "Times are this machine's, single thread; the paper's 5 ms came from a 2007 PC.".into(),
         ],
-        summary: "see report (Table 1 beside the paper's errors and times)".into(),
+        summary: format!(
+            "{}/{} runs within {} px, largest error {worst:.3} px ({}: paper < {} px)",
+            t1.all.detected,
+            t1.all.runs,
+            ga_circle::experiments::TABLE1_TOLERANCE,
+            if t1.within_paper_bound() {
+                "holds"
+            } else {
+                "DOES NOT hold"
+            },
+            t1.paper_max_error_px,
+        ),
     }];
-    let exponent = fig9_exponent(&read(&dir.join("fig9.csv"))?);
+    let exponent = results.fig9.growth_exponent;
     sections.push(Section {
         heading: "Fig. 9: detection time against radius (§3.2)".into(),
         paper:
             "\"time seems to grow at a quadratic rate with respect to the radius of the circle\"."
                 .into(),
         body: format!(
-            "Median time of `detect_circles` on one centred disc per radius (`circles/fig9.csv`). \
+            "Median time of `detect` on one centred disc per radius (`circles/fig9.csv`, \
+             `ga_circle::experiments::fig9`). \
              A least-squares line through log(time) against log(radius) has slope {exponent:.2} \
              (2 would be the paper's quadratic growth)."
         ),

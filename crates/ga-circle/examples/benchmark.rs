@@ -61,41 +61,28 @@ fn main() -> Result<(), ga_circle::Error> {
     Ok(())
 }
 
-/// Table 1 as `softvision circles-experiment table1` runs it (ten images × `runs` seeds, radius
-/// range [8, 80], defaults otherwise): `... --example benchmark -- table1 RUNS`.
+/// Table 1 as `softvision circles-experiment table1` runs it ([`ga_circle::experiments::table1`]):
+/// `... --example benchmark -- table1 RUNS`.
 fn table1(runs: u64) -> Result<(), ga_circle::Error> {
-    use ga_circle::experiments::{median, run_image};
-    use ga_circle::synthetic::{experiment_case, ExperimentSet, TABLE1};
-    let (mut sum, mut max, mut ok, mut times) = ([0f64; 3], [0f32; 3], 0, Vec::new());
-    for i in 0..TABLE1.len() {
-        let case = experiment_case(ExperimentSet::Table1, i);
-        for seed in 0..runs {
-            let opts = ga_circle::CircleOptions::default()
-                .min_radius(8.0)
-                .max_radius(80.0)
-                .seed(seed);
-            let r = run_image(&case.image, &case.truth, &opts, 0.5)?;
-            times.push(r.time_ms);
-            if let Some(e) = r.errors[0] {
-                ok += 1;
-                for k in 0..3 {
-                    sum[k] += f64::from(e[k]);
-                    max[k] = max[k].max(e[k]);
-                }
-            }
-        }
-    }
-    let n = ok.max(1) as f64;
+    let r = ga_circle::experiments::table1(runs)?;
+    let (a, p) = (&r.all, &r.without_refinement);
     println!(
-        "table1: {ok}/{} within 0.5 px, mean {:.4}/{:.4}/{:.4}, max {:.4}/{:.4}/{:.4}, median {:.3} ms",
-        10 * runs,
-        sum[0] / n,
-        sum[1] / n,
-        sum[2] / n,
-        max[0],
-        max[1],
-        max[2],
-        median(times)
+        "table1: {}/{} within 0.5 px, mean {:.4}/{:.4}/{:.4}, max {:.4}/{:.4}/{:.4}, median {:.3} ms; \
+         without refinement {}/{} within 1 px, mean {:.3}/{:.3}/{:.3}",
+        a.detected,
+        a.runs,
+        a.mean_error[0],
+        a.mean_error[1],
+        a.mean_error[2],
+        a.max_error[0],
+        a.max_error[1],
+        a.max_error[2],
+        a.median_ms,
+        p.detected,
+        p.runs,
+        p.mean_error[0],
+        p.mean_error[1],
+        p.mean_error[2],
     );
     Ok(())
 }

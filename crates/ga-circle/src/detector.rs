@@ -8,11 +8,12 @@ use crate::Error;
 use genetic::rand::Rng;
 use genetic::{ChaCha8Rng, Crossover, GaConfig, GenomeLayout, Mutation, Problem, Selection};
 use image::{DynamicImage, GrayImage};
+use serde::Serialize;
 use std::sync::Mutex;
 
 /// A detected circle. Coordinates: `center_x` is the column, `center_y` the row, pixel centres at
 /// integer coordinates (the OpenCV and scikit-image convention); `radius` in pixels.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Circle {
     /// Column of the centre, px.
     pub center_x: f32,
@@ -26,7 +27,7 @@ pub struct Circle {
 }
 
 /// Options of [`detect_circles`]. Build with [`CircleOptions::default`] and the setters.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CircleOptions {
     /// Smallest radius searched, px, in (0, image diagonal + `center_margin`]. The default is 5.
     pub min_radius: f32,
@@ -335,16 +336,16 @@ impl CircleOptions {
 /// 2. **Smoothing.** The 5-tap binomial blur (σ ≈ 1 px) is applied when σ̂ ≥
 ///    [`SMOOTHING_NOISE`] grey levels. It cuts the Sobel response to noise by 3.2× and to a
 ///    step by only 1.6×.
-/// 3. **Threshold.** The larger of a noise floor and a contrast floor, capped at 128 (the
-///    paper-era fixed value, a 32-level step):
+/// 3. **Threshold.** The larger of a noise floor and a contrast floor capped at 64 (the
+///    magnitude of a 16-level step):
 ///    * noise floor: the Sobel magnitude of pure Gaussian noise is Rayleigh-distributed with
 ///      scale σ̂ · g (g = √12 ≈ 3.46 raw, ≈ 1.09 after the blur: the ℓ² norm of the combined
 ///      kernel), so 3.5 scales leave ~0.2 % of flat pixels above it;
 ///    * contrast floor: 35 % of the 99.9th percentile of the magnitude (the strongest edges
 ///      present), so a faint disc is not thresholded away by a floor meant for strong ones.
 ///
-///    The cap does not bind the noise floor: in heavy noise the threshold rises above 128.
-#[derive(Debug, Clone, Copy, PartialEq)]
+///    The cap does not bind the noise floor: in heavy noise the threshold rises above 64.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct EdgeChoice {
     /// Whether the detector chose at least one of the two itself.
     pub automatic: bool,
@@ -359,6 +360,7 @@ pub struct EdgeChoice {
 /// Noise σ (grey levels) from which the automatic mode blurs before Sobel.
 pub const SMOOTHING_NOISE: f32 = 1.0;
 
+/// The contrast floor's cap (see [`EdgeChoice`]).
 const CONTRAST_CAP: f32 = 64.0;
 
 /// The circles [`detect`] found and how it made its edge map.

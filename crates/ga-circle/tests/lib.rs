@@ -1,23 +1,11 @@
 //! Integration tests: accuracy targets on small seeded subsets, bad input, determinism.
 
-use ga_circle::experiments::{benchmark, benchmark_options};
+use ga_circle::experiments::{
+    benchmark, benchmark_options, experiment_options as options, fig9, table1,
+};
 use ga_circle::synthetic::{experiment_case, Benchmark, ExperimentSet, Scene, TABLE1};
 use ga_circle::{detect, detect_circles, sobel_edges, CircleOptions, Error};
 use image::GrayImage;
-
-/// The options the CLI experiments use (kept in step with `src/cli/circles.rs`).
-fn options(set: ExperimentSet) -> CircleOptions {
-    let base = CircleOptions::default();
-    match set {
-        ExperimentSet::Table1 | ExperimentSet::Occlusion(_) => {
-            base.min_radius(8.0).max_radius(80.0)
-        }
-        ExperimentSet::Noise(_) => base.min_radius(8.0).max_radius(80.0),
-        ExperimentSet::Subpixel => base.min_radius(8.0).max_radius(70.0),
-        ExperimentSet::Multi(n) => base.min_radius(8.0).max_radius(48.0).max_circles(n),
-        ExperimentSet::Clutter(_) => base.min_radius(8.0).max_radius(60.0).population_size(128),
-    }
-}
 
 /// Mean and max of |e_x|, |e_y|, |e_r| over `cases` (each its own seed), and the number detected
 /// within `tolerance` px.
@@ -57,31 +45,49 @@ fn run(
 
 #[test]
 fn table1_subset_meets_the_accuracy_targets() {
-    // Each of the ten images with two seeds.
-    let (mut sum, mut max, mut ok, mut n) = ([0f32; 3], [0f32; 3], 0, 0);
-    for seed in 0..2 {
-        for i in 0..TABLE1.len() {
-            let case = experiment_case(ExperimentSet::Table1, i);
-            let found =
-                detect_circles(&case.image, &options(ExperimentSet::Table1).seed(seed)).unwrap();
-            let (x, y, r) = case.truth[0];
-            let c = found[0];
-            let e = [
-                (c.center_x - x).abs(),
-                (c.center_y - y).abs(),
-                (c.radius - r).abs(),
-            ];
-            n += 1;
-            ok += usize::from(e.iter().all(|&v| v <= 0.2));
-            for k in 0..3 {
-                sum[k] += e[k] / 20.0;
-                max[k] = max[k].max(e[k]);
-            }
-        }
+    // The experiment itself, each of the ten images with two seeds.
+    let report = table1(2).unwrap();
+    assert_eq!((report.runs.len(), report.images.len()), (20, 10));
+    assert_eq!(
+        report.all.detected, 20,
+        "every Table 1 circle within 0.5 px"
+    );
+    assert!(report
+        .runs
+        .iter()
+        .all(|r| r.error.unwrap().iter().all(|&e| e <= 0.2)));
+    assert!(
+        report.all.mean_error.iter().all(|&m| m <= 0.05),
+        "{:?}",
+        report.all
+    );
+    assert!(report.within_paper_bound());
+    for (image, &(x, y, r)) in report.images.iter().zip(&TABLE1) {
+        assert_eq!(image.truth, [x, y, r]);
+        assert!(
+            (image.mean_detected[2] - f64::from(r)).abs() < 0.1,
+            "{image:?}"
+        );
     }
-    assert_eq!(ok, n, "every Table 1 circle within 0.2 px");
-    assert!(sum.iter().all(|&m| m <= 0.05), "mean errors {sum:?}");
-    assert!(max.iter().all(|&m| m <= 0.2), "max errors {max:?}");
+    // The paper's three-point circles: within a pixel, and coarser than the refined ones.
+    let plain = &report.without_refinement;
+    assert_eq!(plain.detected, 20, "{plain:?}");
+    assert!(plain.mean_error.iter().sum::<f64>() > 3.0 * report.all.mean_error.iter().sum::<f64>());
+    let json: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+    assert_eq!(json["images"][7]["paper"]["max_error"][0], 0.194);
+    assert_eq!(json["all"]["detected"], 20);
+}
+
+#[test]
+fn fig9_covers_the_radii_and_finds_every_disc() {
+    let report = fig9(1).unwrap();
+    let radii: Vec<f32> = report.points.iter().map(|p| p.radius).collect();
+    assert_eq!(radii, (1..=15).map(|k| 8.0 * k as f32).collect::<Vec<_>>());
+    assert!(report
+        .points
+        .iter()
+        .all(|p| p.found == 1 && p.median_ms > 0.0));
+    assert!(report.growth_exponent.is_finite());
 }
 
 #[test]

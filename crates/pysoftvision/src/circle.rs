@@ -410,15 +410,7 @@ fn circle_benchmark_case_py<'py>(
     index: usize,
 ) -> PyResult<BenchmarkCase<'py>> {
     let Some(set) = Benchmark::from_name(name) else {
-        let names: Vec<String> = Benchmark::ALL.iter().map(|b| b.name()).collect();
-        return Err(raise(
-            py,
-            Kind::InvalidParameter,
-            format!(
-                "unknown benchmark subset {name:?}; expected one of {}",
-                names.join(", ")
-            ),
-        ));
+        return Err(unknown_subset(py, name));
     };
     let case = py.detach(|| set.case(index));
     let (w, h) = case.image.dimensions();
@@ -432,8 +424,64 @@ fn circle_benchmark_case_py<'py>(
     ))
 }
 
+/// The paper's Table 1 (`ga_circle::experiments::table1`) with `runs` seeds per image, as JSON.
+#[pyfunction(name = "_circle_table1")]
+fn circle_table1_py(py: Python<'_>, runs: u64) -> PyResult<String> {
+    let report = py
+        .detach(|| ga_circle::experiments::table1(runs))
+        .map_err(|e| to_pyerr(py, e))?;
+    Ok(report.to_json())
+}
+
+/// The paper's Fig. 9 (`ga_circle::experiments::fig9`) with `seeds` seeds per radius, as JSON.
+#[pyfunction(name = "_circle_fig9")]
+fn circle_fig9_py(py: Python<'_>, seeds: u64) -> PyResult<String> {
+    let report = py
+        .detach(|| ga_circle::experiments::fig9(seeds))
+        .map_err(|e| to_pyerr(py, e))?;
+    Ok(report.to_json())
+}
+
+/// Images `0..n` of the benchmark subset `name` with the defaults
+/// (`ga_circle::experiments::benchmark`), as JSON with the per-subset figures added.
+#[pyfunction(name = "_circle_benchmark")]
+fn circle_benchmark_py(py: Python<'_>, name: &str, n: usize) -> PyResult<String> {
+    use ga_circle::experiments::{benchmark, benchmark_options};
+    let Some(set) = Benchmark::from_name(name) else {
+        return Err(unknown_subset(py, name));
+    };
+    let report = py
+        .detach(|| benchmark(set, 0..n, &benchmark_options(set)))
+        .map_err(|e| to_pyerr(py, e))?;
+    let mut value = serde_json::to_value(&report)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+    let mean = report.mean_error();
+    value["found"] = report.found().into();
+    value["circles"] = report.circles().into();
+    value["found_fraction"] = report.found_fraction().into();
+    value["mean_error"] = serde_json::json!(mean);
+    value["false_circles"] = report.false_circles().into();
+    value["median_ms"] = report.median_ms().into();
+    Ok(value.to_string())
+}
+
+fn unknown_subset(py: Python<'_>, name: &str) -> PyErr {
+    let names: Vec<String> = Benchmark::ALL.iter().map(|b| b.name()).collect();
+    raise(
+        py,
+        Kind::InvalidParameter,
+        format!(
+            "unknown benchmark subset {name:?}; expected one of {}",
+            names.join(", ")
+        ),
+    )
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(circle_benchmark_case_py, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_table1_py, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_fig9_py, m)?)?;
+    m.add_function(wrap_pyfunction!(circle_benchmark_py, m)?)?;
     m.add_class::<PyCircle>()?;
     let code = PyModule::from_code(
         m.py(),

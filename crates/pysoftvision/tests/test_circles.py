@@ -167,3 +167,32 @@ def test_coins_with_the_defaults(seed):
     found = sv.detect_circles(skimage.data.coins(), max_circles=30, min_radius=15, max_radius=40,
                               seed=seed)
     assert match(found, COINS) == (24, 0), found
+
+
+def test_table1_and_fig9_are_the_library_experiments():
+    from pysoftvision import circles
+
+    t = circles.table1(runs=2)
+    assert len(t["images"]) == 10 and len(t["runs"]) == 20
+    assert t["all"]["detected"] == 20 and max(t["all"]["max_error"]) <= t["paper_max_error_px"]
+    assert t["images"][0]["truth"] == [90.0, 198.0, 10.0]
+    assert t["images"][7]["paper"]["max_error"] == [0.194, 0.16, 0.194]
+    assert t["options"]["min_radius"] == 8.0 and t["options"]["max_radius"] == 80.0
+    # The paper's three-point circles: within a pixel but coarser than the refined ones.
+    assert t["without_refinement"]["detected"] == 20
+    assert sum(t["without_refinement"]["mean_error"]) > 3 * sum(t["all"]["mean_error"])
+    f = circles.fig9(seeds=1)
+    assert [p["radius"] for p in f["points"]] == [8.0 * k for k in range(1, 16)]
+    assert all(p["found"] == 1 for p in f["points"]) and f["growth_exponent"] == f["growth_exponent"]
+
+
+def test_benchmark_subset_sixty_percent_occluded():
+    from pysoftvision import circles
+
+    r = circles.benchmark("occlusion60", 20)
+    assert r["circles"] == 20 and r["found_fraction"] >= 0.95 and r["false_circles"] == 0
+    assert len(r["images"]) == 20 and all(e < 0.2 for e in r["mean_error"])
+    with pytest.raises(sv.InvalidParameterError, match="occlusion60"):
+        circles.benchmark("occlusion70", 1)
+    with pytest.raises(ValueError, match="positive"):
+        circles.table1(runs=0)

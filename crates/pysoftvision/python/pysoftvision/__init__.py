@@ -29,6 +29,7 @@ from . import scenes
 # GA circle detection (paper section 3)
 from ._native import Circle, CircleList, detect_circles, sobel_edges
 from . import synthetic
+from . import circles  # the section 3 experiments: circles.table1(), circles.fig9()
 
 # fuzzy inference engine (paper section 4)
 from ._native import FuzzyEngine
@@ -64,6 +65,7 @@ __all__ = [
     "detect_circles",
     "sobel_edges",
     "synthetic",
+    "circles",
     # fuzzy inference engine (paper section 4)
     "FuzzyEngine",
     # robot I/O
