@@ -246,3 +246,35 @@ fn table1_writes_its_report_and_one_contact_sheet_of_the_ten_images() {
     assert_eq!(fig9["points"].as_array().unwrap().len(), 15);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_disc_sixty_percent_hidden_is_found_with_the_cli_defaults() {
+    // The library's defaults, min_score 0.3 included: 40 % of a rim scores about 0.4.
+    let dir = scratch("occluded");
+    let set = ga_circle::synthetic::Benchmark::Occlusion(0.6);
+    for i in 0..3 {
+        let case = set.case(i);
+        let path = dir.join(format!("occluded{i}.png"));
+        case.image.save(&path).unwrap();
+        let (x, y, r) = case.truth[0];
+        let out = succeeds(softvision().arg("circles").arg(&path).args([
+            "--min-radius",
+            "6",
+            "--max-radius",
+            "64",
+            "--seed",
+            &i.to_string(),
+            "--json",
+        ]));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let c = &v["circles"][0];
+        let at = |k: &str| c[k].as_f64().unwrap() as f32;
+        assert!(
+            (at("center_x") - x).abs() <= 1.0
+                && (at("center_y") - y).abs() <= 1.0
+                && (at("radius") - r).abs() <= 1.0,
+            "case {i}: truth ({x}, {y}, {r}), {v}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -47,9 +47,10 @@ pub(crate) struct Args {
     /// Skip the least-squares refinement (the paper's plain three-point circles).
     #[arg(long)]
     no_refine: bool,
-    /// Stop looking for more circles when the best fitness falls below this.
-    #[arg(long, default_value_t = 0.5)]
-    min_score: f32,
+    /// Stop looking for more circles when the best fitness falls below this, in [0, 1]
+    /// [default: the library's, 0.3, so a circle of which 40 % of the rim shows is found].
+    #[arg(long)]
+    min_score: Option<f32>,
     /// Print a JSON list of {center_x, center_y, radius, score}.
     #[arg(long)]
     json: bool,
@@ -65,8 +66,10 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
         .max_circles(args.max_circles)
         .min_radius(args.min_radius)
         .seed(args.seed)
-        .refine(!args.no_refine)
-        .min_score(args.min_score);
+        .refine(!args.no_refine);
+    if let Some(min_score) = args.min_score {
+        options = options.min_score(min_score);
+    }
     options.max_radius = args.max_radius;
     options.edge_threshold = args.edge_threshold;
     options.presmooth = match (args.presmooth, args.no_presmooth) {
