@@ -413,17 +413,25 @@ pub fn binomial_blur(image: &GrayImage) -> GrayImage {
         return image.clone();
     }
     let src = image.as_raw();
-    let clampx = |x: isize| x.clamp(0, w as isize - 1) as usize;
     let clampy = |y: isize| y.clamp(0, h as isize - 1) as usize;
-    // Rows: u16 sums of weight 16.
+    // Rows: u16 sums of weight 16, over a copy of the row padded by two replicated pixels on
+    // each side, so the taps need no bounds logic and the loop vectorises.
     let mut tmp = vec![0u16; w * h];
+    let mut padded = vec![0u16; w + 4];
     for y in 0..h {
         let row = &src[y * w..(y + 1) * w];
+        for (p, &v) in padded[2..w + 2].iter_mut().zip(row) {
+            *p = u16::from(v);
+        }
+        let (first, last) = (u16::from(row[0]), u16::from(row[w - 1]));
+        padded[0] = first;
+        padded[1] = first;
+        padded[w + 2] = last;
+        padded[w + 3] = last;
         let out = &mut tmp[y * w..(y + 1) * w];
         for (x, o) in out.iter_mut().enumerate() {
-            let xi = x as isize;
-            let at = |d: isize| u16::from(row[clampx(xi + d)]);
-            *o = at(-2) + 4 * at(-1) + 6 * at(0) + 4 * at(1) + at(2);
+            let p = &padded[x..x + 5];
+            *o = p[0] + 4 * p[1] + 6 * p[2] + 4 * p[3] + p[4];
         }
     }
     // Columns: weight 256 in u32, rounded.

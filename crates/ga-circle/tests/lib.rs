@@ -516,3 +516,32 @@ fn straight_edges_tangent_to_a_circle_do_not_support_it() {
         loose(disc)
     );
 }
+
+#[test]
+fn the_binomial_blur_matches_a_direct_clamped_convolution() {
+    // [1 4 6 4 1] / 16 along rows then columns, borders replicated, rounded once at the end.
+    let reference = |img: &GrayImage| {
+        let (w, h) = (img.width() as i64, img.height() as i64);
+        let at = |x: i64, y: i64| {
+            u32::from(img.get_pixel(x.clamp(0, w - 1) as u32, y.clamp(0, h - 1) as u32)[0])
+        };
+        let k = [1u32, 4, 6, 4, 1];
+        GrayImage::from_fn(w as u32, h as u32, |x, y| {
+            let mut s = 0;
+            for (j, kj) in k.iter().enumerate() {
+                for (i, ki) in k.iter().enumerate() {
+                    s += kj * ki * at(i64::from(x) + i as i64 - 2, i64::from(y) + j as i64 - 2);
+                }
+            }
+            image::Luma([((s + 128) >> 8) as u8])
+        })
+    };
+    for (w, h, seed) in [(1, 1, 0), (1, 7, 1), (7, 1, 2), (5, 3, 3), (64, 48, 4)] {
+        let img = Scene::new(w, h)
+            .disk(w as f32 / 2.0, h as f32 / 2.0, 2.5)
+            .noise(60.0)
+            .seed(seed)
+            .render();
+        assert_eq!(ga_circle::binomial_blur(&img), reference(&img), "{w}x{h}");
+    }
+}
