@@ -171,7 +171,7 @@ impl Gradients {
 
 /// Number of direction bins over [0, 2π) stored for each edge pixel (the gradient's direction,
 /// towards brighter, so the two sides of a line differ by `ORIENTATION_BINS / 2`).
-pub const ORIENTATION_BINS: u32 = 32;
+pub const ORIENTATION_BINS: u32 = 128;
 
 /// The bin in `0..ORIENTATION_BINS` of the gradient direction `atan2(gy, gx)` in [0, 2π).
 #[inline]
@@ -264,6 +264,21 @@ impl EdgeMap {
     #[inline]
     pub fn is_edge(&self, x: f32, y: f32) -> bool {
         self.mask_at(x, y) != 0
+    }
+
+    /// The row-major index of the pixel nearest to (x, y), if it is an edge pixel.
+    #[inline]
+    pub(crate) fn pixel_index(&self, x: f32, y: f32) -> Option<usize> {
+        let (fx, fy) = (x + 0.5, y + 0.5);
+        if !(fx >= 0.0 && fy >= 0.0) {
+            return None;
+        }
+        let (xi, yi) = (fx as u32, fy as u32);
+        if xi >= self.width || yi >= self.height {
+            return None;
+        }
+        let i = yi as usize * self.width as usize + xi as usize;
+        (self.mask[i] != 0).then_some(i)
     }
 
     /// The mask byte of the pixel nearest to (x, y): 0, or 1 + orientation bin; 0 outside.
@@ -398,17 +413,25 @@ pub fn binomial_blur(image: &GrayImage) -> GrayImage {
         return image.clone();
     }
     let src = image.as_raw();
-    let clampx = |x: isize| x.clamp(0, w as isize - 1) as usize;
     let clampy = |y: isize| y.clamp(0, h as isize - 1) as usize;
-    // Rows: u16 sums of weight 16.
+    // Rows: u16 sums of weight 16, over a copy of the row padded by two replicated pixels on
+    // each side, so the taps need no bounds logic and the loop vectorises.
     let mut tmp = vec![0u16; w * h];
+    let mut padded = vec![0u16; w + 4];
     for y in 0..h {
         let row = &src[y * w..(y + 1) * w];
+        for (p, &v) in padded[2..w + 2].iter_mut().zip(row) {
+            *p = u16::from(v);
+        }
+        let (first, last) = (u16::from(row[0]), u16::from(row[w - 1]));
+        padded[0] = first;
+        padded[1] = first;
+        padded[w + 2] = last;
+        padded[w + 3] = last;
         let out = &mut tmp[y * w..(y + 1) * w];
         for (x, o) in out.iter_mut().enumerate() {
-            let xi = x as isize;
-            let at = |d: isize| u16::from(row[clampx(xi + d)]);
-            *o = at(-2) + 4 * at(-1) + 6 * at(0) + 4 * at(1) + at(2);
+            let p = &padded[x..x + 5];
+            *o = p[0] + 4 * p[1] + 6 * p[2] + 4 * p[3] + p[4];
         }
     }
     // Columns: weight 256 in u32, rounded.

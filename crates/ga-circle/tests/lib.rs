@@ -1,23 +1,11 @@
 //! Integration tests: accuracy targets on small seeded subsets, bad input, determinism.
 
-use ga_circle::experiments::{benchmark, benchmark_options};
+use ga_circle::experiments::{
+    benchmark, benchmark_options, experiment_options as options, fig9, table1,
+};
 use ga_circle::synthetic::{experiment_case, Benchmark, ExperimentSet, Scene, TABLE1};
 use ga_circle::{detect, detect_circles, sobel_edges, CircleOptions, Error};
 use image::GrayImage;
-
-/// The options the CLI experiments use (kept in step with `src/cli/circles.rs`).
-fn options(set: ExperimentSet) -> CircleOptions {
-    let base = CircleOptions::default();
-    match set {
-        ExperimentSet::Table1 | ExperimentSet::Occlusion(_) => {
-            base.min_radius(8.0).max_radius(80.0)
-        }
-        ExperimentSet::Noise(_) => base.min_radius(8.0).max_radius(80.0),
-        ExperimentSet::Subpixel => base.min_radius(8.0).max_radius(70.0),
-        ExperimentSet::Multi(n) => base.min_radius(8.0).max_radius(48.0).max_circles(n),
-        ExperimentSet::Clutter(_) => base.min_radius(8.0).max_radius(60.0).population_size(128),
-    }
-}
 
 /// Mean and max of |e_x|, |e_y|, |e_r| over `cases` (each its own seed), and the number detected
 /// within `tolerance` px.
@@ -57,31 +45,49 @@ fn run(
 
 #[test]
 fn table1_subset_meets_the_accuracy_targets() {
-    // Each of the ten images with two seeds.
-    let (mut sum, mut max, mut ok, mut n) = ([0f32; 3], [0f32; 3], 0, 0);
-    for seed in 0..2 {
-        for i in 0..TABLE1.len() {
-            let case = experiment_case(ExperimentSet::Table1, i);
-            let found =
-                detect_circles(&case.image, &options(ExperimentSet::Table1).seed(seed)).unwrap();
-            let (x, y, r) = case.truth[0];
-            let c = found[0];
-            let e = [
-                (c.center_x - x).abs(),
-                (c.center_y - y).abs(),
-                (c.radius - r).abs(),
-            ];
-            n += 1;
-            ok += usize::from(e.iter().all(|&v| v <= 0.2));
-            for k in 0..3 {
-                sum[k] += e[k] / 20.0;
-                max[k] = max[k].max(e[k]);
-            }
-        }
+    // The experiment itself, each of the ten images with two seeds.
+    let report = table1(2).unwrap();
+    assert_eq!((report.runs.len(), report.images.len()), (20, 10));
+    assert_eq!(
+        report.all.detected, 20,
+        "every Table 1 circle within 0.5 px"
+    );
+    assert!(report
+        .runs
+        .iter()
+        .all(|r| r.error.unwrap().iter().all(|&e| e <= 0.2)));
+    assert!(
+        report.all.mean_error.iter().all(|&m| m <= 0.05),
+        "{:?}",
+        report.all
+    );
+    assert!(report.within_paper_bound());
+    for (image, &(x, y, r)) in report.images.iter().zip(&TABLE1) {
+        assert_eq!(image.truth, [x, y, r]);
+        assert!(
+            (image.mean_detected[2] - f64::from(r)).abs() < 0.1,
+            "{image:?}"
+        );
     }
-    assert_eq!(ok, n, "every Table 1 circle within 0.2 px");
-    assert!(sum.iter().all(|&m| m <= 0.05), "mean errors {sum:?}");
-    assert!(max.iter().all(|&m| m <= 0.2), "max errors {max:?}");
+    // The paper's three-point circles: within a pixel, and coarser than the refined ones.
+    let plain = &report.without_refinement;
+    assert_eq!(plain.detected, 20, "{plain:?}");
+    assert!(plain.mean_error.iter().sum::<f64>() > 3.0 * report.all.mean_error.iter().sum::<f64>());
+    let json: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+    assert_eq!(json["images"][7]["paper"]["max_error"][0], 0.194);
+    assert_eq!(json["all"]["detected"], 20);
+}
+
+#[test]
+fn fig9_covers_the_radii_and_finds_every_disc() {
+    let report = fig9(1).unwrap();
+    let radii: Vec<f32> = report.points.iter().map(|p| p.radius).collect();
+    assert_eq!(radii, (1..=15).map(|k| 8.0 * k as f32).collect::<Vec<_>>());
+    assert!(report
+        .points
+        .iter()
+        .all(|p| p.found == 1 && p.median_ms > 0.0));
+    assert!(report.growth_exponent.is_finite());
 }
 
 #[test]
@@ -347,9 +353,10 @@ fn defaults_find_discs_behind_a_straight_occluder() {
         assert_eq!((found, false_circles), (1.0, 0), "cut {cut}: {mean:?}");
         assert!(mean.iter().all(|&m| m <= 0.1), "cut {cut}: {mean:?}");
     }
-    // 60 % hidden: the goal is 95 %; this asserts what the detector achieves.
-    let (found, _, _) = short(Benchmark::Occlusion(0.6), 20);
-    assert!(found >= 0.8, "{found}");
+    // 60 % hidden (the goal: 95 % within 1 px), and no circle inscribed in the occluder.
+    let (found, mean, false_circles) = short(Benchmark::Occlusion(0.6), 40);
+    assert!(found >= 0.95, "{found}: {mean:?}");
+    assert_eq!(false_circles, 0);
 }
 
 #[test]
@@ -477,5 +484,64 @@ fn an_oriented_edge_map_draws_as_a_zero_or_255_image() {
         let drawn = map.to_image();
         assert!(drawn.pixels().all(|p| p[0] == 0 || p[0] == 255));
         assert!(drawn.pixels().filter(|p| p[0] == 255).count() > 40);
+    }
+}
+
+#[test]
+fn straight_edges_tangent_to_a_circle_do_not_support_it() {
+    // A bright square and, apart, a disc of the same radius as the square's inscribed circle.
+    let mut image = Scene::new(160, 80).disk(120.4, 40.3, 20.0).render();
+    for y in 20..=60 {
+        for x in 10..=50 {
+            image.put_pixel(x, y, image::Luma([192]));
+        }
+    }
+    let gradients = sobel_edges(&image).unwrap();
+    let ridge = gradients.threshold_thin(64.0);
+    let loose = |c: (f32, f32, f32)| {
+        ga_circle::circumference_fitness_within(&ridge, c.0, c.1, c.2, 0, Some(12)).0
+    };
+    let curved =
+        |c: (f32, f32, f32)| ga_circle::curved_fitness(&ridge, &gradients, c, 0, Some(12)).0;
+    let inscribed = (30.0, 40.0, 20.5);
+    let disc = (120.4, 40.3, 20.0);
+    // Four tangents give the inscribed circle half the score of a rim 40 % visible ...
+    assert!(loose(inscribed) > 0.15, "{}", loose(inscribed));
+    // ... which goes when runs along straight edges are dropped; the disc keeps its own.
+    assert!(curved(inscribed) < 0.05, "{}", curved(inscribed));
+    assert!(
+        curved(disc) > 0.95 && loose(disc) > 0.95,
+        "{} {}",
+        curved(disc),
+        loose(disc)
+    );
+}
+
+#[test]
+fn the_binomial_blur_matches_a_direct_clamped_convolution() {
+    // [1 4 6 4 1] / 16 along rows then columns, borders replicated, rounded once at the end.
+    let reference = |img: &GrayImage| {
+        let (w, h) = (img.width() as i64, img.height() as i64);
+        let at = |x: i64, y: i64| {
+            u32::from(img.get_pixel(x.clamp(0, w - 1) as u32, y.clamp(0, h - 1) as u32)[0])
+        };
+        let k = [1u32, 4, 6, 4, 1];
+        GrayImage::from_fn(w as u32, h as u32, |x, y| {
+            let mut s = 0;
+            for (j, kj) in k.iter().enumerate() {
+                for (i, ki) in k.iter().enumerate() {
+                    s += kj * ki * at(i64::from(x) + i as i64 - 2, i64::from(y) + j as i64 - 2);
+                }
+            }
+            image::Luma([((s + 128) >> 8) as u8])
+        })
+    };
+    for (w, h, seed) in [(1, 1, 0), (1, 7, 1), (7, 1, 2), (5, 3, 3), (64, 48, 4)] {
+        let img = Scene::new(w, h)
+            .disk(w as f32 / 2.0, h as f32 / 2.0, 2.5)
+            .noise(60.0)
+            .seed(seed)
+            .render();
+        assert_eq!(ga_circle::binomial_blur(&img), reference(&img), "{w}x{h}");
     }
 }
