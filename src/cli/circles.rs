@@ -462,7 +462,6 @@ pub(crate) const TABLE1_CONTACT_SHEET: &str = "table1_contact_sheet.png";
 /// All ten Table 1 images side by side (5 × 2), each with its seed-0 detection drawn (red, with
 /// its score) over the truth (green) and a caption with its errors.
 fn table1_contact_sheet(report: &Table1Report) -> anyhow::Result<RgbImage> {
-    use plotters::prelude::{BitMapBackend, IntoDrawingArea, IntoFont, Text, BLACK};
     let tile = report.image_size;
     let (cols, caption, gap) = (5u32, 40u32, 8u32);
     let rows = (TABLE1.len() as u32).div_ceil(cols);
@@ -494,15 +493,13 @@ fn table1_contact_sheet(report: &Table1Report) -> anyhow::Result<RgbImage> {
             format!("truth ({}, {}, {})", t.0, t.1, t.2),
         ));
     }
-    {
-        let root = BitMapBackend::with_buffer(sheet.as_mut(), (w, h)).into_drawing_area();
-        let style = ("sans-serif", 15).into_font().color(&BLACK);
-        for ((x, y), line1, line2) in &captions {
-            root.draw(&Text::new(line1.as_str(), (*x, *y), style.clone()))?;
-            root.draw(&Text::new(line2.as_str(), (*x, *y + 17), style.clone()))?;
-        }
-        root.present()?;
-    }
+    let labels: Vec<((i32, i32), &str)> = captions
+        .iter()
+        .flat_map(|((x, y), line1, line2)| {
+            [((*x, *y), line1.as_str()), ((*x, *y + 17), line2.as_str())]
+        })
+        .collect();
+    chart::draw_text(sheet.as_mut(), (w, h), &labels, 15)?;
     Ok(sheet)
 }
 

@@ -32,7 +32,7 @@ use plotters::style::FontStyle;
 use std::sync::Once;
 
 mod line;
-pub use line::{draw_png, Error, Line, Panel};
+pub use line::{draw_png, draw_text, Error, Line, Panel};
 
 /// The family name plots use for their text (plotters' conventional default family name, so
 /// `("sans-serif", size)` tuples written before this crate keep working).

@@ -130,27 +130,72 @@ impl Panel {
     }
 }
 
-/// Why a chart was not drawn: the file and plotters' (or the file system's) reason.
+/// Why a chart or a label was not drawn: the file (if any) and plotters' (or the file system's)
+/// reason.
 #[derive(Debug)]
 pub struct Error {
-    path: PathBuf,
+    path: Option<PathBuf>,
     message: String,
 }
 
 impl Error {
-    /// The file that was to be written.
-    pub fn path(&self) -> &Path {
-        &self.path
+    /// The file that was to be written (`None` for text drawn into a buffer).
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
     }
 }
 
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "cannot draw {}: {}", self.path.display(), self.message)
+        match &self.path {
+            Some(path) => write!(f, "cannot draw {}: {}", path.display(), self.message),
+            None => write!(f, "cannot draw text: {}", self.message),
+        }
     }
 }
 
 impl std::error::Error for Error {}
+
+/// Draws black text into an RGB8 buffer of `size` (width, height) pixels, each label at its
+/// top-left `(x, y)`, `font_px` high, in the embedded font: captions on a contact sheet or an
+/// overlay. Text past the edges is clipped.
+///
+/// # Errors
+/// When `pixels` does not hold `size` RGB pixels, or plotters cannot draw.
+pub fn draw_text(
+    pixels: &mut [u8],
+    size: (u32, u32),
+    labels: &[((i32, i32), &str)],
+    font_px: u32,
+) -> Result<(), Error> {
+    use plotters::prelude::*;
+    let fail = |message: String| Error {
+        path: None,
+        message,
+    };
+    let expected = u64::from(size.0) * u64::from(size.1) * 3;
+    if pixels.len() as u64 != expected {
+        return Err(fail(format!(
+            "a {}x{} RGB buffer holds {expected} bytes, got {}",
+            size.0,
+            size.1,
+            pixels.len()
+        )));
+    }
+    crate::register();
+    let mut draw = || -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::with_buffer(pixels, size).into_drawing_area();
+        let style = (crate::FAMILY, f64::from(font_px))
+            .into_font()
+            .color(&BLACK);
+        for ((x, y), text) in labels {
+            root.draw(&Text::new(*text, (*x, *y), style.clone()))?;
+        }
+        root.present()?;
+        Ok(())
+    };
+    draw().map_err(|e| fail(e.to_string()))
+}
 
 /// Draws `panels` stacked vertically into the PNG at `path`, each `width` × `panel_height`
 /// pixels, white background, the embedded font ([`crate::register`] is called here).
@@ -161,7 +206,7 @@ impl std::error::Error for Error {}
 pub fn draw_png(path: &Path, width: u32, panel_height: u32, panels: &[Panel]) -> Result<(), Error> {
     use plotters::prelude::*;
     let fail = |message: String| Error {
-        path: path.to_path_buf(),
+        path: Some(path.to_path_buf()),
         message,
     };
     if panels.is_empty() || width == 0 || panel_height == 0 {
@@ -276,6 +321,21 @@ mod tests {
         let (x, y) = data.extent();
         assert_eq!(x, 2.0);
         assert!((y - 11.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn text_draws_into_a_buffer_and_a_wrong_buffer_is_an_error() {
+        let mut pixels = vec![255u8; 120 * 40 * 3];
+        draw_text(
+            &mut pixels,
+            (120, 40),
+            &[((4, 4), "e = 0.02 px"), ((200, 200), "clipped")],
+            15,
+        )
+        .unwrap();
+        assert!(pixels.iter().any(|&v| v < 128));
+        let e = draw_text(&mut pixels, (121, 40), &[((0, 0), "x")], 15).unwrap_err();
+        assert!(e.to_string().contains("RGB buffer"), "{e}");
     }
 
     #[test]
