@@ -21,7 +21,14 @@
 //! of the background near the target's colours pass the cut too, and a region that takes them
 //! in grows, drags the window after it and teaches the model the background's colour. So the
 //! tracker keeps the target's *typical* size — its pixel count and spread, running averages
-//! over the frames where the region looked like the target, seeded from the start region — and:
+//! over the frames where the region looked like the target — and:
+//!
+//! - measures it on the first frame from what the α-cut finds around the start region, not
+//!   from the region's size (a user may draw the region well inside the target): the median of
+//!   16 rays over the cut from the region's centre is the target's radius. When that disc is
+//!   clearly larger than the region (over 1.25× its inscribed radius), the model — fitted on
+//!   the region, so on part of the target's shading only — is refitted on the disc shrunk to
+//!   90 %, and the rays run again until the radius settles;
 //!
 //! - sizes the search window from the typical spread, not from the last blob's, so a
 //!   contaminated frame cannot widen the next one;
@@ -58,6 +65,8 @@
 use crate::fused::{self, CellFilter, Grid, Moments, Prepared};
 use crate::model::{check_alpha, Blob, FuzzyColorModel, ModelOptions, Selection};
 use crate::{Error, Rect};
+use fuzzy::fit::ShapeKind;
+use fuzzy::membership::Shape;
 use image::RgbImage;
 use serde::{Deserialize, Serialize};
 
@@ -219,6 +228,10 @@ struct State {
     /// Whether the typical size was measured on a frame (else it is the start region's guess).
     #[serde(default)]
     typical_measured: bool,
+    /// The start region given to [`ColorTracker::with_start`], until the first frame has
+    /// measured the target's size around it.
+    #[serde(default)]
+    start: Option<Rect>,
 }
 
 /// A fuzzy colour tracker: a [`FuzzyColorModel`] that follows a target from frame to frame and
@@ -323,6 +336,10 @@ impl ColorTracker {
 
     /// Starts the search of the next frame around `region` (e.g. the ROI the model was fitted
     /// on) instead of the whole frame.
+    ///
+    /// The next frame measures the target's size around the region's centre (see the module
+    /// docs); when the target is clearly larger than the region, the model is refitted on the
+    /// target found there (default [`ModelOptions`], the model's membership shape).
     pub fn with_start(mut self, region: Rect) -> Result<Self, Error> {
         if region.is_empty() {
             return Err(Error::EmptyRoi { roi: region });
@@ -334,8 +351,11 @@ impl ColorTracker {
         self.state.sigma = Some(sigma);
         self.state.known = Some(center);
         // The region may be drawn inside the target: allow it 1.5× the size until measured.
+        // The first frame measures the target's size from its cut around the region
+        // (`measure_start`); this guess stands only if that finds nothing.
         self.state.typical_sigma = 1.5 * sigma;
         self.state.typical_pixels = std::f32::consts::PI * (3.0 * sigma).powi(2);
+        self.state.start = Some(region);
         Ok(self)
     }
 
@@ -403,6 +423,9 @@ impl ColorTracker {
         }
 
         // --- detect
+        if let Some(start) = self.state.start.take() {
+            self.measure_start(data, width, height, start);
+        }
         let prepared = Prepared::new(&self.model, self.config.alpha);
         self.cells.refresh(&prepared);
         let mut result = None;
@@ -501,6 +524,124 @@ impl ColorTracker {
                 })
             }
         }
+    }
+
+    /// The target's size from the α-cut around the start region (beyond the paper).
+    ///
+    /// The start region says where the target is, not how big it is: a user may draw it well
+    /// inside the target (the cut then reaches beyond it) or around it. So 16 rays go out from
+    /// the region's centre over the cut; each ends where three pixels in a row fail the cut
+    /// (noise and a dark pixel or two do not end it). The median ray is the target's radius —
+    /// a few rays that run off along background of the target's colour do not move a median —
+    /// and the cut pixels in that disc give its typical pixel count and spread, its centre the
+    /// first position. If fewer than half the rays find the target, the start region's guess
+    /// stands.
+    fn measure_start(&mut self, data: &[u8], width: u32, height: u32, start: Rect) {
+        let (cx, cy) = (start.center_x(), start.center_y());
+        let Some(mut radius) = self.start_radius(data, width, height, start) else {
+            return;
+        };
+        // The model was fitted on the start region, which may cover only part of the target's
+        // shading (a region well inside a shaded ball sees its lit side only) or take in its
+        // rim and background (a region drawn around it): refit it on the disc the cut found,
+        // shrunk to 90 % (the anti-aliased rim and what lies beyond it stay out), and measure
+        // again, until the radius settles (at most three refits).
+        let options = ModelOptions {
+            shape: shape_kind(&self.model),
+            ..ModelOptions::default()
+        };
+        // A region about the target's size or larger keeps the model fitted on it.
+        let inscribed = start.width.min(start.height) as f32 / 2.0;
+        for _ in 0..3 {
+            if radius <= 1.25 * inscribed {
+                break;
+            }
+            let half = (0.9 * radius).max(1.0);
+            let disc = Rect::around(cx, cy, half, half, width, height);
+            let Some(image) = RgbImage::from_raw(width, height, data.to_vec()) else {
+                break;
+            };
+            match FuzzyColorModel::fit(&image, Selection::Roi(disc), &options) {
+                Ok(m) => {
+                    self.model = m;
+                    self.cells = CellFilter::new(&Prepared::new(&self.model, self.config.alpha));
+                }
+                Err(_) => break,
+            }
+            match self.start_radius(data, width, height, start) {
+                Some(r) if (r - radius).abs() > 0.05 * radius => radius = r,
+                Some(r) => {
+                    radius = r;
+                    break;
+                }
+                None => break,
+            }
+        }
+        let alpha = self.config.alpha;
+        let (mut n, mut sx, mut sy, mut sxx, mut syy) = (0f64, 0f64, 0f64, 0f64, 0f64);
+        let r = radius.ceil() as i64;
+        let (icx, icy) = (cx.round() as i64, cy.round() as i64);
+        for y in icy - r..=icy + r {
+            for x in icx - r..=icx + r {
+                let (fx, fy) = (x as f32 - cx, y as f32 - cy);
+                if fx * fx + fy * fy <= radius * radius
+                    && cut_at(&self.model, alpha, data, width, height, x, y)
+                {
+                    let (x, y) = (x as f64, y as f64);
+                    n += 1.0;
+                    sx += x;
+                    sy += y;
+                    sxx += x * x;
+                    syy += y * y;
+                }
+            }
+        }
+        if n < self.config.min_pixels as f64 {
+            return;
+        }
+        let (mx, my) = (sx / n, sy / n);
+        let sigma = ((sxx / n - mx * mx).max(syy / n - my * my)).max(1.0).sqrt() as f32;
+        let center = (mx as f32, my as f32);
+        self.state.last = Some(Last { center, sigma });
+        self.state.sigma = Some(sigma);
+        self.state.known = Some(center);
+        self.state.typical_sigma = sigma;
+        self.state.typical_pixels = n as f32;
+        self.state.typical_measured = true;
+    }
+
+    /// The median length of 16 rays from the start region's centre over the cut (see
+    /// [`Self::measure_start`]); `None` if fewer than half of them find the target.
+    fn start_radius(&self, data: &[u8], width: u32, height: u32, start: Rect) -> Option<f32> {
+        const RAYS: usize = 16;
+        let (cx, cy) = (start.center_x(), start.center_y());
+        // Rays may run to four times the region's larger side (a region drawn well inside).
+        let reach = 4 * start.width.max(start.height).max(4);
+        let inner = start.width.min(start.height) as f32 / 2.0;
+        let mut radii = [0f32; RAYS];
+        for (k, radius) in radii.iter_mut().enumerate() {
+            let angle = k as f32 * std::f32::consts::TAU / RAYS as f32;
+            let (dx, dy) = (angle.cos(), angle.sin());
+            let (mut last_hit, mut misses) = (None, 0);
+            for t in 0..=reach {
+                let t = t as f32;
+                let (x, y) = ((cx + t * dx).round() as i64, (cy + t * dy).round() as i64);
+                if cut_at(&self.model, self.config.alpha, data, width, height, x, y) {
+                    last_hit = Some(t);
+                    misses = 0;
+                } else if last_hit.is_some() || t > inner {
+                    misses += 1;
+                    if misses >= 3 {
+                        break;
+                    }
+                }
+            }
+            // A ray that found nothing counts as radius 0 in the median.
+            *radius = last_hit.map_or(0.0, |t| t + 0.5);
+        }
+        radii.sort_by(f32::total_cmp);
+        let median = radii[RAYS / 2];
+        (median > 0.0).then_some(median)
     }
 
     fn half_size(&self, sigma: f32) -> f32 {
@@ -656,7 +797,12 @@ impl ColorTracker {
                 self.state.typical_sigma = 0.9 * ts + 0.1 * s;
             }
         }
-        let clean = !measured || consistent;
+        // A region smaller than the target (its lit core, when the light has moved away from
+        // the model) is still the target's colour, and adapting from it is how the model
+        // follows the light; only a larger or more spread out one is kept out.
+        let not_swollen =
+            count <= 1.3 * typical && sigma.is_some_and(|s| ts <= 0.0 || s <= 1.15 * ts);
+        let clean = !measured || not_swollen;
         if self.config.gamma <= 0.0 || !clean {
             return 0.0;
         }
@@ -686,6 +832,36 @@ impl ColorTracker {
 fn window_for_refine(b: &Blob, t: &ColorTracker, width: u32, height: u32) -> Rect {
     let half = t.half_size(blob_sigma(b));
     Rect::around(b.center_x, b.center_y, half, half, width, height)
+}
+
+/// Whether pixel `(x, y)` of `data` (`width × height` RGB, as [`ColorTracker::update_raw`]
+/// checked) passes the α-cut of `model`; pixels outside the frame do not.
+fn cut_at(
+    model: &FuzzyColorModel,
+    alpha: f32,
+    data: &[u8],
+    width: u32,
+    height: u32,
+    x: i64,
+    y: i64,
+) -> bool {
+    if x < 0 || y < 0 || x >= i64::from(width) || y >= i64::from(height) {
+        return false;
+    }
+    let i = 3 * (y as usize * width as usize + x as usize);
+    match data.get(i..i + 3) {
+        Some(&[r, g, b]) => model.region_membership(crate::srgb_pixel_to_lab([r, g, b])) >= alpha,
+        _ => false,
+    }
+}
+
+/// The membership shape the model's colours use (the first colour's L set), so a refit keeps it.
+fn shape_kind(model: &FuzzyColorModel) -> ShapeKind {
+    match model.colors().first().map(|c| c.channels()[0]) {
+        Some(Shape::Trapezoidal(_)) => ShapeKind::Trapezoidal,
+        Some(Shape::Gaussian(_)) => ShapeKind::Gaussian,
+        _ => ShapeKind::Triangular,
+    }
 }
 
 fn blob_sigma(b: &Blob) -> f32 {
@@ -885,5 +1061,38 @@ mod tests {
             "mean error {}",
             sum / scene.len() as f32
         );
+    }
+
+    /// The issue's own use: the model fitted on a small square inside the ball and the tracker
+    /// started on it. The target's size comes from the cut around the square, not from the
+    /// square, so the whole ball is tracked (the start region's size once gated it out).
+    #[test]
+    fn a_start_region_well_inside_the_ball_tracks_the_whole_ball() {
+        let scene = BallScene::new(BallSceneConfig::scaled(320, 240)).unwrap();
+        let (f0, t0) = scene.render(0);
+        for side in [0.5, 1.0, 1.4] {
+            let half = side * t0.radius / 2.0;
+            let roi = Rect::around(t0.center_x, t0.center_y, half, half, 320, 240);
+            let model =
+                FuzzyColorModel::fit(&f0, Selection::Roi(roi), &ModelOptions::default()).unwrap();
+            let mut tracker = ColorTracker::new(model, TrackerConfig::default())
+                .unwrap()
+                .with_start(roi)
+                .unwrap();
+            let (mut frame, mut sum, mut max) = (f0.clone(), 0f32, 0f32);
+            for i in 0..scene.len() {
+                let truth = scene.render_into(i, &mut frame);
+                let t = tracker.update(&frame).unwrap();
+                let err = (t.center_x - truth.center_x).hypot(t.center_y - truth.center_y);
+                assert!(t.found, "side {side} r, frame {i}: {t:?}");
+                sum += err;
+                max = max.max(err);
+            }
+            let mean = sum / scene.len() as f32;
+            assert!(
+                max <= 4.0 && mean <= 1.0,
+                "side {side} r: mean {mean}, max {max}"
+            );
+        }
     }
 }
