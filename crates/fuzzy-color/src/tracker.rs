@@ -278,6 +278,9 @@ struct TrackerFile {
     state: State,
 }
 
+/// The largest frame a saved tracker may name (2³² pixels, a 12-GB RGB frame).
+const MAX_FRAME_PIXELS: u64 = 1 << 32;
+
 impl From<ColorTracker> for TrackerFile {
     fn from(t: ColorTracker) -> Self {
         Self {
@@ -295,6 +298,15 @@ impl TryFrom<TrackerFile> for ColorTracker {
     fn try_from(f: TrackerFile) -> Result<Self, Error> {
         let mut t = Self::new(f.model, f.config)?;
         if let Some((w, h)) = f.size {
+            // The grid of a frame is (w/16)·(h/16) counts: a file must not make it huge.
+            if w == 0 || h == 0 || u64::from(w) * u64::from(h) > MAX_FRAME_PIXELS {
+                return Err(Error::InvalidParameter {
+                    name: "size",
+                    reason: format!(
+                        "a saved tracker's frame size must be 1 to {MAX_FRAME_PIXELS} pixels, got {w}x{h}"
+                    ),
+                });
+            }
             t.grid = Grid::for_frame(w, h);
         }
         t.size = f.size;
@@ -455,7 +467,8 @@ impl ColorTracker {
 
         // --- report and adapt
         let frame_index = self.state.frame;
-        self.state.frame += 1;
+        // Wrapping: a deserialised tracker may carry any count, and a frame index is a label.
+        self.state.frame = self.state.frame.wrapping_add(1);
         let blob = result.as_ref().and_then(Moments::blob);
         match (result, blob) {
             (Some(mut m), Some(mut b)) => {
@@ -578,6 +591,8 @@ impl ColorTracker {
             }
         }
         let alpha = self.config.alpha;
+        // `radius` is a ray's length, so at most `width + height` (see `start_radius`): the
+        // disc's loop is bounded by the frame.
         let (mut n, mut sx, mut sy, mut sxx, mut syy) = (0f64, 0f64, 0f64, 0f64, 0f64);
         let r = radius.ceil() as i64;
         let (icx, icy) = (cx.round() as i64, cy.round() as i64);
@@ -615,8 +630,14 @@ impl ColorTracker {
     fn start_radius(&self, data: &[u8], width: u32, height: u32, start: Rect) -> Option<f32> {
         const RAYS: usize = 16;
         let (cx, cy) = (start.center_x(), start.center_y());
-        // Rays may run to four times the region's larger side (a region drawn well inside).
-        let reach = 4 * start.width.max(start.height).max(4);
+        // Rays may run to four times the region's larger side (a region drawn well inside),
+        // never farther than across the frame (a hostile region cannot make the loop long).
+        let reach = start
+            .width
+            .max(start.height)
+            .max(4)
+            .saturating_mul(4)
+            .min(width.saturating_add(height));
         let inner = start.width.min(start.height) as f32 / 2.0;
         let mut radii = [0f32; RAYS];
         for (k, radius) in radii.iter_mut().enumerate() {
