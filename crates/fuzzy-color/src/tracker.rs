@@ -39,7 +39,10 @@
 //!   surroundings;
 //! - reports the target as found only when the region looks like it: at least
 //!   [`TrackerConfig::min_presence`] of its typical pixels and no more than 1.5× its typical
-//!   spread (a whole-frame re-acquisition must find as much); else `found = false`, the frame
+//!   spread, and a confidence (mean region membership) of at least
+//!   [`TrackerConfig::min_confidence`] of its typical one — a blob of background near the
+//!   target's colours passes the cut less firmly than the target (a whole-frame
+//!   re-acquisition must find as much); else `found = false`, the frame
 //!   does not adapt the model, and the next frame is searched whole;
 //! - adapts only from such regions, and within 1.5× the typical count.
 //!
@@ -108,6 +111,12 @@ pub struct TrackerConfig {
     /// Fewest pixels, as a share of the target's typical count, for the target to count as
     /// found, in [0, 1]. The default is 0.3.
     pub min_presence: f32,
+    /// Lowest confidence (mean region membership), as a share of the target's typical
+    /// confidence, for the target to count as found, in [0, 1] (beyond the paper). The default
+    /// is 0.7: on the real-scene set a blob of background near the target's colours passes the
+    /// cut with a confidence of 0.40–0.45 against the ball's 0.65–0.72, and on the paper
+    /// sequence the ball's own confidence never falls below 0.7 of its typical value.
+    pub min_confidence: f32,
 }
 
 impl Default for TrackerConfig {
@@ -124,6 +133,7 @@ impl Default for TrackerConfig {
             window_pad: 8,
             max_growth: 1.3,
             min_presence: 0.3,
+            min_confidence: 0.7,
         }
     }
 }
@@ -164,6 +174,12 @@ impl TrackerConfig {
             return bad(
                 "min_presence",
                 format!("must be in [0, 1], got {}", self.min_presence),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.min_confidence) {
+            return bad(
+                "min_confidence",
+                format!("must be in [0, 1], got {}", self.min_confidence),
             );
         }
         if !(self.window_scale.is_finite() && self.window_scale >= 1.0) {
@@ -228,6 +244,9 @@ struct State {
     /// Whether the typical size was measured on a frame (else it is the start region's guess).
     #[serde(default)]
     typical_measured: bool,
+    /// Running typical confidence (mean region membership) of the target (0: not known yet).
+    #[serde(default)]
+    typical_confidence: f32,
     /// The start region given to [`ColorTracker::with_start`], until the first frame has
     /// measured the target's size around it.
     #[serde(default)]
@@ -697,8 +716,12 @@ impl ColorTracker {
         if tp <= 0.0 || ts <= 0.0 {
             return true;
         }
+        let tc = self.state.typical_confidence;
+        let k = self.config.min_confidence;
         m.count as f32 >= self.config.min_presence * tp
-            && m.blob().is_some_and(|b| blob_sigma(&b) <= 1.5 * ts)
+            && m.blob().is_some_and(|b| {
+                blob_sigma(&b) <= 1.5 * ts && (tc <= 0.0 || b.confidence >= k * tc)
+            })
     }
 
     /// The region measured in a window of the target's own size (half-side 2σ + 2) about
@@ -812,7 +835,12 @@ impl ColorTracker {
         let ts = self.state.typical_sigma;
         let consistent = (0.7 * typical..=1.3 * typical).contains(&count)
             && sigma.is_some_and(|s| ts <= 0.0 || s <= 1.15 * ts);
+        let confidence = m.blob().map_or(0.0, |b| b.confidence);
+        if self.state.typical_confidence <= 0.0 {
+            self.state.typical_confidence = confidence;
+        }
         if measured && consistent {
+            self.state.typical_confidence = 0.9 * self.state.typical_confidence + 0.1 * confidence;
             self.state.typical_pixels = 0.9 * typical + 0.1 * count;
             if let Some(s) = sigma {
                 self.state.typical_sigma = 0.9 * ts + 0.1 * s;

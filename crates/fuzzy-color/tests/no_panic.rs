@@ -156,6 +156,10 @@ fn nan_and_out_of_range_parameters_are_errors() {
                 min_presence: bad,
                 ..c
             },
+            TrackerConfig {
+                min_confidence: bad,
+                ..c
+            },
         ] {
             assert!(ColorTracker::new(model.clone(), cfg).is_err(), "{cfg:?}");
         }
