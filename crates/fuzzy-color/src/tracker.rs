@@ -297,6 +297,10 @@ struct TrackerFile {
     state: State,
 }
 
+/// Largest share of the ring around the measured start disc that may pass the cut for the
+/// disc to count as the target (see `ColorTracker::measure_start`).
+const MAX_RING_FILL: f32 = 0.25;
+
 /// The largest frame a saved tracker may name (2³² pixels, a 12-GB RGB frame).
 const MAX_FRAME_PIXELS: u64 = 1 << 32;
 
@@ -573,40 +577,49 @@ impl ColorTracker {
         let Some(mut radius) = self.start_radius(data, width, height, start) else {
             return;
         };
+        // A target is a blob its surroundings do not share: when the ring beyond the disc
+        // passes the cut too (the start region sits on a large area of the target's colours),
+        // the rays measured that area, and the start region's guess stands.
+        if self.ring_fill(data, width, height, (cx, cy), radius) > MAX_RING_FILL {
+            return;
+        }
         // The model was fitted on the start region, which may cover only part of the target's
-        // shading (a region well inside a shaded ball sees its lit side only) or take in its
-        // rim and background (a region drawn around it): refit it on the disc the cut found,
-        // shrunk to 90 % (the anti-aliased rim and what lies beyond it stay out), and measure
-        // again, until the radius settles (at most three refits).
+        // shading (a region well inside a shaded ball sees its lit side only): refit it on the
+        // disc the cut found, shrunk to 90 % (the anti-aliased rim and what lies beyond it stay
+        // out), and measure again, until the radius settles (at most three refits). A refit
+        // whose cut spills into the ring is undone.
         let options = ModelOptions {
             shape: shape_kind(&self.model),
             ..ModelOptions::default()
         };
         // A region about the target's size or larger keeps the model fitted on it.
         let inscribed = start.width.min(start.height) as f32 / 2.0;
+        let image = RgbImage::from_raw(width, height, data.to_vec());
         for _ in 0..3 {
+            let Some(image) = image.as_ref() else {
+                break;
+            };
             if radius <= 1.25 * inscribed {
                 break;
             }
             let half = (0.9 * radius).max(1.0);
             let disc = Rect::around(cx, cy, half, half, width, height);
-            let Some(image) = RgbImage::from_raw(width, height, data.to_vec()) else {
+            let Ok(refit) = FuzzyColorModel::fit(image, Selection::Roi(disc), &options) else {
                 break;
             };
-            match FuzzyColorModel::fit(&image, Selection::Roi(disc), &options) {
-                Ok(m) => {
-                    self.model = m;
-                    self.cells = CellFilter::new(&Prepared::new(&self.model, self.config.alpha));
-                }
-                Err(_) => break,
-            }
-            match self.start_radius(data, width, height, start) {
-                Some(r) if (r - radius).abs() > 0.05 * radius => radius = r,
-                Some(r) => {
-                    radius = r;
-                    break;
-                }
-                None => break,
+            let before = std::mem::replace(&mut self.model, refit);
+            let measured = self
+                .start_radius(data, width, height, start)
+                .filter(|&r| self.ring_fill(data, width, height, (cx, cy), r) <= MAX_RING_FILL);
+            let Some(r) = measured else {
+                self.model = before;
+                break;
+            };
+            self.cells = CellFilter::new(&Prepared::new(&self.model, self.config.alpha));
+            let settled = (r - radius).abs() <= 0.05 * radius;
+            radius = r;
+            if settled {
+                break;
             }
         }
         let alpha = self.config.alpha;
@@ -642,6 +655,45 @@ impl ColorTracker {
         self.state.typical_sigma = sigma;
         self.state.typical_pixels = n as f32;
         self.state.typical_measured = true;
+    }
+
+    /// The share of the pixels in the ring between `radius` and 1.5 `radius` about `center`
+    /// (inside the frame) that pass the cut.
+    fn ring_fill(
+        &self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        center: (f32, f32),
+        radius: f32,
+    ) -> f32 {
+        let outer = 1.5 * radius;
+        let r = outer.ceil() as i64;
+        let (icx, icy) = (center.0.round() as i64, center.1.round() as i64);
+        let (mut inside, mut cut) = (0u32, 0u32);
+        for y in (icy - r).max(0)..=(icy + r).min(i64::from(height) - 1) {
+            for x in (icx - r).max(0)..=(icx + r).min(i64::from(width) - 1) {
+                let (fx, fy) = (x as f32 - center.0, y as f32 - center.1);
+                let d2 = fx * fx + fy * fy;
+                if d2 > radius * radius && d2 <= outer * outer {
+                    inside += 1;
+                    cut += u32::from(cut_at(
+                        &self.model,
+                        self.config.alpha,
+                        data,
+                        width,
+                        height,
+                        x,
+                        y,
+                    ));
+                }
+            }
+        }
+        if inside == 0 {
+            0.0
+        } else {
+            cut as f32 / inside as f32
+        }
     }
 
     /// The median length of 16 rays from the start region's centre over the cut (see
@@ -1143,5 +1195,28 @@ mod tests {
                 "side {side} r: mean {mean}, max {max}"
             );
         }
+    }
+
+    /// A start region on a large area of the target's colour (no blob its surroundings do not
+    /// share): the rays measure that area, so the model stays as fitted and the size as guessed.
+    #[test]
+    fn a_start_region_on_a_wide_area_of_its_colour_keeps_the_model() {
+        let frame = RgbImage::from_fn(80, 60, |x, y| {
+            if x < 70 && y < 55 {
+                Rgb([200, 30, 40])
+            } else {
+                Rgb([40, 120, 60])
+            }
+        });
+        let roi = Rect::new(30, 25, 6, 6);
+        let model =
+            FuzzyColorModel::fit(&frame, Selection::Roi(roi), &ModelOptions::default()).unwrap();
+        let mut t = ColorTracker::new(model.clone(), TrackerConfig::default())
+            .unwrap()
+            .with_start(roi)
+            .unwrap();
+        t.update(&frame).unwrap();
+        assert_eq!(t.model().colors(), model.colors());
+        assert!(t.state.start.is_none());
     }
 }
