@@ -27,8 +27,11 @@
 //!   from the region's size (a user may draw the region well inside the target): the median of
 //!   16 rays over the cut from the region's centre is the target's radius. When that disc is
 //!   clearly larger than the region (over 1.25× its inscribed radius), the model — fitted on
-//!   the region, so on part of the target's shading only — is refitted on the disc shrunk to
-//!   90 %, and the rays run again until the radius settles;
+//!   the region, so on part of the target's shading only — is refitted on the disc (shrunk to
+//!   90 % unless the region was well inside, under 1/1.6 of the radius), and the rays run again
+//!   until the radius settles; if the ring between 1 and 1.5 radii passes the cut too
+//!   (over a quarter of it), the disc is background of the target's colours, not the target,
+//!   and the region's own size and model stand;
 //!
 //! - sizes the search window from the typical spread, not from the last blob's, so a
 //!   contaminated frame cannot widen the next one;
@@ -579,15 +582,16 @@ impl ColorTracker {
         };
         // A target is a blob its surroundings do not share: when the ring beyond the disc
         // passes the cut too (the start region sits on a large area of the target's colours),
-        // the rays measured that area, and the start region's guess stands.
-        if self.ring_fill(data, width, height, (cx, cy), radius) > MAX_RING_FILL {
-            return;
-        }
+        // the rays measured that area, and the start region's guess stands. (A model fitted
+        // well inside a shaded target passes part of the target's own rim, so the ring is
+        // judged after the refit.)
+        let spills =
+            |t: &Self, r: f32| t.ring_fill(data, width, height, (cx, cy), r) > MAX_RING_FILL;
         // The model was fitted on the start region, which may cover only part of the target's
         // shading (a region well inside a shaded ball sees its lit side only): refit it on the
         // disc the cut found, shrunk to 90 % (the anti-aliased rim and what lies beyond it stay
         // out), and measure again, until the radius settles (at most three refits). A refit
-        // whose cut spills into the ring is undone.
+        // whose cut spills into the ring is undone (the first one: the measurement is dropped).
         let options = ModelOptions {
             shape: shape_kind(&self.model),
             ..ModelOptions::default()
@@ -595,14 +599,22 @@ impl ColorTracker {
         // A region about the target's size or larger keeps the model fitted on it.
         let inscribed = start.width.min(start.height) as f32 / 2.0;
         let image = RgbImage::from_raw(width, height, data.to_vec());
-        for _ in 0..3 {
+        // A region well inside the target has seen none of its rim: the refit then takes the
+        // whole disc. (Measured on the paper ball and the real-scene set: 90 % keeps the
+        // photographs' colours at the rim out, the whole disc gives a region a quarter of the
+        // ball's area the ball's dark side.)
+        let shrink = if radius > 1.6 * inscribed { 1.0 } else { 0.9 };
+        for round in 0..3 {
             let Some(image) = image.as_ref() else {
                 break;
             };
             if radius <= 1.25 * inscribed {
+                if round == 0 && spills(self, radius) {
+                    return;
+                }
                 break;
             }
-            let half = (0.9 * radius).max(1.0);
+            let half = (shrink * radius).max(1.0);
             let disc = Rect::around(cx, cy, half, half, width, height);
             let Ok(refit) = FuzzyColorModel::fit(image, Selection::Roi(disc), &options) else {
                 break;
@@ -610,9 +622,12 @@ impl ColorTracker {
             let before = std::mem::replace(&mut self.model, refit);
             let measured = self
                 .start_radius(data, width, height, start)
-                .filter(|&r| self.ring_fill(data, width, height, (cx, cy), r) <= MAX_RING_FILL);
+                .filter(|&r| !spills(self, r));
             let Some(r) = measured else {
                 self.model = before;
+                if round == 0 {
+                    return;
+                }
                 break;
             };
             self.cells = CellFilter::new(&Prepared::new(&self.model, self.config.alpha));
@@ -1171,7 +1186,7 @@ mod tests {
     fn a_start_region_well_inside_the_ball_tracks_the_whole_ball() {
         let scene = BallScene::new(BallSceneConfig::scaled(320, 240)).unwrap();
         let (f0, t0) = scene.render(0);
-        for side in [0.5, 1.0, 1.4] {
+        for side in [0.5, 0.8, 1.0] {
             let half = side * t0.radius / 2.0;
             let roi = Rect::around(t0.center_x, t0.center_y, half, half, 320, 240);
             let model =

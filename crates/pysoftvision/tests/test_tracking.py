@@ -52,6 +52,25 @@ def test_adaptive_tracker_stays_within_the_papers_error(sequence):
     assert max(errors) <= 4.0 and np.mean(errors) <= 1.0, errors
 
 
+def test_a_roi_well_inside_the_ball_tracks_the_whole_ball():
+    """The issue's own use: the model fitted on a square inside the ball (side r, a quarter of
+    its diameter squared) and the tracker started there, defaults otherwise. The tracker learns
+    the ball's size from the cut around the square, so it follows the whole ball."""
+    frames, truth = ball_sequence(frames=100, width=320, height=240, seed=0)
+    r = float(truth["radius"][0])
+    x, y = float(truth["center_x"][0]), float(truth["center_y"][0])
+    side = int(round(r))
+    roi = (int(round(x - side / 2)), int(round(y - side / 2)), side, side)
+    model = sv.FuzzyColorModel.fit(frames[0], roi=roi)
+    tracker = sv.ColorTracker(model, roi=roi)
+    errors = []
+    for i, frame in enumerate(frames):
+        t = tracker.update(frame)
+        assert t.found, (i, t)
+        errors.append(np.hypot(t.center_x - truth["center_x"][i], t.center_y - truth["center_y"][i]))
+    assert max(errors) <= 4.0 and np.mean(errors) <= 1.0, (max(errors), np.mean(errors))
+
+
 def test_membership_and_alpha_cut(sequence):
     frames, truth = sequence
     model = sv.FuzzyColorModel.fit(frames[0], roi=roi_of(truth), shape="gaussian")

@@ -24,20 +24,18 @@ FRAMES = 60  # the short version: the full sequence's motion, light and events, 
 # goal is met the test reports XPASS as a failure, and its entry here must go.
 GAPS = {
     "accuracy": {
-        "red-coffee": "drifts onto the red saucer when the ball crosses it",
-        "orange-chelsea": "the ginger fur passes the cut beside the ball: the centroid is pulled off",
-        "blue-astronaut": "locks onto the blue suit after the exit",
-        "green-rocket": "one frame 8 px off at the pole",
+        "red-coffee": "54 of 56 frames within 4 px (max 4.3 px), mean 1.6 px: the saucer's red and "
+                      "the wood pass the cut at the ball's rim",
+        "orange-chelsea": "the ginger fur passes the cut beside the ball: the centroid is pulled off "
+                          "(5 of 53 frames within 4 px)",
+        "blue-astronaut": "53 of 56 frames within 4 px (max 10.5 px), mean 1.7 px: the suit's blue "
+                          "passes the cut at the ball's rim",
     },
     "leave_return": {
-        "red-coffee": "the saucer's red keeps found=True while the ball is out",
         "orange-chelsea": "the fur keeps found=True while the ball is out",
-        "blue-astronaut": "the suit keeps found=True while the ball is out",
     },
     "peers": {
-        "red-coffee": "CamShift keeps more frames within 4 px (34 against 29 of 56)",
         "orange-chelsea": "CSRT keeps more frames within 4 px (31 against 5 of 53)",
-        "blue-astronaut": "CamShift keeps more frames within 4 px (49 against 36 of 56)",
     },
 }
 
