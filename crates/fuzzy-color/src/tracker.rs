@@ -21,7 +21,17 @@
 //! of the background near the target's colours pass the cut too, and a region that takes them
 //! in grows, drags the window after it and teaches the model the background's colour. So the
 //! tracker keeps the target's *typical* size — its pixel count and spread, running averages
-//! over the frames where the region looked like the target, seeded from the start region — and:
+//! over the frames where the region looked like the target — and:
+//!
+//! - measures it on the first frame from what the α-cut finds around the start region, not
+//!   from the region's size (a user may draw the region well inside the target): the median of
+//!   16 rays over the cut from the region's centre is the target's radius. When that disc is
+//!   clearly larger than the region (over 1.25× its inscribed radius), the model — fitted on
+//!   the region, so on part of the target's shading only — is refitted on the disc (shrunk to
+//!   90 % unless the region was well inside, under 1/1.6 of the radius), and the rays run again
+//!   until the radius settles; if the ring between 1 and 1.5 radii passes the cut too
+//!   (over a quarter of it), the disc is background of the target's colours, not the target,
+//!   and the region's own size and model stand;
 //!
 //! - sizes the search window from the typical spread, not from the last blob's, so a
 //!   contaminated frame cannot widen the next one;
@@ -32,7 +42,10 @@
 //!   surroundings;
 //! - reports the target as found only when the region looks like it: at least
 //!   [`TrackerConfig::min_presence`] of its typical pixels and no more than 1.5× its typical
-//!   spread (a whole-frame re-acquisition must find as much); else `found = false`, the frame
+//!   spread, and a confidence (mean region membership) of at least
+//!   [`TrackerConfig::min_confidence`] of its typical one — a blob of background near the
+//!   target's colours passes the cut less firmly than the target (a whole-frame
+//!   re-acquisition must find as much); else `found = false`, the frame
 //!   does not adapt the model, and the next frame is searched whole;
 //! - adapts only from such regions, and within 1.5× the typical count.
 //!
@@ -58,6 +71,8 @@
 use crate::fused::{self, CellFilter, Grid, Moments, Prepared};
 use crate::model::{check_alpha, Blob, FuzzyColorModel, ModelOptions, Selection};
 use crate::{Error, Rect};
+use fuzzy::fit::ShapeKind;
+use fuzzy::membership::Shape;
 use image::RgbImage;
 use serde::{Deserialize, Serialize};
 
@@ -99,6 +114,12 @@ pub struct TrackerConfig {
     /// Fewest pixels, as a share of the target's typical count, for the target to count as
     /// found, in [0, 1]. The default is 0.3.
     pub min_presence: f32,
+    /// Lowest confidence (mean region membership), as a share of the target's typical
+    /// confidence, for the target to count as found, in [0, 1] (beyond the paper). The default
+    /// is 0.7: on the real-scene set a blob of background near the target's colours passes the
+    /// cut with a confidence of 0.40–0.45 against the ball's 0.65–0.72, and on the paper
+    /// sequence the ball's own confidence never falls below 0.7 of its typical value.
+    pub min_confidence: f32,
 }
 
 impl Default for TrackerConfig {
@@ -115,6 +136,7 @@ impl Default for TrackerConfig {
             window_pad: 8,
             max_growth: 1.3,
             min_presence: 0.3,
+            min_confidence: 0.7,
         }
     }
 }
@@ -155,6 +177,12 @@ impl TrackerConfig {
             return bad(
                 "min_presence",
                 format!("must be in [0, 1], got {}", self.min_presence),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.min_confidence) {
+            return bad(
+                "min_confidence",
+                format!("must be in [0, 1], got {}", self.min_confidence),
             );
         }
         if !(self.window_scale.is_finite() && self.window_scale >= 1.0) {
@@ -219,6 +247,13 @@ struct State {
     /// Whether the typical size was measured on a frame (else it is the start region's guess).
     #[serde(default)]
     typical_measured: bool,
+    /// Running typical confidence (mean region membership) of the target (0: not known yet).
+    #[serde(default)]
+    typical_confidence: f32,
+    /// The start region given to [`ColorTracker::with_start`], until the first frame has
+    /// measured the target's size around it.
+    #[serde(default)]
+    start: Option<Rect>,
 }
 
 /// A fuzzy colour tracker: a [`FuzzyColorModel`] that follows a target from frame to frame and
@@ -265,6 +300,13 @@ struct TrackerFile {
     state: State,
 }
 
+/// Largest share of the ring around the measured start disc that may pass the cut for the
+/// disc to count as the target (see `ColorTracker::measure_start`).
+const MAX_RING_FILL: f32 = 0.25;
+
+/// The largest frame a saved tracker may name (2³² pixels, a 12-GB RGB frame).
+const MAX_FRAME_PIXELS: u64 = 1 << 32;
+
 impl From<ColorTracker> for TrackerFile {
     fn from(t: ColorTracker) -> Self {
         Self {
@@ -282,6 +324,15 @@ impl TryFrom<TrackerFile> for ColorTracker {
     fn try_from(f: TrackerFile) -> Result<Self, Error> {
         let mut t = Self::new(f.model, f.config)?;
         if let Some((w, h)) = f.size {
+            // The grid of a frame is (w/16)·(h/16) counts: a file must not make it huge.
+            if w == 0 || h == 0 || u64::from(w) * u64::from(h) > MAX_FRAME_PIXELS {
+                return Err(Error::InvalidParameter {
+                    name: "size",
+                    reason: format!(
+                        "a saved tracker's frame size must be 1 to {MAX_FRAME_PIXELS} pixels, got {w}x{h}"
+                    ),
+                });
+            }
             t.grid = Grid::for_frame(w, h);
         }
         t.size = f.size;
@@ -323,6 +374,10 @@ impl ColorTracker {
 
     /// Starts the search of the next frame around `region` (e.g. the ROI the model was fitted
     /// on) instead of the whole frame.
+    ///
+    /// The next frame measures the target's size around the region's centre (see the module
+    /// docs); when the target is clearly larger than the region, the model is refitted on the
+    /// target found there (default [`ModelOptions`], the model's membership shape).
     pub fn with_start(mut self, region: Rect) -> Result<Self, Error> {
         if region.is_empty() {
             return Err(Error::EmptyRoi { roi: region });
@@ -334,8 +389,11 @@ impl ColorTracker {
         self.state.sigma = Some(sigma);
         self.state.known = Some(center);
         // The region may be drawn inside the target: allow it 1.5× the size until measured.
+        // The first frame measures the target's size from its cut around the region
+        // (`measure_start`); this guess stands only if that finds nothing.
         self.state.typical_sigma = 1.5 * sigma;
         self.state.typical_pixels = std::f32::consts::PI * (3.0 * sigma).powi(2);
+        self.state.start = Some(region);
         Ok(self)
     }
 
@@ -403,6 +461,9 @@ impl ColorTracker {
         }
 
         // --- detect
+        if let Some(start) = self.state.start.take() {
+            self.measure_start(data, width, height, start);
+        }
         let prepared = Prepared::new(&self.model, self.config.alpha);
         self.cells.refresh(&prepared);
         let mut result = None;
@@ -432,7 +493,8 @@ impl ColorTracker {
 
         // --- report and adapt
         let frame_index = self.state.frame;
-        self.state.frame += 1;
+        // Wrapping: a deserialised tracker may carry any count, and a frame index is a label.
+        self.state.frame = self.state.frame.wrapping_add(1);
         let blob = result.as_ref().and_then(Moments::blob);
         match (result, blob) {
             (Some(mut m), Some(mut b)) => {
@@ -503,6 +565,192 @@ impl ColorTracker {
         }
     }
 
+    /// The target's size from the α-cut around the start region (beyond the paper).
+    ///
+    /// The start region says where the target is, not how big it is: a user may draw it well
+    /// inside the target (the cut then reaches beyond it) or around it. So 16 rays go out from
+    /// the region's centre over the cut; each ends where three pixels in a row fail the cut
+    /// (noise and a dark pixel or two do not end it). The median ray is the target's radius —
+    /// a few rays that run off along background of the target's colour do not move a median —
+    /// and the cut pixels in that disc give its typical pixel count and spread, its centre the
+    /// first position. If fewer than half the rays find the target, the start region's guess
+    /// stands.
+    fn measure_start(&mut self, data: &[u8], width: u32, height: u32, start: Rect) {
+        let (cx, cy) = (start.center_x(), start.center_y());
+        let Some(mut radius) = self.start_radius(data, width, height, start) else {
+            return;
+        };
+        // A target is a blob its surroundings do not share: when the ring beyond the disc
+        // passes the cut too (the start region sits on a large area of the target's colours),
+        // the rays measured that area, and the start region's guess stands. (A model fitted
+        // well inside a shaded target passes part of the target's own rim, so the ring is
+        // judged after the refit.)
+        let spills =
+            |t: &Self, r: f32| t.ring_fill(data, width, height, (cx, cy), r) > MAX_RING_FILL;
+        // The model was fitted on the start region, which may cover only part of the target's
+        // shading (a region well inside a shaded ball sees its lit side only): refit it on the
+        // disc the cut found, shrunk to 90 % (the anti-aliased rim and what lies beyond it stay
+        // out), and measure again, until the radius settles (at most three refits). A refit
+        // whose cut spills into the ring is undone (the first one: the measurement is dropped).
+        let options = ModelOptions {
+            shape: shape_kind(&self.model),
+            ..ModelOptions::default()
+        };
+        // A region about the target's size or larger keeps the model fitted on it.
+        let inscribed = start.width.min(start.height) as f32 / 2.0;
+        let image = RgbImage::from_raw(width, height, data.to_vec());
+        // A region well inside the target has seen none of its rim: the refit then takes the
+        // whole disc. (Measured on the paper ball and the real-scene set: 90 % keeps the
+        // photographs' colours at the rim out, the whole disc gives a region a quarter of the
+        // ball's area the ball's dark side.)
+        let shrink = if radius > 1.6 * inscribed { 1.0 } else { 0.9 };
+        for round in 0..3 {
+            let Some(image) = image.as_ref() else {
+                break;
+            };
+            if radius <= 1.25 * inscribed {
+                if round == 0 && spills(self, radius) {
+                    return;
+                }
+                break;
+            }
+            let half = (shrink * radius).max(1.0);
+            let disc = Rect::around(cx, cy, half, half, width, height);
+            let Ok(refit) = FuzzyColorModel::fit(image, Selection::Roi(disc), &options) else {
+                break;
+            };
+            let before = std::mem::replace(&mut self.model, refit);
+            let measured = self
+                .start_radius(data, width, height, start)
+                .filter(|&r| !spills(self, r));
+            let Some(r) = measured else {
+                self.model = before;
+                if round == 0 {
+                    return;
+                }
+                break;
+            };
+            self.cells = CellFilter::new(&Prepared::new(&self.model, self.config.alpha));
+            let settled = (r - radius).abs() <= 0.05 * radius;
+            radius = r;
+            if settled {
+                break;
+            }
+        }
+        let alpha = self.config.alpha;
+        // `radius` is a ray's length, so at most `width + height` (see `start_radius`): the
+        // disc's loop is bounded by the frame.
+        let (mut n, mut sx, mut sy, mut sxx, mut syy) = (0f64, 0f64, 0f64, 0f64, 0f64);
+        let r = radius.ceil() as i64;
+        let (icx, icy) = (cx.round() as i64, cy.round() as i64);
+        for y in icy - r..=icy + r {
+            for x in icx - r..=icx + r {
+                let (fx, fy) = (x as f32 - cx, y as f32 - cy);
+                if fx * fx + fy * fy <= radius * radius
+                    && cut_at(&self.model, alpha, data, width, height, x, y)
+                {
+                    let (x, y) = (x as f64, y as f64);
+                    n += 1.0;
+                    sx += x;
+                    sy += y;
+                    sxx += x * x;
+                    syy += y * y;
+                }
+            }
+        }
+        if n < self.config.min_pixels as f64 {
+            return;
+        }
+        let (mx, my) = (sx / n, sy / n);
+        let sigma = ((sxx / n - mx * mx).max(syy / n - my * my)).max(1.0).sqrt() as f32;
+        let center = (mx as f32, my as f32);
+        self.state.last = Some(Last { center, sigma });
+        self.state.sigma = Some(sigma);
+        self.state.known = Some(center);
+        self.state.typical_sigma = sigma;
+        self.state.typical_pixels = n as f32;
+        self.state.typical_measured = true;
+    }
+
+    /// The share of the pixels in the ring between `radius` and 1.5 `radius` about `center`
+    /// (inside the frame) that pass the cut.
+    fn ring_fill(
+        &self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        center: (f32, f32),
+        radius: f32,
+    ) -> f32 {
+        let outer = 1.5 * radius;
+        let r = outer.ceil() as i64;
+        let (icx, icy) = (center.0.round() as i64, center.1.round() as i64);
+        let (mut inside, mut cut) = (0u32, 0u32);
+        for y in (icy - r).max(0)..=(icy + r).min(i64::from(height) - 1) {
+            for x in (icx - r).max(0)..=(icx + r).min(i64::from(width) - 1) {
+                let (fx, fy) = (x as f32 - center.0, y as f32 - center.1);
+                let d2 = fx * fx + fy * fy;
+                if d2 > radius * radius && d2 <= outer * outer {
+                    inside += 1;
+                    cut += u32::from(cut_at(
+                        &self.model,
+                        self.config.alpha,
+                        data,
+                        width,
+                        height,
+                        x,
+                        y,
+                    ));
+                }
+            }
+        }
+        if inside == 0 {
+            0.0
+        } else {
+            cut as f32 / inside as f32
+        }
+    }
+
+    /// The median length of 16 rays from the start region's centre over the cut (see
+    /// [`Self::measure_start`]); `None` if fewer than half of them find the target.
+    fn start_radius(&self, data: &[u8], width: u32, height: u32, start: Rect) -> Option<f32> {
+        const RAYS: usize = 16;
+        let (cx, cy) = (start.center_x(), start.center_y());
+        // Rays may run to four times the region's larger side (a region drawn well inside),
+        // never farther than across the frame (a hostile region cannot make the loop long).
+        let reach = start
+            .width
+            .max(start.height)
+            .max(4)
+            .saturating_mul(4)
+            .min(width.saturating_add(height));
+        let inner = start.width.min(start.height) as f32 / 2.0;
+        let mut radii = [0f32; RAYS];
+        for (k, radius) in radii.iter_mut().enumerate() {
+            let angle = k as f32 * std::f32::consts::TAU / RAYS as f32;
+            let (dx, dy) = (angle.cos(), angle.sin());
+            let (mut last_hit, mut misses) = (None, 0);
+            for t in 0..=reach {
+                let t = t as f32;
+                let (x, y) = ((cx + t * dx).round() as i64, (cy + t * dy).round() as i64);
+                if cut_at(&self.model, self.config.alpha, data, width, height, x, y) {
+                    last_hit = Some(t);
+                    misses = 0;
+                } else if last_hit.is_some() || t > inner {
+                    misses += 1;
+                    if misses >= 3 {
+                        break;
+                    }
+                }
+            }
+            // A ray that found nothing counts as radius 0 in the median.
+            *radius = last_hit.map_or(0.0, |t| t + 0.5);
+        }
+        radii.sort_by(f32::total_cmp);
+        let median = radii[RAYS / 2];
+        (median > 0.0).then_some(median)
+    }
+
     fn half_size(&self, sigma: f32) -> f32 {
         self.config.window_scale * 2.0 * sigma.max(1.0) + self.config.window_pad as f32
     }
@@ -535,8 +783,12 @@ impl ColorTracker {
         if tp <= 0.0 || ts <= 0.0 {
             return true;
         }
+        let tc = self.state.typical_confidence;
+        let k = self.config.min_confidence;
         m.count as f32 >= self.config.min_presence * tp
-            && m.blob().is_some_and(|b| blob_sigma(&b) <= 1.5 * ts)
+            && m.blob().is_some_and(|b| {
+                blob_sigma(&b) <= 1.5 * ts && (tc <= 0.0 || b.confidence >= k * tc)
+            })
     }
 
     /// The region measured in a window of the target's own size (half-side 2σ + 2) about
@@ -650,13 +902,23 @@ impl ColorTracker {
         let ts = self.state.typical_sigma;
         let consistent = (0.7 * typical..=1.3 * typical).contains(&count)
             && sigma.is_some_and(|s| ts <= 0.0 || s <= 1.15 * ts);
+        let confidence = m.blob().map_or(0.0, |b| b.confidence);
+        if self.state.typical_confidence <= 0.0 {
+            self.state.typical_confidence = confidence;
+        }
         if measured && consistent {
+            self.state.typical_confidence = 0.9 * self.state.typical_confidence + 0.1 * confidence;
             self.state.typical_pixels = 0.9 * typical + 0.1 * count;
             if let Some(s) = sigma {
                 self.state.typical_sigma = 0.9 * ts + 0.1 * s;
             }
         }
-        let clean = !measured || consistent;
+        // A region smaller than the target (its lit core, when the light has moved away from
+        // the model) is still the target's colour, and adapting from it is how the model
+        // follows the light; only a larger or more spread out one is kept out.
+        let not_swollen =
+            count <= 1.3 * typical && sigma.is_some_and(|s| ts <= 0.0 || s <= 1.15 * ts);
+        let clean = !measured || not_swollen;
         if self.config.gamma <= 0.0 || !clean {
             return 0.0;
         }
@@ -686,6 +948,36 @@ impl ColorTracker {
 fn window_for_refine(b: &Blob, t: &ColorTracker, width: u32, height: u32) -> Rect {
     let half = t.half_size(blob_sigma(b));
     Rect::around(b.center_x, b.center_y, half, half, width, height)
+}
+
+/// Whether pixel `(x, y)` of `data` (`width × height` RGB, as [`ColorTracker::update_raw`]
+/// checked) passes the α-cut of `model`; pixels outside the frame do not.
+fn cut_at(
+    model: &FuzzyColorModel,
+    alpha: f32,
+    data: &[u8],
+    width: u32,
+    height: u32,
+    x: i64,
+    y: i64,
+) -> bool {
+    if x < 0 || y < 0 || x >= i64::from(width) || y >= i64::from(height) {
+        return false;
+    }
+    let i = 3 * (y as usize * width as usize + x as usize);
+    match data.get(i..i + 3) {
+        Some(&[r, g, b]) => model.region_membership(crate::srgb_pixel_to_lab([r, g, b])) >= alpha,
+        _ => false,
+    }
+}
+
+/// The membership shape the model's colours use (the first colour's L set), so a refit keeps it.
+fn shape_kind(model: &FuzzyColorModel) -> ShapeKind {
+    match model.colors().first().map(|c| c.channels()[0]) {
+        Some(Shape::Trapezoidal(_)) => ShapeKind::Trapezoidal,
+        Some(Shape::Gaussian(_)) => ShapeKind::Gaussian,
+        _ => ShapeKind::Triangular,
+    }
 }
 
 fn blob_sigma(b: &Blob) -> f32 {
@@ -885,5 +1177,61 @@ mod tests {
             "mean error {}",
             sum / scene.len() as f32
         );
+    }
+
+    /// The issue's own use: the model fitted on a small square inside the ball and the tracker
+    /// started on it. The target's size comes from the cut around the square, not from the
+    /// square, so the whole ball is tracked (the start region's size once gated it out).
+    #[test]
+    fn a_start_region_well_inside_the_ball_tracks_the_whole_ball() {
+        let scene = BallScene::new(BallSceneConfig::scaled(320, 240)).unwrap();
+        let (f0, t0) = scene.render(0);
+        for side in [0.5, 0.8, 1.0] {
+            let half = side * t0.radius / 2.0;
+            let roi = Rect::around(t0.center_x, t0.center_y, half, half, 320, 240);
+            let model =
+                FuzzyColorModel::fit(&f0, Selection::Roi(roi), &ModelOptions::default()).unwrap();
+            let mut tracker = ColorTracker::new(model, TrackerConfig::default())
+                .unwrap()
+                .with_start(roi)
+                .unwrap();
+            let (mut frame, mut sum, mut max) = (f0.clone(), 0f32, 0f32);
+            for i in 0..scene.len() {
+                let truth = scene.render_into(i, &mut frame);
+                let t = tracker.update(&frame).unwrap();
+                let err = (t.center_x - truth.center_x).hypot(t.center_y - truth.center_y);
+                assert!(t.found, "side {side} r, frame {i}: {t:?}");
+                sum += err;
+                max = max.max(err);
+            }
+            let mean = sum / scene.len() as f32;
+            assert!(
+                max <= 4.0 && mean <= 1.0,
+                "side {side} r: mean {mean}, max {max}"
+            );
+        }
+    }
+
+    /// A start region on a large area of the target's colour (no blob its surroundings do not
+    /// share): the rays measure that area, so the model stays as fitted and the size as guessed.
+    #[test]
+    fn a_start_region_on_a_wide_area_of_its_colour_keeps_the_model() {
+        let frame = RgbImage::from_fn(80, 60, |x, y| {
+            if x < 70 && y < 55 {
+                Rgb([200, 30, 40])
+            } else {
+                Rgb([40, 120, 60])
+            }
+        });
+        let roi = Rect::new(30, 25, 6, 6);
+        let model =
+            FuzzyColorModel::fit(&frame, Selection::Roi(roi), &ModelOptions::default()).unwrap();
+        let mut t = ColorTracker::new(model.clone(), TrackerConfig::default())
+            .unwrap()
+            .with_start(roi)
+            .unwrap();
+        t.update(&frame).unwrap();
+        assert_eq!(t.model().colors(), model.colors());
+        assert!(t.state.start.is_none());
     }
 }
