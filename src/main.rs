@@ -75,6 +75,10 @@ fn main() -> ExitCode {
         // A subcommand that wrote stdout with a bare `writeln!` hands its closed pipe up as an
         // `io::Error`; the output module's policy applies to it too (see `cli::output`).
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
+        Err(e) if cli::is_bad_input(&e) => {
+            cli::output::errln!("softvision: error: {}", cli::output::error_line(&e));
+            ExitCode::from(2)
+        }
         Err(e) => {
             cli::output::errln!("softvision: error: {}", cli::output::error_line(&e));
             ExitCode::FAILURE

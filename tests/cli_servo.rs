@@ -1,6 +1,6 @@
 //! `softvision servo`, `softvision servo table` and `softvision tune`, driven as a user would.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn softvision() -> Command {
@@ -115,6 +115,11 @@ fn table_reproduces_the_qualitative_result_and_writes_its_files() {
     assert!(get("ga_gains", "step_max_error_px") < get("fuzzy", "step_max_error_px"));
     assert!(get("ga_gains", "ramp_steady_state_error_px") < 0.05);
     assert!(v["pid"].is_object() && v["ga_both"].is_object());
+    // beyond the paper: rules + gains lowers Case IV's step maximum and is nowhere worse
+    assert!(get("ga_both", "step_max_error_px") < get("ga_gains", "step_max_error_px"));
+    assert_eq!(v["checks"]["ga_both_never_worse_than_ga_gains"], true);
+    assert_eq!(v["training"]["ga_both"]["fitness"], "q_and_max_error");
+    assert_eq!(v["training"]["ga_gains"]["fitness"], "q");
     assert!(v["generalisation"]["ga_gains"]["sine"]["q"].is_number());
     assert_eq!(v["paper"]["proportional"]["step_settling_time_s"], 5.25);
     for f in [
@@ -152,42 +157,29 @@ fn table_reproduces_the_qualitative_result_and_writes_its_files() {
 #[test]
 fn tune_writes_an_fll_controller_that_servo_reads() {
     let dir = temp_dir("tune");
+    let tune_gains = |path: &Path| {
+        succeeds(
+            softvision()
+                .args([
+                    "tune",
+                    "--case",
+                    "gains",
+                    "--generations",
+                    "5",
+                    "--seed",
+                    "3",
+                    "-o",
+                ])
+                .arg(path)
+                .output()
+                .unwrap(),
+        )
+    };
     let fll = dir.join("gains.fll");
-    let out = succeeds(
-        softvision()
-            .args([
-                "tune",
-                "--case",
-                "gains",
-                "--generations",
-                "5",
-                "--seed",
-                "3",
-                "-o",
-            ])
-            .arg(&fll)
-            .output()
-            .unwrap(),
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = String::from_utf8(tune_gains(&fll).stdout).unwrap();
     assert!(text.contains("tuned gains"), "{text}");
     let again = dir.join("again.fll");
-    succeeds(
-        softvision()
-            .args([
-                "tune",
-                "--case",
-                "gains",
-                "--generations",
-                "5",
-                "--seed",
-                "3",
-                "-o",
-            ])
-            .arg(&again)
-            .output()
-            .unwrap(),
-    );
+    tune_gains(&again);
     // seeded: the same file twice
     assert_eq!(
         std::fs::read_to_string(&fll).unwrap(),
@@ -246,16 +238,49 @@ fn bad_input_is_a_clear_error_with_exit_code_2() {
             .unwrap(),
         "garbage.fll",
     );
-    let scenario = dir.join("scenario.json");
-    std::fs::write(&scenario, r#"{"plant_time_constant_s": 0}"#).unwrap();
+    // an FLL controller whose rule names a term its variable does not have
+    let unknown = dir.join("unknown.fll");
+    let paper = geno_fuzzy::FuzzyController::paper(&geno_fuzzy::Scenario::default())
+        .unwrap()
+        .to_fll()
+        .unwrap();
+    let (head, tail) = paper.split_once("then Correction is NS").unwrap();
+    std::fs::write(&unknown, format!("{head}then Correction is XX{tail}")).unwrap();
     bad_input(
         softvision()
-            .args(["servo", "--scenario"])
-            .arg(&scenario)
+            .args(["servo", "--controller"])
+            .arg(&unknown)
             .output()
             .unwrap(),
-        "plant_time_constant_s",
+        "XX",
     );
+    for (field, json) in [
+        ("plant_time_constant_s", r#"{"plant_time_constant_s": 0}"#),
+        ("loop_rate_hz", r#"{"loop_rate_hz": -4}"#),
+        ("duration_s", r#"{"duration_s": 0}"#),
+    ] {
+        let scenario = dir.join(format!("{field}.json"));
+        std::fs::write(&scenario, json).unwrap();
+        bad_input(
+            softvision()
+                .args(["servo", "--scenario"])
+                .arg(&scenario)
+                .output()
+                .unwrap(),
+            field,
+        );
+        bad_input(
+            softvision()
+                .args(["tune", "--case", "gains", "-o"])
+                .arg(dir.join("never.fll"))
+                .arg("--scenario")
+                .arg(&scenario)
+                .output()
+                .unwrap(),
+            field,
+        );
+    }
+    assert!(!dir.join("never.fll").exists());
     let out = dir.join("x.fll");
     bad_input(
         softvision()

@@ -14,6 +14,25 @@ pub(crate) mod servo;
 pub(crate) mod track;
 pub(crate) mod xidoobot;
 
+/// Bad input (a bad flag value, an unreadable or invalid input file) as an error a subcommand
+/// returns: `main` prints it and exits with code 2, as clap does for a bad flag, instead of the
+/// 1 of a failure while working. Subcommands return it rather than calling `process::exit`.
+#[derive(Debug)]
+pub(crate) struct BadInput(pub(crate) String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+/// Whether `error` is (or wraps, under any context) [`BadInput`].
+pub(crate) fn is_bad_input(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| cause.is::<BadInput>())
+}
+
 /// File extensions of the image formats the CLI reads (the `image` features the `cli` feature
 /// enables), lower case: for subcommands that pick images out of a directory.
 #[allow(dead_code)] // for `track --frames DIR` and other directory readers as they adopt it

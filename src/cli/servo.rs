@@ -2,6 +2,8 @@
 //! (GA-tune a fuzzy controller into an FLL file). Everything here formats what `geno_fuzzy`
 //! computes.
 
+use super::output::{errln, out, outln};
+use super::BadInput;
 use anyhow::Context;
 use geno_fuzzy::experiments::{self, Table3Report};
 use geno_fuzzy::{
@@ -9,7 +11,6 @@ use geno_fuzzy::{
     TuneConfig,
 };
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `softvision servo`.
@@ -80,49 +81,44 @@ pub(crate) struct TuneArgs {
     output: PathBuf,
 }
 
-/// Bad input (a bad flag value, an unreadable scenario or controller file) ends the program with
-/// exit code 2 and a message, as clap does for bad flags.
-fn bad_input(e: impl std::fmt::Display) -> ! {
-    eprintln!("softvision: error: {e}");
-    std::process::exit(2)
+/// Bad input (a bad flag value, an unreadable scenario or controller file): `main` prints it and
+/// exits 2, as clap does for a bad flag.
+fn bad(e: impl std::fmt::Display) -> anyhow::Error {
+    BadInput(e.to_string()).into()
 }
 
-fn load_scenario(path: Option<&Path>) -> Scenario {
+fn load_scenario(path: Option<&Path>) -> anyhow::Result<Scenario> {
     let Some(path) = path else {
-        return Scenario::default();
+        return Ok(Scenario::default());
     };
     let text = std::fs::read_to_string(path)
-        .unwrap_or_else(|e| bad_input(format!("cannot read {}: {e}", path.display())));
-    Scenario::from_json(&text).unwrap_or_else(|e| bad_input(format!("{}: {e}", path.display())))
+        .map_err(|e| bad(format!("cannot read {}: {e}", path.display())))?;
+    Scenario::from_json(&text).map_err(|e| bad(format!("{}: {e}", path.display())))
 }
 
-fn load_controller(spec: &str, scenario: &Scenario) -> Box<dyn Controller> {
-    match spec {
+fn load_controller(spec: &str, scenario: &Scenario) -> anyhow::Result<Box<dyn Controller>> {
+    Ok(match spec {
         "p" | "proportional" => Box::new(Proportional::paper()),
-        "fuzzy" => Box::new(FuzzyController::paper(scenario).unwrap_or_else(|e| bad_input(e))),
+        "fuzzy" => Box::new(FuzzyController::paper(scenario).map_err(bad)?),
         path => {
-            let text = std::fs::read_to_string(path).unwrap_or_else(|e| {
-                bad_input(format!(
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                bad(format!(
                     "--controller {path}: not p, fuzzy or a readable FLL file ({e})"
                 ))
-            });
-            Box::new(
-                FuzzyController::from_fll(&text)
-                    .unwrap_or_else(|e| bad_input(format!("{path}: {e}"))),
-            )
+            })?;
+            Box::new(FuzzyController::from_fll(&text).map_err(|e| bad(format!("{path}: {e}")))?)
         }
-    }
+    })
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
     if let Some(ServoCommand::Table(t)) = args.command {
         return table(t);
     }
-    let scenario = load_scenario(args.scenario.as_deref());
-    let motion: Motion = args.motion.parse().unwrap_or_else(|e| bad_input(e));
-    let mut controller = load_controller(&args.controller, &scenario);
-    let response =
-        simulate(controller.as_mut(), motion, &scenario).unwrap_or_else(|e| bad_input(e));
+    let scenario = load_scenario(args.scenario.as_deref())?;
+    let motion: Motion = args.motion.parse().map_err(bad)?;
+    let mut controller = load_controller(&args.controller, &scenario)?;
+    let response = simulate(controller.as_mut(), motion, &scenario).map_err(bad)?;
     let m = metrics(&response, &scenario);
     if let Some(path) = &args.plot {
         let label = format!("{} on {motion}", args.controller);
@@ -132,15 +128,12 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             &[(label.clone(), &response, (200, 30, 40))],
         )?;
     }
-    let mut out = std::io::stdout().lock();
     if args.json {
         let v = serde_json::json!({"metrics": m, "response": response, "scenario": scenario});
-        writeln!(out, "{v:#}")?;
+        outln!("{v:#}")?;
         return Ok(());
     }
-    writeln!(
-        out,
-        "{} on {motion}: max error {:.3} px (from t = Δt), settling time {}, steady-state error {:.4} px, q = {:.3} px{}",
+    outln!("{} on {motion}: max error {:.3} px (from t = Δt), settling time {}, steady-state error {:.4} px, q = {:.3} px{}",
         args.controller,
         m.max_error_px,
         m.settling_time_s
@@ -162,27 +155,26 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create {}", args.out.display()))?;
     write_files(&args.out, &report)?;
-    let mut out = std::io::stdout().lock();
     if args.json {
-        writeln!(out, "{}", report.to_json())?;
+        outln!("{}", report.to_json())?;
         return Ok(());
     }
-    writeln!(
-        out,
-        "Table 3 in our scenario (ours | paper). Step: max error px, settling s; ramp: max error px, steady-state px."
+    outln!("Table 3 in our scenario (ours | paper). Step: max error px, settling s; ramp: max error px, steady-state px."
     )?;
-    writeln!(
-        out,
+    outln!(
         "{:<38} {:>17} {:>15} {:>15} {:>15}",
-        "controller", "step max", "settling", "ramp max", "ramp ss"
+        "controller",
+        "step max",
+        "settling",
+        "ramp max",
+        "ramp ss"
     )?;
     for (key, label, row) in report.rows() {
         let paper = report.paper.get(key);
         let p = |f: fn(&experiments::PaperRow) -> f64| {
             paper.map_or("     ".to_string(), |r| format!("{:>5.2}", f(r)))
         };
-        writeln!(
-            out,
+        outln!(
             "{:<38} {:>8.2} | {} {:>6} | {} {:>6.2} | {} {:>6.3} | {}",
             label,
             row.step_max_error_px,
@@ -196,7 +188,7 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
         )?;
     }
     let c = &report.checks;
-    writeln!(out, "\nThe qualitative result:")?;
+    outln!("\nThe qualitative result:")?;
     for (claim, ok) in [
         (
             "fuzzy beats proportional on every metric",
@@ -218,47 +210,69 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
             "Case III trained on the step alone is worse on the ramp",
             c.ga_rules_step_only_degrades_on_ramp,
         ),
+        (
+            "rules + gains is nowhere worse than Case IV",
+            c.ga_both_never_worse_than_ga_gains,
+        ),
+        (
+            "rules + gains beats Case IV on all four metrics",
+            c.ga_both_beats_ga_gains_on_every_metric,
+        ),
     ] {
-        writeln!(out, "  [{}] {claim}", if ok { "yes" } else { "NO" })?;
+        outln!("  [{}] {claim}", if ok { "yes" } else { "NO" })?;
     }
     let vs: Vec<String> = c
         .ga_both_vs_ga_gains
         .iter()
         .map(|(k, v)| format!("{k} {v}"))
         .collect();
-    writeln!(out, "  rules + gains against Case IV: {}", vs.join(", "))?;
-    writeln!(
-        out,
-        "\nGeneralisation: q (px) per motion (* = trained on it)"
-    )?;
+    outln!("  rules + gains against Case IV: {}", vs.join(", "))?;
+    outln!("\nGA budget (seed {}):", report.tune_config.seed)?;
+    for (key, t) in &report.training {
+        outln!(
+            "  {key:<20} {} × {} ({} evaluations) on {}, minimising {}: q {:.3} -> {:.3} px",
+            t.population,
+            t.generations,
+            t.evaluations,
+            t.motions
+                .iter()
+                .map(|m| m.name())
+                .collect::<Vec<_>>()
+                .join(" + "),
+            t.fitness.name(),
+            t.initial_q,
+            t.q,
+        )?;
+    }
+    outln!("\nGeneralisation: q (px) per motion (* = trained on it)")?;
     let motions: Vec<&String> = report
         .generalisation
         .values()
         .next()
         .map(|m| m.keys().collect())
         .unwrap_or_default();
-    write!(out, "{:<20}", "controller")?;
+    out!("{:<20}", "controller")?;
     for m in &motions {
-        write!(out, " {m:>14}")?;
+        out!(" {m:>14}")?;
     }
-    writeln!(out)?;
+    outln!()?;
     for (key, _, _) in report.rows() {
         let Some(per) = report.generalisation.get(key) else {
             continue;
         };
-        write!(out, "{key:<20}")?;
+        out!("{key:<20}")?;
         for m in &motions {
             let g = &per[*m];
             let mark = if g.trained { "*" } else { " " };
-            write!(out, " {:>13.2}{mark}", g.q)?;
+            out!(" {:>13.2}{mark}", g.q)?;
         }
-        writeln!(out)?;
+        outln!()?;
     }
-    writeln!(out, "\nWhy our figures differ from the paper's:")?;
+    outln!("\nWhy our figures differ from the paper's:")?;
     for n in &report.notes {
-        writeln!(out, "  - {n}")?;
+        outln!("  - {n}")?;
     }
-    writeln!(out, "\nFiles in {}", args.out.display())?;
+    outln!("\nFiles in {}", args.out.display())?;
     Ok(())
 }
 
@@ -314,7 +328,7 @@ pub(crate) fn write_files(dir: &Path, report: &Table3Report) -> anyhow::Result<(
     for (key, c) in &report.tuned {
         match c.to_fll() {
             Ok(text) => write(&format!("{key}.fll"), text)?,
-            Err(e) => eprintln!("softvision: not writing {key}.fll: {e}"),
+            Err(e) => errln!("softvision: not writing {key}.fll: {e}"),
         }
     }
     write("table3.json", report.to_json() + "\n")?;
@@ -400,11 +414,13 @@ fn plot(
 }
 
 pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
-    let case: Case = args.case.parse().unwrap_or_else(|e| bad_input(e));
+    let case: Case = args.case.parse().map_err(bad)?;
     if case == Case::Pid {
-        bad_input("--case pid: a PID is not a fuzzy controller and has no FLL form; use rules, gains or both");
+        return Err(bad(
+            "--case pid: a PID is not a fuzzy controller and has no FLL form; use rules, gains or both",
+        ));
     }
-    let scenario = load_scenario(args.scenario.as_deref());
+    let scenario = load_scenario(args.scenario.as_deref())?;
     let config = TuneConfig {
         population: args.population,
         generations: args.generations,
@@ -422,14 +438,13 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
         bar.set_message(format!("{:.3}", -g.run_best_fitness));
         bar.inc(1);
     })
-    .unwrap_or_else(|e| bad_input(e));
+    .map_err(bad);
     bar.finish_and_clear();
+    let tuned = tuned?;
     let fll = tuned.controller.to_fll()?;
     std::fs::write(&args.output, &fll)
         .with_context(|| format!("cannot write {}", args.output.display()))?;
-    let mut out = std::io::stdout().lock();
-    writeln!(
-        out,
+    outln!(
         "tuned {} ({} generations, {} evaluations): q {:.3} px -> {:.3} px on {:?}; wrote {}",
         case.name(),
         tuned.history.len(),
@@ -440,13 +455,14 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
         args.output.display()
     )?;
     let g = tuned.controller.gains();
-    writeln!(
-        out,
+    outln!(
         "gains: error {:.5}, velocity {:.5}, output {:.5}",
-        g.error, g.velocity, g.output
+        g.error,
+        g.velocity,
+        g.output
     )?;
     if let Some(r) = tuned.controller.rules() {
-        write!(out, "{r}")?;
+        out!("{r}")?;
     }
     Ok(())
 }

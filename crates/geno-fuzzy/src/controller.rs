@@ -232,6 +232,8 @@ pub const OUTPUT_LABELS: [&str; 7] = ["NL", "NM", "NS", "ZE", "PS", "PM", "PL"];
 impl RuleTable {
     /// Number of genes of the Pittsburgh chromosome (Fig. 15): one per cell.
     pub const GENES: usize = 28;
+    /// Number of genes of an odd-symmetric table ([`RuleTable::from_odd_genes`]): rows NL NM NS.
+    pub const ODD_GENES: usize = 12;
 
     /// The paper's Table 2, **as printed** (it never concludes NM or PM, and its NS row answers
     /// NL at ME where the NM row answers NS: neither symmetric in its rows nor monotone).
@@ -329,6 +331,54 @@ impl RuleTable {
             *v = u32::from(self.cells[k / 4][k % 4]);
         }
         g
+    }
+
+    /// An odd-symmetric table from its 12 genes: rows NL, NM, NS (consequent indices in [0, 6],
+    /// scanned as in [`RuleTable::from_genes`]); the ZE row concludes ZE and rows PS, PM, PL mirror
+    /// NS, NM, NL (index 6 − c). Such a table commands the same correction, negated, for a
+    /// negated error: it has no preferred direction (Table 2 is one).
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a wrong length or an index ≥ 7.
+    pub fn from_odd_genes(genes: &[u32]) -> Result<Self, Error> {
+        if genes.len() != Self::ODD_GENES {
+            return Err(Error::invalid(
+                "rules",
+                format!(
+                    "an odd-symmetric rule chromosome has 12 genes (rows NL NM NS), got {}",
+                    genes.len()
+                ),
+            ));
+        }
+        if let Some(k) = genes.iter().position(|&g| g >= 7) {
+            return Err(Error::invalid(
+                "rules",
+                format!(
+                    "gene {k} is {}: a consequent index lies in [0, 6]",
+                    genes[k]
+                ),
+            ));
+        }
+        // the ZE row (genes 12..16) stays ZE (index 3); row i ↦ row 6 − i, same column
+        let mut full = [3u32; Self::GENES];
+        full[..Self::ODD_GENES].copy_from_slice(genes);
+        for (k, &g) in genes.iter().enumerate() {
+            full[(6 - k / 4) * 4 + k % 4] = 6 - g;
+        }
+        Self::from_genes(&full)
+    }
+
+    /// Genes of an odd-symmetric chromosome: the first three rows (NL, NM, NS) of this table.
+    /// [`RuleTable::from_odd_genes`] of them is this table when [`RuleTable::is_odd`].
+    pub fn odd_genes(&self) -> [u32; 12] {
+        let mut g = [0u32; 12];
+        g.copy_from_slice(&self.genes()[..Self::ODD_GENES]);
+        g
+    }
+
+    /// Whether the table is odd-symmetric: ZE row all ZE, row 6 − i the mirror of row i.
+    pub fn is_odd(&self) -> bool {
+        (0..7).all(|i| (0..4).all(|j| self.cells[i][j] + self.cells[6 - i][j] == 6))
     }
 
     /// The table as labels.
@@ -555,6 +605,24 @@ mod tests {
         // it never concludes NM or PM
         assert!(t.cells.iter().flatten().all(|&c| c != 1 && c != 5));
         assert_eq!(RuleTable::from_genes(&t.genes()).unwrap(), t);
+        // as printed it is odd-symmetric: PL mirrors NL, PM NM, PS NS, ZE concludes ZE
+        assert!(t.is_odd());
+        assert_eq!(RuleTable::from_odd_genes(&t.odd_genes()).unwrap(), t);
+    }
+
+    #[test]
+    fn odd_genes_mirror_the_negative_rows() {
+        let genes = [0, 1, 2, 3, 4, 5, 6, 0, 1, 2, 3, 4];
+        let t = RuleTable::from_odd_genes(&genes).unwrap();
+        assert!(t.is_odd());
+        assert_eq!(t.labels()[3], ["ZE"; 4]);
+        assert_eq!(t.labels()[6], ["PL", "PM", "PS", "ZE"]);
+        assert_eq!(t.labels()[4], ["PM", "PS", "ZE", "NS"]);
+        assert!(RuleTable::from_odd_genes(&[0; 11]).is_err());
+        assert!(RuleTable::from_odd_genes(&[7; 12]).is_err());
+        let mut lopsided = RuleTable::paper();
+        lopsided.cells[4][0] = 6;
+        assert!(!lopsided.is_odd());
     }
 
     #[test]

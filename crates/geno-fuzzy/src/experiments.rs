@@ -5,7 +5,7 @@
 use crate::controller::{Controller, FuzzyController, Gains, Pid, Proportional, RuleTable};
 use crate::scenario::{Motion, Scenario};
 use crate::simulate::{metrics, simulate, Metrics, Response};
-use crate::tune::{tune_both, tune_gains, tune_pid, tune_rules, TuneConfig, Tuned};
+use crate::tune::{tune_both, tune_gains, tune_pid, tune_rules, Fitness, TuneConfig, Tuned};
 use crate::Error;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -113,13 +113,19 @@ pub struct Training {
     pub q: f64,
     /// q of the starting point (the hand-tuned controller; Case I for the PID).
     pub initial_q: f64,
+    /// What the GA minimised (`q`, or `q_and_max_error` for `ga_both`).
+    pub fitness: Fitness,
+    /// The minimised figure of the best controller (= `q` for fitness `q`), pixels.
+    pub figure: f64,
+    /// Population size (the budget is population × generations).
+    pub population: usize,
     /// Generations run.
     pub generations: usize,
     /// Fitness evaluations.
     pub evaluations: u64,
     /// The motions trained on.
     pub motions: Vec<Motion>,
-    /// Best q per generation.
+    /// Best minimised figure per generation (q for fitness `q`).
     pub best_q_per_generation: Vec<f64>,
     /// The tuned BIOFAM, rows Error NL…PL (fuzzy cases).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -146,6 +152,11 @@ pub struct Checks {
     /// The rules+gains row against Case IV, per metric: "better", "equal" (within 1e-3 px or
     /// the same sample) or "worse".
     pub ga_both_vs_ga_gains: BTreeMap<String, String>,
+    /// The rules+gains row is "better" than Case IV on all four metrics (the issue's goal; in
+    /// the default scenario three of them are ties the notes explain).
+    pub ga_both_beats_ga_gains_on_every_metric: bool,
+    /// The rules+gains row is nowhere "worse" than Case IV.
+    pub ga_both_never_worse_than_ga_gains: bool,
     /// Case III trained on the step alone is worse on the ramp than Case III trained on both
     /// (the paper: the rule set "degrades its performance when a different type of input
     /// signal is used").
@@ -247,10 +258,13 @@ fn evaluate<C: Controller + ?Sized>(
     Ok((row, step, ramp))
 }
 
-fn training<C>(t: &Tuned<C>, motions: &[Motion]) -> Training {
+fn training<C>(t: &Tuned<C>, config: &TuneConfig, motions: &[Motion]) -> Training {
     Training {
         q: t.q,
         initial_q: t.initial_q,
+        fitness: t.fitness,
+        figure: t.figure,
+        population: config.population,
         generations: t.history.len(),
         evaluations: t.evaluations,
         motions: motions.to_vec(),
@@ -261,8 +275,8 @@ fn training<C>(t: &Tuned<C>, motions: &[Motion]) -> Training {
     }
 }
 
-fn fuzzy_training(t: &Tuned<FuzzyController>, motions: &[Motion]) -> Training {
-    let mut tr = training(t, motions);
+fn fuzzy_training(t: &Tuned<FuzzyController>, config: &TuneConfig, motions: &[Motion]) -> Training {
+    let mut tr = training(t, config, motions);
     tr.rules = t.controller.rules().map(|r| {
         r.labels()
             .iter()
@@ -415,26 +429,30 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         ),
     );
     let step_only_row = row("ga_rules_step_only");
+    let ga_both_beats_ga_gains_on_every_metric = vs.values().all(|v| v == "better");
+    let ga_both_never_worse_than_ga_gains = vs.values().all(|v| v != "worse");
     let checks = Checks {
         fuzzy_beats_proportional_on_every_metric: fuzzy_beats_p,
         ga_rules_beats_fuzzy_on_step_max_error: r.step_max_error_px < f.step_max_error_px,
         ga_gains_beats_fuzzy_on_step_max_error: g.step_max_error_px < f.step_max_error_px,
         ga_gains_ramp_steady_state_error_near_zero: g.ramp_steady_state_error_px < 0.05,
         ga_both_vs_ga_gains: vs,
+        ga_both_beats_ga_gains_on_every_metric,
+        ga_both_never_worse_than_ga_gains,
         ga_rules_step_only_degrades_on_ramp: step_only_row.ramp_q > r.ramp_q,
     };
 
     let mut training_map = BTreeMap::new();
-    training_map.insert("ga_rules".into(), fuzzy_training(&rules, &motions));
-    training_map.insert("ga_gains".into(), fuzzy_training(&gains, &motions));
-    training_map.insert("ga_both".into(), fuzzy_training(&both, &motions));
-    let mut pt = training(&pid, &motions);
+    training_map.insert("ga_rules".into(), fuzzy_training(&rules, config, &motions));
+    training_map.insert("ga_gains".into(), fuzzy_training(&gains, config, &motions));
+    training_map.insert("ga_both".into(), fuzzy_training(&both, config, &motions));
+    let mut pt = training(&pid, config, &motions);
     let c: &Pid = &pid.controller;
     pt.pid = Some([c.kp, c.ki, c.kd, c.kff]);
     training_map.insert("pid".into(), pt);
     training_map.insert(
         "ga_rules_step_only".into(),
-        fuzzy_training(&step_only, &step_only_config.motions),
+        fuzzy_training(&step_only, config, &step_only_config.motions),
     );
 
     Ok(Table3Report {
@@ -496,6 +514,23 @@ fn notes(s: &Scenario) -> Vec<String> {
         "The training inputs all move toward +x, +y; the Velocity input is a speed (no sign), so a tuned \
          rule base can learn a push in that direction: the mirrored rows of the generalisation check show \
          what that costs."
+            .to_string(),
+        "Beyond the paper, rules + gains (ga_both): an odd-symmetric rule base (rows NL NM NS mirrored, ZE \
+         concluding ZE: no learnt push) and the three gains, tuned on q² + N·max² per training motion (the \
+         paper's 'fitness function that takes into account several parameters', §4.4), from Table 2, Case \
+         III's rows and Case IV's gains. On q alone the symmetric search returns Case IV's controller: the \
+         step only reads the Velocity=ZE column and q prefers a fast first period paid for in overshoot, \
+         which is Table 3's first column."
+            .to_string(),
+        "ga_both against Case IV: it lowers the step's maximum error; the other three columns tie, and not \
+         for want of search. The ramp's maximum is the camera's lag in the first period, v·T(1 − e^(−Δt/T)) \
+         (a = 1) ≈ 0.61 px at the documented ramp: at t = 0 the error is 0, so a controller that concludes no \
+         correction at zero error cannot act earlier, and one that does (a push) keeps a steady-state error \
+         and pushes the wrong way on a mirrored ramp. The ramp's steady-state error is the velocity \
+         estimate's lag behind a target whose angular speed changes (≈ 0.002 px), bounded by how steep a \
+         stable loop can be. Settling is whole periods and trades against the maximum: the controllers \
+         that settle in 1.25 s (Case II) overshoot less because they close the first period's error more \
+         slowly."
             .to_string(),
     ]
 }

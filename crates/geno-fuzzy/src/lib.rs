@@ -23,5 +23,5 @@ pub use scenario::{Axis, Motion, Scenario};
 pub use simulate::{metrics, simulate, Metrics, Response};
 pub use tune::{
     gain_from_gene, gene_from_gain, tune, tune_both, tune_gains, tune_pid, tune_rules, Case,
-    TuneConfig, Tuned,
+    Fitness, TuneConfig, Tuned,
 };

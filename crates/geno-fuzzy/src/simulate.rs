@@ -198,25 +198,45 @@ fn lost_penalty(scenario: &Scenario) -> f64 {
     hx * hx + hy * hy
 }
 
-/// q² of eq. 23 for one run, computed without recording it (the GA's fitness).
-pub(crate) fn q_squared<C: Controller + ?Sized>(
+/// What the GA's fitness reads from one run, computed without recording it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Score {
+    /// q² of eq. 23 (a lost target counted as [`metrics`] counts it).
+    pub(crate) q_squared: f64,
+    /// (max |e(t)| over t = Δt … t_max)², the frame's half-diagonal² if the target was lost.
+    pub(crate) max_error_squared: f64,
+    /// The samples q sums over (t = Δt … t_max as planned): N.
+    pub(crate) periods: usize,
+}
+
+/// The [`Score`] of one run of `controller` on `prepared`.
+pub(crate) fn score<C: Controller + ?Sized>(
     controller: &mut C,
     prepared: &Prepared,
     scenario: &Scenario,
-) -> f64 {
+) -> Score {
     let mut sum = 0.0;
+    let mut max = 0.0f64;
     let mut k = 0usize;
     let lost = run(scenario, prepared, controller, |s| {
         if k > 0 {
-            sum += s.error[0] * s.error[0] + s.error[1] * s.error[1];
+            let e2 = s.error[0] * s.error[0] + s.error[1] * s.error[1];
+            sum += e2;
+            max = max.max(e2);
         }
         k += 1;
     });
+    let n = prepared.target_deg.len() - 1;
     if let Some(at) = lost {
-        let n = prepared.target_deg.len() - 1;
-        sum += (n + 1 - at.max(1)) as f64 * lost_penalty(scenario);
+        let penalty = lost_penalty(scenario);
+        sum += (n + 1 - at.max(1)) as f64 * penalty;
+        max = max.max(penalty);
     }
-    sum
+    Score {
+        q_squared: sum,
+        max_error_squared: max,
+        periods: n,
+    }
 }
 
 /// The figures of merit of one run (Table 3's columns, eq. 23's q and more).
@@ -307,8 +327,11 @@ mod tests {
             let p = Prepared::new(&s, m);
             let mut c = FuzzyController::paper(&s).unwrap();
             let r = simulate_prepared(&mut c, &p, &s);
-            let q2 = q_squared(&mut c, &p, &s);
-            assert!((metrics(&r, &s).q - q2.sqrt()).abs() < 1e-9, "{m}");
+            let fast = score(&mut c, &p, &s);
+            let m = metrics(&r, &s);
+            assert!((m.q - fast.q_squared.sqrt()).abs() < 1e-9, "{m:?}");
+            assert!((m.max_error_px - fast.max_error_squared.sqrt()).abs() < 1e-9);
+            assert_eq!(fast.periods, s.samples());
         }
     }
 

@@ -4,7 +4,7 @@
 use crate::controller::{Controller, FuzzyController, Gains, Pid, RuleTable};
 use crate::paper::Variables;
 use crate::scenario::{Motion, Scenario};
-use crate::simulate::{q_squared, Prepared};
+use crate::simulate::{score, Prepared, Score};
 use crate::Error;
 use genetic::{
     Crossover, GaConfig, Gene, Generation, GenerationRecord, GenomeLayout, Mutation, Problem,
@@ -22,7 +22,8 @@ pub enum Case {
     Rules,
     /// Case IV: the three scaling gains (database adaptation, §4.4).
     Gains,
-    /// Beyond the paper: the 28 consequents and the three gains in one chromosome.
+    /// Beyond the paper: an odd-symmetric rule base (12 consequents) and the three gains in one
+    /// chromosome, on [`Fitness::QAndMaxError`].
     Both,
     /// Beyond the paper: a PID with velocity feed-forward, four 16-bit gains.
     Pid,
@@ -56,6 +57,52 @@ impl std::str::FromStr for Case {
     }
 }
 
+/// What the GA minimises over the training motions (the fitness is its negation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Fitness {
+    /// q of eq. 23, √(Σ_motions Σ_t |e(t)|²): the paper's figure of merit.
+    Q,
+    /// √(Σ_motions (q² + N · max_t |e(t)|²)), N the periods of a run: q with each motion's worst
+    /// sample weighted as if it lasted the whole run. The paper suggests "a fitness function that
+    /// takes into account several parameters at the same time" (§4.4): q alone rewards a fast
+    /// first period paid for by overshoot, and Table 3's first column is the overshoot.
+    QAndMaxError,
+}
+
+impl Fitness {
+    /// The name the JSON and the CLI use: `q`, `q_and_max_error`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fitness::Q => "q",
+            Fitness::QAndMaxError => "q_and_max_error",
+        }
+    }
+
+    /// The figure of `scores` (one per training motion).
+    fn figure(self, scores: impl IntoIterator<Item = Score>) -> f64 {
+        scores
+            .into_iter()
+            .map(|s| match self {
+                Fitness::Q => s.q_squared,
+                Fitness::QAndMaxError => s.q_squared + s.periods as f64 * s.max_error_squared,
+            })
+            .sum::<f64>()
+            .sqrt()
+    }
+}
+
+impl Case {
+    /// The figure each case minimises unless [`TuneConfig::fitness`] says otherwise: q (eq. 23)
+    /// for the paper's cases and the PID, [`Fitness::QAndMaxError`] for `both`.
+    pub fn default_fitness(self) -> Fitness {
+        match self {
+            Case::Both => Fitness::QAndMaxError,
+            Case::Rules | Case::Gains | Case::Pid => Fitness::Q,
+        }
+    }
+}
+
 /// The GA budget and training set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -70,9 +117,12 @@ pub struct TuneConfig {
     pub motions: Vec<Motion>,
     /// Evaluate fitness on the rayon pool (results are identical either way).
     pub parallel: bool,
+    /// The figure to minimise; `None`: the case's [`Case::default_fitness`].
+    pub fitness: Option<Fitness>,
     /// Extra known starting points for generation 0, besides the hand-tuned controller
     /// (Table 2, unit gains) that always comes first: the rule part is used by `rules`, the gain
-    /// part by `gains`, both by `both`; ignored by `pid`.
+    /// part by `gains`, both by `both` (the rule part made odd-symmetric: its rows NL NM NS
+    /// mirrored); ignored by `pid`.
     pub starts: Vec<(RuleTable, Gains)>,
 }
 
@@ -84,6 +134,7 @@ impl Default for TuneConfig {
             seed: 0,
             motions: vec![Motion::Step, Motion::Ramp],
             parallel: true,
+            fitness: None,
             starts: Vec::new(),
         }
     }
@@ -100,7 +151,13 @@ pub struct Tuned<C> {
     pub q: f64,
     /// q of the first known starting point (the hand-tuned controller, or Case I for the PID).
     pub initial_q: f64,
-    /// Best q of each generation.
+    /// What the GA minimised.
+    pub fitness: Fitness,
+    /// The minimised figure of the best controller, pixels (= `q` for [`Fitness::Q`]).
+    pub figure: f64,
+    /// The minimised figure of the first known starting point.
+    pub initial_figure: f64,
+    /// Best minimised figure of each generation (q for [`Fitness::Q`]).
     pub best_q_per_generation: Vec<f64>,
     /// The GA's record of each generation (fitness = −q).
     pub history: Vec<GenerationRecord>,
@@ -145,11 +202,12 @@ fn genes_from_gains(g: Gains) -> [u32; 3] {
 }
 
 /// The fitness problem shared by every case: decode a genome into a controller, run it on
-/// every training motion, return −q.
+/// every training motion, return minus the figure.
 struct ServoProblem<'a, B> {
     layout: GenomeLayout,
     scenario: &'a Scenario,
     motions: Vec<Prepared>,
+    fitness: Fitness,
     build: B,
 }
 
@@ -157,6 +215,7 @@ impl<B> std::fmt::Debug for ServoProblem<'_, B> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ServoProblem")
             .field("layout", &self.layout)
+            .field("fitness", &self.fitness)
             .finish_non_exhaustive()
     }
 }
@@ -166,15 +225,20 @@ where
     B: Fn(&[u32]) -> Option<C> + Sync,
     C: Controller,
 {
-    fn q(&self, genome: &[u32]) -> f64 {
+    /// (q, figure) of `genome`; infinite for a genome that decodes to no controller.
+    fn figures(&self, genome: &[u32]) -> (f64, f64) {
         let Some(mut c) = (self.build)(genome) else {
-            return f64::INFINITY;
+            return (f64::INFINITY, f64::INFINITY);
         };
-        self.motions
+        let scores: Vec<Score> = self
+            .motions
             .iter()
-            .map(|m| q_squared(&mut c, m, self.scenario))
-            .sum::<f64>()
-            .sqrt()
+            .map(|m| score(&mut c, m, self.scenario))
+            .collect();
+        (
+            Fitness::Q.figure(scores.iter().copied()),
+            self.fitness.figure(scores),
+        )
     }
 }
 
@@ -187,7 +251,12 @@ where
         &self.layout
     }
     fn fitness(&self, genome: &[u32]) -> f64 {
-        -self.q(genome)
+        let Some(mut c) = (self.build)(genome) else {
+            return f64::NEG_INFINITY;
+        };
+        -self
+            .fitness
+            .figure(self.motions.iter().map(|m| score(&mut c, m, self.scenario)))
     }
 }
 
@@ -215,24 +284,23 @@ fn check(scenario: &Scenario, config: &TuneConfig) -> Result<Vec<Prepared>, Erro
         .collect())
 }
 
-/// What one GA run hands back: the best genome, its fitness q, the initial best q, the
-/// per-generation record and the number of fitness evaluations.
-type GaRun = (Vec<u32>, f64, f64, Vec<GenerationRecord>, u64);
-
-fn run_ga<B, C>(
+/// Runs the GA on `problem` from the `known` genomes (the first is the reference start) and
+/// decodes the winner with `decode`.
+fn run_ga<B, C, T>(
     problem: &ServoProblem<'_, B>,
     config: &TuneConfig,
     ga: GaConfig,
     known: Vec<Vec<u32>>,
     on_generation: &mut dyn FnMut(&Generation<'_>),
-) -> Result<GaRun, Error>
+    decode: impl FnOnce(&[u32]) -> Result<T, Error>,
+) -> Result<Tuned<T>, Error>
 where
     B: Fn(&[u32]) -> Option<C> + Sync,
     C: Controller,
 {
     let mut known = known;
     known.truncate(config.population);
-    let initial_q = problem.q(&known[0]);
+    let (initial_q, initial_figure) = problem.figures(&known[0]);
     let ga = ga
         .population_size(config.population)
         .max_generations(config.generations)
@@ -245,25 +313,26 @@ where
         on_generation(g);
         ControlFlow::Continue(())
     })?;
-    Ok((
-        outcome.best_genome,
-        -outcome.best_fitness,
-        initial_q,
-        outcome.history,
-        outcome.evaluations,
-    ))
-}
-
-fn finish<C>(controller: C, (genome, q, initial_q, history, evaluations): GaRun) -> Tuned<C> {
-    Tuned {
-        controller,
-        genome,
+    let (q, figure) = problem.figures(&outcome.best_genome);
+    Ok(Tuned {
+        controller: decode(&outcome.best_genome)?,
         q,
         initial_q,
-        best_q_per_generation: history.iter().map(|r| -r.best).collect(),
-        history,
-        evaluations,
-    }
+        fitness: problem.fitness,
+        figure,
+        initial_figure,
+        best_q_per_generation: outcome.history.iter().map(|r| -r.best).collect(),
+        genome: outcome.best_genome,
+        history: outcome.history,
+        evaluations: outcome.evaluations,
+    })
+}
+
+/// A fuzzy controller over the paper's variables, concluding `rules` (the tuners' fast path:
+/// a consequent swap of the shared base engine, no checks).
+fn fuzzy_from(vars: &Variables, rules: RuleTable, gains: Gains) -> Option<FuzzyController> {
+    let engine = vars.engine(&rules).ok()?;
+    Some(FuzzyController::from_parts(Arc::new(engine), gains, rules))
 }
 
 /// Case III: the BIOFAM's 28 consequents as one chromosome of integers in [0, 6] (Fig. 15),
@@ -279,20 +348,12 @@ pub fn tune_rules(
 ) -> Result<Tuned<FuzzyController>, Error> {
     let motions = check(scenario, config)?;
     let vars = Variables::new(scenario)?;
-    let build = |g: &[u32]| -> Option<FuzzyController> {
-        let rules = RuleTable::from_genes(g).ok()?;
-        let engine = vars.engine(&rules).ok()?;
-        Some(FuzzyController::from_parts(
-            Arc::new(engine),
-            Gains::UNIT,
-            rules,
-        ))
-    };
     let problem = ServoProblem {
         layout: GenomeLayout::bounded_integers(RuleTable::GENES, 7)?,
         scenario,
         motions,
-        build,
+        fitness: config.fitness.unwrap_or(Case::Rules.default_fitness()),
+        build: |g: &[u32]| fuzzy_from(&vars, RuleTable::from_genes(g).ok()?, Gains::UNIT),
     };
     let mut known = vec![RuleTable::paper().genes().to_vec()];
     known.extend(config.starts.iter().map(|(r, _)| r.genes().to_vec()));
@@ -300,10 +361,9 @@ pub fn tune_rules(
         .crossover(Crossover::Uniform)
         .mutation(Mutation::RandomReset)
         .mutation_rate(1.0 / 28.0);
-    let out = run_ga(&problem, config, ga, known, &mut on_generation)?;
-    let rules = RuleTable::from_genes(&out.0)?;
-    let controller = FuzzyController::with_rules(scenario, &rules, Gains::UNIT)?;
-    Ok(finish(controller, out))
+    run_ga(&problem, config, ga, known, &mut on_generation, |g| {
+        FuzzyController::with_rules(scenario, &RuleTable::from_genes(g)?, Gains::UNIT)
+    })
 }
 
 /// Case IV: the three scaling gains (error, velocity, output) as 16-bit genes on [0, 2]
@@ -319,12 +379,12 @@ pub fn tune_gains(
 ) -> Result<Tuned<FuzzyController>, Error> {
     let motions = check(scenario, config)?;
     let base = FuzzyController::paper(scenario)?;
-    let build = |g: &[u32]| base.with_gains(gains_from_genes(g)).ok();
     let problem = ServoProblem {
         layout: GenomeLayout::binary_fields(3, 16)?,
         scenario,
         motions,
-        build,
+        fitness: config.fitness.unwrap_or(Case::Gains.default_fitness()),
+        build: |g: &[u32]| base.with_gains(gains_from_genes(g)).ok(),
     };
     let mut known = vec![genes_from_gains(Gains::UNIT).to_vec()];
     known.extend(
@@ -337,14 +397,22 @@ pub fn tune_gains(
         .crossover(Crossover::TwoPoint)
         .mutation(Mutation::BitFlip)
         .mutation_rate(1.0 / 48.0);
-    let out = run_ga(&problem, config, ga, known, &mut on_generation)?;
-    let controller = base.with_gains(gains_from_genes(&out.0))?;
-    Ok(finish(controller, out))
+    run_ga(&problem, config, ga, known, &mut on_generation, |g| {
+        base.with_gains(gains_from_genes(g))
+    })
 }
 
-/// Beyond the paper: the 28 consequents and the 3 gains in one chromosome (31 genes), generation
-/// 0 holding Table 2 with unit gains (and `config.starts`). Uniform crossover; bit-flip mutation
-/// at 1/76 per locus (a gain's bits, a consequent reset).
+/// Beyond the paper: an odd-symmetric rule base and the three gains in one chromosome — 12
+/// consequents (rows NL NM NS, [`RuleTable::from_odd_genes`]) then three 16-bit gains — on
+/// [`Fitness::QAndMaxError`] unless `config.fitness` says otherwise. Generation 0 holds Table 2
+/// with unit gains (and `config.starts`, their tables' negative rows mirrored). Uniform
+/// crossover; bit-flip mutation at 1/60 per locus (a gain's bits, a consequent reset).
+///
+/// Why odd-symmetric: the training motions all move toward +x, +y and Velocity is a speed, so
+/// a free 28-cell table can learn a push in that direction (ZE-row cells that are not ZE): it
+/// lowers the ramp's first-period error on the training ramp, leaves a steady-state error, and
+/// pushes the wrong way on a mirrored motion. A pan–tilt controller has no preferred direction;
+/// the symmetric chromosome states it and is less than half as long.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an invalid scenario or budget.
@@ -355,25 +423,27 @@ pub fn tune_both(
 ) -> Result<Tuned<FuzzyController>, Error> {
     let motions = check(scenario, config)?;
     let vars = Variables::new(scenario)?;
-    let build = |g: &[u32]| -> Option<FuzzyController> {
-        let rules = RuleTable::from_genes(&g[..28]).ok()?;
-        let engine = vars.engine(&rules).ok()?;
-        Some(FuzzyController::from_parts(
-            Arc::new(engine),
-            gains_from_genes(&g[28..]),
-            rules,
+    let odd = RuleTable::ODD_GENES;
+    let decode = |g: &[u32]| -> Result<(RuleTable, Gains), Error> {
+        Ok((
+            RuleTable::from_odd_genes(&g[..odd])?,
+            gains_from_genes(&g[odd..]),
         ))
     };
-    let mut genes = vec![Gene::Integer { count: 7 }; RuleTable::GENES];
+    let mut genes = vec![Gene::Integer { count: 7 }; odd];
     genes.extend([Gene::Bits { width: 16 }; 3]);
     let problem = ServoProblem {
         layout: GenomeLayout::new(genes)?,
         scenario,
         motions,
-        build,
+        fitness: config.fitness.unwrap_or(Case::Both.default_fitness()),
+        build: |g: &[u32]| {
+            let (rules, gains) = decode(g).ok()?;
+            fuzzy_from(&vars, rules, gains)
+        },
     };
     let genome = |r: &RuleTable, g: Gains| -> Vec<u32> {
-        let mut v = r.genes().to_vec();
+        let mut v = r.odd_genes().to_vec();
         v.extend(genes_from_gains(g));
         v
     };
@@ -382,11 +452,11 @@ pub fn tune_both(
     let ga = GaConfig::default()
         .crossover(Crossover::Uniform)
         .mutation(Mutation::BitFlip)
-        .mutation_rate(1.0 / 76.0);
-    let out = run_ga(&problem, config, ga, known, &mut on_generation)?;
-    let rules = RuleTable::from_genes(&out.0[..28])?;
-    let controller = FuzzyController::with_rules(scenario, &rules, gains_from_genes(&out.0[28..]))?;
-    Ok(finish(controller, out))
+        .mutation_rate(1.0 / 60.0);
+    run_ga(&problem, config, ga, known, &mut on_generation, |g| {
+        let (rules, gains) = decode(g)?;
+        FuzzyController::with_rules(scenario, &rules, gains)
+    })
 }
 
 /// Beyond the paper: the PID baseline (kp, ki, kd, kff as 16-bit genes on [0, 2], as Case IV's
@@ -409,12 +479,12 @@ pub fn tune_pid(
             gain_from_gene(g[3]),
         )
     };
-    let build = |g: &[u32]| decode(g).ok();
     let problem = ServoProblem {
         layout: GenomeLayout::binary_fields(4, 16)?,
         scenario,
         motions,
-        build,
+        fitness: config.fitness.unwrap_or(Case::Pid.default_fitness()),
+        build: |g: &[u32]| decode(g).ok(),
     };
     let k = gene_from_gain(crate::Proportional::PAPER_K);
     let known = vec![vec![k, 0, 0, 0], vec![k, 0, 0, gene_from_gain(1.0)]];
@@ -422,9 +492,7 @@ pub fn tune_pid(
         .crossover(Crossover::TwoPoint)
         .mutation(Mutation::BitFlip)
         .mutation_rate(1.0 / 64.0);
-    let out = run_ga(&problem, config, ga, known, &mut on_generation)?;
-    let controller = decode(&out.0)?;
-    Ok(finish(controller, out))
+    run_ga(&problem, config, ga, known, &mut on_generation, decode)
 }
 
 /// Tunes `case` (rules, gains or both: the cases whose result is a fuzzy controller that saves
@@ -477,7 +545,13 @@ mod tests {
         let s = Scenario::default();
         for case in [Case::Rules, Case::Gains, Case::Both] {
             let a = tune(case, &s, &small(), |_| {}).unwrap();
-            assert!(a.q <= a.initial_q, "{case:?}: {} > {}", a.q, a.initial_q);
+            assert_eq!(a.fitness, case.default_fitness());
+            assert!(
+                a.figure <= a.initial_figure,
+                "{case:?}: {} > {}",
+                a.figure,
+                a.initial_figure
+            );
             let one = rayon::ThreadPoolBuilder::new()
                 .num_threads(1)
                 .build()
@@ -489,6 +563,8 @@ mod tests {
         }
         let p = tune_pid(&s, &small(), |_| {}).unwrap();
         assert!(p.q <= p.initial_q);
+        let both = tune_both(&s, &small(), |_| {}).unwrap();
+        assert!(both.controller.rules().is_some_and(RuleTable::is_odd));
     }
 
     #[test]

@@ -339,7 +339,13 @@ pub(crate) struct PyTuned {
     /// q of the hand-tuned starting point.
     #[pyo3(get)]
     initial_q: f64,
-    /// Best q of each generation.
+    /// What the GA minimised: "q" (eq. 23) or "q_and_max_error" (the default of "both").
+    #[pyo3(get)]
+    fitness: &'static str,
+    /// The minimised figure of the tuned controller, pixels (= q for fitness "q").
+    #[pyo3(get)]
+    figure: f64,
+    /// Best minimised figure of each generation (q for fitness "q").
     #[pyo3(get)]
     best_q_per_generation: Vec<f64>,
     /// Fitness evaluations.
@@ -390,6 +396,8 @@ fn _servo_tune(
         )?,
         q: t.q,
         initial_q: t.initial_q,
+        fitness: t.fitness.name(),
+        figure: t.figure,
         best_q_per_generation: t.best_q_per_generation,
         evaluations: t.evaluations,
     })

@@ -122,7 +122,13 @@ def test_tune_is_seeded_and_improves_on_the_hand_tuned_controller():
     r = servo.tune(case="rules", generations=4, population=12)
     assert len(r.controller.rules) == 7 and r.q <= r.initial_q
     both = servo.tune(case="both", generations=4, population=12)
-    assert both.q <= both.initial_q
+    assert both.fitness == "q_and_max_error" and a.fitness == "q" and a.figure == a.q
+    assert all(x >= y for x, y in zip(both.best_q_per_generation, both.best_q_per_generation[1:]))
+    # the rule base of "both" is odd-symmetric: PL mirrors NL, PM NM, PS NS; ZE concludes ZE
+    mirror = {"NL": "PL", "NM": "PM", "NS": "PS", "ZE": "ZE", "PS": "NS", "PM": "NM", "PL": "NL"}
+    rules = both.controller.rules
+    assert rules[3] == ["ZE"] * 4
+    assert all([mirror[c] for c in rules[i]] == rules[6 - i] for i in range(3))
 
 
 def test_table3_reproduces_the_qualitative_result_and_matches_the_cli():
@@ -135,15 +141,29 @@ def test_table3_reproduces_the_qualitative_result_and_matches_the_cli():
     assert t["ga_gains"]["ramp_steady_state_error_px"] < 0.05
     assert t["paper"]["fuzzy"]["step_max_error_px"] == 12.0
     assert "pid" in t and "ga_both" in t and "generalisation" in t
+    assert t["ga_both"]["step_max_error_px"] < t["ga_gains"]["step_max_error_px"]
+    assert t["checks"]["ga_both_never_worse_than_ga_gains"]
+
+
+def _softvision_binary():
+    """This checkout's newest built CLI (else one on PATH): the one built from the same source."""
     root = pathlib.Path(__file__).resolve().parents[3]
-    candidates = [shutil.which("softvision")] + [str(root / "target" / p / "softvision") for p in ("release", "debug")]
-    exe = next((c for c in candidates if c and pathlib.Path(c).is_file()), None)
+    built = [root / "target" / p / "softvision" for p in ("release", "debug")]
+    built = [b for b in built if b.is_file()]
+    if built:
+        return str(max(built, key=lambda b: b.stat().st_mtime))
+    return shutil.which("softvision")
+
+
+def test_table3_is_the_dict_the_cli_prints(tmp_path):
+    exe = _softvision_binary()
     if exe is None:
-        pytest.skip("no softvision binary built")
-    out = subprocess.run([exe, "servo", "table", "--json", "--out", "/tmp/pysoftvision-servo-table"], capture_output=True, check=True)
+        pytest.skip("no softvision binary built (cargo build -p softvision)")
+    out = subprocess.run([exe, "servo", "table", "--json", "--out", str(tmp_path)], capture_output=True, check=True)
     cli = json.loads(out.stdout)
-    for key in ["proportional", "fuzzy", "ga_rules", "ga_gains", "ga_both", "pid"]:
-        assert cli[key] == t[key], key
+    # the whole report: rows, paper figures, generalisation, training, checks, notes, scenario
+    assert cli == servo.table3(seed=0)
+    assert json.loads((tmp_path / "table3.json").read_text()) == cli
 
 
 def test_servo_is_in_the_package():

@@ -478,6 +478,8 @@ class Tuned:
     controller: FuzzyController
     q: float
     initial_q: float
+    fitness: str
+    figure: float
     best_q_per_generation: list[float]
     evaluations: int
 

@@ -120,9 +120,10 @@ def plant_response(commands, scenario=None, axis="pan"):
 
 def tune(case="gains", generations=100, seed=0, population=50, scenario=None):
     """GA-tune the fuzzy controller on step + ramp: ``case`` is ``"rules"`` (Case III),
-    ``"gains"`` (Case IV) or ``"both"``. Returns a :class:`Tuned` (``controller``, ``q``,
-    ``initial_q``, ``best_q_per_generation``, ``evaluations``). Seeded; the same on any number
-    of threads."""
+    ``"gains"`` (Case IV) or ``"both"`` (an odd-symmetric rule base and the gains, minimising
+    q² + N·max² per motion). Returns a :class:`Tuned` (``controller``, ``q``, ``initial_q``,
+    ``fitness``, ``figure``, ``best_q_per_generation``, ``evaluations``). Seeded; the same on any
+    number of threads."""
     return _native._servo_tune(
         str(case), int(generations), int(seed), int(population), _scenario_json(scenario)
     )
