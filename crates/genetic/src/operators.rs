@@ -454,29 +454,40 @@ impl CrossoverPlan {
                     *d2 = (y & !m) | (x & m);
                 }
             }
-            CrossoverPlan::UniformMixed { genes } => {
-                // Integer genes take one coin each from a 64-bit reservoir.
-                let (mut coins, mut left) = (0u64, 0u32);
-                for (g, gene) in genes.iter().enumerate() {
-                    let (x, y) = (a[g], b[g]);
-                    let m = match gene {
-                        Gene::Bits { .. } => rng.next_u32() & gene.mask(),
-                        Gene::Integer { .. } => {
-                            if left == 0 {
-                                coins = rng.next_u64();
-                                left = 64;
-                            }
-                            let coin = coins & 1;
-                            coins >>= 1;
-                            left -= 1;
-                            0u32.wrapping_sub(coin as u32)
-                        }
-                    };
-                    c1[g] = (x & !m) | (y & m);
-                    c2[g] = (y & !m) | (x & m);
-                }
-            }
+            CrossoverPlan::UniformMixed { genes } => uniform_mixed(genes, a, b, c1, c2, rng),
         }
+    }
+}
+
+/// Uniform crossover gene by gene: a bit field swaps each bit on its own coin (one `u32` draw
+/// per field), an integer gene swaps whole on one coin from a 64-bit reservoir. This is the
+/// definition the faster plans reproduce draw for draw (and the plan for mixed layouts).
+fn uniform_mixed(
+    genes: &[Gene],
+    a: &[u32],
+    b: &[u32],
+    c1: &mut [u32],
+    c2: &mut [u32],
+    rng: &mut impl Rng,
+) {
+    let (mut coins, mut left) = (0u64, 0u32);
+    for (g, gene) in genes.iter().enumerate() {
+        let (x, y) = (a[g], b[g]);
+        let m = match gene {
+            Gene::Bits { .. } => rng.next_u32() & gene.mask(),
+            Gene::Integer { .. } => {
+                if left == 0 {
+                    coins = rng.next_u64();
+                    left = 64;
+                }
+                let coin = coins & 1;
+                coins >>= 1;
+                left -= 1;
+                0u32.wrapping_sub(coin as u32)
+            }
+        };
+        c1[g] = (x & !m) | (y & m);
+        c2[g] = (y & !m) | (x & m);
     }
 }
 
@@ -573,27 +584,7 @@ pub(crate) fn crossover(
                 }
             }
         }
-        Crossover::Uniform => {
-            let (mut coins, mut left) = (0u64, 0u32);
-            for (g, gene) in layout.genes().iter().enumerate() {
-                let (x, y) = (a[g], b[g]);
-                let m = match gene {
-                    Gene::Bits { .. } => rng.next_u32() & gene.mask(),
-                    Gene::Integer { .. } => {
-                        if left == 0 {
-                            coins = rng.next_u64();
-                            left = 64;
-                        }
-                        let coin = coins & 1;
-                        coins >>= 1;
-                        left -= 1;
-                        0u32.wrapping_sub(coin as u32)
-                    }
-                };
-                c1[g] = (x & !m) | (y & m);
-                c2[g] = (y & !m) | (x & m);
-            }
-        }
+        Crossover::Uniform => uniform_mixed(layout.genes(), a, b, c1, c2, rng),
         _ => {
             c1.copy_from_slice(a);
             c2.copy_from_slice(b);

@@ -568,6 +568,46 @@ mod tests {
     }
 
     #[test]
+    fn on_q_alone_the_symmetric_rules_and_gains_return_case_iv() {
+        // The claim of the notes: with the paper's figure the odd-symmetric search finds nothing
+        // better than Case IV's gains (the step reads one column, where the best map is linear);
+        // the max-error figure is what moves it.
+        let s = Scenario::default();
+        let config = TuneConfig::default();
+        let gains = tune_gains(&s, &config, |_| {}).unwrap();
+        let on_q = TuneConfig {
+            fitness: Some(Fitness::Q),
+            starts: vec![(RuleTable::paper(), gains.controller.gains())],
+            ..config.clone()
+        };
+        let both = tune_both(&s, &on_q, |_| {}).unwrap();
+        assert!(
+            (both.q - gains.q).abs() < 0.01 * gains.q,
+            "{} vs {}",
+            both.q,
+            gains.q
+        );
+        let step = |c: &mut FuzzyController| {
+            let r = crate::simulate(c, Motion::Step, &s).unwrap();
+            crate::metrics(&r, &s).max_error_px
+        };
+        let mut on_q_controller = both.controller;
+        let on_max = tune_both(
+            &s,
+            &TuneConfig {
+                fitness: None,
+                ..on_q
+            },
+            |_| {},
+        )
+        .unwrap();
+        let mut on_max_controller = on_max.controller;
+        let mut case_iv = gains.controller;
+        assert!(step(&mut on_q_controller) > step(&mut on_max_controller) + 0.5);
+        assert!(step(&mut case_iv) > step(&mut on_max_controller) + 0.5);
+    }
+
+    #[test]
     fn bad_budgets_are_errors() {
         let s = Scenario::default();
         let c = TuneConfig {
