@@ -284,6 +284,25 @@ fn check(scenario: &Scenario, config: &TuneConfig) -> Result<Vec<Prepared>, Erro
         .collect())
 }
 
+impl<'a, B> ServoProblem<'a, B> {
+    /// The problem of `case` over `layout`, after checking the scenario and the budget.
+    fn new(
+        scenario: &'a Scenario,
+        config: &TuneConfig,
+        case: Case,
+        layout: Result<GenomeLayout, genetic::Error>,
+        build: B,
+    ) -> Result<Self, Error> {
+        Ok(Self {
+            motions: check(scenario, config)?,
+            layout: layout?,
+            scenario,
+            fitness: config.fitness.unwrap_or(case.default_fitness()),
+            build,
+        })
+    }
+}
+
 /// Runs the GA on `problem` from the `known` genomes (the first is the reference start) and
 /// decodes the winner with `decode`.
 fn run_ga<B, C, T>(
@@ -346,15 +365,15 @@ pub fn tune_rules(
     config: &TuneConfig,
     mut on_generation: impl FnMut(&Generation<'_>),
 ) -> Result<Tuned<FuzzyController>, Error> {
-    let motions = check(scenario, config)?;
+    scenario.validate()?;
     let vars = Variables::new(scenario)?;
-    let problem = ServoProblem {
-        layout: GenomeLayout::bounded_integers(RuleTable::GENES, 7)?,
+    let problem = ServoProblem::new(
         scenario,
-        motions,
-        fitness: config.fitness.unwrap_or(Case::Rules.default_fitness()),
-        build: |g: &[u32]| fuzzy_from(&vars, RuleTable::from_genes(g).ok()?, Gains::UNIT),
-    };
+        config,
+        Case::Rules,
+        GenomeLayout::bounded_integers(RuleTable::GENES, 7),
+        |g: &[u32]| fuzzy_from(&vars, RuleTable::from_genes(g).ok()?, Gains::UNIT),
+    )?;
     let mut known = vec![RuleTable::paper().genes().to_vec()];
     known.extend(config.starts.iter().map(|(r, _)| r.genes().to_vec()));
     let ga = GaConfig::default()
@@ -377,15 +396,15 @@ pub fn tune_gains(
     config: &TuneConfig,
     mut on_generation: impl FnMut(&Generation<'_>),
 ) -> Result<Tuned<FuzzyController>, Error> {
-    let motions = check(scenario, config)?;
+    scenario.validate()?;
     let base = FuzzyController::paper(scenario)?;
-    let problem = ServoProblem {
-        layout: GenomeLayout::binary_fields(3, 16)?,
+    let problem = ServoProblem::new(
         scenario,
-        motions,
-        fitness: config.fitness.unwrap_or(Case::Gains.default_fitness()),
-        build: |g: &[u32]| base.with_gains(gains_from_genes(g)).ok(),
-    };
+        config,
+        Case::Gains,
+        GenomeLayout::binary_fields(3, 16),
+        |g: &[u32]| base.with_gains(gains_from_genes(g)).ok(),
+    )?;
     let mut known = vec![genes_from_gains(Gains::UNIT).to_vec()];
     known.extend(
         config
@@ -421,7 +440,7 @@ pub fn tune_both(
     config: &TuneConfig,
     mut on_generation: impl FnMut(&Generation<'_>),
 ) -> Result<Tuned<FuzzyController>, Error> {
-    let motions = check(scenario, config)?;
+    scenario.validate()?;
     let vars = Variables::new(scenario)?;
     let odd = RuleTable::ODD_GENES;
     let decode = |g: &[u32]| -> Result<(RuleTable, Gains), Error> {
@@ -432,16 +451,16 @@ pub fn tune_both(
     };
     let mut genes = vec![Gene::Integer { count: 7 }; odd];
     genes.extend([Gene::Bits { width: 16 }; 3]);
-    let problem = ServoProblem {
-        layout: GenomeLayout::new(genes)?,
+    let problem = ServoProblem::new(
         scenario,
-        motions,
-        fitness: config.fitness.unwrap_or(Case::Both.default_fitness()),
-        build: |g: &[u32]| {
+        config,
+        Case::Both,
+        GenomeLayout::new(genes),
+        |g: &[u32]| {
             let (rules, gains) = decode(g).ok()?;
             fuzzy_from(&vars, rules, gains)
         },
-    };
+    )?;
     let genome = |r: &RuleTable, g: Gains| -> Vec<u32> {
         let mut v = r.odd_genes().to_vec();
         v.extend(genes_from_gains(g));
@@ -470,7 +489,6 @@ pub fn tune_pid(
     config: &TuneConfig,
     mut on_generation: impl FnMut(&Generation<'_>),
 ) -> Result<Tuned<Pid>, Error> {
-    let motions = check(scenario, config)?;
     let decode = |g: &[u32]| {
         Pid::new(
             gain_from_gene(g[0]),
@@ -479,13 +497,13 @@ pub fn tune_pid(
             gain_from_gene(g[3]),
         )
     };
-    let problem = ServoProblem {
-        layout: GenomeLayout::binary_fields(4, 16)?,
+    let problem = ServoProblem::new(
         scenario,
-        motions,
-        fitness: config.fitness.unwrap_or(Case::Pid.default_fitness()),
-        build: |g: &[u32]| decode(g).ok(),
-    };
+        config,
+        Case::Pid,
+        GenomeLayout::binary_fields(4, 16),
+        |g: &[u32]| decode(g).ok(),
+    )?;
     let k = gene_from_gain(crate::Proportional::PAPER_K);
     let known = vec![vec![k, 0, 0, 0], vec![k, 0, 0, gene_from_gain(1.0)]];
     let ga = GaConfig::default()
