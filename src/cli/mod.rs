@@ -14,6 +14,21 @@ pub(crate) mod servo;
 pub(crate) mod track;
 pub(crate) mod xidoobot;
 
+/// Bad input (a bad flag value, an unreadable or invalid input file) as an error a subcommand
+/// returns: `main` prints it and exits with code 2, as clap does for a bad flag, instead of the
+/// 1 of a failure while working. Subcommands return it rather than calling `process::exit`.
+#[derive(Debug)]
+pub(crate) struct BadInput(pub(crate) String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
+
+
 /// File extensions of the image formats the CLI reads (the `image` features the `cli` feature
 /// enables), lower case: for subcommands that pick images out of a directory.
 #[allow(dead_code)] // for `track --frames DIR` and other directory readers as they adopt it
@@ -27,21 +42,8 @@ pub(crate) fn is_image_path(path: &std::path::Path) -> bool {
         .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
-/// Bad input (an empty engine file, a bad value clap cannot check): `main` prints it like any
-/// error but exits with code 2, as clap does for bad flags. Wrap it in an `anyhow::Error` and
-/// return it; contexts may be added around it.
-#[derive(Debug)]
-pub(crate) struct BadInput(pub(crate) String);
-
-impl std::fmt::Display for BadInput {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for BadInput {}
-
-/// Exit code 2 for [`BadInput`] anywhere in the error's chain, 1 for anything else.
+/// Exit code 2 for [`BadInput`] anywhere in the error's chain (under any context), 1 for
+/// anything else.
 pub(crate) fn exit_code(error: &anyhow::Error) -> u8 {
     if error.chain().any(|c| c.is::<BadInput>()) {
         2
