@@ -1,6 +1,7 @@
 //! The Monte Carlo Hausdorff search against the exhaustive one on the same 320×240 frames
 //! (a 200-point model, three scales, 30 % of it occluded, clutter and distractors), and the
-//! whole per-frame cost (Sobel edges, distance transform, search) of the Monte Carlo matcher.
+//! whole per-frame cost of both (Sobel edges, costs straight from the edges, search); the
+//! distance transform (imageproc's, exact) that the frame path does without.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use image::{GrayImage, Luma};
@@ -29,8 +30,17 @@ fn bench(c: &mut Criterion) {
     g.bench_function("distance_transform", |b| {
         b.iter(|| DistanceImage::from_edges(&edges).unwrap())
     });
+    g.bench_function("search_monte_carlo_on_edges", |b| {
+        b.iter(|| mc.locate_edges(&edges))
+    });
+    g.bench_function("edge_image", |b| {
+        b.iter(|| xidoobot::hausdorff::edge_image(&frame, 120.0).unwrap())
+    });
     g.bench_function("frame_monte_carlo", |b| {
         b.iter(|| mc.locate(&frame).unwrap())
+    });
+    g.bench_function("frame_exhaustive", |b| {
+        b.iter(|| mc.locate_exhaustive(&frame).unwrap())
     });
     g.finish();
 }

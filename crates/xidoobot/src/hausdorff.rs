@@ -19,14 +19,21 @@
 //! are broken by how close the inliers lie. Both are packed in one integer cost per model point
 //! (an inlier costs `round(15·D/tau)` ≤ 15, an outlier [`OUTLIER_COST`]), so the summed cost
 //! orders placements lexicographically by (outliers, inlier closeness) for models of up to
-//! 4369 points, and the sum over a row of translations is a vector add of one shifted image row
-//! per model point.
+//! [`MAX_MODEL_POINTS`] points, and the sum over a row of translations is a vector add of one
+//! shifted image row per model point, a block of columns at a time in registers.
+//!
+//! Only distances up to `tau` enter a cost, so the frame path ([`HausdorffMatcher::locate`],
+//! [`HausdorffMatcher::locate_edges`]) builds the costs straight from the edge image — each
+//! pixel's least cost over the few edge offsets within `tau` — instead of a distance transform
+//! of the whole frame; the few distances a report needs come from a ring search. Both paths
+//! give the same matches.
 //!
 //! * [`HausdorffMatcher::locate_exhaustive`] sums every model point at every placement.
 //! * [`HausdorffMatcher::locate`] (Monte Carlo) sums a seeded random sample of
-//!   [`MatcherConfig::sample_size`] model points per frame, keeps the
-//!   [`MatcherConfig::candidates`] best placements, and re-scores each of them and its 8
-//!   neighbours with the whole model. The winner is the placement of least full cost, ties to
+//!   [`MatcherConfig::sample_size`] model points per frame on a `u8` copy of the costs (inliers
+//!   `round(7·D/tau)`, outliers 255, summed in `u16`: twice the vector lanes), keeps the
+//!   [`MatcherConfig::candidates`] best peaks, and re-scores each of them and its 5×5
+//!   neighbourhood with the whole model. The winner is the placement of least full cost, ties to
 //!   the first in (scale, row, column) order — the exhaustive search's own rule — so when the
 //!   true optimum is among the candidates both searches return the same placement.
 //!
@@ -41,6 +48,9 @@ use rand_chacha::ChaCha8Rng;
 pub const OUTLIER_COST: u16 = u16::MAX;
 /// Largest cost of an inlier (a point exactly `tau` from an edge).
 pub const INLIER_LEVELS: u16 = 15;
+/// Most model points a matcher takes: `INLIER_LEVELS · n ≤ OUTLIER_COST`, so one more outlier
+/// always outweighs any closeness of the inliers.
+pub const MAX_MODEL_POINTS: usize = (OUTLIER_COST / INLIER_LEVELS) as usize;
 
 /// An edge model: points relative to the model's origin, pixels.
 #[derive(Debug, Clone, PartialEq)]
@@ -165,17 +175,7 @@ impl DistanceImage {
             });
         }
         let squared = imageproc::distance_transform::euclidean_squared_distance_transform(edges);
-        let distance = squared
-            .into_raw()
-            .into_iter()
-            .map(|d2| {
-                if d2.is_finite() {
-                    d2.sqrt() as f32
-                } else {
-                    f32::INFINITY
-                }
-            })
-            .collect();
+        let distance = squared.into_raw().into_iter().map(edge_distance).collect();
         Ok(Self {
             width,
             height,
@@ -206,6 +206,97 @@ impl DistanceImage {
         }
         self.distance[y as usize * self.width as usize + x as usize]
     }
+}
+
+/// A squared distance as the distance both cost paths use (so they quantise identically).
+fn edge_distance(d2: f64) -> f32 {
+    if d2.is_finite() {
+        d2.sqrt() as f32
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Distances to the nearest edge pixel read straight from an edge image, for the few points
+/// a report needs (the search itself never needs a distance beyond `tau`): a ring search out
+/// to [`RING_REACH`] pixels, beyond it a scan of every edge pixel. Same values as the
+/// [`DistanceImage`] of the edges.
+#[derive(Debug)]
+struct EdgeDistances<'a> {
+    edges: &'a GrayImage,
+    list: std::cell::OnceCell<Vec<(i32, i32)>>,
+}
+
+/// How far the ring search of [`EdgeDistances`] looks before it scans every edge pixel.
+const RING_REACH: i32 = 8;
+
+impl<'a> EdgeDistances<'a> {
+    fn new(edges: &'a GrayImage) -> Self {
+        Self {
+            edges,
+            list: std::cell::OnceCell::new(),
+        }
+    }
+
+    fn is_edge(&self, x: i32, y: i32) -> bool {
+        x >= 0
+            && y >= 0
+            && (x as u32) < self.edges.width()
+            && (y as u32) < self.edges.height()
+            && self.edges.get_pixel(x as u32, y as u32)[0] != 0
+    }
+
+    /// The distance at `(x, y)`; infinite off the image, like [`DistanceImage::get`].
+    fn get(&self, x: i32, y: i32) -> f32 {
+        let (w, h) = (self.edges.width() as i32, self.edges.height() as i32);
+        if x < 0 || y < 0 || x >= w || y >= h {
+            return f32::INFINITY;
+        }
+        let mut best = i64::MAX;
+        for r in 0..=RING_REACH {
+            // Every pixel of ring r is at least r away: nothing there can beat `best`.
+            if i64::from(r) * i64::from(r) > best {
+                break;
+            }
+            for (dx, dy) in ring(r) {
+                if self.is_edge(x + dx, y + dy) {
+                    best = best.min(i64::from(dx * dx + dy * dy));
+                }
+            }
+        }
+        if best > i64::from(RING_REACH * RING_REACH) {
+            // The nearest edge may lie outside the searched square: ask every edge pixel.
+            let list = self.list.get_or_init(|| {
+                self.edges
+                    .enumerate_pixels()
+                    .filter(|(_, _, p)| p[0] != 0)
+                    .map(|(x, y, _)| (x as i32, y as i32))
+                    .collect()
+            });
+            best = list
+                .iter()
+                .map(|&(ex, ey)| i64::from(ex - x).pow(2) + i64::from(ey - y).pow(2))
+                .min()
+                .unwrap_or(i64::MAX);
+        }
+        if best == i64::MAX {
+            f32::INFINITY
+        } else {
+            edge_distance(best as f64)
+        }
+    }
+}
+
+/// The offsets on the square ring of Chebyshev radius `r` (the origin for `r = 0`).
+fn ring(r: i32) -> impl Iterator<Item = (i32, i32)> {
+    (-r..=r).flat_map(move |dy| {
+        let xs: Vec<i32> = if dy.abs() == r {
+            (-r..=r).collect()
+        } else {
+            vec![-r, r]
+        };
+        xs.into_iter().map(move |dx| (dx, dy))
+    })
 }
 
 /// The Sobel edges of a grey frame (ga-circle's kernel), thresholded on the gradient magnitude,
@@ -288,13 +379,23 @@ pub fn partial_hausdorff(
     if !(scale.is_finite() && scale > 0.0) {
         return Err(Error::invalid("scale", format!("must be > 0, got {scale}")));
     }
-    let mut d: Vec<f32> = model
-        .offsets(scale)
-        .map(|(dx, dy)| distance.get(x + dx, y + dy))
-        .collect();
+    Ok(ranked(
+        model
+            .offsets(scale)
+            .map(|(dx, dy)| distance.get(x + dx, y + dy))
+            .collect(),
+        fraction,
+    ))
+}
+
+/// The `⌈fraction·n⌉`-th smallest of `d` (non-empty; `0 < fraction ≤ 1`).
+fn ranked(mut d: Vec<f32>, fraction: f32) -> f32 {
+    if d.is_empty() {
+        return f32::INFINITY;
+    }
     let k = ((fraction * d.len() as f32).ceil() as usize).clamp(1, d.len()) - 1;
     let (_, kth, _) = d.select_nth_unstable_by(k, f32::total_cmp);
-    Ok(*kth)
+    *kth
 }
 
 /// The matcher's knobs; every field's default is in [`MatcherConfig::default`].
@@ -363,8 +464,11 @@ impl MatcherConfig {
                 format!("must be in [0, 1], got {}", self.min_inlier_fraction),
             ));
         }
-        if self.sample_size == 0 {
-            return Err(Error::invalid("sample_size", "must be >= 1"));
+        if !(1..=MAX_SAMPLE_SIZE).contains(&self.sample_size) {
+            return Err(Error::invalid(
+                "sample_size",
+                format!("must be in 1..={MAX_SAMPLE_SIZE}, got {}", self.sample_size),
+            ));
         }
         if self.candidates == 0 {
             return Err(Error::invalid("candidates", "must be >= 1"));
@@ -411,28 +515,49 @@ pub struct Match {
     pub cost: u64,
 }
 
-/// The cost image: the distance transform quantised to per-point costs, padded so that every
-/// model point at every placement reads inside it.
+/// Columns the row kernels sum in registers at once (a block of accumulators stays in vector
+/// registers while every model point's shifted cost row is added to it).
+const BLOCK: usize = 32;
+/// Inlier levels of the sampled stage's `u8` costs: `SAMPLED_LEVELS · k < SAMPLED_OUTLIER`, so
+/// for samples of up to 36 points its sums order placements by (outliers, closeness) too.
+const SAMPLED_LEVELS: f32 = 7.0;
+/// Cost of an outlier in the sampled stage; a sum of up to 257 of them fits its `u16`
+/// accumulators.
+const SAMPLED_OUTLIER: u8 = u8::MAX;
+/// Largest sample the sampled stage's `u16` sums can hold.
+pub const MAX_SAMPLE_SIZE: usize = (u16::MAX / SAMPLED_OUTLIER as u16) as usize;
+
+/// The cost images: the distance transform quantised to per-point costs, padded so that every
+/// model point at every placement (and every column of a kernel's last block) reads inside.
 #[derive(Debug, Clone)]
 struct CostImage {
     width: usize,
     height: usize,
     pad: usize,
     stride: usize,
-    cost: Vec<u16>,
+    /// The ranking cost: inlier `round(15·D/tau)`, outlier [`OUTLIER_COST`].
+    full: Vec<u16>,
+    /// The sampled stage's cost: inlier `round(7·D/tau)`, outlier [`SAMPLED_OUTLIER`]; half
+    /// the bytes and twice the vector lanes of `full`.
+    sampled: Vec<u8>,
 }
 
 impl CostImage {
     fn new(distance: &DistanceImage, tau: f32, pad: usize) -> Self {
         let (width, height) = (distance.width as usize, distance.height as usize);
-        let stride = width + 2 * pad;
-        let mut cost = vec![OUTLIER_COST; stride * (height + 2 * pad)];
-        let scale = f32::from(INLIER_LEVELS) / tau;
+        let stride = width + BLOCK + 2 * pad;
+        let len = stride * (height + 2 * pad);
+        let mut full = vec![OUTLIER_COST; len];
+        let mut sampled = vec![SAMPLED_OUTLIER; len];
+        let (k_full, k_sampled) = (f32::from(INLIER_LEVELS) / tau, SAMPLED_LEVELS / tau);
         for (y, row) in distance.distance.chunks_exact(width).enumerate() {
-            let out = &mut cost[(y + pad) * stride + pad..][..width];
-            for (o, &d) in out.iter_mut().zip(row) {
+            let at = (y + pad) * stride + pad;
+            let out_full = &mut full[at..][..width];
+            let out_sampled = &mut sampled[at..][..width];
+            for ((f, s), &d) in out_full.iter_mut().zip(out_sampled.iter_mut()).zip(row) {
                 if d <= tau {
-                    *o = (d * scale).round() as u16;
+                    *f = (d * k_full).round() as u16;
+                    *s = (d * k_sampled).round() as u8;
                 }
             }
         }
@@ -441,7 +566,55 @@ impl CostImage {
             height,
             pad,
             stride,
-            cost,
+            full,
+            sampled,
+        }
+    }
+
+    /// The same costs straight from the edge image: only distances up to `tau` matter to
+    /// them, so each pixel takes the least cost over the few edge offsets within `tau` — no
+    /// distance transform of the whole frame. Equal to [`Self::new`] of the edges' transform.
+    fn from_edges(edges: &GrayImage, tau: f32, pad: usize) -> Self {
+        let (width, height) = (edges.width() as usize, edges.height() as usize);
+        let stride = width + BLOCK + 2 * pad;
+        let len = stride * (height + 2 * pad);
+        let mut full = vec![OUTLIER_COST; len];
+        let mut sampled = vec![SAMPLED_OUTLIER; len];
+        let (k_full, k_sampled) = (f32::from(INLIER_LEVELS) / tau, SAMPLED_LEVELS / tau);
+        let r = tau.floor() as i64;
+        let raw = edges.as_raw();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let d = edge_distance((dx * dx + dy * dy) as f64);
+                if d > tau {
+                    continue;
+                }
+                let (cf, cs) = ((d * k_full).round() as u16, (d * k_sampled).round() as u8);
+                // Pixel (x, y) costs at most (cf, cs) where (x + dx, y + dy) is an edge.
+                let xs = (-dx).max(0) as usize..(width as i64 - dx.max(0)).max(0) as usize;
+                for y in 0..height {
+                    let sy = y as i64 + dy;
+                    if sy < 0 || sy >= height as i64 {
+                        continue;
+                    }
+                    let src = &raw[sy as usize * width..][..width];
+                    let at = (y + pad) * stride + pad;
+                    for x in xs.clone() {
+                        if src[(x as i64 + dx) as usize] != 0 {
+                            full[at + x] = full[at + x].min(cf);
+                            sampled[at + x] = sampled[at + x].min(cs);
+                        }
+                    }
+                }
+            }
+        }
+        Self {
+            width,
+            height,
+            pad,
+            stride,
+            full,
+            sampled,
         }
     }
 
@@ -458,25 +631,22 @@ impl CostImage {
         (y + self.pad) * self.stride + x + self.pad
     }
 
-    /// Adds, for every column `x` of row `y`, the cost of each offset into `acc[x]`.
-    fn accumulate_row(&self, y: usize, offsets: &[isize], acc: &mut [u32]) {
-        acc.fill(0);
-        let base = self.base(0, y) as isize;
-        for &off in offsets {
-            // `pad` exceeds the reach of every offset, so the row stays inside the buffer.
-            let start = (base + off) as usize;
-            let row = &self.cost[start..start + self.width];
-            for (a, &c) in acc.iter_mut().zip(row) {
-                *a += u32::from(c);
-            }
-        }
+    /// For the columns `x0..x0 + acc.len()` of row `y` (`acc.len()` a multiple of [`BLOCK`]),
+    /// the summed sampled cost of `offsets`.
+    fn sum_sampled(&self, x0: usize, y: usize, offsets: &[isize], acc: &mut [u16]) {
+        sum_blocks(&self.sampled, self.base(x0, y), offsets, acc);
+    }
+
+    /// The same with the full cost.
+    fn sum_full(&self, x0: usize, y: usize, offsets: &[isize], acc: &mut [u32]) {
+        sum_blocks(&self.full, self.base(x0, y), offsets, acc);
     }
 
     /// The placement's full cost, or `None` as soon as it exceeds `bound` (it cannot win; a
     /// placement of cost exactly `bound` still can, on the tie-break).
     fn cost_at_most(&self, x: usize, y: usize, offsets: &[isize], bound: u64) -> Option<u64> {
         let base = self.base(x, y) as isize;
-        let cost = &self.cost[..];
+        let cost = &self.full[..];
         let mut sum = 0u64;
         for chunk in offsets.chunks(16) {
             sum += chunk
@@ -488,6 +658,28 @@ impl CostImage {
             }
         }
         Some(sum)
+    }
+}
+
+/// `acc[i] = Σ_off cost[base + off + i]`, a block of [`BLOCK`] columns at a time so the block's
+/// sums stay in registers across all offsets (`acc.len()` is a multiple of `BLOCK`; the
+/// padding keeps every read inside `cost`). `A` is wide enough for the sum by the callers'
+/// bounds (≤ 257 sampled points of ≤ 255; ≤ 65 537 full points of ≤ 65 535).
+fn sum_blocks<C, A>(cost: &[C], base: usize, offsets: &[isize], acc: &mut [A])
+where
+    C: Copy,
+    A: Copy + Default + From<C> + std::ops::AddAssign,
+{
+    for (b, out) in acc.chunks_exact_mut(BLOCK).enumerate() {
+        let mut sums = [A::default(); BLOCK];
+        let at = (base + b * BLOCK) as isize;
+        for &off in offsets {
+            let start = (at + off) as usize;
+            for (s, &c) in sums.iter_mut().zip(&cost[start..start + BLOCK]) {
+                *s += A::from(c);
+            }
+        }
+        out.copy_from_slice(&sums);
     }
 }
 
@@ -553,9 +745,19 @@ impl HausdorffMatcher {
     /// A matcher for `model`.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for a bad configuration.
+    /// [`Error::InvalidParameter`] for a bad configuration or a model of more than
+    /// [`MAX_MODEL_POINTS`] points.
     pub fn new(model: EdgeModel, config: MatcherConfig) -> Result<Self> {
         config.validate()?;
+        if model.len() > MAX_MODEL_POINTS {
+            return Err(Error::invalid(
+                "model",
+                format!(
+                    "at most {MAX_MODEL_POINTS} points (the ranking cost's bound), got {}",
+                    model.len()
+                ),
+            ));
+        }
         let rng = ChaCha8Rng::seed_from_u64(config.seed);
         Ok(Self { model, config, rng })
     }
@@ -570,14 +772,13 @@ impl HausdorffMatcher {
         &self.config
     }
 
-    /// The Monte Carlo search on a grey frame (edges and distance transform included).
+    /// The Monte Carlo search on a grey frame (its Sobel edges included).
     ///
     /// # Errors
     /// [`Error::BadFrame`] for an empty frame.
     pub fn locate(&mut self, frame: &GrayImage) -> Result<Match> {
         let edges = edge_image(frame, self.config.edge_threshold)?;
-        let distance = DistanceImage::from_edges(&edges)?;
-        Ok(self.locate_in(&distance))
+        Ok(self.locate_edges(&edges))
     }
 
     /// The exhaustive search on a grey frame: every model point at every placement.
@@ -586,14 +787,47 @@ impl HausdorffMatcher {
     /// [`Error::BadFrame`] for an empty frame.
     pub fn locate_exhaustive(&self, frame: &GrayImage) -> Result<Match> {
         let edges = edge_image(frame, self.config.edge_threshold)?;
-        let distance = DistanceImage::from_edges(&edges)?;
-        Ok(self.locate_exhaustive_in(&distance))
+        let costs = self.costs_of_edges(&edges);
+        let p = self.search_exhaustive(&costs);
+        let d = EdgeDistances::new(&edges);
+        Ok(self.report(p, |x, y| d.get(x, y)))
     }
 
-    fn cost_image(&self, distance: &DistanceImage) -> CostImage {
+    /// Padding of the cost images: the model's reach at the largest scale.
+    fn pad(&self) -> usize {
         let max_scale = self.config.scales.iter().copied().fold(0.0, f32::max);
-        let pad = (self.model.reach() * max_scale).ceil() as usize + 2;
-        CostImage::new(distance, self.config.tau, pad)
+        (self.model.reach() * max_scale).ceil() as usize + 2
+    }
+
+    fn costs_of_edges(&self, edges: &GrayImage) -> CostImage {
+        CostImage::from_edges(edges, self.config.tau, self.pad())
+    }
+
+    /// The Monte Carlo search on an edge image (non-zero pixels are edges), without a
+    /// distance transform: the costs need distances up to `tau` only. The same answer as
+    /// [`Self::locate_in`] on the edges' [`DistanceImage`].
+    pub fn locate_edges(&mut self, edges: &GrayImage) -> Match {
+        self.locate_edges_in_window(edges, [0, 0, u32::MAX, u32::MAX])
+    }
+
+    /// [`Self::locate_edges`] with the model origin restricted to a window, as
+    /// [`Self::locate_in_window`].
+    pub fn locate_edges_in_window(&mut self, edges: &GrayImage, window: [u32; 4]) -> Match {
+        if edges.width() == 0 || edges.height() == 0 {
+            return self.report(
+                Placement {
+                    cost: u64::MAX,
+                    scale: 0,
+                    y: 0,
+                    x: 0,
+                },
+                |_, _| f32::INFINITY,
+            );
+        }
+        let costs = self.costs_of_edges(edges);
+        let p = self.search(&costs, window);
+        let d = EdgeDistances::new(edges);
+        self.report(p, |x, y| d.get(x, y))
     }
 
     /// The Monte Carlo search on a distance transform; draws the next sample of model points.
@@ -605,7 +839,21 @@ impl HausdorffMatcher {
     /// and rows `window[1]..window[3]` (clamped to the frame): a tracker's search around the
     /// last position.
     pub fn locate_in_window(&mut self, distance: &DistanceImage, window: [u32; 4]) -> Match {
-        let costs = self.cost_image(distance);
+        let costs = CostImage::new(distance, self.config.tau, self.pad());
+        let p = self.search(&costs, window);
+        self.report(p, |x, y| distance.get(x, y))
+    }
+
+    /// The exhaustive search on a distance transform.
+    pub fn locate_exhaustive_in(&self, distance: &DistanceImage) -> Match {
+        let costs = CostImage::new(distance, self.config.tau, self.pad());
+        let p = self.search_exhaustive(&costs);
+        self.report(p, |x, y| distance.get(x, y))
+    }
+
+    /// The Monte Carlo search: the sampled stage over the window, then the full-model
+    /// re-scoring of its best peaks.
+    fn search(&mut self, costs: &CostImage, window: [u32; 4]) -> Placement {
         let x0 = (window[0] as usize).min(costs.width.saturating_sub(1));
         let y0 = (window[1] as usize).min(costs.height.saturating_sub(1));
         let x1 = (window[2] as usize).clamp(x0 + 1, costs.width);
@@ -620,7 +868,8 @@ impl HausdorffMatcher {
             s.sort_unstable();
             s
         };
-        let mut acc = vec![0u32; costs.width];
+        let blocks = (x1 - x0).div_ceil(BLOCK) * BLOCK;
+        let mut acc = vec![0u16; blocks];
         let mut best: Vec<Placement> = Vec::with_capacity(self.config.candidates + 1);
         let full: Vec<Vec<isize>> = self
             .config
@@ -631,24 +880,23 @@ impl HausdorffMatcher {
         for (si, offsets) in full.iter().enumerate() {
             let sampled: Vec<isize> = sample.iter().map(|&i| offsets[i]).collect();
             for y in y0..y1 {
-                costs.accumulate_row(y, &sampled, &mut acc);
+                costs.sum_sampled(x0, y, &sampled, &mut acc);
                 let mut worst = if best.len() < self.config.candidates {
-                    u64::MAX
+                    u16::MAX
                 } else {
-                    best[best.len() - 1].cost
+                    best[best.len() - 1].cost as u16
                 };
-                for (x, &c) in acc.iter().enumerate().take(x1).skip(x0) {
-                    let c = u64::from(c);
+                for (x, &c) in (x0..x1).zip(&acc) {
                     if c < worst {
                         let p = Placement {
-                            cost: c,
+                            cost: u64::from(c),
                             scale: si,
                             y,
                             x,
                         };
                         insert_candidate(&mut best, p, self.config.candidates);
                         if best.len() == self.config.candidates {
-                            worst = best[best.len() - 1].cost;
+                            worst = best[best.len() - 1].cost as u16;
                         }
                     }
                 }
@@ -683,27 +931,23 @@ impl HausdorffMatcher {
             }
         }
         // `best` holds at least one placement: the frame is non-empty and candidates ≥ 1.
-        self.report(
-            distance,
-            winner.unwrap_or(Placement {
-                cost: u64::MAX,
-                scale: 0,
-                y: 0,
-                x: 0,
-            }),
-        )
+        winner.unwrap_or(Placement {
+            cost: u64::MAX,
+            scale: 0,
+            y: 0,
+            x: 0,
+        })
     }
 
-    /// The exhaustive search on a distance transform.
-    pub fn locate_exhaustive_in(&self, distance: &DistanceImage) -> Match {
-        let costs = self.cost_image(distance);
-        let mut acc = vec![0u32; costs.width];
+    /// Every model point at every placement, the same kernel on the full costs.
+    fn search_exhaustive(&self, costs: &CostImage) -> Placement {
+        let mut acc = vec![0u32; costs.width.div_ceil(BLOCK) * BLOCK];
         let mut winner: Option<Placement> = None;
         for (si, &s) in self.config.scales.iter().enumerate() {
             let offsets = costs.offsets(&self.model, s);
             for y in 0..costs.height {
-                costs.accumulate_row(y, &offsets, &mut acc);
-                for (x, &c) in acc.iter().enumerate() {
+                costs.sum_full(0, y, &offsets, &mut acc);
+                for (x, &c) in acc.iter().enumerate().take(costs.width) {
                     let p = Placement {
                         cost: u64::from(c),
                         scale: si,
@@ -716,25 +960,28 @@ impl HausdorffMatcher {
                 }
             }
         }
-        self.report(
-            distance,
-            winner.unwrap_or(Placement {
-                cost: u64::MAX,
-                scale: 0,
-                y: 0,
-                x: 0,
-            }),
-        )
+        winner.unwrap_or(Placement {
+            cost: u64::MAX,
+            scale: 0,
+            y: 0,
+            x: 0,
+        })
     }
 
-    fn report(&self, distance: &DistanceImage, p: Placement) -> Match {
+    /// The match at `p`; `distance` gives the distance to the nearest edge at a pixel.
+    fn report(&self, p: Placement, distance: impl Fn(i32, i32) -> f32) -> Match {
         let scale = self.config.scales[p.scale];
         let n = self.model.len() as u64;
         let outliers = (p.cost / u64::from(OUTLIER_COST)).min(n);
         let inlier_fraction = (n - outliers) as f32 / n as f32;
         let (x, y) = (p.x as i32, p.y as i32);
-        let partial = partial_hausdorff(&self.model, distance, x, y, scale, self.config.fraction)
-            .unwrap_or(f32::INFINITY);
+        let partial = ranked(
+            self.model
+                .offsets(scale)
+                .map(|(dx, dy)| distance(x + dx, y + dy))
+                .collect(),
+            self.config.fraction,
+        );
         Match {
             found: inlier_fraction >= self.config.min_inlier_fraction && p.cost != u64::MAX,
             center_x: x as f32,

@@ -9,7 +9,8 @@
 //! 2. take a frame — rendered from exactly those replies ([`RenderedRoom`]), or the next one
 //!    of a user's source;
 //! 3. find the target (the fuzzy colour tracker by default, or the Monte Carlo Hausdorff
-//!    matcher);
+//!    matcher on the edges of the ball-coloured regions — its chromaticity read on the first
+//!    frame — searched within three radii of the last sighting);
 //! 4. the error is the target's pixel minus the image centre `((W−1)/2, (H−1)/2)`; the target's
 //!    velocity is the change of its direction (head angle + image angle) over the period, in
 //!    pixels per second at the image centre (the servo crate's [`Observation`]);
@@ -29,7 +30,7 @@ use crate::hausdorff::{EdgeModel, HausdorffMatcher, MatcherConfig};
 use crate::scene::{hfov_deg_for_zoom, CameraPose, Scene, SceneConfig};
 use fuzzy_color::{ColorTracker, ModelOptions, Rect, Selection, TrackerConfig};
 use geno_fuzzy::{Axis, Controller, FuzzyController, Motion, Observation, Proportional, Scenario};
-use image::RgbImage;
+use image::{GrayImage, RgbImage};
 use robot_io::sim::{CameraConfig, CameraSim, EmulatorConfig, P3atSim};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -524,6 +525,8 @@ enum Detector {
     Color(Box<ColorTracker>),
     Hausdorff {
         matcher: Box<HausdorffMatcher>,
+        /// The ball's chromaticity: the colour gate the edges are taken through.
+        chroma: [f32; 3],
         radius: f64,
         /// Where the target was last seen: the next search looks around it.
         last: Option<(f64, f64, f64)>,
@@ -574,6 +577,7 @@ impl Detector {
                 };
                 Ok(Self::Hausdorff {
                     matcher: Box::new(HausdorffMatcher::new(model, config)?),
+                    chroma: mean_chroma(frame, center, 0.6 * r),
                     radius: r,
                     last: Some((center[0], center[1], r)),
                 })
@@ -593,12 +597,14 @@ impl Detector {
             }
             Self::Hausdorff {
                 matcher,
+                chroma,
                 radius,
                 last,
             } => {
-                let grey = image::imageops::grayscale(frame);
-                let edges = crate::hausdorff::edge_image(&grey, matcher.config().edge_threshold)?;
-                let distance = crate::hausdorff::DistanceImage::from_edges(&edges)?;
+                // Edges of the ball-coloured regions only: the bricks' and the landmarks'
+                // outlines (circles among them) are not the target's colour.
+                let gate = colour_gate(frame, *chroma);
+                let edges = crate::hausdorff::edge_image(&gate, matcher.config().edge_threshold)?;
                 // Search three radii around the last sighting (the whole frame once lost):
                 // the room's circular landmarks are circles too.
                 let window = last.map_or([0, 0, u32::MAX, u32::MAX], |(x, y, r)| {
@@ -610,7 +616,7 @@ impl Detector {
                         (y + reach).max(0.0) as u32 + 1,
                     ]
                 });
-                let m = matcher.locate_in_window(&distance, window);
+                let m = matcher.locate_edges_in_window(&edges, window);
                 let seen = m.found.then(|| Seen {
                     x: f64::from(m.center_x),
                     y: f64::from(m.center_y),
@@ -621,6 +627,63 @@ impl Detector {
             }
         }
     }
+}
+
+/// Pixels darker than this (sum of the channels) have no reliable colour.
+const GATE_MIN_SUM: f32 = 60.0;
+/// Chromaticity distance at which a pixel stops looking like the ball.
+const GATE_REACH: f32 = 0.12;
+
+/// A pixel's chromaticity `rgb / (r + g + b)` (`None` when too dark to tell): shading changes
+/// the brightness of the ball, not this.
+fn chroma_of(p: &image::Rgb<u8>) -> Option<[f32; 3]> {
+    let [r, g, b] = p.0.map(f32::from);
+    let sum = r + g + b;
+    (sum >= GATE_MIN_SUM).then(|| [r / sum, g / sum, b / sum])
+}
+
+/// The mean chromaticity of the pixels within `radius` of `center` (a neutral grey when none
+/// has a colour).
+fn mean_chroma(frame: &RgbImage, center: [f64; 2], radius: f64) -> [f32; 3] {
+    let mut acc = [0.0f32; 3];
+    let mut n = 0u32;
+    let r = radius.max(1.0);
+    let (x0, x1) = ((center[0] - r).floor().max(0.0), center[0] + r);
+    let (y0, y1) = ((center[1] - r).floor().max(0.0), center[1] + r);
+    for y in (y0 as u32)..=(y1.max(0.0) as u32).min(frame.height().saturating_sub(1)) {
+        for x in (x0 as u32)..=(x1.max(0.0) as u32).min(frame.width().saturating_sub(1)) {
+            let (dx, dy) = (f64::from(x) - center[0], f64::from(y) - center[1]);
+            if dx * dx + dy * dy > r * r {
+                continue;
+            }
+            if let Some(c) = chroma_of(frame.get_pixel(x, y)) {
+                for (a, v) in acc.iter_mut().zip(c) {
+                    *a += v;
+                }
+                n += 1;
+            }
+        }
+    }
+    if n == 0 {
+        return [1.0 / 3.0; 3];
+    }
+    acc.map(|a| a / n as f32)
+}
+
+/// 255 where a pixel has the ball's chromaticity, falling to 0 at [`GATE_REACH`] from it.
+fn colour_gate(frame: &RgbImage, chroma: [f32; 3]) -> GrayImage {
+    GrayImage::from_fn(frame.width(), frame.height(), |x, y| {
+        let like = chroma_of(frame.get_pixel(x, y)).map_or(0.0, |c| {
+            let d = c
+                .iter()
+                .zip(chroma)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f32>()
+                .sqrt();
+            (1.0 - d / GATE_REACH).max(0.0)
+        });
+        image::Luma([(255.0 * like).round() as u8])
+    })
 }
 
 /// Paces the loop: simulated time on the emulators, or the wall clock.

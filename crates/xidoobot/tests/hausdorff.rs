@@ -223,3 +223,66 @@ fn bad_parameters_are_errors() {
     let dt = DistanceImage::from_edges(&GrayImage::from_pixel(4, 4, Luma([255]))).unwrap();
     assert!(partial_hausdorff(&model, &dt, 0, 0, 1.0, 0.0).is_err());
 }
+
+#[test]
+fn edge_image_search_equals_distance_transform_search() {
+    // The frame path builds its costs from the edges (no distance transform) and reads the
+    // report's distances by a ring search: the same matches, partial distances included.
+    let model = landmark_model();
+    let mut on_edges = HausdorffMatcher::new(model.clone(), MatcherConfig::default()).unwrap();
+    let mut on_dt = HausdorffMatcher::new(model.clone(), MatcherConfig::default()).unwrap();
+    for seed in 0..30 {
+        let scene = EdgeSceneConfig {
+            missing: [0.0, 0.3, 0.6][seed as usize % 3],
+            ..EdgeSceneConfig::default()
+        };
+        let (edges, _) = edge_scene(&model, &scene, seed);
+        let dt = DistanceImage::from_edges(&edges).unwrap();
+        assert_eq!(
+            on_edges.locate_edges(&edges),
+            on_dt.locate_in(&dt),
+            "seed {seed}"
+        );
+        assert_eq!(
+            on_edges.locate_edges_in_window(&edges, [40, 30, 200, 150]),
+            on_dt.locate_in_window(&dt, [40, 30, 200, 150]),
+            "seed {seed}"
+        );
+    }
+    // tau = 2.5 reaches more offsets; a sparse frame sends the report's distances past the
+    // ring search.
+    let config = MatcherConfig {
+        tau: 2.5,
+        ..MatcherConfig::default()
+    };
+    let mut on_edges = HausdorffMatcher::new(model.clone(), config.clone()).unwrap();
+    let mut on_dt = HausdorffMatcher::new(model.clone(), config).unwrap();
+    let mut sparse = GrayImage::new(120, 90);
+    for (x, y) in [(3, 4), (100, 80), (60, 45), (61, 45)] {
+        sparse.put_pixel(x, y, Luma([255]));
+    }
+    for edges in [edge_scene(&model, &EdgeSceneConfig::default(), 7).0, sparse] {
+        let dt = DistanceImage::from_edges(&edges).unwrap();
+        let (a, b) = (on_edges.locate_edges(&edges), on_dt.locate_in(&dt));
+        assert_eq!(a, b);
+    }
+}
+
+#[test]
+fn distance_transform_matches_brute_force_everywhere() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut edges = GrayImage::new(50, 40);
+    let mut pts = Vec::new();
+    for _ in 0..12 {
+        let (x, y) = (rng.random_range(0..50u32), rng.random_range(0..40u32));
+        edges.put_pixel(x, y, Luma([255]));
+        pts.push([f64::from(x), f64::from(y)]);
+    }
+    let dt = DistanceImage::from_edges(&edges).unwrap();
+    for y in 0..40 {
+        for x in 0..50 {
+            let want = directed_hausdorff(&[[f64::from(x), f64::from(y)]], &pts);
+            assert!((f64::from(dt.get(x, y)) - want).abs() < 1e-4);
+        }
+    }
+}

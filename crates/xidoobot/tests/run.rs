@@ -117,3 +117,23 @@ fn a_killed_loop_leaves_the_robot_stopped_within_its_watchdog() {
     assert_eq!(after.rotational_velocity_deg_s, 0.0, "{after:?}");
     assert!(after.watchdog_trips >= 1);
 }
+
+/// The same loop with §4.5's detector, the Monte Carlo Hausdorff matcher on the edges of the
+/// ball-coloured regions, searched around the last sighting. Measured 15 s runs, true |error|
+/// after 3 s: step 0.6, ramp 3.6, sine 13.5, random 15.5 px max (on the grey frame's edges
+/// it locked onto bricks and landmarks: 78–260 px). Bounds as the colour tracker's, the sine's
+/// raised for its 13.5.
+#[test]
+fn fuzzy_controller_with_the_hausdorff_matcher_on_each_motion() {
+    for (m, bound) in [
+        (Motion::Step, 8.0),
+        (Motion::Ramp, 6.0),
+        (Motion::Sine, 18.0),
+        (Motion::RandomWalk, 20.0),
+    ] {
+        let s = run(m, ControllerChoice::Fuzzy, DetectorKind::Hausdorff, 15.0);
+        assert!(!s.collided, "{m}: collided");
+        assert_eq!(s.found, s.steps, "{m}: the matcher lost the ball");
+        assert!(s.max_truth_error_after_settle_px <= bound, "{m}: {s:?}");
+    }
+}
