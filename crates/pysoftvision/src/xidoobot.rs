@@ -67,7 +67,7 @@ fn partial_hausdorff_py(
 /// search (default) or the exhaustive one. Returns a dict with found, center_x, center_y,
 /// scale, inlier_fraction, partial_hausdorff.
 #[pyfunction(name = "hausdorff_locate")]
-#[pyo3(signature = (edges, model, *, exhaustive = false, seed = 0, sample_size = 20, candidates = 64, scales = None, tau = 1.0))]
+#[pyo3(signature = (edges, model, *, exhaustive = false, seed = 0, sample_size = 48, candidates = 16, scales = None, tau = 1.0))]
 #[allow(clippy::too_many_arguments)]
 fn hausdorff_locate_py<'py>(
     edges: &Bound<'py, PyAny>,

@@ -3,13 +3,55 @@
 //! whole per-frame cost of both (Sobel edges, costs straight from the edges, search); the
 //! distance transform (imageproc's, exact) that the frame path does without.
 
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
 use criterion::{criterion_group, criterion_main, Criterion};
 use image::{GrayImage, Luma};
 use xidoobot::hausdorff::{
     edge_scene, landmark_model, DistanceImage, EdgeSceneConfig, HausdorffMatcher, MatcherConfig,
 };
 
-fn bench(c: &mut Criterion) {
+/// The benchmark thread's CPU time, ns (`CLOCK_THREAD_CPUTIME_ID`): on a loaded machine the
+/// wall clock also counts the time other processes hold the core.
+struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec for the call to write; the clock id is a constant.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+static WALL: WallTime = WallTime;
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, v: &u64) -> f64 {
+        *v as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        // Nanoseconds, as the wall clock's.
+        WALL.formatter()
+    }
+}
+
+fn bench(c: &mut Criterion<ThreadCpuTime>) {
     let model = landmark_model();
     let (edges, _) = edge_scene(&model, &EdgeSceneConfig::default(), 1);
     let distance = DistanceImage::from_edges(&edges).unwrap();
@@ -45,5 +87,9 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = bench
+}
 criterion_main!(benches);

@@ -31,9 +31,12 @@
 //! * [`HausdorffMatcher::locate_exhaustive`] sums every model point at every placement.
 //! * [`HausdorffMatcher::locate`] (Monte Carlo) sums a seeded random sample of
 //!   [`MatcherConfig::sample_size`] model points per frame on a `u8` copy of the costs (inliers
-//!   `round(7·D/tau)`, outliers 255, summed in `u16`: twice the vector lanes), keeps the
-//!   [`MatcherConfig::candidates`] best peaks, and re-scores each of them and its 5×5
-//!   neighbourhood with the whole model. The winner is the placement of least full cost, ties to
+//!   `round(7·D/tau)`, outliers 255, summed in `u16`: twice the vector lanes), coarse to fine:
+//!   on every second row and column, each placement scored with the 2×2-pooled costs — a lower
+//!   bound of the sampled cost of its whole 2×2 block of placements, a quarter of the work.
+//!   It keeps the [`MatcherConfig::candidates`] best peaks (row minima, one per 2-pixel
+//!   neighbourhood), and re-scores each block and its neighbourhood (6×6 placements) with the
+//!   whole model. The winner is the placement of least full cost, ties to
 //!   the first in (scale, row, column) order — the exhaustive search's own rule — so when the
 //!   true optimum is among the candidates both searches return the same placement.
 //!
@@ -246,44 +249,61 @@ impl<'a> EdgeDistances<'a> {
             && self.edges.get_pixel(x as u32, y as u32)[0] != 0
     }
 
-    /// The distance at `(x, y)`; infinite off the image, like [`DistanceImage::get`].
-    fn get(&self, x: i32, y: i32) -> f32 {
+    /// The distance at `(x, y)` when an edge lies within [`RING_REACH`] of it (infinite off
+    /// the image, like [`DistanceImage::get`]); `None` when every edge is farther.
+    fn near(&self, x: i32, y: i32) -> Option<f32> {
         let (w, h) = (self.edges.width() as i32, self.edges.height() as i32);
         if x < 0 || y < 0 || x >= w || y >= h {
-            return f32::INFINITY;
+            return Some(f32::INFINITY);
         }
-        let mut best = i64::MAX;
+        let mut best = i32::MAX;
         for r in 0..=RING_REACH {
             // Every pixel of ring r is at least r away: nothing there can beat `best`.
-            if i64::from(r) * i64::from(r) > best {
+            if r * r > best {
                 break;
             }
             for (dx, dy) in ring(r) {
                 if self.is_edge(x + dx, y + dy) {
-                    best = best.min(i64::from(dx * dx + dy * dy));
+                    best = best.min(dx * dx + dy * dy);
                 }
             }
         }
-        if best > i64::from(RING_REACH * RING_REACH) {
-            // The nearest edge may lie outside the searched square: ask every edge pixel.
-            let list = self.list.get_or_init(|| {
-                self.edges
-                    .enumerate_pixels()
-                    .filter(|(_, _, p)| p[0] != 0)
-                    .map(|(x, y, _)| (x as i32, y as i32))
-                    .collect()
-            });
-            best = list
-                .iter()
-                .map(|&(ex, ey)| i64::from(ex - x).pow(2) + i64::from(ey - y).pow(2))
-                .min()
-                .unwrap_or(i64::MAX);
-        }
-        if best == i64::MAX {
-            f32::INFINITY
-        } else {
-            edge_distance(best as f64)
-        }
+        // Within the searched square every edge at distance ≤ RING_REACH was seen.
+        (best <= RING_REACH * RING_REACH).then(|| edge_distance(f64::from(best)))
+    }
+
+    /// The distance at `(x, y)` (on the image) by a scan of every edge pixel.
+    fn far(&self, x: i32, y: i32) -> f32 {
+        let list = self.list.get_or_init(|| {
+            self.edges
+                .enumerate_pixels()
+                .filter(|(_, _, p)| p[0] != 0)
+                .map(|(x, y, _)| (x as i32, y as i32))
+                .collect()
+        });
+        list.iter()
+            .map(|&(ex, ey)| i64::from(ex - x).pow(2) + i64::from(ey - y).pow(2))
+            .min()
+            .map_or(f32::INFINITY, |d2| edge_distance(d2 as f64))
+    }
+
+    /// The partial distance over `points` (pixels): the `⌈fraction·n⌉`-th smallest distance.
+    /// When enough points have an edge within the ring search, the rank falls among them
+    /// (every other point is farther) and no edge pixel list is built.
+    fn partial(&self, points: &[(i32, i32)], fraction: f32) -> f32 {
+        let near: Vec<Option<f32>> = points.iter().map(|&(x, y)| self.near(x, y)).collect();
+        let k = ((fraction * points.len() as f32).ceil() as usize).clamp(1, points.len().max(1));
+        let finite = near.iter().flatten().filter(|d| d.is_finite()).count();
+        let d = near
+            .iter()
+            .zip(points)
+            .map(|(n, &(x, y))| match n {
+                Some(d) => *d,
+                None if finite >= k => f32::INFINITY,
+                None => self.far(x, y),
+            })
+            .collect();
+        ranked(d, fraction)
     }
 }
 
@@ -412,9 +432,11 @@ pub struct MatcherConfig {
     /// A match needs at least this share of model points within `tau`; below it the target is
     /// reported not found. Default 0.5.
     pub min_inlier_fraction: f32,
-    /// Model points sampled per frame by the Monte Carlo search. Default 20.
+    /// Model points sampled per frame by the Monte Carlo search (at most [`MAX_SAMPLE_SIZE`]).
+    /// Default 48 (with 16 peaks: the exhaustive search's placement on 800/800 seeded
+    /// scenes).
     pub sample_size: usize,
-    /// Peaks the Monte Carlo stage hands to the full-model re-scoring. Default 64.
+    /// Peaks the Monte Carlo stage hands to the full-model re-scoring. Default 16.
     pub candidates: usize,
     /// Scales searched, each > 0. Default `[0.9, 1.0, 1.1]`.
     pub scales: Vec<f32>,
@@ -431,8 +453,8 @@ impl Default for MatcherConfig {
             tau: 1.0,
             fraction: 0.7,
             min_inlier_fraction: 0.5,
-            sample_size: 20,
-            candidates: 64,
+            sample_size: 48,
+            candidates: 16,
             scales: vec![0.9, 1.0, 1.1],
             edge_threshold: 120.0,
             seed: 0,
@@ -542,6 +564,89 @@ struct CostImage {
     sampled: Vec<u8>,
 }
 
+/// The sampled costs pooled for the coarse grid: at padded pixel `(X, Y)` the least of the 2×2
+/// pixels from it, so a model point's pooled cost at placement `(2i, 2j)` bounds its cost at
+/// all four placements `(2i + {0,1}, 2j + {0,1})`. Stored as two planes of the even and odd
+/// columns (`X = 2c + q` at `q·plane_len + Y·half_stride + c`) so that consecutive coarse
+/// placements read consecutive bytes.
+#[derive(Debug, Clone)]
+struct Pooled {
+    data: Vec<u8>,
+    pad: usize,
+    half_stride: usize,
+    plane_len: usize,
+}
+
+impl Pooled {
+    fn new(costs: &CostImage) -> Self {
+        let stride = costs.stride;
+        let rows = costs.sampled.len() / stride;
+        let half_stride = stride.div_ceil(2) + BLOCK;
+        let plane_len = half_stride * rows;
+        let mut data = vec![SAMPLED_OUTLIER; 2 * plane_len];
+        // One more outlier column so that every pixel has a right-hand neighbour.
+        let mut v = vec![SAMPLED_OUTLIER; stride + 2];
+        let mut h = vec![SAMPLED_OUTLIER; stride + 1];
+        for r in 0..rows {
+            let row = &costs.sampled[r * stride..][..stride];
+            // Below the last row lies padding (outliers): the row alone is the least there.
+            match costs.sampled.get((r + 1) * stride..(r + 2) * stride) {
+                Some(next) => {
+                    for ((m, &a), &b) in v.iter_mut().zip(row).zip(next) {
+                        *m = a.min(b);
+                    }
+                }
+                None => v[..stride].copy_from_slice(row),
+            }
+            // The horizontal least of each pixel and its right neighbour (a vector min), then
+            // split into the even and odd columns' planes.
+            for (m, w) in h.iter_mut().zip(v.windows(2)) {
+                *m = w[0].min(w[1]);
+            }
+            let (even, odd) = data.split_at_mut(plane_len);
+            let even = &mut even[r * half_stride..][..stride.div_ceil(2)];
+            let odd = &mut odd[r * half_stride..][..stride.div_ceil(2)];
+            for ((e, o), pair) in even.iter_mut().zip(odd.iter_mut()).zip(h.chunks_exact(2)) {
+                *e = pair[0];
+                *o = pair[1];
+            }
+        }
+        Self {
+            data,
+            pad: costs.pad,
+            half_stride,
+            plane_len,
+        }
+    }
+
+    /// Offsets of the model points at `scale` into the pooled planes, relative to
+    /// [`Self::coarse_base`].
+    fn coarse_offsets(&self, model: &EdgeModel, scale: f32) -> Vec<isize> {
+        model
+            .offsets(scale)
+            .map(|(dx, dy)| {
+                // `pad` exceeds the model's reach: the padded column is never negative.
+                let x = (self.pad as i32 + dx) as usize;
+                ((x % 2) * self.plane_len) as isize
+                    + dy as isize * self.half_stride as isize
+                    + (x / 2) as isize
+            })
+            .collect()
+    }
+
+    /// Index in the pooled planes of the coarse placement `(2i, 2j)`, before the offset.
+    fn coarse_base(&self, i: usize, j: usize) -> usize {
+        (2 * j + self.pad) * self.half_stride + i
+    }
+
+    /// For the coarse placements `i0..i0 + acc.len()` of coarse row `j` (`acc.len()` a
+    /// multiple of [`BLOCK`]), the summed pooled cost of `offsets`: a lower bound of the
+    /// sampled cost over each 2×2 block of placements.
+    fn sum_coarse(&self, i0: usize, j: usize, offsets: &[isize], acc: &mut [u16]) {
+        sum_blocks(&self.data, self.coarse_base(i0, j), offsets, acc);
+    }
+}
+
 impl CostImage {
     fn new(distance: &DistanceImage, tau: f32, pad: usize) -> Self {
         let (width, height) = (distance.width as usize, distance.height as usize);
@@ -591,19 +696,27 @@ impl CostImage {
                 }
                 let (cf, cs) = ((d * k_full).round() as u16, (d * k_sampled).round() as u8);
                 // Pixel (x, y) costs at most (cf, cs) where (x + dx, y + dy) is an edge.
-                let xs = (-dx).max(0) as usize..(width as i64 - dx.max(0)).max(0) as usize;
+                let (xa, xb) = (
+                    (-dx).max(0) as usize,
+                    (width as i64 - dx.max(0)).max(0) as usize,
+                );
+                if xa >= xb {
+                    continue;
+                }
                 for y in 0..height {
                     let sy = y as i64 + dy;
                     if sy < 0 || sy >= height as i64 {
                         continue;
                     }
-                    let src = &raw[sy as usize * width..][..width];
-                    let at = (y + pad) * stride + pad;
-                    for x in xs.clone() {
-                        if src[(x as i64 + dx) as usize] != 0 {
-                            full[at + x] = full[at + x].min(cf);
-                            sampled[at + x] = sampled[at + x].min(cs);
-                        }
+                    let from = (sy as usize * width + xa) as i64 + dx;
+                    let src = &raw[from as usize..][..xb - xa];
+                    let at = (y + pad) * stride + pad + xa;
+                    // Branch-free selects, so each loop is a vector min.
+                    for (f, &e) in full[at..][..xb - xa].iter_mut().zip(src) {
+                        *f = (*f).min(if e != 0 { cf } else { OUTLIER_COST });
+                    }
+                    for (c, &e) in sampled[at..][..xb - xa].iter_mut().zip(src) {
+                        *c = (*c).min(if e != 0 { cs } else { SAMPLED_OUTLIER });
                     }
                 }
             }
@@ -632,12 +745,7 @@ impl CostImage {
     }
 
     /// For the columns `x0..x0 + acc.len()` of row `y` (`acc.len()` a multiple of [`BLOCK`]),
-    /// the summed sampled cost of `offsets`.
-    fn sum_sampled(&self, x0: usize, y: usize, offsets: &[isize], acc: &mut [u16]) {
-        sum_blocks(&self.sampled, self.base(x0, y), offsets, acc);
-    }
-
-    /// The same with the full cost.
+    /// the summed full cost of `offsets`.
     fn sum_full(&self, x0: usize, y: usize, offsets: &[isize], acc: &mut [u32]) {
         sum_blocks(&self.full, self.base(x0, y), offsets, acc);
     }
@@ -789,8 +897,7 @@ impl HausdorffMatcher {
         let edges = edge_image(frame, self.config.edge_threshold)?;
         let costs = self.costs_of_edges(&edges);
         let p = self.search_exhaustive(&costs);
-        let d = EdgeDistances::new(&edges);
-        Ok(self.report(p, |x, y| d.get(x, y)))
+        Ok(self.report_edges(p, &edges))
     }
 
     /// Padding of the cost images: the model's reach at the largest scale.
@@ -821,13 +928,12 @@ impl HausdorffMatcher {
                     y: 0,
                     x: 0,
                 },
-                |_, _| f32::INFINITY,
+                f32::INFINITY,
             );
         }
         let costs = self.costs_of_edges(edges);
         let p = self.search(&costs, window);
-        let d = EdgeDistances::new(edges);
-        self.report(p, |x, y| d.get(x, y))
+        self.report_edges(p, edges)
     }
 
     /// The Monte Carlo search on a distance transform; draws the next sample of model points.
@@ -841,14 +947,14 @@ impl HausdorffMatcher {
     pub fn locate_in_window(&mut self, distance: &DistanceImage, window: [u32; 4]) -> Match {
         let costs = CostImage::new(distance, self.config.tau, self.pad());
         let p = self.search(&costs, window);
-        self.report(p, |x, y| distance.get(x, y))
+        self.report_dt(p, distance)
     }
 
     /// The exhaustive search on a distance transform.
     pub fn locate_exhaustive_in(&self, distance: &DistanceImage) -> Match {
         let costs = CostImage::new(distance, self.config.tau, self.pad());
         let p = self.search_exhaustive(&costs);
-        self.report(p, |x, y| distance.get(x, y))
+        self.report_dt(p, distance)
     }
 
     /// The Monte Carlo search: the sampled stage over the window, then the full-model
@@ -868,8 +974,11 @@ impl HausdorffMatcher {
             s.sort_unstable();
             s
         };
-        let blocks = (x1 - x0).div_ceil(BLOCK) * BLOCK;
-        let mut acc = vec![0u16; blocks];
+        // The coarse grid: placement (2i, 2j) stands for its 2×2 block of placements.
+        let pooled = Pooled::new(costs);
+        let (i0, i1) = (x0 / 2, x1.div_ceil(2));
+        let (j0, j1) = (y0 / 2, y1.div_ceil(2));
+        let mut acc = vec![0u16; (i1 - i0).div_ceil(BLOCK) * BLOCK];
         let mut best: Vec<Placement> = Vec::with_capacity(self.config.candidates + 1);
         let full: Vec<Vec<isize>> = self
             .config
@@ -877,55 +986,74 @@ impl HausdorffMatcher {
             .iter()
             .map(|&s| costs.offsets(&self.model, s))
             .collect();
-        for (si, offsets) in full.iter().enumerate() {
-            let sampled: Vec<isize> = sample.iter().map(|&i| offsets[i]).collect();
-            for y in y0..y1 {
-                costs.sum_sampled(x0, y, &sampled, &mut acc);
+        for (si, &scale) in self.config.scales.iter().enumerate() {
+            let coarse = pooled.coarse_offsets(&self.model, scale);
+            let sampled: Vec<isize> = sample.iter().map(|&i| coarse[i]).collect();
+            for j in j0..j1 {
+                pooled.sum_coarse(i0, j, &sampled, &mut acc);
                 let mut worst = if best.len() < self.config.candidates {
                     u16::MAX
                 } else {
                     best[best.len() - 1].cost as u16
                 };
-                for (x, &c) in (x0..x1).zip(&acc) {
-                    if c < worst {
-                        let p = Placement {
-                            cost: u64::from(c),
-                            scale: si,
-                            y,
-                            x,
-                        };
-                        insert_candidate(&mut best, p, self.config.candidates);
-                        if best.len() == self.config.candidates {
-                            worst = best[best.len() - 1].cost as u16;
+                for (b, block) in acc.chunks_exact(BLOCK).enumerate() {
+                    // Most blocks hold no placement better than the worst kept one: one vector
+                    // min rejects them.
+                    if block.iter().copied().min().unwrap_or(u16::MAX) >= worst {
+                        continue;
+                    }
+                    let ib = i0 + b * BLOCK;
+                    for (i, &c) in (ib..i1).zip(block) {
+                        // Only a row's local minima can be peaks: a better neighbour would
+                        // suppress this one (and re-scoring visits its neighbourhood anyway).
+                        // Ties go to the lower column.
+                        let k = i - i0;
+                        let left = k.checked_sub(1).map_or(u16::MAX, |l| acc[l]);
+                        let right = if i + 1 < i1 { acc[k + 1] } else { u16::MAX };
+                        if c < worst && left > c && right >= c {
+                            let p = Placement {
+                                cost: u64::from(c),
+                                scale: si,
+                                y: 2 * j,
+                                x: 2 * i,
+                            };
+                            insert_candidate(&mut best, p, self.config.candidates);
+                            if best.len() == self.config.candidates {
+                                worst = best[best.len() - 1].cost as u16;
+                            }
                         }
                     }
                 }
             }
         }
-        // Re-score every candidate and its neighbourhood with the whole model, best sampled
-        // first so the running winner is good early and most placements are abandoned after
-        // a few points (a partial sum only grows).
+        // Re-score every candidate block and its neighbourhood with the whole model, best
+        // bound first so the running winner is good early and most placements are abandoned
+        // after a few points (a partial sum only grows).
         let mut winner: Option<Placement> = None;
+        let mut consider = |x: i64, y: i64, scale: usize| {
+            if x < 0 || y < 0 || x >= costs.width as i64 || y >= costs.height as i64 {
+                return;
+            }
+            let (x, y) = (x as usize, y as usize);
+            let bound = winner.map_or(u64::MAX, |w| w.cost);
+            if let Some(cost) = costs.cost_at_most(x, y, &full[scale], bound) {
+                let p = Placement { cost, scale, y, x };
+                if winner.is_none_or(|w| p < w) {
+                    winner = Some(p);
+                }
+            }
+        };
+        // The blocks' own placements first: the bound is then tight before the neighbourhoods.
         for cand in &best {
-            for dy in -SUPPRESSION..=SUPPRESSION {
-                for dx in -SUPPRESSION..=SUPPRESSION {
-                    let (x, y) = (cand.x as i64 + dx, cand.y as i64 + dy);
-                    if x < 0 || y < 0 || x >= costs.width as i64 || y >= costs.height as i64 {
-                        continue;
-                    }
-                    let (x, y) = (x as usize, y as usize);
-                    let bound = winner.map_or(u64::MAX, |w| w.cost);
-                    let Some(cost) = costs.cost_at_most(x, y, &full[cand.scale], bound) else {
-                        continue;
-                    };
-                    let p = Placement {
-                        cost,
-                        scale: cand.scale,
-                        y,
-                        x,
-                    };
-                    if winner.is_none_or(|w| p < w) {
-                        winner = Some(p);
+            for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+                consider(cand.x as i64 + dx, cand.y as i64 + dy, cand.scale);
+            }
+        }
+        for cand in &best {
+            for dy in -SUPPRESSION..=SUPPRESSION + 1 {
+                for dx in -SUPPRESSION..=SUPPRESSION + 1 {
+                    if !(0..=1).contains(&dx) || !(0..=1).contains(&dy) {
+                        consider(cand.x as i64 + dx, cand.y as i64 + dy, cand.scale);
                     }
                 }
             }
@@ -968,20 +1096,38 @@ impl HausdorffMatcher {
         })
     }
 
-    /// The match at `p`; `distance` gives the distance to the nearest edge at a pixel.
-    fn report(&self, p: Placement, distance: impl Fn(i32, i32) -> f32) -> Match {
+    /// The model's pixels placed at `p`.
+    fn placed(&self, p: &Placement) -> Vec<(i32, i32)> {
+        let (x, y) = (p.x as i32, p.y as i32);
+        self.model
+            .offsets(self.config.scales[p.scale])
+            .map(|(dx, dy)| (x + dx, y + dy))
+            .collect()
+    }
+
+    /// The match at `p` with its partial distance from the distance transform.
+    fn report_dt(&self, p: Placement, distance: &DistanceImage) -> Match {
+        let d = self
+            .placed(&p)
+            .into_iter()
+            .map(|(x, y)| distance.get(x, y))
+            .collect();
+        self.report(p, ranked(d, self.config.fraction))
+    }
+
+    /// The match at `p` with its partial distance read from the edge image.
+    fn report_edges(&self, p: Placement, edges: &GrayImage) -> Match {
+        let partial = EdgeDistances::new(edges).partial(&self.placed(&p), self.config.fraction);
+        self.report(p, partial)
+    }
+
+    /// The match at `p`, whose partial distance is `partial`.
+    fn report(&self, p: Placement, partial: f32) -> Match {
         let scale = self.config.scales[p.scale];
         let n = self.model.len() as u64;
         let outliers = (p.cost / u64::from(OUTLIER_COST)).min(n);
         let inlier_fraction = (n - outliers) as f32 / n as f32;
         let (x, y) = (p.x as i32, p.y as i32);
-        let partial = ranked(
-            self.model
-                .offsets(scale)
-                .map(|(dx, dy)| distance(x + dx, y + dy))
-                .collect(),
-            self.config.fraction,
-        );
         Match {
             found: inlier_fraction >= self.config.min_inlier_fraction && p.cost != u64::MAX,
             center_x: x as f32,

@@ -93,7 +93,7 @@ fn monte_carlo_matches_exhaustive_with_30_percent_missing_and_clutter() {
 
 #[test]
 fn the_scene_discriminates_a_sampled_search_without_rescoring() {
-    // A peer that trusts its 16-point sample (one candidate, no full-model re-scoring) is
+    // A peer that trusts its sample (one candidate, no full-model re-scoring) is
     // often wrong on the same scenes: the test above is not passed by sampling alone.
     let model = landmark_model();
     let config = MatcherConfig {

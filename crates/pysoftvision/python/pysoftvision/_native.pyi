@@ -514,8 +514,8 @@ def hausdorff_locate(
     *,
     exhaustive: bool = False,
     seed: int = 0,
-    sample_size: int = 20,
-    candidates: int = 64,
+    sample_size: int = 48,
+    candidates: int = 16,
     scales: list[float] | None = None,
     tau: float = 1.0,
 ) -> dict[str, typing.Any]: ...
