@@ -1,11 +1,13 @@
-//! The Monte Carlo Hausdorff matcher of XidooBot (§4.5): `directed_hausdorff`,
-//! `partial_hausdorff`, `hausdorff_locate` and the seeded edge scenes its tests use.
+//! XidooBot (§4.5): the loop on the emulators (`_xidoobot_run`) or on devices with a Python
+//! frame iterator (`_xidoobot_run_devices`), the rendered room's frames (`room_frames`), and the
+//! Monte Carlo Hausdorff matcher: `directed_hausdorff`, `partial_hausdorff`,
+//! `hausdorff_locate` and the seeded edge scenes its tests use.
 
 use crate::arrays;
 use crate::errors::{raise, Kind};
-use image::GrayImage;
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray2, PyUntypedArrayMethods};
+use image::{GrayImage, RgbImage};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray2, PyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use xidoobot::hausdorff::{
@@ -29,8 +31,15 @@ fn edges_image(edges: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
         .ok_or_else(|| raise(edges.py(), Kind::InvalidImage, "edges buffer size"))
 }
 
-fn model_of(py: Python<'_>, points: Vec<(f32, f32)>) -> PyResult<EdgeModel> {
-    EdgeModel::new(points.into_iter().map(|(x, y)| [x, y]).collect()).map_err(|e| to_pyerr(py, e))
+/// The edge image and the model of a call, checked.
+fn edges_and_model(
+    edges: &Bound<'_, PyAny>,
+    points: Vec<(f32, f32)>,
+) -> PyResult<(GrayImage, EdgeModel)> {
+    let img = edges_image(edges)?;
+    let model = EdgeModel::new(points.into_iter().map(|(x, y)| [x, y]).collect())
+        .map_err(|e| to_pyerr(edges.py(), e))?;
+    Ok((img, model))
 }
 
 /// Exact directed Hausdorff distance max_a min_b |a − b| of two (x, y) point lists (SciPy's
@@ -56,8 +65,7 @@ fn partial_hausdorff_py(
     fraction: f32,
 ) -> PyResult<f32> {
     let py = edges.py();
-    let img = edges_image(edges)?;
-    let model = model_of(py, model)?;
+    let (img, model) = edges_and_model(edges, model)?;
     let dt = DistanceImage::from_edges(&img).map_err(|e| to_pyerr(py, e))?;
     xidoobot::hausdorff::partial_hausdorff(&model, &dt, x, y, scale, fraction)
         .map_err(|e| to_pyerr(py, e))
@@ -80,8 +88,7 @@ fn hausdorff_locate_py<'py>(
     tau: f32,
 ) -> PyResult<Bound<'py, PyDict>> {
     let py = edges.py();
-    let img = edges_image(edges)?;
-    let model = model_of(py, model)?;
+    let (img, model) = edges_and_model(edges, model)?;
     let config = MatcherConfig {
         seed,
         sample_size,
@@ -104,11 +111,15 @@ fn hausdorff_locate_py<'py>(
         .map_err(|e| to_pyerr(py, e))?;
     let d = PyDict::new(py);
     d.set_item("found", m.found)?;
-    d.set_item("center_x", m.center_x)?;
-    d.set_item("center_y", m.center_y)?;
-    d.set_item("scale", m.scale)?;
-    d.set_item("inlier_fraction", m.inlier_fraction)?;
-    d.set_item("partial_hausdorff", m.partial_hausdorff)?;
+    for (key, value) in [
+        ("center_x", m.center_x),
+        ("center_y", m.center_y),
+        ("scale", m.scale),
+        ("inlier_fraction", m.inlier_fraction),
+        ("partial_hausdorff", m.partial_hausdorff),
+    ] {
+        d.set_item(key, value)?;
+    }
     Ok(d)
 }
 
@@ -150,8 +161,27 @@ fn xidoobot_run_py<'py>(
     seed: u64,
     settle_s: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let mut config = run_config(py, seconds, motion, controller, detector, loop_rate_hz)?;
+    config.scene.seed = seed;
+    config.validate().map_err(|e| to_pyerr(py, e))?;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let run = py
+        .detach(|| xidoobot::run::run_simulated(&config, &stop))
+        .map_err(|e| to_pyerr(py, e))?;
+    run_dict(py, &run, settle_s)
+}
+
+/// A checked run configuration from the Python arguments (no GIF: Python gets the columns).
+fn run_config(
+    py: Python<'_>,
+    seconds: f64,
+    motion: &str,
+    controller: &str,
+    detector: &str,
+    loop_rate_hz: f64,
+) -> PyResult<xidoobot::RunConfig> {
     let invalid = |e: String| raise(py, Kind::InvalidParameter, e);
-    let mut config = xidoobot::RunConfig {
+    let config = xidoobot::RunConfig {
         seconds,
         loop_rate_hz,
         motion: motion
@@ -163,12 +193,16 @@ fn xidoobot_run_py<'py>(
         gif_every: 0,
         ..xidoobot::RunConfig::default()
     };
-    config.scene.seed = seed;
     config.validate().map_err(|e| to_pyerr(py, e))?;
-    let stop = std::sync::atomic::AtomicBool::new(false);
-    let run = py
-        .detach(|| xidoobot::run::run_simulated(&config, &stop))
-        .map_err(|e| to_pyerr(py, e))?;
+    Ok(config)
+}
+
+/// A run as `{"summary": {...}, "steps": {column: numpy array}}`.
+fn run_dict<'py>(
+    py: Python<'py>,
+    run: &xidoobot::run::Run,
+    settle_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
     let summary = run.summary(settle_s);
     let out = PyDict::new(py);
     let s = PyDict::new(py);
@@ -220,8 +254,153 @@ fn xidoobot_run_py<'py>(
     Ok(out)
 }
 
+/// Frames from a Python iterator of `(H, W, 3)` uint8 arrays (RGB, or BGR as OpenCV's
+/// `VideoCapture` reads them); the run ends when it is exhausted. A Python exception raised by
+/// the iterator (Ctrl-C included) or a bad frame ends the run and is kept, to be raised once
+/// the loop has stopped the devices.
+struct PyFrames {
+    frames: Py<PyAny>,
+    bgr: bool,
+    error: Option<PyErr>,
+}
+
+impl PyFrames {
+    fn next_image(&self, py: Python<'_>) -> PyResult<Option<RgbImage>> {
+        py.check_signals()?;
+        let item = match self.frames.bind(py).call_method0("__next__") {
+            Ok(item) => item,
+            Err(e) if e.is_instance_of::<pyo3::exceptions::PyStopIteration>(py) => return Ok(None),
+            Err(e) => return Err(e),
+        };
+        let arr = arrays::rgb_u8(&item, "frame")?;
+        let view = arr.as_array();
+        let (h, w, _) = view.dim();
+        let mut data = arrays::contiguous3(view);
+        if self.bgr {
+            for px in data.chunks_exact_mut(3) {
+                px.swap(0, 2);
+            }
+        }
+        RgbImage::from_raw(w as u32, h as u32, data)
+            .ok_or_else(|| raise(py, Kind::InvalidImage, "frame buffer size"))
+            .map(Some)
+    }
+}
+
+impl xidoobot::run::FrameSource for PyFrames {
+    fn next_frame(
+        &mut self,
+        _context: &xidoobot::run::FrameContext,
+    ) -> xidoobot::Result<Option<RgbImage>> {
+        Python::attach(|py| match self.next_image(py) {
+            Ok(frame) => Ok(frame),
+            Err(e) => {
+                let message = e.to_string();
+                self.error = Some(e);
+                Err(xidoobot::Error::FrameSource(message))
+            }
+        })
+    }
+}
+
+/// The loop on devices at `camera` and `robot` (serial ports or `tcp://host:port`: the real
+/// EVI-D30 and P3-AT, or their emulators) in real time, on the frames of a Python iterator
+/// (`pysoftvision.xidoobot.run(frames=...)`).
+#[pyfunction(name = "_xidoobot_run_devices")]
+#[pyo3(signature = (camera, robot, frames, bgr, seconds, motion, controller, detector, loop_rate_hz, settle_s))]
+#[allow(clippy::too_many_arguments)]
+fn xidoobot_run_devices_py<'py>(
+    py: Python<'py>,
+    camera: &str,
+    robot: &str,
+    frames: &Bound<'py, PyAny>,
+    bgr: bool,
+    seconds: f64,
+    motion: &str,
+    controller: &str,
+    detector: &str,
+    loop_rate_hz: f64,
+    settle_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let config = run_config(py, seconds, motion, controller, detector, loop_rate_hz)?;
+    let mut source = PyFrames {
+        frames: frames.try_iter()?.into_any().unbind(),
+        bgr,
+        error: None,
+    };
+    let device = |e: xidoobot::Error| raise(py, Kind::Device, e.to_string());
+    let mut head = py
+        .detach(|| xidoobot::devices::ViscaHead::open(camera))
+        .map_err(|e| device(e))?;
+    let mut base = py
+        .detach(|| xidoobot::devices::ArcosBase::connect(robot))
+        .map_err(|e| device(e))?;
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let result = py.detach(|| {
+        let pacer = xidoobot::run::Pacer::RealTime {
+            start: std::time::Instant::now(),
+        };
+        xidoobot::run_loop(
+            &config,
+            &mut head,
+            &mut base,
+            &mut source,
+            &pacer,
+            &stop,
+            &|| false,
+        )
+    });
+    // The iterator's own exception (or a bad frame's error) first: it is the cause.
+    if let Some(e) = source.error.take() {
+        return Err(e);
+    }
+    let run = result.map_err(|e| match e {
+        xidoobot::Error::Device { .. } => device(e),
+        other => to_pyerr(py, other),
+    })?;
+    run_dict(py, &run, settle_s)
+}
+
+/// Frames of the rendered room seen from the robot's rest pose (head and base at zero), the
+/// ball on `motion`: what a fixed camera would record, for feeding the loop from Python.
+#[pyfunction(name = "room_frames")]
+#[pyo3(signature = (count, motion = "sine", *, loop_rate_hz = 4.0, seed = 0))]
+fn room_frames_py<'py>(
+    py: Python<'py>,
+    count: usize,
+    motion: &str,
+    loop_rate_hz: f64,
+    seed: u64,
+) -> PyResult<Vec<Bound<'py, PyArray3<u8>>>> {
+    use xidoobot::run::FrameSource;
+    let mut config = run_config(py, 1.0, motion, "fuzzy", "color", loop_rate_hz)?;
+    config.seconds = (count.max(1) as f64) / loop_rate_hz;
+    config.scene.seed = seed;
+    let mut room = xidoobot::run::RenderedRoom::new(&config).map_err(|e| to_pyerr(py, e))?;
+    let mut out = Vec::with_capacity(count);
+    for step in 0..count {
+        let context = xidoobot::run::FrameContext {
+            step,
+            time_s: step as f64 / loop_rate_hz,
+            head: Default::default(),
+            base: Default::default(),
+            head_rate_deg_s: [0.0, 0.0],
+        };
+        let Some(frame) = room.next_frame(&context).map_err(|e| to_pyerr(py, e))? else {
+            break;
+        };
+        let (w, h) = frame.dimensions();
+        let arr = Array3::from_shape_vec((h as usize, w as usize, 3), frame.into_raw())
+            .map_err(|e| pyo3::exceptions::PyValueError::new_err(e.to_string()))?;
+        out.push(arr.into_pyarray(py));
+    }
+    Ok(out)
+}
+
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(xidoobot_run_py, m)?)?;
+    m.add_function(wrap_pyfunction!(xidoobot_run_devices_py, m)?)?;
+    m.add_function(wrap_pyfunction!(room_frames_py, m)?)?;
     m.add_function(wrap_pyfunction!(directed_hausdorff_py, m)?)?;
     m.add_function(wrap_pyfunction!(partial_hausdorff_py, m)?)?;
     m.add_function(wrap_pyfunction!(hausdorff_locate_py, m)?)?;

@@ -342,6 +342,22 @@ fn clearances(state: &RobotState) -> (Option<f64>, Option<f64>) {
     (front, rear)
 }
 
+/// What the loop needs of an ARCOS robot state, whichever client decoded it.
+fn base_state(s: &RobotState) -> BaseState {
+    let (front, rear) = clearances(s);
+    BaseState {
+        x_mm: s.pose.x_mm,
+        y_mm: s.pose.y_mm,
+        theta_deg: s.pose.theta_deg,
+        front_clearance_mm: front,
+        rear_clearance_mm: rear,
+        stalled: s.stall.left_wheel
+            || s.stall.right_wheel
+            || s.stall.front_bumpers != 0
+            || s.stall.rear_bumpers != 0,
+    }
+}
+
 /// A P3-AT over robot-io's ARCOS client (real time).
 #[derive(Debug)]
 pub struct ArcosBase {
@@ -369,19 +385,7 @@ impl Base for ArcosBase {
     }
 
     fn state(&mut self) -> Result<BaseState> {
-        let s = self.robot.state().map_err(Error::robot)?;
-        let (front, rear) = clearances(&s);
-        Ok(BaseState {
-            x_mm: s.pose.x_mm,
-            y_mm: s.pose.y_mm,
-            theta_deg: s.pose.theta_deg,
-            front_clearance_mm: front,
-            rear_clearance_mm: rear,
-            stalled: s.stall.left_wheel
-                || s.stall.right_wheel
-                || s.stall.front_bumpers != 0
-                || s.stall.rear_bumpers != 0,
-        })
+        Ok(base_state(&self.robot.state().map_err(Error::robot)?))
     }
 
     fn stop(&mut self) -> Result<()> {
@@ -479,19 +483,7 @@ impl Base for SimBase {
 
     fn state(&mut self) -> Result<BaseState> {
         self.drain();
-        let s = &self.state;
-        let (front, rear) = clearances(s);
-        Ok(BaseState {
-            x_mm: s.pose.x_mm,
-            y_mm: s.pose.y_mm,
-            theta_deg: s.pose.theta_deg,
-            front_clearance_mm: front,
-            rear_clearance_mm: rear,
-            stalled: s.stall.left_wheel
-                || s.stall.right_wheel
-                || s.stall.front_bumpers != 0
-                || s.stall.rear_bumpers != 0,
-        })
+        Ok(base_state(&self.state))
     }
 
     fn stop(&mut self) -> Result<()> {

@@ -11,6 +11,8 @@ pub mod hausdorff;
 pub mod report;
 pub mod run;
 pub mod scene;
+#[cfg(feature = "v4l2")]
+pub mod v4l2;
 
 pub use error::{Error, Result};
 pub use run::{

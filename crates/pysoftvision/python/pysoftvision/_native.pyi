@@ -497,6 +497,21 @@ def _xidoobot_run(
     seed: int,
     settle_s: float,
 ) -> dict[str, typing.Any]: ...
+def _xidoobot_run_devices(
+    camera: str,
+    robot: str,
+    frames: typing.Iterable[npt.NDArray[typing.Any]],
+    bgr: bool,
+    seconds: float,
+    motion: str,
+    controller: str,
+    detector: str,
+    loop_rate_hz: float,
+    settle_s: float,
+) -> dict[str, typing.Any]: ...
+def room_frames(
+    count: int, motion: str = "sine", *, loop_rate_hz: float = 4.0, seed: int = 0
+) -> list[npt.NDArray[numpy.uint8]]: ...
 
 # ---- XidooBot's Monte Carlo Hausdorff matcher (paper section 4.5); public in pysoftvision.xidoobot
 def directed_hausdorff(a: list[tuple[float, float]], b: list[tuple[float, float]]) -> float: ...
