@@ -3,6 +3,8 @@ transform, on the same seeded 320x240 edge scenes, in one run.
 
     python benches/compare_hausdorff.py [--n 50]
 
+Times are the thread's CPU time (time.thread_time): the shared machine's load inflates wall time.
+
 OpenCV's peer: the distance transform of the edge image (cv2.distanceTransform, L2, exact)
 correlated with the model's point mask by cv2.matchTemplate(TM_CCORR) -- a chamfer score
 (sum of distances under the model points) at every placement, one scale.
@@ -39,20 +41,20 @@ def main():
     same = 0
     for seed in range(args.n):
         edges, truth, model = hausdorff_edge_scene(seed)
-        t = time.perf_counter()
+        t = time.thread_time()
         mc = hausdorff_locate(edges, model, seed=seed, scales=[1.0])
-        times["monte carlo"].append(time.perf_counter() - t)
-        t = time.perf_counter()
+        times["monte carlo"].append(time.thread_time() - t)
+        t = time.thread_time()
         ex = hausdorff_locate(edges, model, exhaustive=True, scales=[1.0])
-        times["exhaustive"].append(time.perf_counter() - t)
-        t = time.perf_counter()
+        times["exhaustive"].append(time.thread_time() - t)
+        t = time.thread_time()
         cv = opencv_chamfer(edges, model)
-        times["opencv chamfer"].append(time.perf_counter() - t)
+        times["opencv chamfer"].append(time.thread_time() - t)
         same += (mc["center_x"], mc["center_y"]) == (ex["center_x"], ex["center_y"])
         for k, (x, y) in [("monte carlo", (mc["center_x"], mc["center_y"])),
                           ("exhaustive", (ex["center_x"], ex["center_y"])), ("opencv chamfer", cv)]:
             right[k] += abs(x - truth[0]) <= 1 and abs(y - truth[1]) <= 1
-    print(f"{args.n} scenes, 320x240, 200-point model, one scale (times include the distance transform)")
+    print(f"{args.n} scenes, 320x240, 200-point model, one scale (ours from the edges, OpenCV with its distance transform)")
     for k, v in times.items():
         print(f"  {k:15s} median {statistics.median(v) * 1e3:7.2f} ms  within 1 px: {right[k]}/{args.n}")
     print(f"  monte carlo == exhaustive: {same}/{args.n}")

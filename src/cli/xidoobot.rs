@@ -1,9 +1,9 @@
 //! `softvision xidoobot`: the closed loop of §4.5 on the emulators (simulated time) or on a
 //! real P3-AT and EVI-D30 (real time). The loop itself lives in the `xidoobot` crate.
 
+use super::output::outln;
 use anyhow::{bail, Context, Result};
 use clap::Args as ClapArgs;
-use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use xidoobot::devices::{ArcosBase, ViscaHead};
@@ -46,6 +46,11 @@ pub(crate) struct Args {
     /// devices, the live camera's frames dumped there.
     #[arg(long)]
     frames: Option<PathBuf>,
+    /// Frames from this Video4Linux2 camera (`/dev/video0`) at 320×240 (needs --camera and
+    /// --robot; built with the cargo feature `v4l2`).
+    #[cfg(feature = "v4l2")]
+    #[arg(long, conflicts_with = "frames")]
+    v4l2: Option<String>,
     /// Do not write the animated GIF.
     #[arg(long)]
     no_gif: bool,
@@ -84,6 +89,14 @@ pub(crate) fn run(args: Args) -> Result<()> {
                 Some(dir) => Box::new(FrameDir::open(dir)?),
                 None => Box::new(RenderedRoom::new(&config)?),
             };
+            #[cfg(feature = "v4l2")]
+            if let Some(device) = &args.v4l2 {
+                let (w, h) = (config.scene.width, config.scene.height);
+                source = Box::new(
+                    xidoobot::v4l2::V4l2Frames::open(device, w, h)
+                        .with_context(|| format!("camera frames {device}"))?,
+                );
+            }
             let pacer = Pacer::RealTime {
                 start: std::time::Instant::now(),
             };
@@ -98,6 +111,12 @@ pub(crate) fn run(args: Args) -> Result<()> {
             )?
         }
         (None, None) => {
+            #[cfg(feature = "v4l2")]
+            if args.v4l2.is_some() {
+                bail!(
+                    "--v4l2 needs --camera and --robot (the emulated run renders its own frames)"
+                );
+            }
             if args.frames.is_some() {
                 bail!(
                     "--frames needs --camera and --robot (the emulated run renders its own frames)"
@@ -109,9 +128,7 @@ pub(crate) fn run(args: Args) -> Result<()> {
     };
     let summary = run.summary(3.0);
     xidoobot::report::write_all(&run, &summary, config.loop_rate_hz, &args.out)?;
-    let mut out = std::io::stdout().lock();
-    writeln!(
-        out,
+    outln!(
         "xidoobot: {} steps ({} found) in {:.2} s wall, {} controller, {} motion{}",
         summary.steps,
         summary.found,
@@ -120,8 +137,7 @@ pub(crate) fn run(args: Args) -> Result<()> {
         run.motion,
         if run.interrupted { ", interrupted" } else { "" }
     )?;
-    writeln!(
-        out,
+    outln!(
         "after {:.0} s: |error| mean {:.2} px, max {:.2} px (true: mean {:.2}, max {:.2}); collided: {}; median step {:.1} ms",
         summary.settle_s,
         summary.mean_error_after_settle_px,
@@ -131,7 +147,7 @@ pub(crate) fn run(args: Args) -> Result<()> {
         summary.collided,
         summary.median_step_us / 1000.0
     )?;
-    writeln!(out, "wrote {}", args.out.display())?;
+    outln!("wrote {}", args.out.display())?;
     if run.interrupted {
         bail!("interrupted; the robot and the camera were stopped");
     }

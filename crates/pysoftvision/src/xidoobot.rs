@@ -98,17 +98,14 @@ fn hausdorff_locate_py<'py>(
         ..MatcherConfig::default()
     };
     let mut matcher = HausdorffMatcher::new(model, config).map_err(|e| to_pyerr(py, e))?;
-    let m = py
-        .detach(|| {
-            DistanceImage::from_edges(&img).map(|dt| {
-                if exhaustive {
-                    matcher.locate_exhaustive_in(&dt)
-                } else {
-                    matcher.locate_in(&dt)
-                }
-            })
-        })
-        .map_err(|e| to_pyerr(py, e))?;
+    let m = py.detach(|| {
+        // The frame path: costs straight from the edges, no distance transform.
+        if exhaustive {
+            matcher.locate_exhaustive_edges(&img)
+        } else {
+            matcher.locate_edges(&img)
+        }
+    });
     let d = PyDict::new(py);
     d.set_item("found", m.found)?;
     for (key, value) in [
@@ -331,10 +328,10 @@ fn xidoobot_run_devices_py<'py>(
     let device = |e: xidoobot::Error| raise(py, Kind::Device, e.to_string());
     let mut head = py
         .detach(|| xidoobot::devices::ViscaHead::open(camera))
-        .map_err(|e| device(e))?;
+        .map_err(&device)?;
     let mut base = py
         .detach(|| xidoobot::devices::ArcosBase::connect(robot))
-        .map_err(|e| device(e))?;
+        .map_err(&device)?;
     let stop = std::sync::atomic::AtomicBool::new(false);
     let result = py.detach(|| {
         let pacer = xidoobot::run::Pacer::RealTime {

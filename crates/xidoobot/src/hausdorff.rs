@@ -895,9 +895,25 @@ impl HausdorffMatcher {
     /// [`Error::BadFrame`] for an empty frame.
     pub fn locate_exhaustive(&self, frame: &GrayImage) -> Result<Match> {
         let edges = edge_image(frame, self.config.edge_threshold)?;
-        let costs = self.costs_of_edges(&edges);
+        Ok(self.locate_exhaustive_edges(&edges))
+    }
+
+    /// The exhaustive search on an edge image, its costs built as [`Self::locate_edges`]'s.
+    pub fn locate_exhaustive_edges(&self, edges: &GrayImage) -> Match {
+        if edges.width() == 0 || edges.height() == 0 {
+            return self.report(
+                Placement {
+                    cost: u64::MAX,
+                    scale: 0,
+                    y: 0,
+                    x: 0,
+                },
+                f32::INFINITY,
+            );
+        }
+        let costs = self.costs_of_edges(edges);
         let p = self.search_exhaustive(&costs);
-        Ok(self.report_edges(p, &edges))
+        self.report_edges(p, edges)
     }
 
     /// Padding of the cost images: the model's reach at the largest scale.
