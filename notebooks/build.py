@@ -188,6 +188,28 @@ for c, r in runs.items():
     ax.plot(st["time_s"], np.hypot(st["error_x_px"], st["error_y_px"]), label=c)
 ax.set(xlabel="time (s)", ylabel="|image error| (px)", title="XidooBot: the ball kept near the image centre")
 ax.legend(); plt.show()"""),
+    ("md", """## On your own camera
+
+The same loop runs on any iterator of `(H, W, 3)` frames, driving the devices at `camera=` and
+`robot=` (serial ports or `tcp://host:port`) in real time. Here the devices are the emulators
+served over TCP and the frames are the rendered room seen from a fixed pose; with a webcam, pass
+OpenCV's frames instead:
+
+```python
+cap = cv2.VideoCapture(0)
+frames = (f for ok, f in iter(cap.read, (False, None)) if ok)
+xidoobot.run(30, frames=frames, bgr=True, camera="/dev/ttyUSB0", robot="tcp://pioneer:8101")
+```"""),
+    ("code", """from pysoftvision.robot import EVID30Emulator, P3ATEmulator
+
+cam_emu = EVID30Emulator().serve_tcp("127.0.0.1:0")
+bot_emu = P3ATEmulator().serve_tcp("127.0.0.1:0")
+frames = xidoobot.room_frames(12, "step", loop_rate_hz=10.0)
+live = xidoobot.run(5, "step", frames=iter(frames), camera=cam_emu.address, robot=bot_emu.address,
+                    loop_rate_hz=10.0, settle_s=0.0)
+print("found", live["summary"]["found"], "of", live["summary"]["steps"], "frames;",
+      "the camera panned to", round(cam_emu.truth()["pan_deg"], 2), "deg")
+cam_emu.shutdown(); bot_emu.shutdown()"""),
 ]
 
 
