@@ -801,6 +801,16 @@ struct Placement {
     x: usize,
 }
 
+impl Placement {
+    /// No placement at all (an empty frame): it reports "not found".
+    const NONE: Placement = Placement {
+        cost: u64::MAX,
+        scale: 0,
+        y: 0,
+        x: 0,
+    };
+}
+
 /// Candidates closer than this (pixels, each axis, same scale) are one peak: only the better is
 /// kept, and the re-scoring visits this radius around each, so the suppressed ones are scored.
 const SUPPRESSION: i64 = 2;
@@ -901,15 +911,7 @@ impl HausdorffMatcher {
     /// The exhaustive search on an edge image, its costs built as [`Self::locate_edges`]'s.
     pub fn locate_exhaustive_edges(&self, edges: &GrayImage) -> Match {
         if edges.width() == 0 || edges.height() == 0 {
-            return self.report(
-                Placement {
-                    cost: u64::MAX,
-                    scale: 0,
-                    y: 0,
-                    x: 0,
-                },
-                f32::INFINITY,
-            );
+            return self.report(Placement::NONE, f32::INFINITY);
         }
         let costs = self.costs_of_edges(edges);
         let p = self.search_exhaustive(&costs);
@@ -937,15 +939,7 @@ impl HausdorffMatcher {
     /// [`Self::locate_in_window`].
     pub fn locate_edges_in_window(&mut self, edges: &GrayImage, window: [u32; 4]) -> Match {
         if edges.width() == 0 || edges.height() == 0 {
-            return self.report(
-                Placement {
-                    cost: u64::MAX,
-                    scale: 0,
-                    y: 0,
-                    x: 0,
-                },
-                f32::INFINITY,
-            );
+            return self.report(Placement::NONE, f32::INFINITY);
         }
         let costs = self.costs_of_edges(edges);
         let p = self.search(&costs, window);
@@ -1075,12 +1069,7 @@ impl HausdorffMatcher {
             }
         }
         // `best` holds at least one placement: the frame is non-empty and candidates ≥ 1.
-        winner.unwrap_or(Placement {
-            cost: u64::MAX,
-            scale: 0,
-            y: 0,
-            x: 0,
-        })
+        winner.unwrap_or(Placement::NONE)
     }
 
     /// Every model point at every placement, the same kernel on the full costs.
@@ -1104,12 +1093,7 @@ impl HausdorffMatcher {
                 }
             }
         }
-        winner.unwrap_or(Placement {
-            cost: u64::MAX,
-            scale: 0,
-            y: 0,
-            x: 0,
-        })
+        winner.unwrap_or(Placement::NONE)
     }
 
     /// The model's pixels placed at `p`.
