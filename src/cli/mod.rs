@@ -28,7 +28,6 @@ impl std::fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
-
 /// File extensions of the image formats the CLI reads (the `image` features the `cli` feature
 /// enables), lower case: for subcommands that pick images out of a directory.
 #[allow(dead_code)] // for `track --frames DIR` and other directory readers as they adopt it
