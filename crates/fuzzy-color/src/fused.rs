@@ -900,8 +900,8 @@ impl CellFilter {
     /// Flags the fine cells whose bounds touch a box of `p` widened by [`CELL_MARGIN`], down a
     /// hierarchy of 8³, 16³ and 32³ cells: every top cell against every box, bound by bound over
     /// all cells at once, then the eight children of each cell that touches one, twice.
-    /// Allocation-free. (Measured on the ball model: 10.1 µs a rebuild from the 16³ level with
-    /// scalar tests, 5.9 µs from the 8³ level with SSE ones.)
+    /// Allocation-free. (Starting at the 8³ level with SSE tests measured close to half the cost
+    /// of starting at 16³ with scalar ones, on the ball model.)
     fn rebuild(&mut self, p: &Prepared) {
         self.n = p.n;
         for (b, c) in self.built.iter_mut().zip(&p.colors[..p.n]) {

@@ -20,7 +20,7 @@ fn srgb_to_lab_py<'py>(image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray
     let (h, w, _) = view.dim();
     let out = py.detach(|| {
         // A C-contiguous array is converted in place; only strided views are copied first
-        // (the copy would cost half as much as the ~1 ns/pixel conversion itself).
+        // (the copy would cost a good fraction of the conversion itself).
         let copied;
         let rgb = match view.as_slice() {
             Some(s) => s,

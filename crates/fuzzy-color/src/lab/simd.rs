@@ -26,8 +26,8 @@
 //! 3. L, a, b, re-interleaved with permutes and stored (or stored as planes).
 //!
 //! The planar AVX2 path runs two steps in one body (`vectors_pair`): the six cube roots are long
-//! dependent chains, and side by side the core overlaps them (on AMD Zen 1, 5.6 → 4.9 ns/pixel;
-//! three or four steps spilled registers and were slower).
+//! dependent chains, and side by side the core overlaps them (measured faster than one step a body;
+//! three or four steps spill registers and were slower: BENCHMARKS.md, appendix).
 //!
 //! A tail shorter than N pixels is copied to a padded buffer and run through the same step, so
 //! every pixel gets exactly the same instructions wherever it sits.
@@ -81,8 +81,8 @@ pub(super) use x86::{
 /// results, a no-op off x86-64. The fused cut calls it for rows ahead of the one it is on: a
 /// tracking window's rows are short runs 1–2 KB apart in a frame fresh from memory, which the
 /// hardware prefetcher does not follow in time. The non-temporal hint, not T0: each row is read
-/// once, a few rows later, and on AMD Zen 1 the tracking cycle measured 1.5 µs (2.5 %) faster
-/// with it (`workload` example, three alternating runs).
+/// once, a few rows later, and the tracking cycle measured faster with it than with T0 (`workload`
+/// example, alternating runs: BENCHMARKS.md, appendix).
 #[inline(always)]
 pub(crate) fn prefetch(bytes: &[u8]) {
     #[cfg(target_arch = "x86_64")]
