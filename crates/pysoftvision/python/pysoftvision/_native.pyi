@@ -19,6 +19,9 @@ __all__ = [
     "_circle_image",
     "_circle_experiment_case",
     "_circle_benchmark_case",
+    "_circle_table1",
+    "_circle_fig9",
+    "_circle_benchmark",
     "CircleList",
     # fuzzy inference
     "FuzzyEngine",
@@ -48,6 +51,8 @@ __all__ = [
     "_servo_table3",
     # XidooBot and its Monte Carlo Hausdorff matcher
     "_xidoobot_run",
+    "_xidoobot_run_devices",
+    "room_frames",
     "directed_hausdorff",
     "partial_hausdorff",
     "hausdorff_locate",
