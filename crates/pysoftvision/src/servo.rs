@@ -77,6 +77,10 @@ impl PyProportional {
     fn __repr__(&self) -> String {
         format!("Proportional(k={})", self.inner.k)
     }
+    /// Pickles as `Proportional(k)`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (f64,))> {
+        Ok((slf.get_type().into_any(), (slf.get().inner.k,)))
+    }
 }
 
 /// A PID with velocity feed-forward (the beyond-paper baseline), in Case I's units.
@@ -104,6 +108,14 @@ impl PyPid {
     fn __repr__(&self) -> String {
         let c = &self.inner;
         format!("Pid(kp={}, ki={}, kd={}, kff={})", c.kp, c.ki, c.kd, c.kff)
+    }
+    /// Pickles as `Pid(kp, ki, kd, kff)`.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (f64, f64, f64, f64))> {
+        let c = &slf.get().inner;
+        Ok((slf.get_type().into_any(), (c.kp, c.ki, c.kd, c.kff)))
     }
 }
 
@@ -188,6 +200,35 @@ impl PyFuzzyController {
     fn __repr__(&self) -> String {
         let (e, v, o) = self.gains();
         format!("FuzzyController(gains=({e}, {v}, {o}))")
+    }
+
+    /// Pickles as its engine's FLL (unscaled, which reads back to the same engine) and its
+    /// gains, so an unpickled controller has the same rules, gains and outputs; its state starts
+    /// fresh, as a copy's does.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, (f64, f64, f64)))> {
+        let this = slf.get();
+        Ok((
+            slf.get_type().getattr("_from_pickle")?,
+            (this.inner.engine().to_fll(), this.gains()),
+        ))
+    }
+
+    /// The inverse of `__reduce__`.
+    #[staticmethod]
+    fn _from_pickle(py: Python<'_>, engine_fll: &str, gains: (f64, f64, f64)) -> PyResult<Self> {
+        let engine = fuzzy::Engine::from_fll(engine_fll)
+            .map_err(|e| to_pyerr(py, geno_fuzzy::Error::Fuzzy(e)))?;
+        let gains = Gains {
+            error: gains.0,
+            velocity: gains.1,
+            output: gains.2,
+        };
+        Ok(Self {
+            inner: FuzzyController::from_engine(engine, gains).map_err(|e| to_pyerr(py, e))?,
+        })
     }
 }
 
@@ -282,6 +323,31 @@ impl PyResponse {
             self.inner.time_s.len()
         )
     }
+
+    /// Pickles as the run's JSON and its scenario's.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+        let this = slf.get();
+        let run = serde_json::to_string(&this.inner).map_err(|e| {
+            raise(slf.py(), Kind::InvalidParameter, format!("pickling a Response: {e}"))
+        })?;
+        Ok((
+            slf.get_type().getattr("_from_pickle")?,
+            (run, this.scenario.to_json()),
+        ))
+    }
+
+    /// The inverse of `__reduce__`.
+    #[staticmethod]
+    fn _from_pickle(py: Python<'_>, run: &str, scenario: &str) -> PyResult<Self> {
+        let inner = serde_json::from_str(run)
+            .map_err(|e| raise(py, Kind::Parse, format!("pickled Response: {e}")))?;
+        Ok(Self {
+            inner,
+            scenario: self::scenario(py, Some(scenario))?,
+        })
+    }
 }
 
 /// Runs `controller` on `motion` (step, ramp, sine, random) in the scenario (JSON).
@@ -341,7 +407,7 @@ pub(crate) struct PyTuned {
     initial_q: f64,
     /// What the GA minimised: "q" (eq. 23) or "q_and_max_error" (the default of "both").
     #[pyo3(get)]
-    fitness: &'static str,
+    fitness: String,
     /// The minimised figure of the tuned controller, pixels (= q for fitness "q").
     #[pyo3(get)]
     figure: f64,
@@ -362,6 +428,53 @@ impl PyTuned {
             self.initial_q,
             self.best_q_per_generation.len()
         )
+    }
+
+    /// Pickles as its fields (the controller pickles itself), so a GA sweep's results come
+    /// back from Dask workers.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (Py<PyFuzzyController>, f64, f64, String, f64, Vec<f64>, u64),
+    )> {
+        let t = slf.get();
+        Ok((
+            slf.get_type().getattr("_from_pickle")?,
+            (
+                t.controller.clone_ref(slf.py()),
+                t.q,
+                t.initial_q,
+                t.fitness.clone(),
+                t.figure,
+                t.best_q_per_generation.clone(),
+                t.evaluations,
+            ),
+        ))
+    }
+
+    /// The inverse of `__reduce__`.
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _from_pickle(
+        controller: Py<PyFuzzyController>,
+        q: f64,
+        initial_q: f64,
+        fitness: String,
+        figure: f64,
+        best_q_per_generation: Vec<f64>,
+        evaluations: u64,
+    ) -> Self {
+        Self {
+            controller,
+            q,
+            initial_q,
+            fitness,
+            figure,
+            best_q_per_generation,
+            evaluations,
+        }
     }
 }
 
@@ -396,7 +509,7 @@ fn _servo_tune(
         )?,
         q: t.q,
         initial_q: t.initial_q,
-        fitness: t.fitness.name(),
+        fitness: t.fitness.name().to_string(),
         figure: t.figure,
         best_q_per_generation: t.best_q_per_generation,
         evaluations: t.evaluations,

@@ -169,3 +169,51 @@ def test_table3_is_the_dict_the_cli_prints(tmp_path):
 def test_servo_is_in_the_package():
     assert pysoftvision.servo is servo
     assert "servo" in pysoftvision.__all__
+
+
+def _same_run(a, b):
+    for name in ("time", "error", "measured_error", "command", "camera", "target"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.motion == b.motion and a.lost_at == b.lost_at and a.metrics() == b.metrics()
+
+
+def test_controllers_runs_and_tuned_results_pickle_and_deep_copy():
+    import copy
+    import pickle
+
+    tuned = servo.tune(case="both", generations=3, population=8, seed=1)
+    controllers = [
+        servo.Proportional(0.2),
+        servo.Pid(kp=0.1, ki=0.01, kd=0.02, kff=0.5),
+        servo.FuzzyController(gains=(0.8, 1.3, 1.1)),
+        tuned.controller,
+    ]
+    for c in controllers:
+        for back in (pickle.loads(pickle.dumps(c)), copy.deepcopy(c)):
+            assert type(back) is type(c) and repr(back) == repr(c)
+            # the same controller: the same closed-loop run, bit for bit, on a motion with noise
+            _same_run(servo.simulate(back, "random"), servo.simulate(c, "random"))
+    fuzzy = controllers[2]
+    back = pickle.loads(pickle.dumps(fuzzy))
+    assert back.gains == fuzzy.gains and back.rules == fuzzy.rules
+    run = servo.simulate(fuzzy, "sine")
+    _same_run(pickle.loads(pickle.dumps(run)), run)
+    back = pickle.loads(pickle.dumps(tuned))
+    assert (back.q, back.initial_q, back.fitness, back.figure, back.evaluations) == (
+        tuned.q,
+        tuned.initial_q,
+        tuned.fitness,
+        tuned.figure,
+        tuned.evaluations,
+    )
+    assert back.best_q_per_generation == tuned.best_q_per_generation
+    assert back.controller.to_fll() == tuned.controller.to_fll()
+
+
+def test_a_corrupt_pickle_is_a_clear_error():
+    with pytest.raises(ValueError):
+        servo.FuzzyController._from_pickle("Engine: x\nnot fll at all ::", (1.0, 1.0, 1.0))
+    with pytest.raises(ValueError):
+        servo.FuzzyController._from_pickle(servo.FuzzyController().to_fll(), (float("nan"), 1.0, 1.0))
+    with pytest.raises(ValueError, match="pickled Response"):
+        servo.Response._from_pickle("{", "{}")
