@@ -136,16 +136,30 @@ def bench(name: str, ours: ps.FuzzyEngine, xs: np.ndarray, with_skfuzzy: bool, q
         for v, x in zip(inputs, row):
             v.value = float(x)
         ref.process()
-        ref_values[i % n] = out.value
+        # pyfuzzylite 8 holds values as numpy arrays (one element here); 7 as floats
+        ref_values[i % n] = float(np.asarray(out.value).reshape(-1)[0])
 
     fl_rate = rate(fl_eval, min(n, 100 if quick else 400))
     m = min(n, 100 if quick else 400)
     fl_diff = float(np.nanmax(np.abs(ref_values[:m] - ours_values[:m])))
+    # pyfuzzylite 8 also evaluates whole arrays in one process() (numpy); its batch rate is the
+    # fairer peer for evaluate_many. State carries from call to call, as in the single calls.
+    fl_batch = None
+    if int(fl.__version__.split(".")[0]) >= 8:
+        for v, col in zip(inputs, xs.T):
+            v.value = np.asarray(col, dtype=float)
+        t0 = time.perf_counter()
+        ref.process()
+        fl_batch = n / (time.perf_counter() - t0)
     rows = [
         f"| {name} | pysoftvision single | {ps_single[0]:,.0f} | {ps_single[1]:,.0f} | 1 |",
         f"| {name} | pysoftvision batch ({platform.machine()}, all cores) | {best:,.0f} | – | {best / ps_single[0]:.1f}× single |",
-        f"| {name} | pyfuzzylite 7.1.1 single | {fl_rate[0]:,.1f} | {fl_rate[1]:,.1f} | ours {ps_single[0] / fl_rate[0]:,.0f}× single, {best / fl_rate[0]:,.0f}× batch; max diff {fl_diff:.1e} |",
+        f"| {name} | pyfuzzylite {fl.__version__} single | {fl_rate[0]:,.1f} | {fl_rate[1]:,.1f} | ours {ps_single[0] / fl_rate[0]:,.0f}× single, {best / fl_rate[0]:,.0f}× batch; max diff {fl_diff:.1e} |",
     ]
+    if fl_batch is not None:
+        rows.append(
+            f"| {name} | pyfuzzylite {fl.__version__} batch (arrays, one process) | {fl_batch:,.0f} | – | ours {best / fl_batch:,.0f}× batch |"
+        )
     if with_skfuzzy:
         sim = to_skfuzzy(ours.to_fll())
         k = min(n, 10 if quick else 40)

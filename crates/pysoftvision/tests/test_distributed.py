@@ -87,3 +87,29 @@ def test_results_pickle():
     images, _ = _images()
     circles = sv.detect_circles(images[0], min_radius=5, max_radius=40)
     assert _circle_tuples([pickle.loads(pickle.dumps(circles))]) == _circle_tuples([circles])
+
+
+@pytest.mark.parametrize("batch_size", [None, 1, 3, 10])
+def test_batching_keeps_the_order_and_the_results(client, batch_size):
+    # 7 items over 2 worker threads: the default makes batches of 1, 3 splits them unevenly,
+    # 10 puts all in one batch; the results must be the serial map's, in order, every time.
+    items = [-3, 1, -4, 1, -5, 9, -2]
+    assert distributed.sweep(abs, items, client=client, batch_size=batch_size) == [abs(i) for i in items]
+    assert distributed.sweep(abs, [], client=client, batch_size=batch_size) == []
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.5, True, "4"])
+def test_a_bad_batch_size_is_a_clear_error(bad):
+    with pytest.raises(ValueError, match="batch_size must be a positive integer"):
+        distributed.sweep(abs, [1, 2], batch_size=bad)
+
+
+def test_ga_tuning_sweep_on_the_cluster_equals_the_serial_run(client):
+    jobs = [{"case": "gains", "seed": s} for s in range(3)] + [{"case": "rules", "seed": 0}]
+    options = dict(generations=4, population=10)
+    serial = distributed.servo_tune_sweep(jobs, **options)
+    clustered = distributed.servo_tune_sweep(jobs, client=client, **options)
+    assert [(t.q, t.best_q_per_generation, t.controller.to_fll()) for t in clustered] == [
+        (t.q, t.best_q_per_generation, t.controller.to_fll()) for t in serial
+    ]
+    assert all(t.q <= t.initial_q for t in serial)

@@ -1,7 +1,9 @@
 """Batch jobs that outgrow one machine: the same call runs serially or on a Dask cluster.
 
 Every function here takes ``client=None``. Without a client the work runs in this process, in
-order; with a :class:`dask.distributed.Client` each item becomes one task on the cluster and the
+order; with a :class:`dask.distributed.Client` the items are cut into batches (``batch_size``
+items each; by default about four batches per worker thread, so a millisecond-sized item does
+not pay a task's scheduling overhead alone), each batch is one task on the cluster, and the
 results come back in the order of the inputs. The tasks are module-level functions of this module
 and their arguments and results pickle (numpy arrays, :class:`~pysoftvision.Circle`,
 :class:`~pysoftvision.Track`, plain dicts), so the cluster's workers need only
@@ -42,26 +44,47 @@ __all__ = [
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 
 
+BATCHES_PER_THREAD = 4
+"""Default batches per worker thread: enough for the scheduler to balance uneven items, few
+enough that a task's overhead (about a millisecond on the distributed scheduler) stays small
+beside the work of its batch."""
+
+
+def _run_batch(function: Callable[..., Any], batch: list[Any], kwargs: dict[str, Any]) -> list[Any]:
+    return [function(item, **kwargs) for item in batch]
+
+
 def sweep(
     function: Callable[..., Any],
     items: Iterable[Any],
     *,
     client: Any = None,
+    batch_size: int | None = None,
     **kwargs: Any,
 ) -> list[Any]:
     """``[function(item, **kwargs) for item in items]``, on ``client``'s cluster when given.
 
     ``function`` must be importable by the workers (a module-level function) and ``items`` and
-    the results must pickle. With a client the items are scattered first, so each large array
-    crosses the network once, and the tasks are pure (every function here is deterministic), so
-    Dask computes identical items once.
+    the results must pickle. With a client the items go to the cluster in batches of
+    ``batch_size`` (default: the items spread over :data:`BATCHES_PER_THREAD` batches per worker
+    thread), one task each, scattered first so each large array crosses the network once; the
+    tasks are pure (every function here is deterministic), so Dask computes identical batches
+    once. Results keep the order of ``items`` whatever the batching.
     """
     items = list(items)
+    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
+        raise ValueError(f"batch_size must be a positive integer or None, got {batch_size!r}")
     if client is None:
         return [function(item, **kwargs) for item in items]
-    task = functools.partial(function, **kwargs) if kwargs else function
-    futures = client.map(task, client.scatter(items))
-    return client.gather(futures)
+    if not items:
+        return []
+    if batch_size is None:
+        threads = max(1, sum(client.nthreads().values()))
+        batch_size = max(1, -(-len(items) // (BATCHES_PER_THREAD * threads)))
+    batches = [items[i : i + batch_size] for i in range(0, len(items), batch_size)]
+    task = functools.partial(_run_batch, function, kwargs=kwargs)
+    futures = client.map(task, client.scatter(batches))
+    return [result for batch in client.gather(futures) for result in batch]
 
 
 # ---- circle detection over many images -------------------------------------------------------
@@ -76,7 +99,8 @@ def _detect_circles_task(image: np.ndarray, **options: Any) -> list:
 def detect_circles_many(
     images: Sequence[np.ndarray], *, client: Any = None, **options: Any
 ) -> list[list]:
-    """:func:`pysoftvision.detect_circles` on every image (same keyword options for all)."""
+    """:func:`pysoftvision.detect_circles` on every image (same keyword options for all; with a
+    ``client``, ``batch_size`` as in :func:`sweep`)."""
     return sweep(_detect_circles_task, images, client=client, **options)
 
 
