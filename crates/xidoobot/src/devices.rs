@@ -248,32 +248,122 @@ pub trait Base: Send {
     fn stop(&mut self) -> Result<()>;
 }
 
+/// Holds a head and a base and stops both when it goes out of scope — on a return, a `?`, or a
+/// panic's unwinding — so no path out of a loop leaves either device moving. The EVI-D30 has
+/// no watchdog; the P3-AT's only stops the base after its timeout.
+///
+/// [`StopGuard::new`] stops both at once (the first commands of a loop); [`StopGuard::finish`]
+/// stops them and reports the stop's errors, which a drop can only ignore.
+pub struct StopGuard<'a> {
+    head: &'a mut dyn Head,
+    base: &'a mut dyn Base,
+    /// Cleared by [`StopGuard::finish`], which has already stopped both.
+    armed: bool,
+}
+
+impl std::fmt::Debug for StopGuard<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StopGuard")
+            .field("armed", &self.armed)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'a> StopGuard<'a> {
+    /// Takes the devices and stops both (head first, then base; both are tried).
+    ///
+    /// # Errors
+    /// The first stop that failed (the guard is dropped, which tries both once more).
+    pub fn new(head: &'a mut dyn Head, base: &'a mut dyn Base) -> Result<Self> {
+        let mut guard = Self {
+            head,
+            base,
+            armed: true,
+        };
+        guard.stop()?;
+        Ok(guard)
+    }
+
+    /// The devices, to drive.
+    pub fn devices(&mut self) -> (&mut dyn Head, &mut dyn Base) {
+        (&mut *self.head, &mut *self.base)
+    }
+
+    /// Stops both devices; both are tried even when the first fails.
+    ///
+    /// # Errors
+    /// The head's error if its stop failed, else the base's.
+    pub fn stop(&mut self) -> Result<()> {
+        let head = self.head.stop();
+        let base = self.base.stop();
+        head.and(base)
+    }
+
+    /// Stops both devices and disarms the guard.
+    ///
+    /// # Errors
+    /// As [`StopGuard::stop`].
+    pub fn finish(mut self) -> Result<()> {
+        self.armed = false;
+        self.stop()
+    }
+}
+
+impl Drop for StopGuard<'_> {
+    fn drop(&mut self) {
+        if self.armed {
+            // Nothing to report to: a drop runs on the error or panic that is already leaving.
+            let _ = self.stop();
+        }
+    }
+}
+
 /// An EVI-D30 over VISCA.
+///
+/// The EVI-D30 has no watchdog: a client that dies mid-pan (SIGKILL, a pulled cable) leaves it
+/// panning at its last speed until a mechanical limit. So every constructor's first motion
+/// command, right after the interface initialisation (Address Set, IF_Clear), is a pan-tilt
+/// Drive Stop: whoever connects next stops it, before it does anything else.
 #[derive(Debug)]
 pub struct ViscaHead {
     camera: Evid30,
 }
 
 impl ViscaHead {
-    /// Opens the camera at `address` (serial path or `tcp://host:port`).
+    /// Opens the camera at `address` (serial path or `tcp://host:port`) and stops pan and tilt.
     ///
     /// # Errors
     /// [`Error::Device`] when the camera does not answer.
     pub fn open(address: &str) -> Result<Self> {
-        Ok(Self {
-            camera: Evid30::open(address).map_err(Error::camera)?,
-        })
+        Self::stopped(Evid30::open(address).map_err(Error::camera)?)
     }
 
-    /// Uses an open transport (a [`VirtualWire`] to the emulator, say).
+    /// Uses an open transport (a [`VirtualWire`] to the emulator, say) and stops pan and tilt.
     ///
     /// # Errors
     /// [`Error::Device`] when the camera does not answer the initialisation.
     pub fn from_transport(transport: Box<dyn Transport>) -> Result<Self> {
-        Ok(Self {
-            camera: Evid30::from_transport(transport, Evid30Config::default())
-                .map_err(Error::camera)?,
-        })
+        Self::from_transport_with(transport, Evid30Config::default())
+    }
+
+    /// As [`ViscaHead::from_transport`] with robot-io's client configuration (with
+    /// `initialize: false` the Drive Stop is the only command sent on connection).
+    ///
+    /// # Errors
+    /// [`Error::Device`] when the camera does not answer the initialisation or the stop.
+    pub fn from_transport_with(
+        transport: Box<dyn Transport>,
+        config: Evid30Config,
+    ) -> Result<Self> {
+        Self::stopped(Evid30::from_transport(transport, config).map_err(Error::camera)?)
+    }
+
+    /// The head, after a Drive Stop (IF_Clear aborts what sits in a socket; whether it also ends
+    /// a continuous drive on a D30 is not documented, so the stop is explicit).
+    fn stopped(camera: Evid30) -> Result<Self> {
+        let mut head = Self { camera };
+        head.stop()?;
+        Ok(head)
     }
 }
 
@@ -365,12 +455,14 @@ pub struct ArcosBase {
 }
 
 impl ArcosBase {
-    /// Connects to `address` and enables the motors.
+    /// Connects to `address`, stops the base and enables the motors.
     ///
     /// # Errors
     /// [`Error::Device`] when the robot does not answer.
     pub fn connect(address: &str) -> Result<Self> {
         let robot = robot_io::P3at::connect(address).map_err(Error::robot)?;
+        // The first motion command is STOP (whatever the last client left), before ENABLE.
+        robot.stop().map_err(Error::robot)?;
         robot.enable_motors().map_err(Error::robot)?;
         Ok(Self { robot })
     }
@@ -404,7 +496,8 @@ pub struct SimBase {
 }
 
 impl SimBase {
-    /// Runs the ARCOS handshake (SYNC0, SYNC1, SYNC2, OPEN) on `wire` and enables the motors.
+    /// Runs the ARCOS handshake (SYNC0, SYNC1, SYNC2, OPEN) on `wire`, stops the base and
+    /// enables the motors.
     ///
     /// # Errors
     /// [`Error::Device`] when the emulator does not answer a SYNC.
@@ -439,6 +532,8 @@ impl SimBase {
             }
         }
         base.send(&ArcosCommand::Open)?;
+        // The first motion command is STOP, as on the hardware ([`ArcosBase::connect`]).
+        base.send(&ArcosCommand::Stop)?;
         base.send(&ArcosCommand::Enable(true))?;
         base.send(&ArcosCommand::Sonar(true))?;
         Ok(base)

@@ -21,10 +21,14 @@
 //!    a wall closer than [`FollowConfig::min_clearance_mm`] (nor back on the rear sonar);
 //! 7. time passes to `t + Δt` (simulated time on [`VirtualWire`]s, the wall clock otherwise).
 //!
-//! However the loop ends — its planned steps, the stop flag (Ctrl-C), or an error — it stops
-//! the head and the base before returning.
+//! Before its first step the loop's first commands stop the head and the base (the EVI-D30 has no
+//! watchdog: a camera a dead client left panning is stopped by the next one). However the loop
+//! ends — its planned steps, the stop flag (Ctrl-C), an error, or a panic — a
+//! [`StopGuard`](crate::devices::StopGuard) stops the head and the base before it returns.
 
-use crate::devices::{Base, BaseState, Head, HeadState, SimBase, SimClock, VirtualWire, ViscaHead};
+use crate::devices::{
+    Base, BaseState, Head, HeadState, SimBase, SimClock, StopGuard, VirtualWire, ViscaHead,
+};
 use crate::error::{Error, Result};
 use crate::hausdorff::{EdgeModel, HausdorffMatcher, MatcherConfig};
 use crate::scene::{hfov_deg_for_zoom, CameraPose, Scene, SceneConfig};
@@ -814,6 +818,11 @@ pub fn run_simulated(config: &RunConfig, stop: &AtomicBool) -> Result<Run> {
 
 /// Runs the loop on any head, base and frame source.
 ///
+/// The first commands to the devices are a pan-tilt stop and a base stop, before any frame is
+/// asked for: the EVI-D30 has no watchdog, so a camera left panning by a client that died is
+/// stopped by whichever loop comes next. Every way out — the planned steps, the stop flag, an
+/// error (`?` anywhere in the loop), a panic — goes through a [`StopGuard`] that stops both.
+///
 /// `collided` reports ground-truth contact where it is known (emulators), else return false.
 ///
 /// # Errors
@@ -828,14 +837,14 @@ pub fn run_loop(
     stop: &AtomicBool,
     collided: &dyn Fn() -> bool,
 ) -> Result<Run> {
+    let mut guard = StopGuard::new(head, base)?;
     config.validate()?;
+    let (head, base) = guard.devices();
     let result = run_steps(config, head, base, frames, pacer, stop, collided);
     // Whatever happened, leave the robot still. A failing stop must not hide the first error.
-    let head_stop = head.stop();
-    let base_stop = base.stop();
+    let stopped = guard.finish();
     let run = result?;
-    head_stop?;
-    base_stop?;
+    stopped?;
     Ok(run)
 }
 

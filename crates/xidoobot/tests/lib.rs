@@ -1,4 +1,5 @@
 //! Integration tests of the xidoobot crate.
 mod hausdorff;
 mod run;
+mod safety;
 mod tcp;
