@@ -78,3 +78,21 @@ fn no_device_listening_is_an_error_not_a_hang() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("camera"));
 }
+
+#[test]
+fn help_says_the_camera_has_no_watchdog_and_what_the_loop_does() {
+    let out = softvision().args(["xidoobot", "--help"]).output().unwrap();
+    assert!(out.status.success());
+    // Clap re-wraps the text: compare with single spaces.
+    let help = String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    for needle in [
+        "no watchdog",
+        "first commands are a pan-tilt stop and",
+        "every exit",
+    ] {
+        assert!(help.contains(needle), "--help lacks {needle:?}:\n{help}");
+    }
+}

@@ -14,6 +14,7 @@ use xidoobot::{ControllerChoice, DetectorKind, RunConfig};
 /// over ARCOS. Without `--camera`/`--robot` it runs on the EVI-D30 and P3-AT emulators in a
 /// rendered room, in simulated time (a 60 s run takes seconds).
 #[derive(Debug, ClapArgs)]
+#[command(after_help = SAFETY_HELP)]
 pub(crate) struct Args {
     /// Duration, s (simulated on the emulators, real on hardware).
     #[arg(long, default_value_t = 60.0)]
@@ -55,6 +56,14 @@ pub(crate) struct Args {
     #[arg(long)]
     no_gif: bool,
 }
+
+/// What `--help` says after the options (the subcommand's summary comes from `main.rs`).
+const SAFETY_HELP: &str = "\
+The EVI-D30 has no watchdog: if this process dies without stopping it (kill -9, a pulled \
+cable), the camera keeps panning at its last speed until a mechanical limit; the P3-AT's \
+watchdog stops the base. So on connecting, the loop's first commands are a pan-tilt stop and \
+a base stop, before any frame is processed, and every exit (the end, Ctrl-C, an error) stops \
+both. After a crash, run it again at once (or `softvision camera ADDR stop`).";
 
 pub(crate) fn run(args: Args) -> Result<()> {
     let motion: geno_fuzzy::Motion = args.motion.parse().context("--motion")?;
