@@ -24,7 +24,7 @@
 //! Before its first step the loop's first commands stop the head and the base (the EVI-D30 has no
 //! watchdog: a camera a dead client left panning is stopped by the next one). However the loop
 //! ends — its planned steps, the stop flag (Ctrl-C), an error, or a panic — a
-//! [`StopGuard`](crate::devices::StopGuard) stops the head and the base before it returns.
+//! [`StopGuard`] stops the head and the base before it returns.
 
 use crate::devices::{
     Base, BaseState, Head, HeadState, SimBase, SimClock, StopGuard, VirtualWire, ViscaHead,
