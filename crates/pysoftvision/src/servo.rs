@@ -325,12 +325,14 @@ impl PyResponse {
     }
 
     /// Pickles as the run's JSON and its scenario's.
-    fn __reduce__<'py>(
-        slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String, String))> {
         let this = slf.get();
         let run = serde_json::to_string(&this.inner).map_err(|e| {
-            raise(slf.py(), Kind::InvalidParameter, format!("pickling a Response: {e}"))
+            raise(
+                slf.py(),
+                Kind::InvalidParameter,
+                format!("pickling a Response: {e}"),
+            )
         })?;
         Ok((
             slf.get_type().getattr("_from_pickle")?,
