@@ -41,6 +41,13 @@
 //! `% softvision: Resolution=200` in `[System]`; `LockRange=1` and `Enabled=0` per variable,
 //! `Default=` and `LockPrevious=1` per output.
 //!
+//! Two keys hold what Octave's `evalfis` computes the engine's way rather than the engine's
+//! setting, which follows in a comment: `AndMethod='min'` for a block with no conjunction (its
+//! rules have one input each, and `''` makes `evalfis` fail), then `% softvision: AndMethod=''`;
+//! and `AggMethod='sum'` for every Sugeno system (weighted defuzzifiers count every rule, as
+//! MATLAB's Sugeno `sum` does; Octave merges rules at one location with AggMethod, and fails
+//! on `''`), then `% softvision: AggMethod='…'` with the engine's aggregation if it differs.
+//!
 //! What `.fis` cannot hold makes [`Engine::to_fis`] fail with a message naming it: several rule
 //! blocks, an activation other than General, per-output defuzzifiers or aggregations that
 //! differ, rules other than a flat `and` (or flat `or`) of input propositions, hedges other than
@@ -402,15 +409,41 @@ impl Engine {
         let _ = writeln!(s, "NumInputs={}", self.inputs().len());
         let _ = writeln!(s, "NumOutputs={}", outputs.len());
         let _ = writeln!(s, "NumRules={}", block.rules.len());
-        let _ = writeln!(s, "AndMethod='{}'", tnorm_name(block.conjunction));
+        // Octave's `evalfis` calls AndMethod for every rule of connection 1 (an `and`, or one
+        // input) and merges the Sugeno singletons at one location with AggMethod; `''` there is
+        // an error ("str2func: invalid function name"). The key names what this engine computes
+        // instead (`min` of one degree is that degree, and a block with no conjunction has only
+        // one-input rules; a weighted defuzzifier counts every rule, which is MATLAB's Sugeno
+        // `sum`) and a `% softvision:` comment after the keys gives this crate's setting back.
+        // A Mamdani block always has an implication; Octave ignores a Sugeno ImpMethod.
+        let and = tnorm_name(block.conjunction);
+        let and = if and.is_empty() && !block.rules.is_empty() {
+            "min"
+        } else {
+            and
+        };
+        let agg = if sugeno {
+            "sum"
+        } else {
+            snorm_name(aggregation)
+        };
+        let _ = writeln!(s, "AndMethod='{and}'");
         let _ = writeln!(s, "OrMethod='{}'", snorm_name(block.disjunction));
         let _ = writeln!(s, "ImpMethod='{}'", tnorm_name(block.implication));
-        let _ = writeln!(s, "AggMethod='{}'", snorm_name(aggregation));
+        let _ = writeln!(s, "AggMethod='{agg}'");
         let _ = writeln!(
             s,
             "DefuzzMethod='{}'",
             defuzzifier.as_ref().map_or("", defuzzifier_name)
         );
+        for (key, written, ours) in [
+            ("AndMethod", and, tnorm_name(block.conjunction)),
+            ("AggMethod", agg, snorm_name(aggregation)),
+        ] {
+            if written != ours {
+                let _ = writeln!(s, "% {EXTENSION} {key}='{ours}'");
+            }
+        }
         // settings MATLAB has no key for go in `% softvision:` comments, which MATLAB, Octave
         // and fuzzylite skip (Octave reads the keys in a fixed order; fuzzylite refuses keys
         // it does not know)
@@ -656,12 +689,13 @@ impl Engine {
             // compatibility with files it wrote before
             let extension_key = matches!(
                 (&section, key),
-                (Section::System, "Resolution")
-                    | (
-                        Section::Input(_) | Section::Output(_),
-                        "LockRange" | "Enabled"
-                    )
-                    | (Section::Output(_), "Default" | "LockPrevious")
+                (
+                    Section::System,
+                    "Resolution" | "AndMethod" | "OrMethod" | "ImpMethod" | "AggMethod"
+                ) | (
+                    Section::Input(_) | Section::Output(_),
+                    "LockRange" | "Enabled"
+                ) | (Section::Output(_), "Default" | "LockPrevious")
             );
             if extension && !extension_key {
                 return Err(err(key, format!("unknown softvision setting '{key}'")));
@@ -1253,11 +1287,73 @@ mod tests {
                 "MF1"
             ]
         );
-        assert!(fis.contains("AndMethod=''\nOrMethod=''\n"), "{fis}");
+        // Octave's evalfis calls AndMethod for a one-input rule: `min`, with `''` in a comment
+        assert!(fis.contains("AndMethod='min'\nOrMethod=''\n"), "{fis}");
+        assert!(fis.contains("% softvision: AndMethod=''\n"), "{fis}");
         assert!(fis.contains("% softvision: Resolution=250\n"), "{fis}");
         let back = Engine::from_fis(&fis).unwrap();
         assert_eq!(back.to_fis().unwrap(), fis);
         assert_eq!(back.to_fll(), e.to_fll());
+    }
+
+    /// Octave's `evalfis` fails with "str2func: invalid function name" on `''` wherever it
+    /// calls the operator: AndMethod for rules of connection 1, AggMethod when two Sugeno rules
+    /// give the same singleton (the paper's controller at any input). The writer names what the engine computes there and restores its own
+    /// setting from a comment.
+    #[test]
+    fn operators_octave_calls_are_never_empty() {
+        let servo = crate::examples::paper_servo_controller().unwrap();
+        let fis = servo.to_fis().unwrap();
+        assert!(fis.contains("Type='sugeno'\n"), "{fis}");
+        assert!(fis.contains("AndMethod='min'\n"), "{fis}");
+        // a weighted defuzzifier counts every rule: MATLAB's Sugeno `sum`; Octave ignores
+        // ImpMethod for Sugeno systems, so `''` stays
+        assert!(fis.contains("ImpMethod=''\nAggMethod='sum'\n"), "{fis}");
+        assert!(fis.contains("% softvision: AggMethod=''\n"), "{fis}");
+        let back = Engine::from_fis(&fis).unwrap();
+        assert_eq!(back.to_fis().unwrap(), fis);
+        // .fis holds no description, block name or weighted type: compare what the keys hold
+        assert_eq!(back.outputs()[0].aggregation, None);
+        assert_eq!(back.rule_blocks()[0].implication, None);
+        assert_eq!(back.rule_blocks()[0].conjunction, Some(TNorm::Minimum));
+
+        // a Mamdani block with no conjunction: its one-input rules evaluate as with `min`
+        let fll = "Engine: m\nInputVariable: a\n  range: 0 1\n  term: lo Triangle 0 0.2 1\n  term: hi Triangle 0 0.8 1\nOutputVariable: y\n  range: 0 1\n  aggregation: Maximum\n  defuzzifier: Centroid\n  term: lo Triangle 0 0.2 1\n  term: hi Triangle 0 0.8 1\nRuleBlock:\n  implication: Minimum\n  activation: General\n  rule: if a is lo then y is lo\n  rule: if a is hi then y is hi\n";
+        let e = Engine::from_fll(fll).unwrap();
+        let fis = e.to_fis().unwrap();
+        assert!(
+            fis.contains("AndMethod='min'\nOrMethod=''\nImpMethod='min'\nAggMethod='max'\n"),
+            "{fis}"
+        );
+        assert!(
+            fis.contains("DefuzzMethod='centroid'\n% softvision: AndMethod=''\n\n"),
+            "{fis}"
+        );
+        let back = Engine::from_fis(&fis).unwrap();
+        assert_eq!(back.to_fll(), e.to_fll());
+        // the engine with the operators named evaluates as the one without
+        let named = Engine::from_fis(&fis.replace("% softvision: ", "% ")).unwrap();
+        for x in [0.05, 0.3, 0.5, 0.7, 0.95] {
+            assert_eq!(
+                named.evaluate_once(&[x]).unwrap(),
+                e.evaluate_once(&[x]).unwrap()
+            );
+        }
+        // and a Sugeno engine read with `sum` evaluates as the one with none
+        let summed =
+            Engine::from_fis(&servo.to_fis().unwrap().replace("% softvision: ", "% ")).unwrap();
+        for x in [
+            [-150.0, 1.0],
+            [-37.0, 13.0],
+            [0.0, 0.0],
+            [12.5, 29.0],
+            [100.0, 17.0],
+        ] {
+            assert_eq!(
+                summed.evaluate_once(&x).unwrap(),
+                servo.evaluate_once(&x).unwrap()
+            );
+        }
     }
 
     #[test]

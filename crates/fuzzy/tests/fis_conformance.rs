@@ -14,7 +14,12 @@
 //!   the FLL engine on its dataset's inputs (state carried row to row);
 //! * every `.fis` this crate writes for those engines is read by fuzzylite's `FisImporter` (its
 //!   command line tool converts it to FLL) into an engine that agrees to 1e-9 with ours, and
-//!   reads back here into the same `.fis`.
+//!   reads back here into the same `.fis`;
+//! * with `SOFTVISION_OCTAVE` set (an `octave` with the fuzzy-logic-toolkit; not installed by
+//!   `scripts/test`), Octave's `readfis` accepts every `.fis` this crate writes for the paper's
+//!   controller, pyfuzzylite 8's engines and the toolkit's own examples (but a formula term),
+//!   and where the toolkit's `evalfis` can evaluate one it agrees to 1e-6 unless the toolkit's
+//!   semantics depart (hedges, bisector); the examples written back evaluate as shipped.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -586,5 +591,269 @@ fn where_pyfuzzylite_departs_from_cpp_fuzzylite_this_engine_agrees_with_cpp() {
         }
     }
     failures.truncate(10);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Octave with its fuzzy-logic-toolkit, from `SOFTVISION_OCTAVE` (the `octave` program; the
+/// toolkit is loaded with `pkg load`). Not installed by `scripts/test`: skipped without it.
+fn octave() -> Option<PathBuf> {
+    match std::env::var_os("SOFTVISION_OCTAVE") {
+        Some(p) => Some(PathBuf::from(p)),
+        None => {
+            eprintln!(
+                "skipped: set SOFTVISION_OCTAVE to an octave with the fuzzy-logic-toolkit \
+                 package (Debian: octave-fuzzy-logic-toolkit)"
+            );
+            None
+        }
+    }
+}
+
+/// `rows` input rows inside every input's range (Octave's `evalfis` refuses values outside):
+/// input `j` of row `r` at fraction `T[(r + 2j) % 5]` of its range.
+fn interior_points(engine: &Engine, rows: usize) -> Vec<f64> {
+    const T: [f64; 5] = [0.13, 0.31, 0.5, 0.69, 0.87];
+    let mut x = Vec::new();
+    for r in 0..rows {
+        for (j, v) in engine.inputs().iter().enumerate() {
+            x.push(v.minimum + T[(r + 2 * j) % T.len()] * (v.maximum - v.minimum));
+        }
+    }
+    x
+}
+
+/// `.fis` text with the integral defuzzifier at `resolution` (the `% softvision:` comment this
+/// crate reads back; MATLAB and Octave skip it).
+fn with_resolution(fis: &str, resolution: usize) -> String {
+    let mut out = String::new();
+    for line in fis.lines() {
+        if line.starts_with("% softvision: Resolution=") {
+            continue;
+        }
+        out.push_str(line);
+        out.push('\n');
+        if line.starts_with("DefuzzMethod=") {
+            out.push_str(&format!("% softvision: Resolution={resolution}\n"));
+        }
+    }
+    out
+}
+
+/// One line of Octave's answers: `TAG k rest`.
+fn octave_lines<'a>(text: &'a str, tag: &str) -> std::collections::HashMap<usize, &'a str> {
+    text.lines()
+        .filter_map(|l| {
+            let rest = l.strip_prefix(tag)?.strip_prefix(' ')?;
+            let (k, rest) = rest.split_once(' ').unwrap_or((rest, ""));
+            Some((k.parse().ok()?, rest))
+        })
+        .collect()
+}
+
+/// What Octave's fuzzy-logic-toolkit (0.4.6) cannot read in a `.fis` fuzzylite reads.
+fn beyond_octave(fis: &str) -> Option<&'static str> {
+    fis.contains(":'function',")
+        .then_some("MATLAB and Octave have no membership function of a formula")
+}
+
+/// Where the toolkit's `evalfis` computes something else than fuzzylite for the same `.fis`.
+fn octave_departs(fis: &str) -> Option<&'static str> {
+    let rules = fis.split_once("[Rules]").map_or("", |(_, r)| r);
+    let hedged = rules.lines().any(|l| {
+        l.split(['(', ','])
+            .take(2)
+            .flat_map(str::split_whitespace)
+            .any(|code| code.contains('.') && !code.ends_with(".0"))
+    });
+    if hedged {
+        // evalmf raises a membership to the power h of the fraction (.3 is x³, fuzzylite's
+        // extremely is 2x² below one half); a Sugeno consequent's hedge makes the degree w^(1/h)
+        return Some("hedges: the toolkit's are powers (.3 = x^3), in Sugeno consequents w^(1/h)");
+    }
+    if fis.contains("DefuzzMethod='bisector'") {
+        return Some("the toolkit's bisector returns the index of a sample, not its x");
+    }
+    None
+}
+
+#[test]
+fn octave_reads_the_fis_this_crate_writes() {
+    let Some(octave) = octave() else { return };
+    // what to write: the paper's controller, pyfuzzylite 8's engines, Octave's own examples
+    // (name, engine, the .fis it was read from)
+    let mut cases: Vec<(String, Engine, Option<PathBuf>)> = vec![(
+        "paper_servo_controller".to_string(),
+        fuzzy::examples::paper_servo_controller().expect("the paper's controller builds"),
+        None,
+    )];
+    if let Some(examples) = fuzzylite_examples() {
+        let mut fll = Vec::new();
+        files(&examples, "fll", &mut fll);
+        for path in &fll {
+            let name = path.strip_prefix(&examples).unwrap_or(path).display();
+            let e = Engine::from_fll_fuzzylite(&read(path)).expect("pyfuzzylite's FLL loads");
+            cases.push((format!("pyfuzzylite/{name}"), e, None));
+        }
+    }
+    if let Some(root) = reference() {
+        let mut fis = Vec::new();
+        files(&root.join("usr/share/octave"), "fis", &mut fis);
+        for path in &fis {
+            let name = path.file_name().unwrap_or_default().to_string_lossy();
+            let e = Engine::from_fis(&read(path)).expect("Octave's example loads");
+            cases.push((format!("octave/{name}"), e, Some(path.clone())));
+        }
+    }
+    // Octave's evalfis samples an output at `points` (linspace, trapezoids); this crate at
+    // `points - 1` midpoints: both converge to the integral, their difference is O(h²)
+    let points = 10001;
+    let dir = std::env::temp_dir().join(format!("softvision-octave-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temporary folder");
+    let mut written = Vec::new();
+    let mut script = String::from("pkg load fuzzy-logic-toolkit;\n");
+    for (name, engine, original) in &cases {
+        let fis = match engine.to_fis() {
+            Ok(fis) => fis,
+            Err(e) => {
+                eprintln!("{name}: not written: {e}");
+                continue;
+            }
+        };
+        let k = written.len();
+        let file = dir.join(format!("{k}.fis"));
+        std::fs::write(&file, &fis).expect("temporary file");
+        let x = interior_points(engine, 5);
+        let ni = engine.inputs().len();
+        let matrix = x
+            .chunks(ni.max(1))
+            .map(|r| {
+                r.iter()
+                    .map(|v| format!("{v:.17e}"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
+        // the inputs and the case's name beside it, for running Octave on one file by hand
+        std::fs::write(dir.join(format!("{k}.in")), matrix.replace("; ", "\n"))
+            .expect("temporary file");
+        std::fs::write(dir.join(format!("{k}.name")), name).expect("temporary file");
+        script.push_str(&format!(
+            "try; fis = readfis('{f}'); printf('READ {k} ok\\n'); \
+             catch err; printf('READ {k} %s\\n', strrep(err.message, \"\\n\", ' ')); end_try_catch\n\
+             try; y = evalfis([{matrix}], fis, {points}); printf('EVAL {k}'); printf(' %.17g', y'); printf('\\n'); \
+             catch err; printf('EVALERR {k} %s\\n', strrep(err.message, \"\\n\", ' ')); end_try_catch\n\
+             clear fis;\n",
+            f = file.display()
+        ));
+        // Octave's example as shipped, against its round trip through this crate
+        if let Some(o) = original {
+            script.push_str(&format!(
+                "try; y = evalfis([{matrix}], readfis('{o}'), {points}); printf('ORIG {k}'); \
+                 printf(' %.17g', y'); printf('\\n'); \
+                 catch err; printf('ORIGERR {k} %s\\n', strrep(err.message, \"\\n\", ' ')); \
+                 end_try_catch\n",
+                o = o.display()
+            ));
+        }
+        written.push((name.clone(), fis, x));
+    }
+    eprintln!(
+        "the .fis files, inputs and Octave script: {}",
+        dir.display()
+    );
+    let script_file = dir.join("run.m");
+    std::fs::write(&script_file, &script).expect("temporary file");
+    let out = Command::new(&octave)
+        .args(["--no-gui", "--no-window-system", "--quiet", "--norc"])
+        .arg(&script_file)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", octave.display()));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let read_answers = octave_lines(&stdout, "READ");
+    let evaluated = octave_lines(&stdout, "EVAL");
+    let refused = octave_lines(&stdout, "EVALERR");
+    let originals = octave_lines(&stdout, "ORIG");
+    let mut round_trips = 0;
+    let (mut accepted, mut agreed, mut compared) = (0, 0, 0);
+    let mut failures = Vec::new();
+    for (k, (name, fis, x)) in written.iter().enumerate() {
+        match read_answers.get(&k) {
+            Some(&"ok") => accepted += 1,
+            Some(why) => {
+                match beyond_octave(fis) {
+                    Some(known) => eprintln!("{name}: readfis refuses it ({known}): {why}"),
+                    None => {
+                        failures.push(format!("{name}: readfis refuses our .fis: {why}\n{fis}"))
+                    }
+                }
+                continue;
+            }
+            None => {
+                failures.push(format!(
+                    "{name}: no answer from Octave: {}",
+                    String::from_utf8_lossy(&out.stderr)
+                ));
+                continue;
+            }
+        }
+        let Some(values) = evaluated.get(&k) else {
+            eprintln!(
+                "{name}: evalfis: {}",
+                refused.get(&k).copied().unwrap_or("no answer")
+            );
+            continue;
+        };
+        let numbers = |text: &str| -> Vec<f64> {
+            text.split_whitespace()
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect()
+        };
+        let theirs = numbers(values);
+        if cases.iter().any(|c| c.0 == *name && c.2.is_some()) {
+            // the same evaluator on the shipped file and on ours: the same numbers
+            match originals.get(&k) {
+                Some(shipped) if numbers(shipped) == theirs => round_trips += 1,
+                Some(shipped) => failures.push(format!(
+                    "{name}: Octave evaluates the shipped file to {shipped}, our round trip to {values}"
+                )),
+                None => failures.push(format!("{name}: Octave cannot evaluate the shipped file")),
+            }
+        }
+        let ours = Engine::from_fis(&with_resolution(fis, points - 1)).expect("reads back");
+        let ni = ours.inputs().len().max(1);
+        let no = ours.outputs().len();
+        let mut worst = 0.0f64;
+        let mut diffs = Vec::new();
+        for (r, row) in x.chunks(ni).enumerate() {
+            let y = ours.evaluate_once(row).expect("evaluates");
+            for (o, &got) in y.iter().enumerate() {
+                let want = theirs.get(r * no + o).copied().unwrap_or(f64::NAN);
+                let d = (got - want).abs() / want.abs().max(1.0);
+                if !close(got, want, 1e-6) {
+                    diffs.push(format!("{row:?} output {o}: {got} against Octave's {want}"));
+                }
+                if d.is_finite() {
+                    worst = worst.max(d);
+                }
+            }
+        }
+        compared += 1;
+        if diffs.is_empty() {
+            agreed += 1;
+            eprintln!("{name}: evalfis agrees (largest difference {worst:.1e})");
+        } else if let Some(known) = octave_departs(fis) {
+            eprintln!("{name}: evalfis differs ({known}): {}", diffs.join("; "));
+        } else {
+            failures.push(format!("{name}: evalfis differs: {}", diffs.join("; ")));
+        }
+    }
+    eprintln!(
+        "readfis accepts {accepted} of the {} .fis files this crate writes ({} cases); evalfis \
+         evaluates {compared}, {agreed} agree to 1e-6; {round_trips} round trips of Octave's \
+         examples evaluate as the shipped files",
+        written.len(),
+        cases.len()
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
