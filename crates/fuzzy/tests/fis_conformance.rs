@@ -15,8 +15,8 @@
 //! * every `.fis` this crate writes for those engines is read by fuzzylite's `FisImporter` (its
 //!   command line tool converts it to FLL) into an engine that agrees to 1e-9 with ours, and
 //!   reads back here into the same `.fis`;
-//! * with `SOFTVISION_OCTAVE` set (an `octave` with the fuzzy-logic-toolkit; not installed by
-//!   `scripts/test`), Octave's `readfis` accepts every `.fis` this crate writes for the paper's
+//! * with `SOFTVISION_OCTAVE` set (an `octave` with the fuzzy-logic-toolkit, which `scripts/test`
+//!   installs), Octave's `readfis` accepts every `.fis` this crate writes for the paper's
 //!   controller, pyfuzzylite 8's engines and the toolkit's own examples (but a formula term),
 //!   and where the toolkit's `evalfis` can evaluate one it agrees to 1e-6 unless the toolkit's
 //!   semantics depart (hedges, bisector); the examples written back evaluate as shipped.
