@@ -96,3 +96,79 @@ fn a_fis_error_names_its_line_and_column() {
         "{err}"
     );
 }
+
+/// `fuzzy eval FILE` at one input, the output line.
+fn eval_at(file: &std::path::Path, error: f64, velocity: f64) -> String {
+    let out = softvision()
+        .args(["fuzzy", "eval"])
+        .arg(file)
+        .args([
+            "--input",
+            &format!("Error={error}"),
+            "--input",
+            &format!("Velocity={velocity}"),
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    String::from_utf8(out.stdout).unwrap()
+}
+
+#[test]
+fn convert_goes_fll_to_fis_and_back_to_the_same_engine() {
+    let paper = softvision().args(["fuzzy", "paper"]).output().unwrap();
+    assert!(paper.status.success());
+    // its own directory: other tests here clean theirs up
+    let dir = std::env::temp_dir().join(format!(
+        "softvision-cli-fuzzy-convert-{}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fll = dir.join("paper.fll");
+    std::fs::write(&fll, &paper.stdout).unwrap();
+    let fis = fll.with_extension("fis");
+    let back = fll.with_file_name("paper_back.fll");
+    // the output file's extension picks the format
+    let out = softvision()
+        .args(["fuzzy", "convert"])
+        .arg(&fll)
+        .arg("-o")
+        .arg(&fis)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let text = std::fs::read_to_string(&fis).unwrap();
+    assert!(
+        text.starts_with("[System]") && text.contains("Type='sugeno'"),
+        "{text}"
+    );
+    // from .fis the default is FLL, on stdout
+    let out = softvision()
+        .args(["fuzzy", "convert"])
+        .arg(&fis)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    std::fs::write(&back, &out.stdout).unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("Engine:"));
+    for (e, v) in [(-12.0, 3.0), (40.5, 0.0), (0.0, 17.25), (-150.0, 29.0)] {
+        let want = eval_at(&fll, e, v);
+        assert_eq!(eval_at(&fis, e, v), want, "({e}, {v})");
+        assert_eq!(eval_at(&back, e, v), want, "({e}, {v})");
+    }
+    // --to wins over the extension; an unknown format is clap's error, exit 2
+    let out = softvision()
+        .args(["fuzzy", "convert"])
+        .arg(&fll)
+        .args(["--to", "fis"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("[System]"));
+    let out = softvision()
+        .args(["fuzzy", "convert"])
+        .arg(&fll)
+        .args(["--to", "json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+}

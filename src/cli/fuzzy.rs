@@ -5,6 +5,7 @@
 //! softvision fuzzy plot FILE.fll --out DIR [--resolution 80]
 //! softvision fuzzy paper [--fis]          # the paper's 7x4 servo controller as FLL (or .fis)
 //! softvision fuzzy coverage FILE.fll [--samples 21]
+//! softvision fuzzy convert FILE.fll [-o OUT.fis] [--to fis]   # FLL <-> MATLAB/Octave .fis
 //! ```
 
 use super::output::{out, outln};
@@ -53,6 +54,19 @@ enum FuzzyCommand {
         #[arg(long)]
         fis: bool,
     },
+    /// Convert an engine between FLL and MATLAB/Octave `.fis` (readable by fuzzylite, MATLAB and
+    /// Octave's fuzzy-logic-toolkit).
+    Convert {
+        /// FLL file (or `.fis`, by extension).
+        file: PathBuf,
+        /// Write here instead of printing; its extension picks the format unless `--to` is given.
+        #[arg(short, long)]
+        out: Option<PathBuf>,
+        /// The format to write: fll or fis (default: the output file's extension, else the
+        /// format FILE is not in).
+        #[arg(long, value_parser = ["fll", "fis"])]
+        to: Option<String>,
+    },
     /// Report the input regions where no rule fires.
     Coverage {
         /// FLL file (or `.fis`, by extension).
@@ -77,10 +91,7 @@ fn parse_assignment(s: &str) -> Result<(String, f64), String> {
 fn load(path: &Path) -> anyhow::Result<Engine> {
     let text =
         std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let fis = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("fis"));
-    let engine = if fis {
+    let engine = if is_fis(path) {
         Engine::from_fis(&text)
     } else {
         Engine::from_fll(&text)
@@ -119,12 +130,41 @@ pub(crate) fn run(args: Args) -> anyhow::Result<()> {
             out!("{text}")?;
             Ok(())
         }
+        FuzzyCommand::Convert { file, out, to } => convert(&file, out.as_deref(), to.as_deref()),
         FuzzyCommand::Coverage { file, samples } => {
             let report = load(&file)?.coverage(samples)?;
             outln!("{report}")?;
             Ok(())
         }
     }
+}
+
+fn is_fis(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("fis"))
+}
+
+fn convert(file: &Path, out: Option<&Path>, to: Option<&str>) -> anyhow::Result<()> {
+    let engine = load(file)?;
+    let to_fis = match (to, out) {
+        (Some(format), _) => format == "fis",
+        (None, Some(path)) if path.extension().is_some() => is_fis(path),
+        (None, _) => !is_fis(file),
+    };
+    let text = if to_fis {
+        engine
+            .to_fis()
+            .with_context(|| format!("{} cannot be written as .fis", file.display()))?
+    } else {
+        engine.to_fll()
+    };
+    match out {
+        // the file is written whatever happens to stdout afterwards
+        Some(path) => std::fs::write(path, &text)
+            .with_context(|| format!("cannot write {}", path.display()))?,
+        None => out!("{text}")?,
+    }
+    Ok(())
 }
 
 fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow::Result<()> {
