@@ -485,6 +485,18 @@ impl Block {
             return;
         }
         let (mut mask, mut grid) = (mask, grid);
+        if let (Some(mk), None) = (mask.as_deref_mut(), grid.as_deref()) {
+            // The mask alone (the tracking window): the window was cleared before the scan, so
+            // every packed pixel is stored, cut or not, without a branch on its weight.
+            let offsets = self.dx[..n].iter().zip(&self.dy[..n]);
+            for (&wi, (&dx, &dy)) in self.weight[..n].iter().zip(offsets) {
+                let i = (y0 + dy as u32) as usize * width + (x0 + dx as u32) as usize;
+                if let Some(v) = mk.get_mut(i) {
+                    *v = u8::from(wi > 0.0).wrapping_mul(255);
+                }
+            }
+            return;
+        }
         let offsets = self.dx[..n].iter().zip(&self.dy[..n]);
         for (&wi, (&dx, &dy)) in self.weight[..n].iter().zip(offsets) {
             if wi <= 0.0 {
@@ -1082,6 +1094,28 @@ impl Grid {
                 (best.1 as f32 + k as f32 / 2.0) * g - 0.5,
             )
         })
+    }
+
+    /// Clears the counts of the `k × k` block [`Self::densest`] reported at `centre`, so the
+    /// next call reports the next densest block elsewhere.
+    pub(crate) fn clear_block(&mut self, centre: (f32, f32), k: usize) {
+        let k = k.clamp(1, self.cols.min(self.rows).max(1));
+        let g = GRID_CELL as f32;
+        let first = |v: f32, n: usize| {
+            let i = ((v + 0.5) / g - k as f32 / 2.0).round();
+            if i.is_finite() {
+                (i.max(0.0) as usize).min(n)
+            } else {
+                n
+            }
+        };
+        let (c0, r0) = (first(centre.0, self.cols), first(centre.1, self.rows));
+        for r in r0..(r0 + k).min(self.rows) {
+            let row = r * self.cols;
+            if let Some(cells) = self.counts.get_mut(row + c0..row + (c0 + k).min(self.cols)) {
+                cells.fill(0);
+            }
+        }
     }
 }
 

@@ -5,6 +5,7 @@
 #![deny(unsafe_code)]
 #![deny(missing_docs, rustdoc::broken_intra_doc_links)]
 
+mod disc;
 mod error;
 pub mod experiments;
 pub mod fused;

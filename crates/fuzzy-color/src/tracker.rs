@@ -47,6 +47,16 @@
 //!   target's colours passes the cut less firmly than the target (a whole-frame
 //!   re-acquisition must find as much); else `found = false`, the frame
 //!   does not adapt the model, and the next frame is searched whole;
+//! - reports as the target's centre, when the region's centroid is in doubt (the region is
+//!   larger than the target's disc, its centroid is off its bounding box's centre, or it
+//!   touches the window's edge), the centre of the disc of the target's radius that holds the
+//!   most cut pixels near the centroid ([`crate::disc`]): background at the rim and a shaded
+//!   target's sparse dark side pull a mean, not that disc. A disc that reaches past the
+//!   window's edge (the target moved faster than predicted) has the frame measured again in a
+//!   window about it;
+//! - accepts a region found by a whole-frame search only if it passes the cut nearly as firmly
+//!   as the target does, and measures the next densest blocks when the densest is not the
+//!   target (background of its colours elsewhere in the frame);
 //! - adapts only from such regions, and within 1.5× the typical count.
 //!
 //! # Adaptation: the convergent form of eqs. 9–11
@@ -68,6 +78,7 @@
 //!   it won `min_adapt_pixels` of them;
 //! - each centre moves at most `max_step` Lab units per frame.
 
+use crate::disc;
 use crate::fused::{self, CellFilter, Grid, Moments, Prepared};
 use crate::model::{check_alpha, Blob, FuzzyColorModel, ModelOptions, Selection};
 use crate::{Error, Rect};
@@ -289,6 +300,11 @@ pub struct ColorTracker {
     state: State,
     cells: CellFilter,
     grid: Grid,
+    /// The α-cut (255 = cut) of the area the last disc search looked at, valid there only.
+    mask: Vec<u8>,
+    disc: disc::Scratch,
+    /// This frame's last disc search: the centroid it started from and its answer.
+    disc_memo: Option<((f32, f32), (f32, f32))>,
 }
 
 /// What a tracker is made of, without the caches (see [`ColorTracker`]'s serde support).
@@ -303,6 +319,32 @@ struct TrackerFile {
 /// Largest share of the ring around the measured start disc that may pass the cut for the
 /// disc to count as the target (see `ColorTracker::measure_start`).
 const MAX_RING_FILL: f32 = 0.25;
+
+/// Lowest confidence of a region found by a whole-frame search, as a share of the target's
+/// typical confidence (see `ColorTracker::firm_for_reacquisition`). Measured on the real-scene
+/// set: the ball, re-found after leaving the frame, passes the cut at 0.64–0.70 of membership
+/// against a typical 0.62–0.66; the orange-chelsea fur blob found once the ball has left, at
+/// 0.50.
+const REACQUIRE_CONFIDENCE: f32 = 0.85;
+
+/// How many of the densest blocks of a whole-frame search are measured before the target is
+/// reported lost (see `ColorTracker::acquire`).
+const ACQUIRE_CANDIDATES: usize = 3;
+
+/// Radius of the disc [`ColorTracker::robust_centre`] places, in units of the target's typical
+/// spread σ.
+const DISC_RADIUS: f32 = 1.9;
+
+/// How much larger than the target's disc a region may be (in extent and in pixels) before its
+/// centroid is doubted (see `ColorTracker::unsure`).
+const UNSURE_MARGIN: f32 = 1.1;
+
+/// How far, in units of the disc's radius, a region's centroid may lie from the centre of its
+/// bounding box before it is doubted. (Measured on the real-scene set and the paper sequence:
+/// at 0.1 the disc search runs on 29 % of the paper sequence's frames and the real scenes'
+/// shaded targets keep up to 0.8 px of mean error; at 0.05, 40 % and 0.6 px; at 0.03, half the
+/// frames, so the typical cycle would pay for it.)
+const UNSURE_OFFSET: f32 = 0.05;
 
 /// The largest frame a saved tracker may name (2³² pixels, a 12-GB RGB frame).
 const MAX_FRAME_PIXELS: u64 = 1 << 32;
@@ -334,6 +376,7 @@ impl TryFrom<TrackerFile> for ColorTracker {
                 });
             }
             t.grid = Grid::for_frame(w, h);
+            t.mask = vec![0; w as usize * h as usize];
         }
         t.size = f.size;
         t.state = f.state;
@@ -354,6 +397,9 @@ impl ColorTracker {
             state: State::default(),
             cells,
             grid: Grid::default(),
+            mask: Vec::new(),
+            disc: disc::Scratch::default(),
+            disc_memo: None,
         })
     }
 
@@ -455,12 +501,15 @@ impl ColorTracker {
                 });
             }
         } else {
-            // The only allocation of the tracker's life after construction.
+            // The only allocations of the tracker's life after construction (and the disc
+            // search's scratch, grown to the target's size once).
             self.grid = Grid::for_frame(width, height);
+            self.mask = vec![0; width as usize * height as usize];
             self.size = Some((width, height));
         }
 
         // --- detect
+        self.disc_memo = None;
         if let Some(start) = self.state.start.take() {
             self.measure_start(data, width, height, start);
         }
@@ -476,9 +525,16 @@ impl ColorTracker {
             );
             let half = self.half_size(self.gated_sigma(last.sigma));
             window = Rect::around(pred.0, pred.1, half, half, width, height);
-            let mut m = self.scan(data, width, window, &prepared, false);
-            if self.swollen(&m) {
-                m = self.recentre(data, width, height, pred, &prepared);
+            let mut m = self.measure(data, width, height, window, pred, &prepared);
+            // A target that moved faster than predicted lies partly outside the window: when
+            // the disc that holds it crosses the window's edge, the window is centred on that
+            // disc and the frame measured again (once).
+            let crossing = m
+                .blob()
+                .and_then(|b| self.disc_crossing(data, width, height, &b, window, &prepared));
+            if let Some(c) = crossing {
+                window = Rect::around(c.0, c.1, half, half, width, height);
+                m = self.measure(data, width, height, window, c, &prepared);
             }
             if m.count as usize >= self.config.min_pixels && self.looks_like_target(&m) {
                 result = Some(m);
@@ -488,7 +544,7 @@ impl ColorTracker {
             reacquired = true;
             let (m, w) = self.acquire(data, width, height, &prepared);
             window = w;
-            result = m.filter(|m| self.looks_like_target(m));
+            result = m.filter(|m| self.looks_like_target(m) && self.firm_for_reacquisition(m));
         }
 
         // --- report and adapt
@@ -502,27 +558,32 @@ impl ColorTracker {
                 // model (the window stays: the target has not moved, its colour has).
                 let mut step = self.adapt(&m);
                 let mut passes = 0;
+                // The model and window the reported region was measured with.
+                let (mut last_p, mut last_window) = (prepared, window);
                 while step > self.config.refine_step && passes < self.config.max_refinements {
                     passes += 1;
                     let prepared = Prepared::new(&self.model, self.config.alpha);
                     self.cells.refresh(&prepared);
-                    let again = self.scan(
+                    let refine = window_for_refine(&b, self, width, height);
+                    let again = self.measure(
                         data,
                         width,
-                        window_for_refine(&b, self, width, height),
+                        height,
+                        refine,
+                        (b.center_x, b.center_y),
                         &prepared,
-                        false,
                     );
                     match again.blob() {
                         Some(nb) if again.count as usize >= self.config.min_pixels => {
                             m = again;
                             b = nb;
+                            (last_p, last_window) = (prepared, refine);
                             step = self.adapt(&m);
                         }
                         _ => break,
                     }
                 }
-                let center = (b.center_x, b.center_y);
+                let center = self.robust_centre(data, width, height, &b, last_window, &last_p);
                 self.state.velocity = match (reacquired, self.state.last) {
                     (false, Some(l)) => (center.0 - l.center.0, center.1 - l.center.1),
                     _ => (0.0, 0.0),
@@ -534,8 +595,8 @@ impl ColorTracker {
                 Ok(Track {
                     frame: frame_index,
                     found: true,
-                    center_x: b.center_x,
-                    center_y: b.center_y,
+                    center_x: center.0,
+                    center_y: center.1,
                     pixels: b.pixels,
                     bbox: b.bbox,
                     confidence: b.confidence,
@@ -791,6 +852,18 @@ impl ColorTracker {
             })
     }
 
+    /// Whether a region found by a whole-frame search passes the cut as firmly as the target
+    /// does: at least [`REACQUIRE_CONFIDENCE`] of its typical confidence (beyond the paper). A
+    /// blob of background of the target's colours anywhere in the frame may match the target's
+    /// size; it passes the cut less firmly, and a search of the whole frame meets such blobs
+    /// far more often than a window about the target does.
+    fn firm_for_reacquisition(&self, m: &Moments) -> bool {
+        let tc = self.state.typical_confidence;
+        tc <= 0.0
+            || m.blob()
+                .is_some_and(|b| b.confidence >= REACQUIRE_CONFIDENCE * tc)
+    }
+
     /// The region measured in a window of the target's own size (half-side 2σ + 2) about
     /// `center`, then once more about that blob's centre.
     fn recentre(
@@ -815,7 +888,17 @@ impl ColorTracker {
         m
     }
 
-    fn scan(&mut self, data: &[u8], width: u32, window: Rect, p: &Prepared, grid: bool) -> Moments {
+    /// One pass of the fused kernel over `window`; with `grid`, the grid of cut counts is
+    /// rebuilt, and with `mask` the cut mask is written over the window (for the disc search).
+    fn scan_with(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        window: Rect,
+        p: &Prepared,
+        grid: bool,
+        mask: bool,
+    ) -> Moments {
         let mut m = Moments::default();
         let grid = if grid {
             self.grid.counts.fill(0);
@@ -823,8 +906,131 @@ impl ColorTracker {
         } else {
             None
         };
-        fused::scan(data, width, window, p, &self.cells, &mut m, None, grid);
+        let mask = if mask && !self.mask.is_empty() {
+            Some(self.mask.as_mut_slice())
+        } else {
+            None
+        };
+        fused::scan(data, width, window, p, &self.cells, &mut m, mask, grid);
         m
+    }
+
+    /// The region in `window`; a region swollen with background is measured again in a window
+    /// of the target's size about `around` (see [`Self::recentre`]).
+    fn measure(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        window: Rect,
+        around: (f32, f32),
+        p: &Prepared,
+    ) -> Moments {
+        let m = self.scan(data, width, window, p, false);
+        if self.swollen(&m) {
+            self.recentre(data, width, height, around, p)
+        } else {
+            m
+        }
+    }
+
+    /// The target's disc (see [`Self::robust_centre`]), if it reaches past an edge of `window`
+    /// that is not the frame's: its centre, about which to measure again.
+    fn disc_crossing(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        b: &Blob,
+        window: Rect,
+        p: &Prepared,
+    ) -> Option<(f32, f32)> {
+        let r = self.disc_radius()?;
+        let c = self.robust_centre(data, width, height, b, window, p);
+        let (x0, y0) = (window.x as f32, window.y as f32);
+        let (x1, y1) = (window.right() as f32 - 1.0, window.bottom() as f32 - 1.0);
+        let crosses = (c.0 - r < x0 && window.x > 0)
+            || (c.1 - r < y0 && window.y > 0)
+            || (c.0 + r > x1 && window.right() < u64::from(width))
+            || (c.1 + r > y1 && window.bottom() < u64::from(height));
+        crosses.then_some(c)
+    }
+
+    /// The radius of the target's disc, once its size is known: a uniform disc of radius r has
+    /// σ = r/2; a shaded target's cut is sparser at its dark rim, so its σ is a little below
+    /// that, and [`DISC_RADIUS`] σ fits the cut's extent.
+    fn disc_radius(&self) -> Option<f32> {
+        let ts = self.state.typical_sigma;
+        (self.state.typical_measured && ts > 0.0).then_some(DISC_RADIUS * ts)
+    }
+
+    /// Whether the centroid of region `b` (measured in `window`) may be off the target: the
+    /// region is larger than the target's disc (by [`UNSURE_MARGIN`]) in pixels or extent,
+    /// its centroid is off the centre of its bounding box by more than [`UNSURE_OFFSET`] of the
+    /// radius (background on one side, or a shaded target cut densely on its lit side), or it
+    /// touches an edge of the window that is not the frame's (the target is partly outside).
+    fn unsure(&self, b: &Blob, window: Rect, width: u32, height: u32, r: f32) -> bool {
+        let d = 2.0 * r * UNSURE_MARGIN;
+        let bb = b.bbox;
+        let off = (b.center_x - bb.center_x()).hypot(b.center_y - bb.center_y());
+        let edge = (bb.x == window.x && window.x > 0)
+            || (bb.y == window.y && window.y > 0)
+            || (bb.right() == window.right() && window.right() < u64::from(width))
+            || (bb.bottom() == window.bottom() && window.bottom() < u64::from(height));
+        bb.width as f32 > d
+            || bb.height as f32 > d
+            || b.pixels as f32 > UNSURE_MARGIN * self.state.typical_pixels
+            || off > UNSURE_OFFSET * r
+            || edge
+    }
+
+    fn scan(&mut self, data: &[u8], width: u32, window: Rect, p: &Prepared, grid: bool) -> Moments {
+        self.scan_with(data, width, window, p, grid, false)
+    }
+
+    /// Where the target is, given its region `b`, measured in `window` with `p` (beyond the
+    /// paper; see [`crate::disc`]): the centroid when the region looks like the target alone
+    /// (see [`Self::unsure`]); else the centre of the disc of the target's radius that holds the
+    /// most cut pixels near the centroid, from a cut mask of the pixels such discs can touch.
+    /// The centroid too until the target's size is known.
+    fn robust_centre(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        b: &Blob,
+        window: Rect,
+        p: &Prepared,
+    ) -> (f32, f32) {
+        let centroid = (b.center_x, b.center_y);
+        let Some(radius) = self.disc_radius() else {
+            return centroid;
+        };
+        if let Some((from, answer)) = self.disc_memo {
+            if from == centroid {
+                return answer;
+            }
+        }
+        let answer = if self.unsure(b, window, width, height, radius) {
+            let reach = (radius / 3.0).ceil();
+            let half = radius + reach + 1.0;
+            let area = Rect::around(centroid.0, centroid.1, half, half, width, height);
+            self.scan_with(data, width, area, p, false, true);
+            disc::disc_centre(
+                &self.mask,
+                width as usize,
+                area,
+                centroid,
+                radius,
+                reach as i64,
+                &mut self.disc,
+            )
+            .unwrap_or(centroid)
+        } else {
+            centroid
+        };
+        self.disc_memo = Some((centroid, answer));
+        answer
     }
 
     /// Whole-frame search: the densest grid block, then the blob around it, twice.
@@ -851,10 +1057,28 @@ impl ColorTracker {
             return (None, whole);
         };
         if self.state.typical_sigma > 0.0 {
-            // The target's size is known: measure it in a window of that size only.
-            let m = self.recentre(data, width, height, (cx, cy), p);
-            let found = m.count as usize >= self.config.min_pixels;
-            return (found.then_some(m), whole);
+            // The target's size is known: measure it in a window of that size only. A blob
+            // that does not look like the target (background of its colours, denser than the
+            // target) leaves the next densest blocks to try (beyond the paper).
+            let mut centre = (cx, cy);
+            for round in 1..=ACQUIRE_CANDIDATES {
+                let m = self.recentre(data, width, height, centre, p);
+                if m.count as usize >= self.config.min_pixels
+                    && self.looks_like_target(&m)
+                    && self.firm_for_reacquisition(&m)
+                {
+                    return (Some(m), whole);
+                }
+                if round == ACQUIRE_CANDIDATES {
+                    break;
+                }
+                self.grid.clear_block(centre, k);
+                match self.grid.densest(k) {
+                    Some(c) => centre = c,
+                    None => break,
+                }
+            }
+            return (None, whole);
         }
         let mut sigma = self
             .state
@@ -946,7 +1170,7 @@ impl ColorTracker {
 
 /// The window for re-classifying a frame: around the blob just measured.
 fn window_for_refine(b: &Blob, t: &ColorTracker, width: u32, height: u32) -> Rect {
-    let half = t.half_size(blob_sigma(b));
+    let half = t.half_size(t.gated_sigma(blob_sigma(b)));
     Rect::around(b.center_x, b.center_y, half, half, width, height)
 }
 

@@ -24,18 +24,14 @@ FRAMES = 60  # the short version: the full sequence's motion, light and events, 
 # goal is met the test reports XPASS as a failure, and its entry here must go.
 GAPS = {
     "accuracy": {
-        "red-coffee": "54 of 56 frames within 4 px (max 4.3 px), mean 1.6 px: the saucer's red and "
-                      "the wood pass the cut at the ball's rim",
-        "orange-chelsea": "the ginger fur passes the cut beside the ball: the centroid is pulled off "
-                          "(5 of 53 frames within 4 px)",
-        "blue-astronaut": "53 of 56 frames within 4 px (max 10.5 px), mean 1.7 px: the suit's blue "
-                          "passes the cut at the ball's rim",
+        "orange-chelsea": "the ginger fur passes the cut beside the ball and, once the ball has left, "
+                          "a blob of fur of the ball's size is taken for it (11 of 53 frames within 4 px)",
     },
     "leave_return": {
         "orange-chelsea": "the fur keeps found=True while the ball is out",
     },
     "peers": {
-        "orange-chelsea": "CSRT keeps more frames within 4 px (31 against 5 of 53)",
+        "orange-chelsea": "CSRT keeps more frames within 4 px (31 against 11 of 53)",
     },
 }
 
