@@ -322,9 +322,9 @@ const MAX_RING_FILL: f32 = 0.25;
 
 /// Lowest confidence of a region found by a whole-frame search, as a share of the target's
 /// typical confidence (see `ColorTracker::firm_for_reacquisition`). Measured on the real-scene
-/// set: the ball, re-found after leaving the frame, passes the cut at 0.64–0.70 of membership
-/// against a typical 0.62–0.66; the orange-chelsea fur blob found once the ball has left, at
-/// 0.50.
+/// set: the ball, re-found by a whole-frame search, passes the cut at a mean membership of
+/// 0.64–0.70 against a typical 0.64–0.69 (0.93 of it or more); the orange-chelsea fur blob the
+/// search finds once the ball has left, at 0.50 against a typical 0.64 (0.78 of it).
 const REACQUIRE_CONFIDENCE: f32 = 0.85;
 
 /// How many of the densest blocks of a whole-frame search are measured before the target is
