@@ -9,7 +9,7 @@
 
 use ga_circle::experiments::benchmark_options;
 use ga_circle::synthetic::Benchmark;
-use ga_circle::{detect_in_edges, edge_gradients};
+use ga_circle::{binomial_blur, detect_in_edges, edge_gradients, estimate_noise, sobel_edges};
 
 fn main() -> Result<(), ga_circle::Error> {
     let mut args = std::env::args().skip(1);
@@ -17,7 +17,9 @@ fn main() -> Result<(), ga_circle::Error> {
     let reps: usize = args.next().and_then(|a| a.parse().ok()).unwrap_or(3);
     let mut names: Vec<String> = args.collect();
     if names.is_empty() {
-        names = ["clean", "noise10", "noise20", "noise40"].map(String::from).to_vec();
+        names = ["clean", "noise10", "noise20", "noise40"]
+            .map(String::from)
+            .to_vec();
     }
     println!("| subset | total ms | edges ms | GA ms | circles |");
     for name in names {
@@ -27,6 +29,10 @@ fn main() -> Result<(), ga_circle::Error> {
         };
         let cases: Vec<_> = (0..n).map(|i| set.case(i)).collect();
         let options = benchmark_options(set);
+        if std::env::var_os("STAGES").is_some() {
+            stages(&name, &cases, reps);
+            continue;
+        }
         let (mut total, mut edge, mut ga) = (Vec::new(), Vec::new(), Vec::new());
         let mut circles = 0usize;
         for _ in 0..reps {
@@ -54,6 +60,44 @@ fn main() -> Result<(), ga_circle::Error> {
         );
     }
     Ok(())
+}
+
+/// `STAGES=1`: the median time of each step of the edge stage alone.
+fn stages(name: &str, cases: &[ga_circle::synthetic::Case], reps: usize) {
+    let mut t = [const { Vec::new() }; 6];
+    let mut keep = 0f32;
+    for _ in 0..reps {
+        for case in cases {
+            let im = &case.image;
+            let t0 = cpu_ns();
+            keep += estimate_noise(im);
+            let t1 = cpu_ns();
+            let blurred = binomial_blur(im);
+            let t2 = cpu_ns();
+            let Ok(g) = sobel_edges(&blurred) else {
+                return;
+            };
+            let t3 = cpu_ns();
+            let q = g.magnitude_quantile(0.999);
+            let t4 = cpu_ns();
+            let e = g.threshold(0.35 * q.min(183.0));
+            let t5 = cpu_ns();
+            let r = e.ridge(&g);
+            let t6 = cpu_ns();
+            keep += r.len() as f32;
+            for (k, (a, b)) in [(t0, t1), (t1, t2), (t2, t3), (t3, t4), (t4, t5), (t5, t6)]
+                .into_iter()
+                .enumerate()
+            {
+                t[k].push((b - a) as f64 * 1e-6);
+            }
+        }
+    }
+    let [noise, blur, sobel, quantile, threshold, ridge] = t.map(median);
+    println!(
+        "{name}: noise {noise:.4} blur {blur:.4} sobel {sobel:.4} quantile {quantile:.4} \
+         threshold {threshold:.4} ridge {ridge:.4} ms ({keep})"
+    );
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

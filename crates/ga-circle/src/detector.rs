@@ -2,7 +2,8 @@
 
 use crate::edges::{binomial_blur, estimate_noise, sobel_edges, EdgeMap, Gradients};
 use crate::geometry::{
-    circle_through, circumference_fitness_within, curved_fitness, refine, ORIENTATION_TOLERANCE,
+    circle_through, circumference_fitness_within, curved_fitness, refine_with, SubpixelCache,
+    ORIENTATION_TOLERANCE,
 };
 use crate::Error;
 use genetic::rand::Rng;
@@ -539,10 +540,13 @@ pub fn detect_in_edges(
         // rescored, and the best refined one wins (a partly hidden circle's three-point fit can
         // rank below a tangent-to-straight-edges impostor and still win here).
         let mut best: Option<((f32, f32, f32), f32)> = None;
+        let mut subpixel = SubpixelCache::default();
         for ga_circle in problem.candidates() {
             let mut circle = ga_circle;
             if options.refine {
-                if let Some(refined) = refine(edges, gradients, circle, REFINE_BAND) {
+                if let Some(refined) =
+                    refine_with(edges, gradients, circle, REFINE_BAND, &mut subpixel)
+                {
                     // Keep the refinement only if it stays a feasible circle near the GA's.
                     let moved = (refined.0 - circle.0).hypot(refined.1 - circle.1)
                         + (refined.2 - circle.2).abs();
@@ -574,14 +578,33 @@ pub fn detect_in_edges(
             });
         }
         // Remove the edge points this circle explains (the thresholded Sobel band is ~3 px wide).
-        let (cx, cy, cr) = circle;
-        edges.remove(|x, y| ((x - cx).hypot(y - cy) - cr).abs() <= 3.0);
+        edges.remove(explained_by(circle));
         if let Some(ridge) = &mut ridge {
-            ridge.remove(|x, y| ((x - cx).hypot(y - cy) - cr).abs() <= 3.0);
+            ridge.remove(explained_by(circle));
         }
     }
     found.sort_by(|a, b| b.score.total_cmp(&a.score));
     Ok(found)
+}
+
+/// Whether an edge point at (x, y) lies within 3 px of circle `(cx, cy, cr)`: the band of the
+/// thresholded Sobel edge it explains. Points whose squared distance is clearly outside
+/// [(cr − 3)², (cr + 3)²] are decided without `hypot` (the margin covers f32 rounding of
+/// both), so the answer is that of the exact test.
+fn explained_by((cx, cy, cr): (f32, f32, f32)) -> impl Fn(f32, f32) -> bool {
+    let outer = (cr + 3.0) * (1.0 + 1e-4);
+    let inner = (cr - 3.0) * (1.0 - 1e-4);
+    let (outer2, inner2) = (
+        outer * outer,
+        if inner > 0.0 { inner * inner } else { -1.0 },
+    );
+    move |x, y| {
+        let d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+        if d2 > outer2 || d2 < inner2 {
+            return false;
+        }
+        ((x - cx).hypot(y - cy) - cr).abs() <= 3.0
+    }
 }
 
 /// Largest angle, rad, between an edge point's gradient and the radius of the circle through it

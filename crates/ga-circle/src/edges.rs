@@ -83,27 +83,35 @@ impl Gradients {
             (f64::from(threshold) * f64::from(threshold)).min(f64::from(i32::MAX)) as i32
         };
         let w = self.width as usize;
-        let mut mask: Vec<u8> = self
-            .gx
-            .iter()
-            .zip(&self.gy)
-            .map(|(&a, &b)| {
-                let (a, b) = (i32::from(a), i32::from(b));
-                u8::from(a * a + b * b > t2)
-            })
-            .collect();
-        if thin {
-            self.suppress_non_maxima(&mut mask);
-        }
+        let mut mask = vec![0u8; self.gx.len()];
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         let mut normals = Vec::new();
-        for (i, m) in mask.iter_mut().enumerate() {
-            if *m != 0 {
-                *m = 1 + orientation_bin(f32::from(self.gx[i]), f32::from(self.gy[i]));
+        // Edge pixels are a small minority: a branch-free pass over each run of eight pixels
+        // finds its largest squared magnitude, and only runs that reach the threshold are
+        // visited pixel by pixel. With `thin`, a flagged pixel is kept only on the ridge, which
+        // is decided from the magnitudes alone (never from the mask).
+        const RUN: usize = 8;
+        let m2 = |i: usize| {
+            let (a, b) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
+            a * a + b * b
+        };
+        for (c, (gx, gy)) in self.gx.chunks(RUN).zip(self.gy.chunks(RUN)).enumerate() {
+            let top = gx.iter().zip(gy).fold(i32::MIN, |t, (&a, &b)| {
+                let (a, b) = (i32::from(a), i32::from(b));
+                t.max(a * a + b * b)
+            });
+            if top <= t2 {
+                continue;
+            }
+            for i in c * RUN..c * RUN + gx.len() {
+                if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
+                    continue;
+                }
+                let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
+                mask[i] = 1 + orientation_bin(gx, gy);
                 xs.push((i % w) as f32);
                 ys.push((i / w) as f32);
-                let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
                 let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
                 normals.push((gx / norm, gy / norm));
             }
@@ -154,18 +162,6 @@ impl Gradients {
         };
         let m = m2(i);
         m >= at(-dx, -dy) && m > at(dx, dy)
-    }
-
-    /// Clear the flagged pixels of `mask` that are not a magnitude maximum along their gradient.
-    fn suppress_non_maxima(&self, mask: &mut [u8]) {
-        let w = self.width as usize;
-        // Decide from the unsuppressed magnitudes: collect first, clear after.
-        let clear: Vec<usize> = (0..mask.len())
-            .filter(|&i| mask[i] != 0 && !self.is_ridge(i % w, i / w))
-            .collect();
-        for i in clear {
-            mask[i] = 0;
-        }
     }
 }
 
@@ -264,6 +260,12 @@ impl EdgeMap {
     #[inline]
     pub fn is_edge(&self, x: f32, y: f32) -> bool {
         self.mask_at(x, y) != 0
+    }
+
+    /// The mask bytes, row-major: 0 off the edges, else 1 + the pixel's orientation bin.
+    #[inline]
+    pub(crate) fn mask_bytes(&self) -> &[u8] {
+        &self.mask
     }
 
     /// The row-major index of the pixel nearest to (x, y), if it is an edge pixel.
@@ -465,29 +467,53 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
         return 0.0;
     }
     let src = image.as_raw();
-    // |output| ≤ 16 · 255.
-    let mut histogram = vec![0u32; 16 * 255 + 1];
-    let mut row_diff = vec![0i32; w - 2];
+    // |output| ≤ 16 · 255. Four histograms, one per column mod 4, so runs of equal values (a
+    // flat image answers 0 everywhere) do not serialise on one counter; summed before the walk.
+    let bins = 16 * 255 + 1;
+    let mut histograms = vec![0u32; 4 * bins];
     let mut count = 0u32;
     let second = |row: &[u8], out: &mut [i32]| {
         for (x, o) in out.iter_mut().enumerate() {
             *o = i32::from(row[x]) - 2 * i32::from(row[x + 1]) + i32::from(row[x + 2]);
         }
     };
+    let mut row_diff = vec![0u32; w - 2];
     let (mut d0, mut d1, mut d2) = (vec![0i32; w - 2], vec![0i32; w - 2], vec![0i32; w - 2]);
+    // Rows y − 1, y, y + 1 for y = 1, 3, 5, …: row y + 1 is the next step's row y − 1, so its
+    // second differences carry over.
+    let mut have_d0 = false;
     for y in (1..h - 1).step_by(2) {
-        second(&src[(y - 1) * w..y * w], &mut d0);
+        if have_d0 {
+            std::mem::swap(&mut d0, &mut d2);
+        } else {
+            second(&src[(y - 1) * w..y * w], &mut d0);
+            have_d0 = true;
+        }
         second(&src[y * w..(y + 1) * w], &mut d1);
         second(&src[(y + 1) * w..(y + 2) * w], &mut d2);
         for (x, o) in row_diff.iter_mut().enumerate() {
-            *o = (d0[x] - 2 * d1[x] + d2[x]).abs();
+            *o = (d0[x] - 2 * d1[x] + d2[x]).unsigned_abs();
         }
-        for &v in &row_diff {
-            histogram[v as usize] += 1;
+        let mut quads = row_diff.chunks_exact(4);
+        for q in &mut quads {
+            histograms[q[0] as usize] += 1;
+            histograms[bins + q[1] as usize] += 1;
+            histograms[2 * bins + q[2] as usize] += 1;
+            histograms[3 * bins + q[3] as usize] += 1;
+        }
+        for &v in quads.remainder() {
+            histograms[v as usize] += 1;
         }
         count += row_diff.len() as u32;
     }
-    let median = quantile_of_histogram(&histogram, count, 0.5);
+    let (h01, h23) = histograms.split_at_mut(2 * bins);
+    let (h0, h1) = h01.split_at_mut(bins);
+    let (h2, h3) = h23.split_at(bins);
+    for (((a, b), c), d) in h0.iter_mut().zip(&*h1).zip(h2).zip(h3) {
+        *a += b + c + d;
+    }
+    let histogram = &h0[..];
+    let median = quantile_of_histogram(histogram, count, 0.5);
     median / (0.6745 * 6.0)
 }
 
@@ -518,17 +544,84 @@ fn quantile_of_histogram(histogram: &[u32], count: u32, q: f64) -> f32 {
 impl Gradients {
     /// The `q` quantile (in [0, 1]) of the gradient magnitude over every other row.
     pub fn magnitude_quantile(&self, q: f64) -> f32 {
-        let mut histogram = vec![0u32; 1444];
+        let q = q.clamp(0.0, 1.0);
         let w = self.width as usize;
+        let rows = || (0..self.height as usize).step_by(2);
+        let row = |y: usize| (&self.gx[y * w..(y + 1) * w], &self.gy[y * w..(y + 1) * w]);
+        let m2 = |a: i16, b: i16| i32::from(a) * i32::from(a) + i32::from(b) * i32::from(b);
+        // Magnitudes below a level L need only be counted when the quantile lies at or above
+        // L: the walk over the unit bins then never stops below L, so lumping those bins into
+        // bin 0 gives the value of the full histogram. So first count, in a loop over exact
+        // squared magnitudes that vectorises, the pixels below each of a few levels; then bin
+        // only the pixels at or above the highest level the quantile reaches, if they are few.
+        const LEVELS: [i32; 5] = [32, 64, 128, 256, 512];
+        let mut below = [0u32; LEVELS.len()];
         let mut count = 0u32;
-        for y in (0..self.height as usize).step_by(2) {
-            let (gx, gy) = (&self.gx[y * w..(y + 1) * w], &self.gy[y * w..(y + 1) * w]);
-            for (&a, &b) in gx.iter().zip(gy) {
-                let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
-                histogram[(m as usize).min(1443)] += 1;
+        for y in rows() {
+            let (gx, gy) = row(y);
+            let sq = LEVELS.map(|l| l * l);
+            let part = gx
+                .iter()
+                .zip(gy)
+                .fold([0u32; 5], |[c0, c1, c2, c3, c4], (&a, &b)| {
+                    let m = m2(a, b);
+                    [
+                        c0 + u32::from(m < sq[0]),
+                        c1 + u32::from(m < sq[1]),
+                        c2 + u32::from(m < sq[2]),
+                        c3 + u32::from(m < sq[3]),
+                        c4 + u32::from(m < sq[4]),
+                    ]
+                });
+            for (t, p) in below.iter_mut().zip(part) {
+                *t += p;
             }
             count += w as u32;
         }
-        quantile_of_histogram(&histogram, count, q.clamp(0.0, 1.0))
+        let target = q * f64::from(count);
+        let level = (0..LEVELS.len())
+            .rev()
+            .find(|&k| f64::from(below[k]) <= target)
+            .filter(|&k| 8 * (count - below[k]) < count);
+        let mut histogram = vec![0u32; MAGNITUDE_BINS];
+        match level {
+            Some(k) => {
+                let l2 = LEVELS[k] * LEVELS[k];
+                histogram[0] = below[k];
+                for y in rows() {
+                    let (gx, gy) = row(y);
+                    for (gx, gy) in gx.chunks(8).zip(gy.chunks(8)) {
+                        let top = gx.iter().zip(gy).fold(0, |t, (&a, &b)| m2(a, b).max(t));
+                        if top < l2 {
+                            continue;
+                        }
+                        for (&a, &b) in gx.iter().zip(gy) {
+                            if m2(a, b) >= l2 {
+                                histogram[magnitude_bin(a, b)] += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            None => {
+                for y in rows() {
+                    let (gx, gy) = row(y);
+                    for (&a, &b) in gx.iter().zip(gy) {
+                        histogram[magnitude_bin(a, b)] += 1;
+                    }
+                }
+            }
+        }
+        quantile_of_histogram(&histogram, count, q)
     }
+}
+
+/// Unit bins of the Sobel magnitude, `[0, 1443]`.
+const MAGNITUDE_BINS: usize = 1444;
+
+/// The unit bin of the magnitude `√(a² + b²)` (computed in f32, truncated).
+#[inline]
+fn magnitude_bin(a: i16, b: i16) -> usize {
+    let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
+    (m as usize).min(MAGNITUDE_BINS - 1)
 }

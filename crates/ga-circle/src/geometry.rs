@@ -82,6 +82,11 @@ pub fn circumference_fitness_within(
     let tolerance = tolerance.unwrap_or(0);
     let n = sample_count(r);
     let sectors = sectors.min(MAX_SECTORS).min(n);
+    if oriented && sectors == 0 {
+        if let Some(f) = oriented_fitness_inside(edges, x0, y0, r, n, tolerance) {
+            return (f, 1.0);
+        }
+    }
     // Rotate (cos, sin) by 2π/N_s per sample instead of calling sin/cos N_s times; the f64
     // recurrence drifts by < 1e-12 over a few thousand steps.
     let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
@@ -133,6 +138,53 @@ pub fn circumference_fitness_within(
         1.0
     };
     (hits[side] as f32 / n as f32, completeness)
+}
+
+/// The oriented fitness of [`circumference_fitness_within`] without sectors, for a circle
+/// whose samples all fall inside the image (`None` otherwise, or for a tolerance of half a turn
+/// or more): the same samples, pixels and counts, without the per-sample bounds tests.
+#[inline]
+fn oriented_fitness_inside(
+    edges: &EdgeMap,
+    x0: f32,
+    y0: f32,
+    r: f32,
+    n: usize,
+    tolerance: u8,
+) -> Option<f32> {
+    let (r64, x64, y64) = (f64::from(r), f64::from(x0), f64::from(y0));
+    let (w, h) = (f64::from(edges.width()), f64::from(edges.height()));
+    // Every sample lies within r (+ the recurrence's drift, < 1e-9 px) of the centre, so with
+    // the centre at least r from each border, `x + 0.5` is in [0.5 − ε, w − 0.5 + ε] and its
+    // truncation is a column of the image (likewise rows); NaN fails these tests.
+    let inside =
+        x64 - r64 >= 0.0 && x64 + r64 <= w - 1.0 && y64 - r64 >= 0.0 && y64 + r64 <= h - 1.0;
+    let bins = ORIENTATION_BINS as u8;
+    if !inside || tolerance >= bins / 2 {
+        return None;
+    }
+    let mask = edges.mask_bytes();
+    let width = edges.width() as usize;
+    let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
+    let (mut c, mut s) = (1.0f64, 0.0f64);
+    let bin_step = (u64::from(ORIENTATION_BINS) << 16) / n as u64;
+    let mut bin_acc = 0u64;
+    let (mut out, mut inward) = (0u32, 0u32);
+    for _ in 0..n {
+        let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
+        let (xi, yi) = ((x + 0.5) as i32 as usize, (y + 0.5) as i32 as usize);
+        let m = mask.get(yi * width + xi).copied().unwrap_or(0);
+        let bin = (bin_acc >> 16) as u8 & (bins - 1);
+        // The edge's direction bin minus the sample's, modulo the bins: near 0 for a gradient
+        // pointing outward, near half a turn for one pointing inward.
+        let d = m.wrapping_sub(1).wrapping_sub(bin) & (bins - 1);
+        let edge = m != 0;
+        out += u32::from(edge & (d <= tolerance || d >= bins - tolerance));
+        inward += u32::from(edge & (d.abs_diff(bins / 2) <= tolerance));
+        bin_acc += bin_step;
+        (c, s) = (c * dc - s * ds, s * dc + c * ds);
+    }
+    Some(out.max(inward) as f32 / n as f32)
 }
 
 /// [`circumference_fitness_within`] that does not count support from straight edges: each run
@@ -309,20 +361,70 @@ fn subpixel_edge(g: &Gradients, x: i32, y: i32) -> Option<(f32, f32)> {
 pub fn refine(
     edges: &EdgeMap,
     gradients: &Gradients,
+    circle: (f32, f32, f32),
+    band: f32,
+) -> Option<(f32, f32, f32)> {
+    refine_with(
+        edges,
+        gradients,
+        circle,
+        band,
+        &mut SubpixelCache::default(),
+    )
+}
+
+/// The sub-pixel edge points ([`subpixel_edge`]) of an edge map's points, computed on first
+/// use: they depend only on the gradients and the point, so every refinement on one edge map
+/// can share them. Valid for one edge map as it is (its point indices).
+#[derive(Debug, Default)]
+pub(crate) struct SubpixelCache {
+    /// Per point of V: `None` not yet computed, `Some(None)` not a local maximum.
+    points: Vec<Option<Option<(f32, f32)>>>,
+}
+
+impl SubpixelCache {
+    #[inline]
+    fn get(&mut self, gradients: &Gradients, i: usize, x: f32, y: f32) -> Option<(f32, f32)> {
+        if self.points.len() <= i {
+            self.points.resize(i + 1, None);
+        }
+        *self.points[i].get_or_insert_with(|| subpixel_edge(gradients, x as i32, y as i32))
+    }
+}
+
+/// [`refine`] with the sub-pixel points of `edges` taken from (and added to) `cache`.
+pub(crate) fn refine_with(
+    edges: &EdgeMap,
+    gradients: &Gradients,
     (x0, y0, r): (f32, f32, f32),
     band: f32,
+    cache: &mut SubpixelCache,
 ) -> Option<(f32, f32, f32)> {
     let mut circle = (f64::from(x0), f64::from(y0), f64::from(r));
     let mut points: Vec<(f64, f64)> = Vec::new();
     for pass_band in [f64::from(band), 1.0] {
         points.clear();
         let (cx, cy, cr) = circle;
-        for (&x, &y) in edges.xs().iter().zip(edges.ys()) {
-            let d = ((f64::from(x) - cx).powi(2) + (f64::from(y) - cy).powi(2)).sqrt();
-            if (d - cr).abs() > pass_band + 1.0 {
+        // A point whose squared distance lies clearly outside [(cr − reach)², (cr + reach)²]
+        // fails the exact test below; the squared test skips its square root (the margin
+        // covers the rounding of both).
+        let reach = pass_band + 1.0;
+        let outer = (cr + reach) * (1.0 + 1e-9);
+        let inner = (cr - reach) * (1.0 - 1e-9);
+        let (outer2, inner2) = (
+            outer * outer,
+            if inner > 0.0 { inner * inner } else { -1.0 },
+        );
+        for (p, (&x, &y)) in edges.xs().iter().zip(edges.ys()).enumerate() {
+            let d2 = (f64::from(x) - cx).powi(2) + (f64::from(y) - cy).powi(2);
+            if d2 > outer2 || d2 < inner2 {
                 continue;
             }
-            if let Some((sx, sy)) = subpixel_edge(gradients, x as i32, y as i32) {
+            let d = d2.sqrt();
+            if (d - cr).abs() > reach {
+                continue;
+            }
+            if let Some((sx, sy)) = cache.get(gradients, p, x, y) {
                 let (sx, sy) = (f64::from(sx), f64::from(sy));
                 // Only edges running along the circle: gradient within ~26° of the radius
                 // (this sheds the straight sides of occluders and clutter touching the circle).
