@@ -10,6 +10,7 @@ use genetic::rand::Rng;
 use genetic::{ChaCha8Rng, Crossover, GaConfig, GenomeLayout, Mutation, Problem, Selection};
 use image::{DynamicImage, GrayImage};
 use serde::Serialize;
+use std::ops::ControlFlow;
 use std::sync::Mutex;
 
 /// A detected circle. Coordinates: `center_x` is the column, `center_y` the row, pixel centres at
@@ -94,6 +95,17 @@ pub struct CircleOptions {
     /// Stop a circle's GA as soon as a circle scores at least this (1 = every sample on an edge).
     /// The default is 1.0.
     pub target_fitness: f32,
+    /// A best fitness of at least this, unimproved (beyond `stall_tolerance`) for
+    /// `confirm_generations` generations, is confirmed: the GA stops then instead of waiting
+    /// `stall_generations` for it. In [0, 1]; 1 or more confirms only a perfect circle, which
+    /// `target_fitness` already stops at. The default is 0.8: a rim that covers 80 % of a
+    /// candidate's circumference with radial edges is found, and the refinement and rescoring
+    /// that follow settle the last pixel, so the wait only costs time; partly hidden circles
+    /// (40 % of the rim showing, or less) score below it and keep the full stall rule.
+    pub confirm_fitness: f32,
+    /// Generations without improvement that confirm a best fitness of at least
+    /// `confirm_fitness`, ≥ 1. The default is 3.
+    pub confirm_generations: usize,
     /// Evaluate fitness on the rayon pool (same result; slower for small images, where one
     /// evaluation is ~0.1 µs). The default is `false`.
     pub parallel: bool,
@@ -123,6 +135,8 @@ impl Default for CircleOptions {
             stall_generations: 8,
             stall_tolerance: 0.01,
             target_fitness: 1.0,
+            confirm_fitness: 0.8,
+            confirm_generations: 3,
             parallel: false,
             seed: 0,
         }
@@ -170,6 +184,10 @@ impl CircleOptions {
         stall_tolerance: f32,
         /// Set [`CircleOptions::target_fitness`].
         target_fitness: f32,
+        /// Set [`CircleOptions::confirm_fitness`].
+        confirm_fitness: f32,
+        /// Set [`CircleOptions::confirm_generations`].
+        confirm_generations: usize,
         /// Set [`CircleOptions::parallel`].
         parallel: bool,
         /// Set [`CircleOptions::seed`].
@@ -322,6 +340,16 @@ impl CircleOptions {
             "target_fitness",
             !self.target_fitness.is_nan(),
             "must not be NaN".into(),
+        )?;
+        check(
+            "confirm_fitness",
+            (0.0..=1.0).contains(&self.confirm_fitness),
+            format!("must be in [0, 1], got {}", self.confirm_fitness),
+        )?;
+        check(
+            "confirm_generations",
+            self.confirm_generations >= 1,
+            format!("must be >= 1, got {}", self.confirm_generations),
         )?;
         Ok(())
     }
@@ -531,7 +559,23 @@ pub fn detect_in_edges(
                     .seed
                     .wrapping_add((round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)),
             );
-        let outcome = genetic::evolve(&problem, &config)?;
+        // The confirmation rule, beside the engine's stall rule: the run's best fitness and the
+        // generations since it last rose by more than the stall tolerance (as the engine counts).
+        let (mut reference, mut unimproved) = (f64::NEG_INFINITY, 0usize);
+        let confirm = f64::from(options.confirm_fitness);
+        let tolerance = f64::from(options.stall_tolerance);
+        let outcome = genetic::evolve_observed(&problem, &config, |g| {
+            if g.run_best_fitness > reference + tolerance {
+                (reference, unimproved) = (g.run_best_fitness, 0);
+            } else {
+                unimproved += 1;
+            }
+            if g.run_best_fitness >= confirm && unimproved >= options.confirm_generations {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })?;
         if problem.circle(&outcome.best_genome).is_none() {
             break;
         }
