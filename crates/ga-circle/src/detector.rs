@@ -896,17 +896,29 @@ impl Problem for CircleProblem<'_> {
             let (cx, cy) = (xi + sign * rho * nx, yi + sign * rho * ny);
             let band = (0.25 * rho).max(2.0);
             let reach2 = (2.0 * rho).powi(2);
+            // Squared distances clearly outside [(ρ − band)², (ρ + band)²] fail the exact test
+            // below (the margin covers f32 rounding), so they skip its `hypot`.
+            let (outer, inner) = ((rho + band) * (1.0 + 1e-4), (rho - band) * (1.0 - 1e-4));
+            let (outer2, inner2) = (
+                outer * outer,
+                if inner > 0.0 { inner * inner } else { -1.0 },
+            );
             let mut near = || {
                 let mut j = rng.random_range(0..n);
                 for _ in 0..48 {
                     let (x, y) = self.edges.point(j as usize);
                     let ok = if aim {
                         let (dx, dy) = (x - cx, y - cy);
-                        let d = dx.hypot(dy);
-                        let (mx, my) = self.edges.normal(j as usize);
-                        // Same polarity as i: i's gradient points along −sign · (i − c).
-                        (d - rho).abs() <= band
-                            && -sign * (dx * mx + dy * my) >= TRIPLE_TOLERANCE.cos() * d
+                        let d2 = dx * dx + dy * dy;
+                        if d2 > outer2 || d2 < inner2 {
+                            false
+                        } else {
+                            let d = dx.hypot(dy);
+                            let (mx, my) = self.edges.normal(j as usize);
+                            // Same polarity as i: i's gradient points along −sign · (i − c).
+                            (d - rho).abs() <= band
+                                && -sign * (dx * mx + dy * my) >= TRIPLE_TOLERANCE.cos() * d
+                        }
                     } else {
                         (x - xi).powi(2) + (y - yi).powi(2) <= reach2
                     };
