@@ -96,26 +96,33 @@ impl Gradients {
             let (a, b) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
             a * a + b * b
         };
-        for (c, (gx, gy)) in self.gx.chunks(RUN).zip(self.gy.chunks(RUN)).enumerate() {
-            let top = gx.iter().zip(gy).fold(i32::MIN, |t, (&a, &b)| {
-                let (a, b) = (i32::from(a), i32::from(b));
-                t.max(a * a + b * b)
+        // A run is skipped when its largest |gx| + |gy| (≥ the magnitude) is at most ⌊√t2⌋:
+        // then no squared magnitude in it exceeds t2. The test runs on i16 lanes
+        // (|gx| + |gy| ≤ 2040).
+        let l1_limit = integer_sqrt(t2);
+        let mut visit = |i: usize| {
+            if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
+                return;
+            }
+            let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
+            mask[i] = 1 + orientation_bin(gx, gy);
+            xs.push((i % w) as f32);
+            ys.push((i / w) as f32);
+            let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
+            normals.push((gx / norm, gy / norm));
+        };
+        let runs = self.gx.len() / RUN;
+        for c in 0..runs {
+            let (gx, gy) = (&self.gx[c * RUN..][..RUN], &self.gy[c * RUN..][..RUN]);
+            let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
+                t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
             });
-            if top <= t2 {
+            if i32::from(top) <= l1_limit {
                 continue;
             }
-            for i in c * RUN..c * RUN + gx.len() {
-                if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
-                    continue;
-                }
-                let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
-                mask[i] = 1 + orientation_bin(gx, gy);
-                xs.push((i % w) as f32);
-                ys.push((i / w) as f32);
-                let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
-                normals.push((gx / norm, gy / norm));
-            }
+            (c * RUN..(c + 1) * RUN).for_each(&mut visit);
         }
+        (runs * RUN..self.gx.len()).for_each(visit);
         EdgeMap {
             width: self.width,
             height: self.height,
@@ -172,8 +179,31 @@ pub const ORIENTATION_BINS: u32 = 128;
 /// The bin in `0..ORIENTATION_BINS` of the gradient direction `atan2(gy, gx)` in [0, 2π).
 #[inline]
 pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
-    let t = gy.atan2(gx).rem_euclid(std::f32::consts::TAU) / std::f32::consts::TAU;
+    // atan2 lies in [−π, π], within one turn, so its Euclidean remainder by 2π is itself or
+    // itself + 2π (what `rem_euclid` computes, without its `fmod`).
+    let a = gy.atan2(gx);
+    let a = if a < 0.0 {
+        a + std::f32::consts::TAU
+    } else {
+        a
+    };
+    let t = a / std::f32::consts::TAU;
     ((t * ORIENTATION_BINS as f32) as u32 % ORIENTATION_BINS) as u8
+}
+
+/// ⌊√v⌋ for v ≥ 0; −1 for negative v.
+fn integer_sqrt(v: i32) -> i32 {
+    if v < 0 {
+        return -1;
+    }
+    let mut r = f64::from(v).sqrt() as i32;
+    while r > 0 && r * r > v {
+        r -= 1;
+    }
+    while (r + 1).checked_mul(r + 1).is_some_and(|s| s <= v) {
+        r += 1;
+    }
+    r
 }
 
 /// A thresholded edge image: the mask E of eq. 19 and the list V of edge points (eq. 16).
