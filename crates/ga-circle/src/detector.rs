@@ -585,6 +585,7 @@ pub fn detect_in_edges(
         // rank below a tangent-to-straight-edges impostor and still win here).
         let mut best: Option<((f32, f32, f32), f32)> = None;
         let mut subpixel = SubpixelCache::default();
+        let mut scored: Vec<(f32, f32, f32)> = Vec::with_capacity(CANDIDATES);
         for ga_circle in problem.candidates() {
             let mut circle = ga_circle;
             if options.refine {
@@ -599,6 +600,12 @@ pub fn detect_in_edges(
                     }
                 }
             }
+            // Candidates often refine to the very same circle; its score is the same and, not
+            // being higher, would not replace the earlier one, so it is scored once.
+            if scored.contains(&circle) {
+                continue;
+            }
+            scored.push(circle);
             let score = judge.curved_score(circle, gradients);
             if best.is_none_or(|(_, s)| score > s) {
                 best = Some((circle, score));

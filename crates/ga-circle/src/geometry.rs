@@ -2,6 +2,7 @@
 //! least-squares refinement.
 
 use crate::edges::{EdgeMap, Gradients, ORIENTATION_BINS};
+use std::sync::OnceLock;
 
 /// The circle through three points (eqs. 12–15), or `None` when they are (nearly) collinear.
 ///
@@ -165,12 +166,10 @@ fn oriented_fitness_inside(
     }
     let mask = edges.mask_bytes();
     let width = edges.width() as usize;
-    let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
-    let (mut c, mut s) = (1.0f64, 0.0f64);
     let bin_step = (u64::from(ORIENTATION_BINS) << 16) / n as u64;
     let mut bin_acc = 0u64;
     let (mut out, mut inward) = (0u32, 0u32);
-    for _ in 0..n {
+    let mut sample = |(c, s): (f64, f64)| {
         let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
         let (xi, yi) = ((x + 0.5) as i32 as usize, (y + 0.5) as i32 as usize);
         let m = mask.get(yi * width + xi).copied().unwrap_or(0);
@@ -182,9 +181,62 @@ fn oriented_fitness_inside(
         out += u32::from(edge & (d <= tolerance || d >= bins - tolerance));
         inward += u32::from(edge & (d.abs_diff(bins / 2) <= tolerance));
         bin_acc += bin_step;
-        (c, s) = (c * dc - s * ds, s * dc + c * ds);
+    };
+    match rotation_table(n) {
+        Some(table) => table.iter().copied().for_each(&mut sample),
+        None => {
+            let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
+            let (mut c, mut s) = (1.0f64, 0.0f64);
+            for _ in 0..n {
+                sample((c, s));
+                (c, s) = (c * dc - s * ds, s * dc + c * ds);
+            }
+        }
     }
     Some(out.max(inward) as f32 / n as f32)
+}
+
+/// Largest sample count (a radius of about 80 px) whose unit-circle tables are kept.
+const TABLE_MAX: usize = 512;
+
+/// Per sample count n ≤ [`TABLE_MAX`], the (cos, sin) sequence of
+/// [`circumference_fitness_within`]'s rotation recurrence, computed once per process: the
+/// values depend on n alone, so a table gives the recurrence's samples without its chain of
+/// dependent multiplications (at most ~2 MB over every n).
+static ROTATIONS: [OnceLock<Box<[(f64, f64)]>>; TABLE_MAX + 1] =
+    [const { OnceLock::new() }; TABLE_MAX + 1];
+
+/// Per sample count n ≤ [`TABLE_MAX`], `(cos t, sin t)` at t = (2π / n) · i, as
+/// [`curved_fitness`] computes them.
+static DIRECT: [OnceLock<Box<[(f64, f64)]>>; TABLE_MAX + 1] =
+    [const { OnceLock::new() }; TABLE_MAX + 1];
+
+fn rotation_table(n: usize) -> Option<&'static [(f64, f64)]> {
+    let cell = ROTATIONS.get(n)?;
+    Some(cell.get_or_init(|| {
+        let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
+        let (mut c, mut s) = (1.0f64, 0.0f64);
+        (0..n)
+            .map(|_| {
+                let out = (c, s);
+                (c, s) = (c * dc - s * ds, s * dc + c * ds);
+                out
+            })
+            .collect()
+    }))
+}
+
+fn direct_table(n: usize) -> Option<&'static [(f64, f64)]> {
+    let cell = DIRECT.get(n)?;
+    Some(cell.get_or_init(|| {
+        let step = std::f64::consts::TAU / n as f64;
+        (0..n)
+            .map(|i| {
+                let t = step * i as f64;
+                (t.cos(), t.sin())
+            })
+            .collect()
+    }))
 }
 
 /// [`circumference_fitness_within`] that does not count support from straight edges: each run
@@ -220,11 +272,18 @@ pub fn curved_fitness(
     // Per sample: the hit pixel (if any) for each polarity.
     let mut hit: Vec<[Option<usize>; 2]> = Vec::with_capacity(n);
     let mut count = [0usize; 2];
+    let table = direct_table(n);
     for i in 0..n {
-        let t = step * i as f64;
+        let (cos, sin) = match table {
+            Some(t) => t[i],
+            None => {
+                let t = step * i as f64;
+                (t.cos(), t.sin())
+            }
+        };
         let (x, y) = (
-            (f64::from(x0) + f64::from(r) * t.cos()) as f32,
-            (f64::from(y0) + f64::from(r) * t.sin()) as f32,
+            (f64::from(x0) + f64::from(r) * cos) as f32,
+            (f64::from(y0) + f64::from(r) * sin) as f32,
         );
         let bin = ((i as u64 * u64::from(ORIENTATION_BINS) / n as u64)
             % u64::from(ORIENTATION_BINS)) as u8;
