@@ -777,10 +777,9 @@ impl<'a> CircleProblem<'a> {
         if list.len() == KEPT && !better(&entry, &list[KEPT - 1]) {
             return;
         }
-        let at = list
-            .iter()
-            .position(|e| better(&entry, e))
-            .unwrap_or(list.len());
+        // The list is sorted best first by a total order: the entries `entry` beats are a
+        // suffix, and it goes before the first of them.
+        let at = list.partition_point(|e| !better(&entry, e));
         list.insert(at, entry);
         list.truncate(KEPT);
     }
