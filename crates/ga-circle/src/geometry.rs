@@ -166,29 +166,44 @@ fn oriented_fitness_inside(
     }
     let mask = edges.mask_bytes();
     let width = edges.width() as usize;
-    let bin_step = (u64::from(ORIENTATION_BINS) << 16) / n as u64;
-    let mut bin_acc = 0u64;
     let (mut out, mut inward) = (0u32, 0u32);
-    let mut sample = |(c, s): (f64, f64)| {
-        let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
-        let (xi, yi) = ((x + 0.5) as i32 as usize, (y + 0.5) as i32 as usize);
-        let m = mask.get(yi * width + xi).copied().unwrap_or(0);
-        let bin = (bin_acc >> 16) as u8 & (bins - 1);
+    let mut count = |m: u8, bin: u8| {
         // The edge's direction bin minus the sample's, modulo the bins: near 0 for a gradient
         // pointing outward, near half a turn for one pointing inward.
         let d = m.wrapping_sub(1).wrapping_sub(bin) & (bins - 1);
         let edge = m != 0;
         out += u32::from(edge & (d <= tolerance || d >= bins - tolerance));
         inward += u32::from(edge & (d.abs_diff(bins / 2) <= tolerance));
-        bin_acc += bin_step;
+    };
+    let pixel = |c: f64, s: f64| {
+        let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
+        (y + 0.5) as i32 as usize * width + (x + 0.5) as i32 as usize
     };
     match rotation_table(n) {
-        Some(table) => table.iter().copied().for_each(&mut sample),
+        Some(table) => {
+            // Pixel indices of a block of samples first (a loop without lookups), then their
+            // mask bytes.
+            const BLOCK: usize = 64;
+            let mut index = [0usize; BLOCK];
+            let blocks = table.cos.chunks(BLOCK).zip(table.sin.chunks(BLOCK));
+            for ((cs, ss), bs) in blocks.zip(table.bin.chunks(BLOCK)) {
+                for ((o, &c), &s) in index.iter_mut().zip(cs).zip(ss) {
+                    *o = pixel(c, s);
+                }
+                for (&i, &bin) in index.iter().zip(bs) {
+                    count(mask.get(i).copied().unwrap_or(0), bin);
+                }
+            }
+        }
         None => {
+            let bin_step = (u64::from(ORIENTATION_BINS) << 16) / n as u64;
+            let mut bin_acc = 0u64;
             let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
             let (mut c, mut s) = (1.0f64, 0.0f64);
             for _ in 0..n {
-                sample((c, s));
+                let bin = (bin_acc >> 16) as u8 & (bins - 1);
+                count(mask.get(pixel(c, s)).copied().unwrap_or(0), bin);
+                bin_acc += bin_step;
                 (c, s) = (c * dc - s * ds, s * dc + c * ds);
             }
         }
@@ -200,29 +215,44 @@ fn oriented_fitness_inside(
 const TABLE_MAX: usize = 512;
 
 /// Per sample count n ≤ [`TABLE_MAX`], the (cos, sin) sequence of
-/// [`circumference_fitness_within`]'s rotation recurrence, computed once per process: the
-/// values depend on n alone, so a table gives the recurrence's samples without its chain of
-/// dependent multiplications (at most ~2 MB over every n).
-static ROTATIONS: [OnceLock<Box<[(f64, f64)]>>; TABLE_MAX + 1] =
-    [const { OnceLock::new() }; TABLE_MAX + 1];
+/// [`circumference_fitness_within`]'s rotation recurrence and each sample's direction bin,
+/// computed once per process: the values depend on n alone, so a table gives the recurrence's
+/// samples without its chain of dependent multiplications (at most ~4 MB over every n).
+static ROTATIONS: [OnceLock<Rotation>; TABLE_MAX + 1] = [const { OnceLock::new() }; TABLE_MAX + 1];
+
+/// The samples of one sample count: unit-circle cosines and sines, and direction bins.
+struct Rotation {
+    cos: Box<[f64]>,
+    sin: Box<[f64]>,
+    bin: Box<[u8]>,
+}
 
 /// Per sample count n ≤ [`TABLE_MAX`], `(cos t, sin t)` at t = (2π / n) · i, as
 /// [`curved_fitness`] computes them.
 static DIRECT: [OnceLock<Box<[(f64, f64)]>>; TABLE_MAX + 1] =
     [const { OnceLock::new() }; TABLE_MAX + 1];
 
-fn rotation_table(n: usize) -> Option<&'static [(f64, f64)]> {
+fn rotation_table(n: usize) -> Option<&'static Rotation> {
     let cell = ROTATIONS.get(n)?;
     Some(cell.get_or_init(|| {
         let (ds, dc) = (std::f64::consts::TAU / n as f64).sin_cos();
         let (mut c, mut s) = (1.0f64, 0.0f64);
-        (0..n)
-            .map(|_| {
-                let out = (c, s);
-                (c, s) = (c * dc - s * ds, s * dc + c * ds);
-                out
-            })
-            .collect()
+        let (mut cos, mut sin) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for _ in 0..n {
+            cos.push(c);
+            sin.push(s);
+            (c, s) = (c * dc - s * ds, s * dc + c * ds);
+        }
+        // As the recurrence's loop tracks it: ⌊BINS · i / n⌋ in 16.16 fixed point.
+        let bin_step = (u64::from(ORIENTATION_BINS) << 16) / n.max(1) as u64;
+        let bin = (0..n as u64)
+            .map(|i| ((i * bin_step) >> 16) as u8 & (ORIENTATION_BINS as u8 - 1))
+            .collect();
+        Rotation {
+            cos: cos.into(),
+            sin: sin.into(),
+            bin,
+        }
     }))
 }
 
