@@ -18,6 +18,30 @@ pub struct Gradients {
     height: u32,
     gx: Vec<i16>,
     gy: Vec<i16>,
+    /// Over every other row (0, 2, 4, …): the pixels whose magnitude is below each of
+    /// [`LEVELS`], counted while the rows are made (see [`Gradients::magnitude_quantile`]).
+    below: [u32; LEVELS.len()],
+}
+
+/// The magnitude levels [`Gradients::magnitude_quantile`] counts below.
+const LEVELS: [i32; 5] = [32, 64, 128, 256, 512];
+
+/// How many pixels of one row have a magnitude below each of [`LEVELS`] (on exact squared
+/// magnitudes, in a loop that vectorises).
+fn count_below_levels(gx: &[i16], gy: &[i16]) -> [u32; LEVELS.len()] {
+    let sq = LEVELS.map(|l| l * l);
+    gx.iter()
+        .zip(gy)
+        .fold([0u32; 5], |[c0, c1, c2, c3, c4], (&a, &b)| {
+            let m = i32::from(a) * i32::from(a) + i32::from(b) * i32::from(b);
+            [
+                c0 + u32::from(m < sq[0]),
+                c1 + u32::from(m < sq[1]),
+                c2 + u32::from(m < sq[2]),
+                c3 + u32::from(m < sq[3]),
+                c4 + u32::from(m < sq[4]),
+            ]
+        })
 }
 
 impl Gradients {
@@ -417,6 +441,7 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
     }
     let mut gx = vec![0i16; w * h];
     let mut gy = vec![0i16; w * h];
+    let mut below = [0u32; LEVELS.len()];
     for y in 0..h {
         let r0 = &pad[y * pw..(y + 1) * pw];
         let r1 = &pad[(y + 1) * pw..(y + 2) * pw];
@@ -428,12 +453,18 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
             ox[x] = (r0[x + 2] - r0[x]) + 2 * (r1[x + 2] - r1[x]) + (r2[x + 2] - r2[x]);
             oy[x] = (r2[x] + 2 * r2[x + 1] + r2[x + 2]) - (r0[x] + 2 * r0[x + 1] + r0[x + 2]);
         }
+        if y % 2 == 0 {
+            for (t, p) in below.iter_mut().zip(count_below_levels(ox, oy)) {
+                *t += p;
+            }
+        }
     }
     Ok(Gradients {
         width: w as u32,
         height: h as u32,
         gx,
         gy,
+        below,
     })
 }
 
@@ -581,33 +612,11 @@ impl Gradients {
         let m2 = |a: i16, b: i16| i32::from(a) * i32::from(a) + i32::from(b) * i32::from(b);
         // Magnitudes below a level L need only be counted when the quantile lies at or above
         // L: the walk over the unit bins then never stops below L, so lumping those bins into
-        // bin 0 gives the value of the full histogram. So first count, in a loop over exact
-        // squared magnitudes that vectorises, the pixels below each of a few levels; then bin
-        // only the pixels at or above the highest level the quantile reaches, if they are few.
-        const LEVELS: [i32; 5] = [32, 64, 128, 256, 512];
-        let mut below = [0u32; LEVELS.len()];
-        let mut count = 0u32;
-        for y in rows() {
-            let (gx, gy) = row(y);
-            let sq = LEVELS.map(|l| l * l);
-            let part = gx
-                .iter()
-                .zip(gy)
-                .fold([0u32; 5], |[c0, c1, c2, c3, c4], (&a, &b)| {
-                    let m = m2(a, b);
-                    [
-                        c0 + u32::from(m < sq[0]),
-                        c1 + u32::from(m < sq[1]),
-                        c2 + u32::from(m < sq[2]),
-                        c3 + u32::from(m < sq[3]),
-                        c4 + u32::from(m < sq[4]),
-                    ]
-                });
-            for (t, p) in below.iter_mut().zip(part) {
-                *t += p;
-            }
-            count += w as u32;
-        }
+        // bin 0 gives the value of the full histogram. So the pixels below each of a few levels
+        // are counted (as the rows are made: `below`); then only the pixels at or above the
+        // highest level the quantile reaches are binned, if they are few.
+        let below = self.below;
+        let count = (self.height as usize).div_ceil(2) as u32 * w as u32;
         let target = q * f64::from(count);
         let level = (0..LEVELS.len())
             .rev()
