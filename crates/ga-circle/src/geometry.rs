@@ -227,10 +227,12 @@ struct Rotation {
     bin: Box<[u8]>,
 }
 
+/// `(cos t, sin t)` of one sample count's samples.
+type UnitCircle = Box<[(f64, f64)]>;
+
 /// Per sample count n ≤ [`TABLE_MAX`], `(cos t, sin t)` at t = (2π / n) · i, as
 /// [`curved_fitness`] computes them.
-static DIRECT: [OnceLock<Box<[(f64, f64)]>>; TABLE_MAX + 1] =
-    [const { OnceLock::new() }; TABLE_MAX + 1];
+static DIRECT: [OnceLock<UnitCircle>; TABLE_MAX + 1] = [const { OnceLock::new() }; TABLE_MAX + 1];
 
 fn rotation_table(n: usize) -> Option<&'static Rotation> {
     let cell = ROTATIONS.get(n)?;
