@@ -2,13 +2,15 @@
 
 use crate::edges::{binomial_blur, estimate_noise, sobel_edges, EdgeMap, Gradients};
 use crate::geometry::{
-    circle_through, circumference_fitness_within, curved_fitness, refine, ORIENTATION_TOLERANCE,
+    circle_through, circumference_fitness_within, curved_fitness, refine_with, SubpixelCache,
+    ORIENTATION_TOLERANCE,
 };
 use crate::Error;
 use genetic::rand::Rng;
 use genetic::{ChaCha8Rng, Crossover, GaConfig, GenomeLayout, Mutation, Problem, Selection};
 use image::{DynamicImage, GrayImage};
 use serde::Serialize;
+use std::ops::ControlFlow;
 use std::sync::Mutex;
 
 /// A detected circle. Coordinates: `center_x` is the column, `center_y` the row, pixel centres at
@@ -93,6 +95,17 @@ pub struct CircleOptions {
     /// Stop a circle's GA as soon as a circle scores at least this (1 = every sample on an edge).
     /// The default is 1.0.
     pub target_fitness: f32,
+    /// A best fitness of at least this, unimproved (beyond `stall_tolerance`) for
+    /// `confirm_generations` generations, is confirmed: the GA stops then instead of waiting
+    /// `stall_generations` for it. In [0, 1]; 1 or more confirms only a perfect circle, which
+    /// `target_fitness` already stops at. The default is 0.8: a rim that covers 80 % of a
+    /// candidate's circumference with radial edges is found, and the refinement and rescoring
+    /// that follow settle the last pixel, so the wait only costs time; partly hidden circles
+    /// (40 % of the rim showing, or less) score below it and keep the full stall rule.
+    pub confirm_fitness: f32,
+    /// Generations without improvement that confirm a best fitness of at least
+    /// `confirm_fitness`, ≥ 1. The default is 3.
+    pub confirm_generations: usize,
     /// Evaluate fitness on the rayon pool (same result; slower for small images, where one
     /// evaluation is ~0.1 µs). The default is `false`.
     pub parallel: bool,
@@ -122,6 +135,8 @@ impl Default for CircleOptions {
             stall_generations: 8,
             stall_tolerance: 0.01,
             target_fitness: 1.0,
+            confirm_fitness: 0.8,
+            confirm_generations: 3,
             parallel: false,
             seed: 0,
         }
@@ -169,6 +184,10 @@ impl CircleOptions {
         stall_tolerance: f32,
         /// Set [`CircleOptions::target_fitness`].
         target_fitness: f32,
+        /// Set [`CircleOptions::confirm_fitness`].
+        confirm_fitness: f32,
+        /// Set [`CircleOptions::confirm_generations`].
+        confirm_generations: usize,
         /// Set [`CircleOptions::parallel`].
         parallel: bool,
         /// Set [`CircleOptions::seed`].
@@ -321,6 +340,16 @@ impl CircleOptions {
             "target_fitness",
             !self.target_fitness.is_nan(),
             "must not be NaN".into(),
+        )?;
+        check(
+            "confirm_fitness",
+            (0.0..=1.0).contains(&self.confirm_fitness),
+            format!("must be in [0, 1], got {}", self.confirm_fitness),
+        )?;
+        check(
+            "confirm_generations",
+            self.confirm_generations >= 1,
+            format!("must be >= 1, got {}", self.confirm_generations),
         )?;
         Ok(())
     }
@@ -530,7 +559,23 @@ pub fn detect_in_edges(
                     .seed
                     .wrapping_add((round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)),
             );
-        let outcome = genetic::evolve(&problem, &config)?;
+        // The confirmation rule, beside the engine's stall rule: the run's best fitness and the
+        // generations since it last rose by more than the stall tolerance (as the engine counts).
+        let (mut reference, mut unimproved) = (f64::NEG_INFINITY, 0usize);
+        let confirm = f64::from(options.confirm_fitness);
+        let tolerance = f64::from(options.stall_tolerance);
+        let outcome = genetic::evolve_observed(&problem, &config, |g| {
+            if g.run_best_fitness > reference + tolerance {
+                (reference, unimproved) = (g.run_best_fitness, 0);
+            } else {
+                unimproved += 1;
+            }
+            if g.run_best_fitness >= confirm && unimproved >= options.confirm_generations {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        })?;
         if problem.circle(&outcome.best_genome).is_none() {
             break;
         }
@@ -539,10 +584,14 @@ pub fn detect_in_edges(
         // rescored, and the best refined one wins (a partly hidden circle's three-point fit can
         // rank below a tangent-to-straight-edges impostor and still win here).
         let mut best: Option<((f32, f32, f32), f32)> = None;
+        let mut subpixel = SubpixelCache::default();
+        let mut scored: Vec<(f32, f32, f32)> = Vec::with_capacity(CANDIDATES);
         for ga_circle in problem.candidates() {
             let mut circle = ga_circle;
             if options.refine {
-                if let Some(refined) = refine(edges, gradients, circle, REFINE_BAND) {
+                if let Some(refined) =
+                    refine_with(edges, gradients, circle, REFINE_BAND, &mut subpixel)
+                {
                     // Keep the refinement only if it stays a feasible circle near the GA's.
                     let moved = (refined.0 - circle.0).hypot(refined.1 - circle.1)
                         + (refined.2 - circle.2).abs();
@@ -551,6 +600,12 @@ pub fn detect_in_edges(
                     }
                 }
             }
+            // Candidates often refine to the very same circle; its score is the same and, not
+            // being higher, would not replace the earlier one, so it is scored once.
+            if scored.contains(&circle) {
+                continue;
+            }
+            scored.push(circle);
             let score = judge.curved_score(circle, gradients);
             if best.is_none_or(|(_, s)| score > s) {
                 best = Some((circle, score));
@@ -574,14 +629,33 @@ pub fn detect_in_edges(
             });
         }
         // Remove the edge points this circle explains (the thresholded Sobel band is ~3 px wide).
-        let (cx, cy, cr) = circle;
-        edges.remove(|x, y| ((x - cx).hypot(y - cy) - cr).abs() <= 3.0);
+        edges.remove(explained_by(circle));
         if let Some(ridge) = &mut ridge {
-            ridge.remove(|x, y| ((x - cx).hypot(y - cy) - cr).abs() <= 3.0);
+            ridge.remove(explained_by(circle));
         }
     }
     found.sort_by(|a, b| b.score.total_cmp(&a.score));
     Ok(found)
+}
+
+/// Whether an edge point at (x, y) lies within 3 px of circle `(cx, cy, cr)`: the band of the
+/// thresholded Sobel edge it explains. Points whose squared distance is clearly outside
+/// [(cr − 3)², (cr + 3)²] are decided without `hypot` (the margin covers f32 rounding of
+/// both), so the answer is that of the exact test.
+fn explained_by((cx, cy, cr): (f32, f32, f32)) -> impl Fn(f32, f32) -> bool {
+    let outer = (cr + 3.0) * (1.0 + 1e-4);
+    let inner = (cr - 3.0) * (1.0 - 1e-4);
+    let (outer2, inner2) = (
+        outer * outer,
+        if inner > 0.0 { inner * inner } else { -1.0 },
+    );
+    move |x, y| {
+        let d2 = (x - cx) * (x - cx) + (y - cy) * (y - cy);
+        if d2 > outer2 || d2 < inner2 {
+            return false;
+        }
+        ((x - cx).hypot(y - cy) - cr).abs() <= 3.0
+    }
 }
 
 /// Largest angle, rad, between an edge point's gradient and the radius of the circle through it
@@ -703,10 +777,9 @@ impl<'a> CircleProblem<'a> {
         if list.len() == KEPT && !better(&entry, &list[KEPT - 1]) {
             return;
         }
-        let at = list
-            .iter()
-            .position(|e| better(&entry, e))
-            .unwrap_or(list.len());
+        // The list is sorted best first by a total order: the entries `entry` beats are a
+        // suffix, and it goes before the first of them.
+        let at = list.partition_point(|e| !better(&entry, e));
         list.insert(at, entry);
         list.truncate(KEPT);
     }
@@ -829,17 +902,29 @@ impl Problem for CircleProblem<'_> {
             let (cx, cy) = (xi + sign * rho * nx, yi + sign * rho * ny);
             let band = (0.25 * rho).max(2.0);
             let reach2 = (2.0 * rho).powi(2);
+            // Squared distances clearly outside [(ρ − band)², (ρ + band)²] fail the exact test
+            // below (the margin covers f32 rounding), so they skip its `hypot`.
+            let (outer, inner) = ((rho + band) * (1.0 + 1e-4), (rho - band) * (1.0 - 1e-4));
+            let (outer2, inner2) = (
+                outer * outer,
+                if inner > 0.0 { inner * inner } else { -1.0 },
+            );
             let mut near = || {
                 let mut j = rng.random_range(0..n);
                 for _ in 0..48 {
                     let (x, y) = self.edges.point(j as usize);
                     let ok = if aim {
                         let (dx, dy) = (x - cx, y - cy);
-                        let d = dx.hypot(dy);
-                        let (mx, my) = self.edges.normal(j as usize);
-                        // Same polarity as i: i's gradient points along −sign · (i − c).
-                        (d - rho).abs() <= band
-                            && -sign * (dx * mx + dy * my) >= TRIPLE_TOLERANCE.cos() * d
+                        let d2 = dx * dx + dy * dy;
+                        if d2 > outer2 || d2 < inner2 {
+                            false
+                        } else {
+                            let d = dx.hypot(dy);
+                            let (mx, my) = self.edges.normal(j as usize);
+                            // Same polarity as i: i's gradient points along −sign · (i − c).
+                            (d - rho).abs() <= band
+                                && -sign * (dx * mx + dy * my) >= TRIPLE_TOLERANCE.cos() * d
+                        }
                     } else {
                         (x - xi).powi(2) + (y - yi).powi(2) <= reach2
                     };

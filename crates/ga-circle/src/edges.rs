@@ -18,6 +18,30 @@ pub struct Gradients {
     height: u32,
     gx: Vec<i16>,
     gy: Vec<i16>,
+    /// Over every other row (0, 2, 4, …): the pixels whose magnitude is below each of
+    /// [`LEVELS`], counted while the rows are made (see [`Gradients::magnitude_quantile`]).
+    below: [u32; LEVELS.len()],
+}
+
+/// The magnitude levels [`Gradients::magnitude_quantile`] counts below.
+const LEVELS: [i32; 5] = [32, 64, 128, 256, 512];
+
+/// How many pixels of one row have a magnitude below each of [`LEVELS`] (on exact squared
+/// magnitudes, in a loop that vectorises).
+fn count_below_levels(gx: &[i16], gy: &[i16]) -> [u32; LEVELS.len()] {
+    let sq = LEVELS.map(|l| l * l);
+    gx.iter()
+        .zip(gy)
+        .fold([0u32; 5], |[c0, c1, c2, c3, c4], (&a, &b)| {
+            let m = i32::from(a) * i32::from(a) + i32::from(b) * i32::from(b);
+            [
+                c0 + u32::from(m < sq[0]),
+                c1 + u32::from(m < sq[1]),
+                c2 + u32::from(m < sq[2]),
+                c3 + u32::from(m < sq[3]),
+                c4 + u32::from(m < sq[4]),
+            ]
+        })
 }
 
 impl Gradients {
@@ -83,31 +107,46 @@ impl Gradients {
             (f64::from(threshold) * f64::from(threshold)).min(f64::from(i32::MAX)) as i32
         };
         let w = self.width as usize;
-        let mut mask: Vec<u8> = self
-            .gx
-            .iter()
-            .zip(&self.gy)
-            .map(|(&a, &b)| {
-                let (a, b) = (i32::from(a), i32::from(b));
-                u8::from(a * a + b * b > t2)
-            })
-            .collect();
-        if thin {
-            self.suppress_non_maxima(&mut mask);
-        }
+        let mut mask = vec![0u8; self.gx.len()];
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         let mut normals = Vec::new();
-        for (i, m) in mask.iter_mut().enumerate() {
-            if *m != 0 {
-                *m = 1 + orientation_bin(f32::from(self.gx[i]), f32::from(self.gy[i]));
-                xs.push((i % w) as f32);
-                ys.push((i / w) as f32);
-                let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
-                let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
-                normals.push((gx / norm, gy / norm));
+        // Edge pixels are a small minority: a branch-free pass over each run of eight pixels
+        // finds its largest squared magnitude, and only runs that reach the threshold are
+        // visited pixel by pixel. With `thin`, a flagged pixel is kept only on the ridge, which
+        // is decided from the magnitudes alone (never from the mask).
+        const RUN: usize = 8;
+        let m2 = |i: usize| {
+            let (a, b) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
+            a * a + b * b
+        };
+        // A run is skipped when its largest |gx| + |gy| (≥ the magnitude) is at most ⌊√t2⌋:
+        // then no squared magnitude in it exceeds t2. The test runs on i16 lanes
+        // (|gx| + |gy| ≤ 2040).
+        let l1_limit = integer_sqrt(t2);
+        let mut visit = |i: usize| {
+            if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
+                return;
             }
+            let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
+            mask[i] = 1 + orientation_bin(gx, gy);
+            xs.push((i % w) as f32);
+            ys.push((i / w) as f32);
+            let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
+            normals.push((gx / norm, gy / norm));
+        };
+        let runs = self.gx.len() / RUN;
+        for c in 0..runs {
+            let (gx, gy) = (&self.gx[c * RUN..][..RUN], &self.gy[c * RUN..][..RUN]);
+            let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
+                t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
+            });
+            if i32::from(top) <= l1_limit {
+                continue;
+            }
+            (c * RUN..(c + 1) * RUN).for_each(&mut visit);
         }
+        (runs * RUN..self.gx.len()).for_each(visit);
         EdgeMap {
             width: self.width,
             height: self.height,
@@ -155,18 +194,6 @@ impl Gradients {
         let m = m2(i);
         m >= at(-dx, -dy) && m > at(dx, dy)
     }
-
-    /// Clear the flagged pixels of `mask` that are not a magnitude maximum along their gradient.
-    fn suppress_non_maxima(&self, mask: &mut [u8]) {
-        let w = self.width as usize;
-        // Decide from the unsuppressed magnitudes: collect first, clear after.
-        let clear: Vec<usize> = (0..mask.len())
-            .filter(|&i| mask[i] != 0 && !self.is_ridge(i % w, i / w))
-            .collect();
-        for i in clear {
-            mask[i] = 0;
-        }
-    }
 }
 
 /// Number of direction bins over [0, 2π) stored for each edge pixel (the gradient's direction,
@@ -176,8 +203,31 @@ pub const ORIENTATION_BINS: u32 = 128;
 /// The bin in `0..ORIENTATION_BINS` of the gradient direction `atan2(gy, gx)` in [0, 2π).
 #[inline]
 pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
-    let t = gy.atan2(gx).rem_euclid(std::f32::consts::TAU) / std::f32::consts::TAU;
+    // atan2 lies in [−π, π], within one turn, so its Euclidean remainder by 2π is itself or
+    // itself + 2π (what `rem_euclid` computes, without its `fmod`).
+    let a = gy.atan2(gx);
+    let a = if a < 0.0 {
+        a + std::f32::consts::TAU
+    } else {
+        a
+    };
+    let t = a / std::f32::consts::TAU;
     ((t * ORIENTATION_BINS as f32) as u32 % ORIENTATION_BINS) as u8
+}
+
+/// ⌊√v⌋ for v ≥ 0; −1 for negative v.
+fn integer_sqrt(v: i32) -> i32 {
+    if v < 0 {
+        return -1;
+    }
+    let mut r = f64::from(v).sqrt() as i32;
+    while r > 0 && r * r > v {
+        r -= 1;
+    }
+    while (r + 1).checked_mul(r + 1).is_some_and(|s| s <= v) {
+        r += 1;
+    }
+    r
 }
 
 /// A thresholded edge image: the mask E of eq. 19 and the list V of edge points (eq. 16).
@@ -264,6 +314,12 @@ impl EdgeMap {
     #[inline]
     pub fn is_edge(&self, x: f32, y: f32) -> bool {
         self.mask_at(x, y) != 0
+    }
+
+    /// The mask bytes, row-major: 0 off the edges, else 1 + the pixel's orientation bin.
+    #[inline]
+    pub(crate) fn mask_bytes(&self) -> &[u8] {
+        &self.mask
     }
 
     /// The row-major index of the pixel nearest to (x, y), if it is an edge pixel.
@@ -385,6 +441,7 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
     }
     let mut gx = vec![0i16; w * h];
     let mut gy = vec![0i16; w * h];
+    let mut below = [0u32; LEVELS.len()];
     for y in 0..h {
         let r0 = &pad[y * pw..(y + 1) * pw];
         let r1 = &pad[(y + 1) * pw..(y + 2) * pw];
@@ -396,12 +453,18 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
             ox[x] = (r0[x + 2] - r0[x]) + 2 * (r1[x + 2] - r1[x]) + (r2[x + 2] - r2[x]);
             oy[x] = (r2[x] + 2 * r2[x + 1] + r2[x + 2]) - (r0[x] + 2 * r0[x + 1] + r0[x + 2]);
         }
+        if y % 2 == 0 {
+            for (t, p) in below.iter_mut().zip(count_below_levels(ox, oy)) {
+                *t += p;
+            }
+        }
     }
     Ok(Gradients {
         width: w as u32,
         height: h as u32,
         gx,
         gy,
+        below,
     })
 }
 
@@ -465,29 +528,53 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
         return 0.0;
     }
     let src = image.as_raw();
-    // |output| ≤ 16 · 255.
-    let mut histogram = vec![0u32; 16 * 255 + 1];
-    let mut row_diff = vec![0i32; w - 2];
+    // |output| ≤ 16 · 255. Four histograms, one per column mod 4, so runs of equal values (a
+    // flat image answers 0 everywhere) do not serialise on one counter; summed before the walk.
+    let bins = 16 * 255 + 1;
+    let mut histograms = vec![0u32; 4 * bins];
     let mut count = 0u32;
     let second = |row: &[u8], out: &mut [i32]| {
         for (x, o) in out.iter_mut().enumerate() {
             *o = i32::from(row[x]) - 2 * i32::from(row[x + 1]) + i32::from(row[x + 2]);
         }
     };
+    let mut row_diff = vec![0u32; w - 2];
     let (mut d0, mut d1, mut d2) = (vec![0i32; w - 2], vec![0i32; w - 2], vec![0i32; w - 2]);
+    // Rows y − 1, y, y + 1 for y = 1, 3, 5, …: row y + 1 is the next step's row y − 1, so its
+    // second differences carry over.
+    let mut have_d0 = false;
     for y in (1..h - 1).step_by(2) {
-        second(&src[(y - 1) * w..y * w], &mut d0);
+        if have_d0 {
+            std::mem::swap(&mut d0, &mut d2);
+        } else {
+            second(&src[(y - 1) * w..y * w], &mut d0);
+            have_d0 = true;
+        }
         second(&src[y * w..(y + 1) * w], &mut d1);
         second(&src[(y + 1) * w..(y + 2) * w], &mut d2);
         for (x, o) in row_diff.iter_mut().enumerate() {
-            *o = (d0[x] - 2 * d1[x] + d2[x]).abs();
+            *o = (d0[x] - 2 * d1[x] + d2[x]).unsigned_abs();
         }
-        for &v in &row_diff {
-            histogram[v as usize] += 1;
+        let mut quads = row_diff.chunks_exact(4);
+        for q in &mut quads {
+            histograms[q[0] as usize] += 1;
+            histograms[bins + q[1] as usize] += 1;
+            histograms[2 * bins + q[2] as usize] += 1;
+            histograms[3 * bins + q[3] as usize] += 1;
+        }
+        for &v in quads.remainder() {
+            histograms[v as usize] += 1;
         }
         count += row_diff.len() as u32;
     }
-    let median = quantile_of_histogram(&histogram, count, 0.5);
+    let (h01, h23) = histograms.split_at_mut(2 * bins);
+    let (h0, h1) = h01.split_at_mut(bins);
+    let (h2, h3) = h23.split_at(bins);
+    for (((a, b), c), d) in h0.iter_mut().zip(&*h1).zip(h2).zip(h3) {
+        *a += b + c + d;
+    }
+    let histogram = &h0[..];
+    let median = quantile_of_histogram(histogram, count, 0.5);
     median / (0.6745 * 6.0)
 }
 
@@ -518,17 +605,62 @@ fn quantile_of_histogram(histogram: &[u32], count: u32, q: f64) -> f32 {
 impl Gradients {
     /// The `q` quantile (in [0, 1]) of the gradient magnitude over every other row.
     pub fn magnitude_quantile(&self, q: f64) -> f32 {
-        let mut histogram = vec![0u32; 1444];
+        let q = q.clamp(0.0, 1.0);
         let w = self.width as usize;
-        let mut count = 0u32;
-        for y in (0..self.height as usize).step_by(2) {
-            let (gx, gy) = (&self.gx[y * w..(y + 1) * w], &self.gy[y * w..(y + 1) * w]);
-            for (&a, &b) in gx.iter().zip(gy) {
-                let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
-                histogram[(m as usize).min(1443)] += 1;
+        let rows = || (0..self.height as usize).step_by(2);
+        let row = |y: usize| (&self.gx[y * w..(y + 1) * w], &self.gy[y * w..(y + 1) * w]);
+        let m2 = |a: i16, b: i16| i32::from(a) * i32::from(a) + i32::from(b) * i32::from(b);
+        // Magnitudes below a level L need only be counted when the quantile lies at or above
+        // L: the walk over the unit bins then never stops below L, so lumping those bins into
+        // bin 0 gives the value of the full histogram. So the pixels below each of a few levels
+        // are counted (as the rows are made: `below`); then only the pixels at or above the
+        // highest level the quantile reaches are binned, if they are few.
+        let below = self.below;
+        let count = (self.height as usize).div_ceil(2) as u32 * w as u32;
+        let target = q * f64::from(count);
+        let level = (0..LEVELS.len())
+            .rev()
+            .find(|&k| f64::from(below[k]) <= target)
+            .filter(|&k| 8 * (count - below[k]) < count);
+        let mut histogram = vec![0u32; MAGNITUDE_BINS];
+        match level {
+            Some(k) => {
+                let l2 = LEVELS[k] * LEVELS[k];
+                histogram[0] = below[k];
+                for y in rows() {
+                    let (gx, gy) = row(y);
+                    for (gx, gy) in gx.chunks(8).zip(gy.chunks(8)) {
+                        let top = gx.iter().zip(gy).fold(0, |t, (&a, &b)| m2(a, b).max(t));
+                        if top < l2 {
+                            continue;
+                        }
+                        for (&a, &b) in gx.iter().zip(gy) {
+                            if m2(a, b) >= l2 {
+                                histogram[magnitude_bin(a, b)] += 1;
+                            }
+                        }
+                    }
+                }
             }
-            count += w as u32;
+            None => {
+                for y in rows() {
+                    let (gx, gy) = row(y);
+                    for (&a, &b) in gx.iter().zip(gy) {
+                        histogram[magnitude_bin(a, b)] += 1;
+                    }
+                }
+            }
         }
-        quantile_of_histogram(&histogram, count, q.clamp(0.0, 1.0))
+        quantile_of_histogram(&histogram, count, q)
     }
+}
+
+/// Unit bins of the Sobel magnitude, `[0, 1443]`.
+const MAGNITUDE_BINS: usize = 1444;
+
+/// The unit bin of the magnitude `√(a² + b²)` (computed in f32, truncated).
+#[inline]
+fn magnitude_bin(a: i16, b: i16) -> usize {
+    let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
+    (m as usize).min(MAGNITUDE_BINS - 1)
 }
