@@ -157,12 +157,14 @@ pub struct RunConfig {
     /// Loop rate, Hz. Default 4 (the paper's PC loop).
     pub loop_rate_hz: f64,
     /// How the ball moves (the servo's motions, in the servo scenario's rest pixels, placed on a
-    /// sphere of `ball_distance_mm` around the camera's start). Default sine.
+    /// sphere of `ball_distance_mm` around the camera's start, or nearer along the same ray
+    /// where that sphere runs into the floor or the ceiling). Default sine.
     pub motion: Motion,
     /// The motions' parameters (the servo crate's documented scenario by default; its image
     /// size and rate are replaced by the scene's and the loop's).
     pub scenario: Scenario,
-    /// Distance of the ball from the camera's start, mm. Default 2500.
+    /// Distance of the ball from the camera's start, mm (at most: a ball that would be below
+    /// the floor rests on it, nearer). Default 2500.
     pub ball_distance_mm: f64,
     /// The controller. Default Case II (fuzzy).
     pub controller: ControllerChoice,
@@ -418,16 +420,38 @@ pub struct RenderedRoom {
 }
 
 /// The ball's world position for a direction given in the servo scenario's rest pixels.
+///
+/// The ball lies in that direction from the camera's start, `ball_distance_mm` away — unless
+/// that point would put it into the floor or the ceiling: then it lies nearer along the same
+/// ray, resting on the floor (or touching the ceiling). So the start camera sees exactly the
+/// motion's direction, and a motion that runs below the floor's horizon at the ball's distance
+/// (the ramp after ~17 s, a random walk's excursions) rolls the ball toward the robot instead
+/// of sinking it out of sight.
 fn ball_position(config: &RunConfig, rest_px: [f64; 2]) -> [f64; 3] {
     let s = config.servo_scenario();
     // Rest pixels → angles: +x right (negative yaw), +y down (negative elevation).
     let az = -s.angle_deg(rest_px[0]).to_radians();
     let el = -s.angle_deg(rest_px[1]).to_radians();
-    let r = config.ball_distance_mm;
+    let c = &config.scene;
+    // Along the ray, the ball's centre stays `ball_radius_mm` above the floor and below the
+    // ceiling (the camera's height is between them, so the room is in front of the ray).
+    let room = if el < 0.0 {
+        (c.camera_height_mm - c.ball_radius_mm) / -el.sin()
+    } else if el > 0.0 {
+        (c.wall_height_mm - c.ball_radius_mm - c.camera_height_mm) / el.sin()
+    } else {
+        f64::INFINITY
+    };
+    // (A camera no higher than the ball's radius sees no floor below the ball: keep the sphere.)
+    let r = if room > 0.0 {
+        config.ball_distance_mm.min(room)
+    } else {
+        config.ball_distance_mm
+    };
     [
         r * el.cos() * az.cos(),
         r * el.cos() * az.sin(),
-        config.scene.camera_height_mm + r * el.sin(),
+        c.camera_height_mm + r * el.sin(),
     ]
 }
 
@@ -1083,5 +1107,36 @@ impl FrameSource for FrameDir {
         let img = image::open(path)
             .map_err(|e| Error::FrameSource(format!("cannot decode {}: {e}", path.display())))?;
         Ok(Some(img.to_rgb8()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every motion, over a minute, keeps the ball in the room (not sunk into the floor, as the
+    /// ramp was from 17 s on, lost at 25.75 s) and in the motion's direction from the start.
+    #[test]
+    fn the_ball_stays_above_the_floor_in_the_motions_direction() {
+        for motion in Motion::ALL {
+            let config = RunConfig {
+                motion,
+                ..RunConfig::default()
+            };
+            let s = config.servo_scenario();
+            let c = &config.scene;
+            for p in s.trajectory(motion) {
+                let b = ball_position(&config, p);
+                assert!(b[2] >= c.ball_radius_mm - 1e-6, "{motion}: {p:?} -> {b:?}");
+                assert!(b[2] <= c.wall_height_mm - c.ball_radius_mm + 1e-6);
+                let d = [b[0], b[1], b[2] - c.camera_height_mm];
+                let r = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+                assert!(r <= config.ball_distance_mm + 1e-6);
+                let az = (-d[1]).atan2(d[0]).to_degrees();
+                let el = (-d[2] / r).asin().to_degrees();
+                assert!((az - s.angle_deg(p[0])).abs() < 1e-9, "{motion}: {p:?}");
+                assert!((el - s.angle_deg(p[1])).abs() < 1e-9, "{motion}: {p:?}");
+            }
+        }
     }
 }

@@ -137,3 +137,19 @@ fn fuzzy_controller_with_the_hausdorff_matcher_on_each_motion() {
         assert!(s.max_truth_error_after_settle_px <= bound, "{m}: {s:?}");
     }
 }
+
+/// The ramp runs below the floor's horizon at the ball's distance after ~17 s: the ball must
+/// roll toward the robot on the floor and stay in sight, not sink out of it (it was lost at
+/// 25.75 s, the tracker centring the visible cap 17 px above the true centre).
+#[test]
+fn the_ramp_past_the_floors_horizon_keeps_the_ball_in_sight() {
+    let s = run(
+        Motion::Ramp,
+        ControllerChoice::Fuzzy,
+        DetectorKind::Color,
+        30.0,
+    );
+    assert!(!s.collided);
+    assert_eq!(s.found, s.steps, "{s:?}");
+    assert!(s.max_truth_error_after_settle_px <= 8.0, "{s:?}");
+}
