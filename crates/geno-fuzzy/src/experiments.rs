@@ -524,13 +524,13 @@ fn notes(s: &Scenario) -> Vec<String> {
             .to_string(),
         "ga_both against Case IV: it lowers the step's maximum error; the other three columns tie, and not \
          for want of search. The ramp's maximum is the camera's lag in the first period, v·T(1 − e^(−Δt/T)) \
-         (a = 1) ≈ 0.61 px at the documented ramp: at t = 0 the error is 0, so a controller that concludes no \
-         correction at zero error cannot act earlier, and one that does (a push) keeps a steady-state error \
-         and pushes the wrong way on a mirrored ramp. The ramp's steady-state error is the velocity \
+         (a = 1) ≈ 0.61 px at the documented ramp: at t = 0 the error is 0 and the speed is known, and a \
+         controller that commands at most that speed cannot do better (a camera-model controller can; \
+         see the crate docs). The ramp's steady-state error is the velocity \
          estimate's lag behind a target whose angular speed changes (≈ 0.002 px), bounded by how steep a \
-         stable loop can be. Settling is whole periods and trades against the maximum: the controllers \
-         that settle in 1.25 s (Case II) overshoot less because they close the first period's error more \
-         slowly."
+         stable loop can be. Settling is whole periods; on the step every rules + gains controller is a \
+         proportional law (the Error sets peak every 53 px, beyond a 20-px step), and a proportional law \
+         that settles by 1.25 s has a step maximum above 8 px."
             .to_string(),
     ]
 }
@@ -563,5 +563,196 @@ mod tests {
         assert!(v["generalisation"]["ga_rules"]["step"]["trained"] == true);
         assert_eq!(t.runs.len(), 7);
         assert!(t.checks.fuzzy_beats_proportional_on_every_metric);
+    }
+}
+
+#[cfg(test)]
+mod floor {
+    //! The ramp's first-period floor: what it bounds, and what beats it.
+    use super::*;
+    use crate::controller::Observation;
+    use crate::scenario::Axis;
+
+    /// The ramp error at t = Δt of a loop that, at t = 0 (zero error, the target's speed known
+    /// from the sighting at −Δt), commands `c` times the estimated target speed on each axis,
+    /// from rest: f·tan(atan(vΔt/f) − t_u·c·atan(vΔt/f)/Δt) per axis, t_u the plant's
+    /// angle-per-command over one held period. c = 1 is the unit feed-forward's lag.
+    fn first_period_error(s: &Scenario, c: f64) -> f64 {
+        let dt = s.period_s();
+        let (t, a) = (s.plant_time_constant_s, s.plant_inertia);
+        let alpha = a / t;
+        let t_u = (dt - (-(-alpha * dt).exp_m1()) / alpha) / a;
+        let f = s.focal_px();
+        let axis = |v: f64| {
+            let ahead = (v * dt / f).atan(); // the target's angle at Δt, rad
+            f * (ahead - t_u * c * ahead / dt).tan()
+        };
+        axis(s.ramp_px_per_s[0]).hypot(axis(s.ramp_px_per_s[1]))
+    }
+
+    fn ramp_max(c: &mut dyn Controller, s: &Scenario) -> f64 {
+        metrics(&simulate(c, Motion::Ramp, s).unwrap(), s).max_error_px
+    }
+
+    #[test]
+    fn the_floor_is_the_unit_feed_forwards_lag_in_the_first_period() {
+        let s = Scenario::default();
+        let floor = first_period_error(&s, 1.0);
+        // a = 1: v·T(1 − e^(−Δt/T)) in the small-angle limit
+        let v = s.ramp_px_per_s[0].hypot(s.ramp_px_per_s[1]);
+        let lag =
+            v * s.plant_time_constant_s * (-(-s.period_s() / s.plant_time_constant_s).exp_m1());
+        assert!((floor - lag).abs() < 1e-4 * lag, "{floor} vs {lag}");
+        // the error at Δt falls as the first command grows from 0 to the target's speed
+        for k in 0..10 {
+            let (lo, hi) = (k as f64 / 10.0, (k + 1) as f64 / 10.0);
+            assert!(first_period_error(&s, lo) > first_period_error(&s, hi));
+        }
+    }
+
+    #[test]
+    fn no_controller_that_commands_at_most_the_target_speed_at_zero_error_beats_the_floor() {
+        let s = Scenario::default();
+        let floor = first_period_error(&s, 1.0);
+        // proportional laws, however steep: zero error commands nothing
+        for k in [0.15, 1.0, 1.9, 10.0] {
+            let m = ramp_max(&mut Proportional::new(k).unwrap(), &s);
+            assert!(m >= first_period_error(&s, 0.0) - 1e-9, "k = {k}: {m}");
+        }
+        // PIDs whose feed-forward is at most 1 (the GA's PID ranges over [0, 2))
+        for (kp, ki, kd, kff) in [
+            (0.15, 0.0, 0.0, 1.0),
+            (1.9, 1.9, 1.9, 1.0),
+            (0.5, 0.1, 0.0, 0.5),
+        ] {
+            let m = ramp_max(&mut Pid::new(kp, ki, kd, kff).unwrap(), &s);
+            assert!(m >= floor - 1e-9, "{kp} {ki} {kd} {kff}: {m}");
+        }
+        // the fuzzy rows: a velocity feed-forward of 1 and no correction at zero error (odd
+        // tables conclude ZE on the ZE row) — the Table 3 rows sit on the floor
+        let config = TuneConfig {
+            population: 12,
+            generations: 4,
+            ..TuneConfig::default()
+        };
+        let t = table3_with(&s, &config).unwrap();
+        for key in ["fuzzy", "ga_gains", "ga_both"] {
+            let (_, _, row) = t.rows().into_iter().find(|r| r.0 == key).unwrap();
+            assert!(
+                (row.ramp_max_error_px - floor).abs() < 1e-6,
+                "{key}: {} vs floor {floor}",
+                row.ramp_max_error_px
+            );
+        }
+        for (key, _, row) in t.rows() {
+            assert!(row.ramp_max_error_px >= floor - 1e-6, "{key}: {row:?}");
+        }
+        let mut m = crate::tune_membership(&s, &config, |_| {})
+            .unwrap()
+            .controller;
+        assert!((ramp_max(&mut m, &s) - floor).abs() < 1e-6);
+    }
+
+    /// A causal controller that beats the floor: it keeps a model of the camera's speed (the
+    /// plant of eq. 24 driven by its own past commands) and commands, each period, the speed
+    /// that brings the camera onto the target's predicted position at the next sample.
+    struct Deadbeat {
+        phi: f64,
+        w_u: f64,
+        t_w: f64,
+        t_u: f64,
+        speed: [f64; 2],
+    }
+
+    impl Controller for Deadbeat {
+        fn reset(&mut self) {
+            self.speed = [0.0; 2];
+        }
+        fn command(&mut self, axis: Axis, o: &Observation) -> f64 {
+            let i = axis.index();
+            let off = o.error_px * o.deg_per_px;
+            let ahead = o.velocity_px_per_s * o.deg_per_px * o.period_s;
+            let u = (off + ahead - self.t_w * self.speed[i]) / self.t_u;
+            self.speed[i] = self.phi * self.speed[i] + self.w_u * u;
+            u
+        }
+    }
+
+    #[test]
+    fn a_causal_model_based_controller_beats_the_floor() {
+        let s = Scenario::default();
+        let dt = s.period_s();
+        let (t, a) = (s.plant_time_constant_s, s.plant_inertia);
+        let alpha = a / t;
+        let one_minus_phi = -(-alpha * dt).exp_m1();
+        let mut c = Deadbeat {
+            phi: 1.0 - one_minus_phi,
+            w_u: one_minus_phi / a,
+            t_w: one_minus_phi / alpha,
+            t_u: (dt - one_minus_phi / alpha) / a,
+            speed: [0.0; 2],
+        };
+        let floor = first_period_error(&s, 1.0);
+        let m = ramp_max(&mut c, &s);
+        assert!(m < 0.1 * floor, "{m} vs {floor}");
+        // and a first command above the target's speed is all it takes at t = Δt
+        assert!(first_period_error(&s, 1.5) < 0.2 * floor);
+    }
+}
+
+#[cfg(test)]
+mod step_frontier {
+    //! With the paper's evenly spaced Error sets every rules + gains controller is a linear law
+    //! on the step, so its maximum error and settling time lie on one curve.
+    use super::*;
+    use crate::controller::Observation;
+    use crate::scenario::Axis;
+
+    fn step(c: &mut dyn Controller, s: &Scenario) -> (f64, f64) {
+        let m = metrics(&simulate(c, Motion::Step, s).unwrap(), s);
+        (m.max_error_px, m.settling_time_s.unwrap_or(f64::INFINITY))
+    }
+
+    #[test]
+    fn rules_and_gains_are_a_proportional_law_on_the_step() {
+        let s = Scenario::default();
+        let config = TuneConfig {
+            population: 12,
+            generations: 4,
+            ..TuneConfig::default()
+        };
+        let t = table3_with(&s, &config).unwrap();
+        let o = |e: f64| Observation {
+            error_px: e,
+            velocity_px_per_s: 0.0,
+            deg_per_px: s.deg_per_px(),
+            period_s: s.period_s(),
+        };
+        for (key, c) in &t.tuned {
+            let mut c = c.clone();
+            // the equivalent proportional gain: the fraction of the error turned per period
+            let k = c.command(Axis::Pan, &o(1.0)) * s.period_s() / s.deg_per_px();
+            for e in [0.5, 4.0, 12.0, 16.0] {
+                let u = c.command(Axis::Pan, &o(e)) * s.period_s() / s.deg_per_px();
+                assert!((u - k * e).abs() < 1e-9 * e, "{key}: {u} vs {}", k * e);
+            }
+            let (a, b) = (
+                step(&mut c, &s),
+                step(&mut Proportional::new(k).unwrap(), &s),
+            );
+            assert!(
+                (a.0 - b.0).abs() < 1e-6 && a.1 == b.1,
+                "{key}: {a:?} vs {b:?}"
+            );
+        }
+        // the linear laws' frontier: settling by 1.25 s costs a maximum error of 8 px or more
+        let mut best = f64::INFINITY;
+        for i in 1..4000 {
+            let (max, settle) = step(&mut Proportional::new(i as f64 * 1e-3).unwrap(), &s);
+            if settle <= 1.25 + 1e-9 {
+                best = best.min(max);
+            }
+        }
+        assert!(best > 8.0 && best.is_finite(), "{best}");
     }
 }

@@ -22,6 +22,6 @@ pub use plant::{plant_response, Plant};
 pub use scenario::{Axis, Motion, Scenario};
 pub use simulate::{metrics, simulate, Metrics, Response};
 pub use tune::{
-    gain_from_gene, gene_from_gain, tune, tune_both, tune_gains, tune_pid, tune_rules, Case,
-    Fitness, TuneConfig, Tuned,
+    gain_from_gene, gene_from_gain, tune, tune_both, tune_gains, tune_membership, tune_pid,
+    tune_rules, Case, Fitness, TuneConfig, Tuned,
 };

@@ -6,7 +6,7 @@ use crate::controller::{Gains, RuleTable, ERROR_LABELS, OUTPUT_LABELS, VELOCITY_
 use crate::scenario::{Axis, Scenario};
 use crate::Error;
 use fuzzy::examples::{paper_servo_controller_for, ServoRanges};
-use fuzzy::Engine;
+use fuzzy::{Engine, InputVariable, TNorm, Term};
 
 /// The paper's controller drawn to `scenario` (`fuzzy`'s [`ServoRanges::for_frame`]: Error over
 /// half the image's larger side — one controller serves both axes — Velocity up to 3/32 of it
@@ -33,6 +33,56 @@ impl Variables {
     pub(crate) fn engine(&self, rules: &RuleTable) -> Result<Engine, Error> {
         let cells: Vec<usize> = rules.genes().iter().map(|&g| g as usize).collect();
         Ok(self.base.with_consequents(&cells)?)
+    }
+
+    /// Half the Error universe, E (px): the Error input spans [−E, E].
+    pub(crate) fn error_range_px(&self) -> f64 {
+        self.base.inputs()[0].maximum
+    }
+
+    /// The engine of `rules` with the Error sets' peaks moved (the membership functions tuned):
+    /// ZE at 0, PS PM PL at `peaks` = (p₁, p₂, p₃) with 0 < p₁ < p₂ < p₃ ≤ E, NS NM NL at their
+    /// negatives. Each set is a triangle from its left neighbour's peak to its right one's and NL,
+    /// PL are shoulders out to ∓E, so the memberships still sum to 1 at every error: with the
+    /// singleton consequents and centre-of-average the correction at Velocity = ZE interpolates
+    /// linearly between the peaks. `peaks` = (E/3, 2E/3, E) is [`Variables::engine`]'s.
+    pub(crate) fn engine_with_error_peaks(
+        &self,
+        rules: &RuleTable,
+        peaks: [f64; 3],
+    ) -> Result<Engine, Error> {
+        let e = self.error_range_px();
+        let [p1, p2, p3] = peaks;
+        if !(p1 > 0.0 && p1 < p2 && p2 < p3 && p3 <= e) {
+            return Err(Error::invalid(
+                "error_peaks",
+                format!("need 0 < p1 < p2 < p3 <= {e}, got {peaks:?}"),
+            ));
+        }
+        let c = [-p3, -p2, -p1, 0.0, p1, p2, p3];
+        let beyond = e + (p3 - p2).max(1.0);
+        let mut error = InputVariable::new("Error", -e, e).lock_range(true);
+        for (k, l) in ERROR_LABELS.iter().enumerate() {
+            let term = match k {
+                0 => Term::trapezoid(-beyond, -e, c[0], c[1]),
+                6 => Term::trapezoid(c[5], c[6], e, beyond),
+                _ => Term::triangle(c[k - 1], c[k], c[k + 1]),
+            };
+            error = error.term(*l, term);
+        }
+        let labels = rules.labels();
+        Ok(fuzzy::biofam::biofam(
+            self.base.name(),
+            error,
+            self.base.inputs()[1].clone(),
+            self.base.outputs()[0].clone(),
+            &labels,
+            TNorm::Minimum,
+        )?
+        .with_description(format!(
+            "{} (Error sets peaking at 0, ±{p1}, ±{p2}, ±{p3} px)",
+            self.base.description()
+        )))
     }
 }
 

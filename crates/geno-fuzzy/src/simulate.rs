@@ -207,6 +207,17 @@ pub(crate) struct Score {
     pub(crate) max_error_squared: f64,
     /// The samples q sums over (t = Δt … t_max as planned): N.
     pub(crate) periods: usize,
+    /// The settling sample: one past the last sample (t = 0 included) whose |e| exceeds the
+    /// settling band, so [`Metrics::settling_time_s`] is this times Δt; N + 1 when the run never
+    /// settles (last sample outside, or the target lost).
+    pub(crate) settling_samples: usize,
+    /// The scenario's settling band, pixels.
+    pub(crate) band_px: f64,
+    /// Σₖ (k · max(0, |e(kΔt)| − band))², pixels²: how far outside the band the run is, each
+    /// sample weighted by how late it is (0 for a run that stays inside; ∞ if lost).
+    pub(crate) late_excess_squared: f64,
+    /// Mean |e| over the steady-state window, as [`Metrics::steady_state_error_px`] (∞ if lost).
+    pub(crate) steady_state_px: f64,
 }
 
 /// The [`Score`] of one run of `controller` on `prepared`.
@@ -218,24 +229,46 @@ pub(crate) fn score<C: Controller + ?Sized>(
     let mut sum = 0.0;
     let mut max = 0.0f64;
     let mut k = 0usize;
+    let band = scenario.settling_band_px;
+    let mut settling = 0usize;
+    let n = prepared.target_deg.len() - 1;
+    let window = ((n as f64 * scenario.steady_state_fraction).ceil() as usize).clamp(1, n + 1);
+    let mut tail = 0.0;
+    let mut late_excess = 0.0;
     let lost = run(scenario, prepared, controller, |s| {
+        let e2 = s.error[0] * s.error[0] + s.error[1] * s.error[1];
+        let norm = e2.sqrt();
+        // the norm against the band, as `metrics` compares it
+        if norm > band {
+            settling = k + 1;
+            let late = k as f64 * (norm - band);
+            late_excess += late * late;
+        }
+        if k + window > n {
+            tail += norm;
+        }
         if k > 0 {
-            let e2 = s.error[0] * s.error[0] + s.error[1] * s.error[1];
             sum += e2;
             max = max.max(e2);
         }
         k += 1;
     });
-    let n = prepared.target_deg.len() - 1;
     if let Some(at) = lost {
         let penalty = lost_penalty(scenario);
         sum += (n + 1 - at.max(1)) as f64 * penalty;
         max = max.max(penalty);
+        settling = n + 1;
+        tail = f64::INFINITY;
+        late_excess = f64::INFINITY;
     }
     Score {
         q_squared: sum,
         max_error_squared: max,
         periods: n,
+        settling_samples: settling,
+        band_px: band,
+        steady_state_px: tail / window as f64,
+        late_excess_squared: late_excess,
     }
 }
 
@@ -332,6 +365,12 @@ mod tests {
             assert!((m.q - fast.q_squared.sqrt()).abs() < 1e-9, "{m:?}");
             assert!((m.max_error_px - fast.max_error_squared.sqrt()).abs() < 1e-9);
             assert_eq!(fast.periods, s.samples());
+            let settling = m
+                .settling_time_s
+                .map_or(s.samples() + 1, |t| (t / s.period_s()).round() as usize);
+            assert_eq!(fast.settling_samples, settling, "{m:?}");
+            let ss = (m.steady_state_error_px - fast.steady_state_px).abs();
+            assert!(ss <= 1e-12 * m.steady_state_error_px.max(1.0), "{m:?}");
         }
     }
 

@@ -68,6 +68,12 @@ pub enum Fitness {
     /// takes into account several parameters at the same time" (§4.4): q alone rewards a fast
     /// first period paid for by overshoot, and Table 3's first column is the overshoot.
     QAndMaxError,
+    /// √(Σ_motions (q² + N · max_t |e(t)|² + N · (b · k_s)²)), b the settling band and k_s the
+    /// settling sample (settling time / Δt; N + 1 if the run never settles): [`Fitness::QAndMaxError`]
+    /// with each period spent outside the band charged as an error that grows by one band per
+    /// period, held for the whole run. It rewards settling inside the band, which q and the
+    /// maximum error do not see (a motion that never leaves the band adds nothing).
+    QMaxAndSettling,
 }
 
 impl Fitness {
@@ -76,6 +82,7 @@ impl Fitness {
         match self {
             Fitness::Q => "q",
             Fitness::QAndMaxError => "q_and_max_error",
+            Fitness::QMaxAndSettling => "q_max_and_settling",
         }
     }
 
@@ -86,6 +93,11 @@ impl Fitness {
             .map(|s| match self {
                 Fitness::Q => s.q_squared,
                 Fitness::QAndMaxError => s.q_squared + s.periods as f64 * s.max_error_squared,
+                Fitness::QMaxAndSettling => {
+                    let n = s.periods as f64;
+                    let late = s.band_px * s.settling_samples as f64;
+                    s.q_squared + n * s.max_error_squared + n * late * late + s.late_excess_squared
+                }
             })
             .sum::<f64>()
             .sqrt()
@@ -208,6 +220,9 @@ struct ServoProblem<'a, B> {
     scenario: &'a Scenario,
     motions: Vec<Prepared>,
     fitness: Fitness,
+    /// Per training motion, the steady-state error a run may have and still count as settled
+    /// (∞: no cap). Read by [`Fitness::QMaxAndSettling`] only.
+    steady_state_cap: Vec<f64>,
     build: B,
 }
 
@@ -225,16 +240,28 @@ where
     B: Fn(&[u32]) -> Option<C> + Sync,
     C: Controller,
 {
+    /// The scores of `c` on the training motions, a run above its motion's steady-state cap
+    /// counted as one that never settles.
+    fn scores(&self, c: &mut C) -> Vec<Score> {
+        self.motions
+            .iter()
+            .zip(&self.steady_state_cap)
+            .map(|(m, &cap)| {
+                let mut s = score(c, m, self.scenario);
+                if s.steady_state_px.is_nan() || s.steady_state_px > cap {
+                    s.settling_samples = s.periods + 1;
+                }
+                s
+            })
+            .collect()
+    }
+
     /// (q, figure) of `genome`; infinite for a genome that decodes to no controller.
     fn figures(&self, genome: &[u32]) -> (f64, f64) {
         let Some(mut c) = (self.build)(genome) else {
             return (f64::INFINITY, f64::INFINITY);
         };
-        let scores: Vec<Score> = self
-            .motions
-            .iter()
-            .map(|m| score(&mut c, m, self.scenario))
-            .collect();
+        let scores: Vec<Score> = self.scores(&mut c);
         (
             Fitness::Q.figure(scores.iter().copied()),
             self.fitness.figure(scores),
@@ -254,9 +281,7 @@ where
         let Some(mut c) = (self.build)(genome) else {
             return f64::NEG_INFINITY;
         };
-        -self
-            .fitness
-            .figure(self.motions.iter().map(|m| score(&mut c, m, self.scenario)))
+        -self.fitness.figure(self.scores(&mut c))
     }
 }
 
@@ -293,8 +318,10 @@ impl<'a, B> ServoProblem<'a, B> {
         layout: Result<GenomeLayout, genetic::Error>,
         build: B,
     ) -> Result<Self, Error> {
+        let motions = check(scenario, config)?;
         Ok(Self {
-            motions: check(scenario, config)?,
+            steady_state_cap: vec![f64::INFINITY; motions.len()],
+            motions,
             layout: layout?,
             scenario,
             fitness: config.fitness.unwrap_or(case.default_fitness()),
@@ -478,6 +505,103 @@ pub fn tune_both(
     })
 }
 
+/// The Error peaks (p₁, p₂, p₃) of three 16-bit genes, nested so that any genome is ordered:
+/// p₃ = E·(g₃ + 1)/65536 (E reachable), p₂ = p₃·(g₂ + 1)/65537, p₁ = p₂·(g₁ + 1)/65537, so
+/// 0 < p₁ < p₂ < p₃ ≤ E and p₁ can come within a fraction of a pixel of 0.
+fn peaks_from_genes(e: f64, g: &[u32]) -> [f64; 3] {
+    let f = |x: u32, d: f64| (f64::from(x.min(65535)) + 1.0) / d;
+    let p3 = e * f(g[2], 65536.0);
+    let p2 = p3 * f(g[1], 65537.0);
+    [p2 * f(g[0], 65537.0), p2, p3]
+}
+
+/// The genes whose peaks are nearest `peaks` (the inverse of [`peaks_from_genes`] up to the
+/// genes' resolution).
+fn genes_from_peaks(e: f64, peaks: [f64; 3]) -> [u32; 3] {
+    let gene = |ratio: f64, d: f64| (ratio * d - 1.0).round().clamp(0.0, 65535.0) as u32;
+    let g3 = gene(peaks[2] / e, 65536.0);
+    let p3 = e * (f64::from(g3) + 1.0) / 65536.0;
+    let g2 = gene(peaks[1] / p3, 65537.0);
+    let p2 = p3 * (f64::from(g2) + 1.0) / 65537.0;
+    [gene(peaks[0] / p2, 65537.0), g2, g3]
+}
+
+/// Beyond the paper: the membership functions tuned with the rules and the gains — the
+/// odd-symmetric rule base of [`tune_both`] (12 consequents), its three gains, then the peaks of
+/// the Error sets PS PM PL (NS NM NL mirrored; three 16-bit genes, nested so every genome is an
+/// ordered partition: each set a triangle between its neighbours' peaks, NL and PL shoulders). On
+/// [`Fitness::QMaxAndSettling`] unless `config.fitness` says otherwise. Generation 0 holds
+/// Table 2 with unit gains and evenly spaced sets (and `config.starts` on those sets).
+/// Uniform crossover; bit-flip mutation at 1/66 per locus.
+///
+/// Why the sets: on the step the velocity estimate is 0, so only the Velocity = ZE column
+/// fires and the correction is the piecewise-linear interpolation of its consequents between
+/// the Error peaks. With the evenly spaced sets (peaks every E/3 = 53 px, gains below 2) a
+/// 20-px step never leaves the first segment: every rules + gains controller is a linear law
+/// u = K·e on the step, and K trades the maximum error against settling (the tests show it).
+/// Moving the peaks in bends the map.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for an invalid scenario or budget.
+pub fn tune_membership(
+    scenario: &Scenario,
+    config: &TuneConfig,
+    mut on_generation: impl FnMut(&Generation<'_>),
+) -> Result<Tuned<FuzzyController>, Error> {
+    scenario.validate()?;
+    let vars = Variables::new(scenario)?;
+    let e = vars.error_range_px();
+    let odd = RuleTable::ODD_GENES;
+    let decode = |g: &[u32]| -> Result<(RuleTable, Gains, [f64; 3]), Error> {
+        Ok((
+            RuleTable::from_odd_genes(&g[..odd])?,
+            gains_from_genes(&g[odd..odd + 3]),
+            peaks_from_genes(e, &g[odd + 3..odd + 6]),
+        ))
+    };
+    let build = |g: &[u32]| -> Result<FuzzyController, Error> {
+        let (rules, gains, peaks) = decode(g)?;
+        let engine = vars.engine_with_error_peaks(&rules, peaks)?;
+        Ok(FuzzyController::from_parts(Arc::new(engine), gains, rules))
+    };
+    let mut genes = vec![Gene::Integer { count: 7 }; odd];
+    genes.extend([Gene::Bits { width: 16 }; 6]);
+    let mut problem = ServoProblem::new(
+        scenario,
+        &TuneConfig {
+            fitness: Some(config.fitness.unwrap_or(Fitness::QMaxAndSettling)),
+            ..config.clone()
+        },
+        Case::Both,
+        GenomeLayout::new(genes),
+        |g: &[u32]| build(g).ok(),
+    )?;
+    let even = genes_from_peaks(e, [e / 3.0, 2.0 * e / 3.0, e]);
+    let genome = |r: &RuleTable, g: Gains| -> Vec<u32> {
+        let mut v = r.odd_genes().to_vec();
+        v.extend(genes_from_gains(g));
+        v.extend(even);
+        v
+    };
+    let mut known = vec![genome(&RuleTable::paper(), Gains::UNIT)];
+    known.extend(config.starts.iter().map(|(r, g)| genome(r, *g)));
+    // The steady-state cap: the best start's error on each motion (never below 1e-6 px, where
+    // every stable row sits on a step), so the search trades nothing of it for settling.
+    for (k, m) in problem.motions.iter().enumerate() {
+        let best = known
+            .iter()
+            .filter_map(|g| build(g).ok())
+            .map(|mut c| score(&mut c, m, scenario).steady_state_px)
+            .fold(f64::INFINITY, f64::min);
+        problem.steady_state_cap[k] = best.max(1e-6);
+    }
+    let ga = GaConfig::default()
+        .crossover(Crossover::Uniform)
+        .mutation(Mutation::BitFlip)
+        .mutation_rate(1.0 / 66.0);
+    run_ga(&problem, config, ga, known, &mut on_generation, build)
+}
+
 /// Beyond the paper: the PID baseline (kp, ki, kd, kff as 16-bit genes on [0, 2], as Case IV's
 /// gains), generation 0 holding Case I (kp = 0.15) and Case I with unit feed-forward.
 /// Two-point crossover, bit-flip mutation at 1/64 per bit.
@@ -623,6 +747,36 @@ mod tests {
         let mut case_iv = gains.controller;
         assert!(step(&mut on_q_controller) > step(&mut on_max_controller) + 0.5);
         assert!(step(&mut case_iv) > step(&mut on_max_controller) + 0.5);
+    }
+
+    #[test]
+    fn membership_tuning_keeps_ordered_sets_and_is_thread_count_independent() {
+        let s = Scenario::default();
+        let e = 160.0;
+        for g in [[0u32, 0, 0], [65535, 65535, 65535], [1, 40000, 7]] {
+            let [p1, p2, p3] = peaks_from_genes(e, &g);
+            assert!(0.0 < p1 && p1 < p2 && p2 < p3 && p3 <= e, "{g:?}");
+        }
+        let even = peaks_from_genes(e, &genes_from_peaks(e, [e / 3.0, 2.0 * e / 3.0, e]));
+        for (p, q) in even.iter().zip([e / 3.0, 2.0 * e / 3.0, e]) {
+            assert!((p - q).abs() < 0.01, "{even:?}");
+        }
+        let a = tune_membership(&s, &small(), |_| {}).unwrap();
+        assert_eq!(a.fitness, Fitness::QMaxAndSettling);
+        assert!(a.figure <= a.initial_figure);
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| tune_membership(&s, &small(), |_| {}).unwrap());
+        assert_eq!(a.genome, one.genome);
+        assert!(a.controller.rules().is_some_and(RuleTable::is_odd));
+        let fll = a.controller.to_fll().unwrap();
+        let mut back = FuzzyController::from_fll(&fll).unwrap();
+        let mut c = a.controller.clone();
+        let r = |c: &mut FuzzyController| crate::simulate(c, Motion::Step, &s).unwrap().error_px;
+        let (x, y) = (r(&mut c), r(&mut back));
+        assert!(x.iter().zip(&y).all(|(p, q)| (p[0] - q[0]).abs() < 1e-6));
     }
 
     #[test]
