@@ -50,7 +50,7 @@
 //! - reports as the target's centre, when the region's centroid is in doubt (the region is
 //!   larger than the target's disc, its centroid is off its bounding box's centre, or it
 //!   touches the window's edge), the centre of the disc of the target's radius that holds the
-//!   most cut pixels near the centroid ([`crate::disc`]): background at the rim and a shaded
+//!   most cut pixels near the centroid (the crate's `disc` module): background at the rim and a shaded
 //!   target's sparse dark side pull a mean, not that disc. A disc that reaches past the
 //!   window's edge (the target moved faster than predicted) has the frame measured again in a
 //!   window about it;
@@ -989,7 +989,7 @@ impl ColorTracker {
     }
 
     /// Where the target is, given its region `b`, measured in `window` with `p` (beyond the
-    /// paper; see [`crate::disc`]): the centroid when the region looks like the target alone
+    /// paper; see the `disc` module): the centroid when the region looks like the target alone
     /// (see [`Self::unsure`]); else the centre of the disc of the target's radius that holds the
     /// most cut pixels near the centroid, from a cut mask of the pixels such discs can touch.
     /// The centroid too until the target's size is known.
