@@ -114,6 +114,16 @@ fn eval_at(file: &std::path::Path, error: f64, velocity: f64) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// `softvision fuzzy convert FILE ARGS...`.
+fn convert(file: &std::path::Path, args: &[&std::ffi::OsStr]) -> std::process::Output {
+    softvision()
+        .args(["fuzzy", "convert"])
+        .arg(file)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn convert_goes_fll_to_fis_and_back_to_the_same_engine() {
     let paper = softvision().args(["fuzzy", "paper"]).output().unwrap();
@@ -129,13 +139,7 @@ fn convert_goes_fll_to_fis_and_back_to_the_same_engine() {
     let fis = fll.with_extension("fis");
     let back = fll.with_file_name("paper_back.fll");
     // the output file's extension picks the format
-    let out = softvision()
-        .args(["fuzzy", "convert"])
-        .arg(&fll)
-        .arg("-o")
-        .arg(&fis)
-        .output()
-        .unwrap();
+    let out = convert(&fll, &["-o".as_ref(), fis.as_os_str()]);
     assert!(out.status.success(), "{out:?}");
     let text = std::fs::read_to_string(&fis).unwrap();
     assert!(
@@ -143,11 +147,7 @@ fn convert_goes_fll_to_fis_and_back_to_the_same_engine() {
         "{text}"
     );
     // from .fis the default is FLL, on stdout
-    let out = softvision()
-        .args(["fuzzy", "convert"])
-        .arg(&fis)
-        .output()
-        .unwrap();
+    let out = convert(&fis, &[]);
     assert!(out.status.success(), "{out:?}");
     std::fs::write(&back, &out.stdout).unwrap();
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("Engine:"));
@@ -157,18 +157,8 @@ fn convert_goes_fll_to_fis_and_back_to_the_same_engine() {
         assert_eq!(eval_at(&back, e, v), want, "({e}, {v})");
     }
     // --to wins over the extension; an unknown format is clap's error, exit 2
-    let out = softvision()
-        .args(["fuzzy", "convert"])
-        .arg(&fll)
-        .args(["--to", "fis"])
-        .output()
-        .unwrap();
+    let out = convert(&fll, &["--to".as_ref(), "fis".as_ref()]);
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("[System]"));
-    let out = softvision()
-        .args(["fuzzy", "convert"])
-        .arg(&fll)
-        .args(["--to", "json"])
-        .output()
-        .unwrap();
+    let out = convert(&fll, &["--to".as_ref(), "json".as_ref()]);
     assert_eq!(out.status.code(), Some(2), "{out:?}");
 }
