@@ -89,7 +89,7 @@ fn a_fis_error_names_its_line_and_column() {
         .arg(&path)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("line 3, column 13") && err.contains("unknown AndMethod 'lukasiewicz'"),

@@ -1,7 +1,7 @@
 //! `softvision camera ADDR pan-tilt|position|home|stop|zoom`: an EVI-D30 over VISCA.
 
 use super::output::{errln, outln};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::Evid30;
 
@@ -50,7 +50,7 @@ enum Action {
 fn check_speed(speed: Option<f64>) -> Result<()> {
     let Some(s) = speed else { return Ok(()) };
     let Ok((pan, tilt)) = Evid30::effective_speeds(speed) else {
-        bail!(
+        super::bad_input!(
             "--speed must be more than 0 and at most 80 deg/s (the EVI-D30's fastest pan), got {s}"
         );
     };

@@ -60,8 +60,7 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
-    let img = image::open(&args.image)
-        .with_context(|| format!("cannot read {} as an image", args.image.display()))?;
+    let img = super::open_image(&args.image)?;
     let mut options = CircleOptions::default()
         .max_circles(args.max_circles)
         .min_radius(args.min_radius)

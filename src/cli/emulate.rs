@@ -1,7 +1,7 @@
 //! `softvision emulate p3at|evi-d30`: serve a software robot or camera until interrupted.
 
 use super::output::{errln, outln};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::arcos::params::RobotParams;
 use robot_io::sim::{CameraConfig, EmulatorConfig, Evid30Emulator, P3atEmulator, World};
@@ -81,7 +81,7 @@ fn run_for(seconds: Option<f64>, mut report: impl FnMut()) {
 fn check_seconds(seconds: Option<f64>) -> Result<()> {
     match seconds {
         Some(s) if !(s.is_finite() && s > 0.0) => {
-            bail!("--seconds must be a positive number of seconds, got {s}")
+            super::bad_input!("--seconds must be a positive number of seconds, got {s}")
         }
         _ => Ok(()),
     }
@@ -89,7 +89,7 @@ fn check_seconds(seconds: Option<f64>) -> Result<()> {
 
 fn check_time_scale(scale: f64) -> Result<()> {
     if !(scale.is_finite() && (0.0..=1000.0).contains(&scale)) {
-        bail!("--time-scale must be 0 (paused) to 1000, got {scale}");
+        super::bad_input!("--time-scale must be 0 (paused) to 1000, got {scale}");
     }
     Ok(())
 }
@@ -108,10 +108,10 @@ pub(crate) fn run(args: Args) -> Result<()> {
             check_seconds(seconds)?;
             check_time_scale(time_scale)?;
             let Some(params) = RobotParams::for_subtype(&subtype) else {
-                bail!("--subtype must be p3at or p3at-sh, got {subtype:?}");
+                super::bad_input!("--subtype must be p3at or p3at-sh, got {subtype:?}");
             };
             if !(room_mm.is_finite() && room_mm >= 0.0) {
-                bail!("--room-mm must be a non-negative number of mm, got {room_mm}");
+                super::bad_input!("--room-mm must be a non-negative number of mm, got {room_mm}");
             }
             let cfg = EmulatorConfig {
                 params,

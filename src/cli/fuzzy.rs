@@ -9,7 +9,7 @@
 //! ```
 
 use super::output::{out, outln};
-use anyhow::{bail, Context};
+use anyhow::Context;
 use softvision::fuzzy::Engine;
 use std::path::{Path, PathBuf};
 
@@ -171,7 +171,7 @@ fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow
     let engine = load(file)?;
     for (name, _) in given {
         if engine.input_index(name).is_none() {
-            bail!(
+            super::bad_input!(
                 "unknown input '{name}'; the engine's inputs are {:?}",
                 engine.input_names()
             );
@@ -181,7 +181,7 @@ fn eval(file: &Path, given: &[(String, f64)], rules: bool, json: bool) -> anyhow
     for v in engine.inputs() {
         match given.iter().rev().find(|(n, _)| *n == v.name) {
             Some((_, value)) => x.push(*value),
-            None => bail!(
+            None => super::bad_input!(
                 "missing --input {}=VALUE (the engine's inputs are {:?})",
                 v.name,
                 engine.input_names()

@@ -1,7 +1,6 @@
 //! `softvision lab IMAGE`: the sRGB → CIELab kernel on a file.
 
 use super::output::outln;
-use anyhow::Context;
 use std::path::PathBuf;
 
 /// Arguments of `softvision lab`.
@@ -15,9 +14,7 @@ pub(crate) struct Args {
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
-    let img = image::open(&args.image)
-        .with_context(|| format!("cannot read {} as an image", args.image.display()))?
-        .to_rgb8();
+    let img = super::open_image(&args.image)?.to_rgb8();
     let lab = softvision::fuzzy_color::srgb_to_lab_parallel(&img);
     let n = (lab.width() as usize * lab.height() as usize).max(1) as f64;
     let mut min = [f32::INFINITY; 3];

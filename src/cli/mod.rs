@@ -28,6 +28,21 @@ impl std::fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
+/// `anyhow::bail!` for bad input: returns a [`BadInput`] with the formatted message, so the
+/// subcommand exits with code 2.
+macro_rules! bad_input {
+    ($($arg:tt)*) => {
+        return Err($crate::cli::BadInput(format!($($arg)*)).into())
+    };
+}
+pub(crate) use bad_input;
+
+/// Opens an input image; a file that is missing, unreadable or not an image is [`BadInput`].
+pub(crate) fn open_image(path: &std::path::Path) -> anyhow::Result<image::DynamicImage> {
+    image::open(path)
+        .map_err(|e| BadInput(format!("cannot read {} as an image: {e}", path.display())).into())
+}
+
 /// File extensions of the image formats the CLI reads (the `image` features the `cli` feature
 /// enables), lower case: for subcommands that pick images out of a directory.
 #[allow(dead_code)] // for `track --frames DIR` and other directory readers as they adopt it
@@ -41,12 +56,55 @@ pub(crate) fn is_image_path(path: &std::path::Path) -> bool {
         .is_some_and(|e| IMAGE_EXTENSIONS.contains(&e.to_ascii_lowercase().as_str()))
 }
 
-/// Exit code 2 for [`BadInput`] anywhere in the error's chain (under any context), 1 for
-/// anything else.
+/// The exit code of a failed subcommand: 2 when the request itself is wrong, 1 when a valid
+/// request failed while working.
+///
+/// "Wrong" is [`BadInput`] anywhere in the error's chain (under any context), or a library
+/// error that describes the caller's input: an invalid parameter, ROI or image, an engine or
+/// controller file that does not parse or is not what was asked for. A failure is everything
+/// else: writing output, a robot or camera that times out, drops the link or answers with a
+/// protocol error, a plot that cannot be drawn. Clap's own argument errors exit 2 as well, so a
+/// script can tell "fix the command" from "try again".
 pub(crate) fn exit_code(error: &anyhow::Error) -> u8 {
-    if error.chain().any(|c| c.is::<BadInput>()) {
+    if error.chain().any(is_bad_input) {
         2
     } else {
         1
     }
+}
+
+fn is_bad_input(e: &(dyn std::error::Error + 'static)) -> bool {
+    if e.is::<BadInput>()
+        || e.is::<softvision::genetic::Error>()
+        || e.is::<softvision::fuzzy_color::Error>()
+        || e.is::<softvision::ga_circle::Error>()
+    {
+        return true;
+    }
+    if let Some(e) = e.downcast_ref::<softvision::fuzzy::Error>() {
+        return !matches!(e, softvision::fuzzy::Error::Plot { .. });
+    }
+    if let Some(e) = e.downcast_ref::<softvision::geno_fuzzy::Error>() {
+        return matches!(
+            e,
+            softvision::geno_fuzzy::Error::InvalidParameter { .. }
+                | softvision::geno_fuzzy::Error::NotAController(_)
+        );
+    }
+    if let Some(e) = e.downcast_ref::<softvision::robot_io::Error>() {
+        return matches!(
+            e,
+            softvision::robot_io::Error::InvalidParameter { .. }
+                | softvision::robot_io::Error::Unsupported { .. }
+        );
+    }
+    if let Some(e) = e.downcast_ref::<softvision::xidoobot::Error>() {
+        return matches!(
+            e,
+            softvision::xidoobot::Error::InvalidParameter { .. }
+                | softvision::xidoobot::Error::BadFrame { .. }
+                | softvision::xidoobot::Error::EmptyModel
+        );
+    }
+    false
 }

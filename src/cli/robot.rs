@@ -1,7 +1,7 @@
 //! `softvision robot status|drive ADDR`: talk to a P3-AT (or MobileSim, or our emulator).
 
 use super::output::outln;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{Args as ClapArgs, Subcommand};
 use robot_io::{P3at, P3atConfig};
 use std::time::{Duration, Instant};
@@ -112,21 +112,23 @@ pub(crate) fn run(args: Args) -> Result<()> {
             seconds,
         } => {
             if !(seconds.is_finite() && seconds > 0.0 && seconds <= 3600.0) {
-                bail!("--seconds must be in (0, 3600], got {seconds}");
+                super::bad_input!("--seconds must be in (0, 3600], got {seconds}");
             }
             if !velocity.is_finite() || !rotation.is_finite() {
-                bail!("--velocity and --rotation must be numbers, got {velocity} and {rotation}");
+                super::bad_input!(
+                    "--velocity and --rotation must be numbers, got {velocity} and {rotation}"
+                );
             }
             let robot = connect(&address)?;
             let (top_v, top_w) = robot.velocity_limits()?;
             if velocity.abs() > top_v {
-                bail!(
+                super::bad_input!(
                     "--velocity must be within ±{top_v} mm/s (the robot's maximum, TRANSVELTOP), \
                      got {velocity}"
                 );
             }
             if rotation.abs() > top_w {
-                bail!(
+                super::bad_input!(
                     "--rotation must be within ±{top_w} deg/s (the robot's maximum, ROTVELTOP), \
                      got {rotation}"
                 );

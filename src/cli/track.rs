@@ -15,7 +15,7 @@
 //! stdout closing early (`| head`) stops the output, not the work: overlays, plots and
 //! `--save-model` are still written, and the command exits 0.
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use softvision::fuzzy_color::experiments::{self, PaperOptions, PaperReport};
 use softvision::fuzzy_color::{
@@ -68,13 +68,13 @@ pub(crate) struct Args {
     #[arg(long)]
     synthetic: bool,
     /// Frames of the generated sequence.
-    #[arg(long, default_value_t = 100, requires = "synthetic")]
+    #[arg(long, default_value_t = 100, conflicts_with = "frames")]
     length: usize,
     /// Seed of the generated sequence's sensor noise.
-    #[arg(long, default_value_t = 0, requires = "synthetic")]
+    #[arg(long, default_value_t = 0, conflicts_with = "frames")]
     seed: u64,
     /// With `--synthetic`: also write the per-frame CSV and the Fig. 6/7 plots into this directory.
-    #[arg(long, value_name = "DIR", requires = "synthetic")]
+    #[arg(long, value_name = "DIR", conflicts_with = "frames")]
     out: Option<PathBuf>,
 }
 
@@ -177,7 +177,9 @@ fn run_frames(args: &Args, out: &mut Quiet) -> anyhow::Result<()> {
                 files[0].display()
             )
         })?,
-        (None, None) => bail!("give --roi x,y,w,h (the target on the first frame) or --model FILE"),
+        (None, None) => {
+            super::bad_input!("give --roi x,y,w,h (the target on the first frame) or --model FILE")
+        }
     };
     if let Some(o) = &args.overlay {
         std::fs::create_dir_all(o).with_context(|| format!("cannot create {}", o.display()))?;
@@ -279,17 +281,16 @@ fn frame_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         .collect();
     files.sort();
     if files.is_empty() {
-        bail!("{} holds no PNG or JPEG frames", dir.display());
+        super::bad_input!("{} holds no PNG or JPEG frames", dir.display());
     }
     Ok(files)
 }
 
 /// Loads a colour frame; grayscale files are refused (the tracker works on colour).
 fn load_frame(path: &Path) -> anyhow::Result<image::RgbImage> {
-    let img =
-        image::open(path).with_context(|| format!("cannot read {} as an image", path.display()))?;
+    let img = super::open_image(path)?;
     if !img.color().has_color() {
-        bail!(
+        super::bad_input!(
             "{} is a grayscale image ({:?}); the colour tracker needs RGB frames",
             path.display(),
             img.color()

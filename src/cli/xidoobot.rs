@@ -122,18 +122,18 @@ pub(crate) fn run(args: Args) -> Result<()> {
         (None, None) => {
             #[cfg(feature = "v4l2")]
             if args.v4l2.is_some() {
-                bail!(
+                super::bad_input!(
                     "--v4l2 needs --camera and --robot (the emulated run renders its own frames)"
                 );
             }
             if args.frames.is_some() {
-                bail!(
+                super::bad_input!(
                     "--frames needs --camera and --robot (the emulated run renders its own frames)"
                 );
             }
             xidoobot::run_simulated(&config, &stop)?
         }
-        _ => bail!("--camera and --robot go together"),
+        _ => super::bad_input!("--camera and --robot go together"),
     };
     let summary = run.summary(3.0);
     xidoobot::report::write_all(&run, &summary, config.loop_rate_hz, &args.out)?;
