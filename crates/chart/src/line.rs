@@ -271,7 +271,19 @@ pub fn draw_png(path: &Path, width: u32, panel_height: u32, panels: &[Panel]) ->
         root.present()?;
         Ok(())
     };
-    draw().map_err(|e| fail(e.to_string()))
+    draw().map_err(|e| {
+        // plotters reports a file it cannot write as the Debug text of its nested error
+        // (`ImageError(IoError(Os { .. }))`); the OS's own reason, when opening the file
+        // fails, reads as every other error does. Append mode: an existing file is untouched.
+        match std::fs::OpenOptions::new()
+            .append(true)
+            .create(true)
+            .open(path)
+        {
+            Err(io) => fail(io.to_string()),
+            Ok(_) => fail(e.to_string()),
+        }
+    })
 }
 
 #[cfg(test)]
@@ -346,6 +358,9 @@ mod tests {
             e.to_string().starts_with("cannot draw /nonexistent-dir"),
             "{e}"
         );
+        // The file system's reason, not plotters' nested Debug text.
+        assert!(e.to_string().ends_with("(os error 2)"), "{e}");
+        assert!(!e.to_string().contains("IoError"), "{e}");
         assert!(draw_png(&temp("none"), 100, 100, &[]).is_err());
         assert!(draw_png(&temp("zero"), 0, 100, &[Panel::new("t", "x", "y")]).is_err());
     }
