@@ -34,7 +34,7 @@ from typing import Dict, List, Tuple
 
 import numpy as np
 
-__all__ = ["SEQUENCES", "SceneSpec", "real_scene_sequence", "roi_of", "score"]
+__all__ = ["HELD_OUT", "SEQUENCES", "SceneSpec", "real_scene_sequence", "roi_of", "score"]
 
 
 @dataclass(frozen=True)
@@ -67,6 +67,28 @@ SEQUENCES: Dict[str, SceneSpec] = {
         "rocket", (60, 140, 60), 20.0,
         "the trees' greens in sun and shade", "bottom"),
 }
+
+HELD_OUT: Dict[str, SceneSpec] = {
+    "yellow-coffee": SceneSpec(
+        "coffee", (225, 180, 50), 22.0, "the cream and the light wood", "left"),
+    "skin-astronaut": SceneSpec(
+        "astronaut", (225, 170, 140), 22.0, "the face and hands", "right"),
+    "red-astronaut": SceneSpec(
+        "astronaut", (190, 40, 40), 20.0, "the flag's red stripes", "bottom"),
+    "brown-chelsea": SceneSpec(
+        "chelsea", (150, 100, 70), 22.0, "the cat's brown fur and the dark wall", "top"),
+    "green-chelsea": SceneSpec(
+        "chelsea", (90, 140, 60), 22.0, "few greens: a control", "right"),
+    "blue-rocket": SceneSpec(
+        "rocket", (70, 110, 190), 20.0, "the evening sky's blue, which the ball leaves into", "top"),
+    "white-rocket": SceneSpec(
+        "rocket", (220, 220, 215), 20.0, "the rocket's white body and the lights", "left"),
+    "purple-coffee": SceneSpec(
+        "coffee", (120, 60, 150), 22.0, "few purples: a control", "bottom"),
+}
+"""A second set, made after the tracker's defaults were settled on :data:`SEQUENCES` and never
+used to choose them: other targets on the same photographs, the same light, pole and exit. It
+tells whether the defaults generalise; ``benches/compare_tracking.py --set held-out`` runs it."""
 
 _WARM = np.array([1.0, 0.85, 0.62])
 _COOL = np.array([0.88, 0.95, 1.1])
@@ -147,17 +169,19 @@ def roi_of(truth: Dict[str, np.ndarray], i: int = 0, shrink: float = 0.7) -> Tup
 def real_scene_sequence(
     name: str, frames: int = 120, seed: int = 0, noise_sigma: float = 2.0
 ) -> Tuple[np.ndarray, Dict[str, np.ndarray]]:
-    """The sequence ``name`` (a key of :data:`SEQUENCES`): ``(frames, truth)``, frames an
+    """The sequence ``name`` (a key of :data:`SEQUENCES` or :data:`HELD_OUT`): ``(frames, truth)``, frames an
     ``(N, H, W, 3)`` uint8 array, truth a dict of per-frame arrays (see the module docs).
 
     Deterministic: the same ``name``, ``frames`` and ``seed`` give the same pixels. A shorter
     sequence is the same motion and light, sampled more coarsely.
     """
-    if name not in SEQUENCES:
-        raise KeyError(f"unknown sequence {name!r}; known: {', '.join(SEQUENCES)}")
+    spec = SEQUENCES.get(name) or HELD_OUT.get(name)
+    if spec is None:
+        raise KeyError(
+            f"unknown sequence {name!r}; known: {', '.join(SEQUENCES)}, "
+            f"and held out: {', '.join(HELD_OUT)}")
     if frames < 2:
         raise ValueError(f"frames must be >= 2, got {frames}")
-    spec = SEQUENCES[name]
     bg = _decode(_background(spec.background).astype(np.float64)).astype(np.float32)
     h, w = bg.shape[:2]
     rng = np.random.default_rng(seed)
