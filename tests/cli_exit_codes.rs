@@ -68,6 +68,19 @@ fn bad_input_exits_2() {
         "not inside",
     );
     expect(&["track", "--frames", frames], 2, "--roi");
+    expect(
+        &[
+            "track",
+            "--frames",
+            frames,
+            "--roi",
+            "1,1,3,3",
+            "--save-model",
+            &format!("{empty}/x/m.json"),
+        ],
+        2,
+        "does not exist",
+    );
     // `--length`, `--seed` and `--out` belong to `--synthetic`: with `--frames` they would be
     // ignored without a word, so clap refuses them.
     for flag in [["--length", "5"], ["--seed", "3"], ["--out", empty]] {

@@ -37,6 +37,26 @@ macro_rules! bad_input {
 }
 pub(crate) use bad_input;
 
+/// Checks, before a long run, that the file `path` can be created where it is named: its folder
+/// exists. A run that has worked for minutes must not end on a typo in `-o`.
+pub(crate) fn check_output_folder(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => std::path::Path::new("."),
+    };
+    if !folder.is_dir() {
+        bad_input!(
+            "{flag} {}: the folder {} does not exist",
+            path.display(),
+            folder.display()
+        );
+    }
+    if path.is_dir() {
+        bad_input!("{flag} {}: is a folder, not a file", path.display());
+    }
+    Ok(())
+}
+
 /// Opens an input image; a file that is missing, unreadable or not an image is [`BadInput`].
 pub(crate) fn open_image(path: &std::path::Path) -> anyhow::Result<image::DynamicImage> {
     image::open(path)

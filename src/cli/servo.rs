@@ -385,6 +385,7 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
             "--case pid: a PID is not a fuzzy controller and has no FLL form; use rules, gains or both",
         ));
     }
+    super::check_output_folder("-o", &args.output)?;
     let scenario = load_scenario(args.scenario.as_deref())?;
     let config = TuneConfig {
         population: args.population,

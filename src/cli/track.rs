@@ -95,6 +95,13 @@ fn parse_shape(s: &str) -> Result<ShapeKind, String> {
 }
 
 pub(crate) fn run(args: Args) -> anyhow::Result<()> {
+    // Written after the last frame: a bad path must fail before the sequence is processed.
+    if let Some(path) = &args.save_model {
+        super::check_output_folder("--save-model", path)?;
+    }
+    if let Some(path) = &args.plot {
+        super::check_output_folder("--plot", path)?;
+    }
     let mut out = Quiet::stdout();
     if args.synthetic {
         run_synthetic(&args, &mut out)
