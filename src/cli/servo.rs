@@ -61,7 +61,8 @@ struct TableArgs {
 /// Arguments of `softvision tune`.
 #[derive(Debug, clap::Args)]
 pub(crate) struct TuneArgs {
-    /// What the GA tunes: rules (Case III), gains (Case IV) or both.
+    /// What the GA tunes: rules (Case III), gains (Case IV), both, or predictive (Error sets,
+    /// rules, gains and a camera-model feed-forward).
     #[arg(long)]
     case: String,
     /// Generations (the initial one included).
@@ -218,6 +219,10 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
             "rules + gains beats Case IV on all four metrics",
             c.ga_both_beats_ga_gains_on_every_metric,
         ),
+        (
+            "predictive (sets + rules + gains + camera-model FF) beats Case IV on all four metrics",
+            c.ga_predictive_beats_ga_gains_on_every_metric,
+        ),
     ] {
         outln!("  [{}] {claim}", if ok { "yes" } else { "NO" })?;
     }
@@ -227,6 +232,12 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
         .map(|(k, v)| format!("{k} {v}"))
         .collect();
     outln!("  rules + gains against Case IV: {}", vs.join(", "))?;
+    let pv: Vec<String> = c
+        .ga_predictive_vs_ga_gains
+        .iter()
+        .map(|(k, v)| format!("{k} {v}"))
+        .collect();
+    outln!("  predictive against Case IV: {}", pv.join(", "))?;
     outln!("\nGA budget (seed {}):", report.tune_config.seed)?;
     for (key, t) in &report.training {
         outln!(
@@ -382,7 +393,7 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
     let case: Case = args.case.parse().map_err(bad)?;
     if case == Case::Pid {
         return Err(bad(
-            "--case pid: a PID is not a fuzzy controller and has no FLL form; use rules, gains or both",
+            "--case pid: a PID is not a fuzzy controller and has no FLL form; use rules, gains, both or predictive",
         ));
     }
     let scenario = load_scenario(args.scenario.as_deref())?;
@@ -426,6 +437,14 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
         g.velocity,
         g.output
     )?;
+    let ff = tuned.controller.feedforward();
+    if ff != geno_fuzzy::Feedforward::NONE {
+        outln!(
+            "feed-forward: plant compensation {:.5}, velocity lead {:.5} (saved as a comment line)",
+            ff.plant_compensation,
+            ff.velocity_lead
+        )?;
+    }
     if let Some(r) = tuned.controller.rules() {
         out!("{r}")?;
     }

@@ -2,6 +2,7 @@
 //! of Cases II–IV (and of the beyond-paper rows), and a PID baseline.
 
 use crate::paper;
+use crate::plant::Plant;
 use crate::scenario::{Axis, Scenario};
 use crate::Error;
 use fuzzy::{Engine, State};
@@ -213,6 +214,166 @@ impl Gains {
     }
 }
 
+/// The tunable feed-forward of the beyond-paper predictive row (the Table 3 cases have none:
+/// their feed-forward is the velocity estimate itself, gain 1).
+///
+/// Per axis and sample, with v̂ the target's estimated angular velocity (°/s) and C the scaled
+/// fuzzy correction, the fuzzy controller's command u₀ = v̂ + C becomes
+///
+/// ```text
+/// u₁ = u₀ + velocity_lead · (v̂ − v̂_prev)          (0 on the first sample of a run)
+/// u  = (1 − κ) · u₁ + κ · (u₁ Δt − coast) / t_u     κ = plant_compensation
+/// ```
+///
+/// * The **velocity lead** extrapolates the estimate: v̂ is the target's mean speed over the
+///   last period, the camera needs it over the next one; lead 1 is the linear extrapolation by
+///   one period. It is zero for a target at constant angular speed (and on the step, where v̂ is
+///   0 throughout), so it adds no steady-state error of its own.
+/// * The **plant compensation** reads u₁ as the mean speed wanted over the next period (an
+///   angle u₁·Δt to turn) and commands the speed that turns the camera by that angle under the
+///   camera model of eq. 24: `coast` is what the camera turns anyway from its modelled speed
+///   (t_w·ω̂, plus a delayed command falling due), t_u the angle per °/s held a period
+///   ([`Plant::command_gain_deg`]). The model is a copy of the scenario's plant driven by the
+///   controller's own commands (so it knows the speed limits and end stops). With a = 1 a
+///   steady speed u₁ maps to itself (t_u + t_w = Δt): in steady state the compensation changes
+///   nothing, it removes the camera's lag in transients (the first period of a ramp, the coast
+///   after a step's first push). κ = 0 is the fuzzy controller as designed; κ = 1 the model's
+///   own law. It is exact for a transport delay of 0 (the documented scenario); with a delay it
+///   still accounts for the coast and the command falling due, not for the later ones.
+///
+/// Both are ≥ 0 and finite; the zero feed-forward ([`Feedforward::NONE`]) leaves the controller
+/// as designed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Feedforward {
+    /// κ: the weight of the camera-model command, ≥ 0 (0: none, 1: the model's law).
+    pub plant_compensation: f64,
+    /// ℓ: the command added per °/s of change of the velocity estimate since the last sample, ≥ 0.
+    pub velocity_lead: f64,
+}
+
+impl Feedforward {
+    /// No lead, no compensation: the paper's prediction step alone (Cases II–IV).
+    pub const NONE: Feedforward = Feedforward {
+        plant_compensation: 0.0,
+        velocity_lead: 0.0,
+    };
+
+    /// The camera model's own law with a one-period linear extrapolation of the velocity
+    /// (κ = 1, ℓ = 1): the values the model states, before any tuning.
+    pub const MODEL: Feedforward = Feedforward {
+        plant_compensation: 1.0,
+        velocity_lead: 1.0,
+    };
+
+    /// Checks both parameters are finite and ≥ 0.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad one.
+    pub fn validate(&self) -> Result<(), Error> {
+        check_gain("feedforward.plant_compensation", self.plant_compensation)?;
+        check_gain("feedforward.velocity_lead", self.velocity_lead)
+    }
+}
+
+/// The camera model a feed-forward needs: the scenario's plant and loop (everything
+/// [`Plant::new`] reads), so a saved controller carries it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+struct CameraModel {
+    loop_rate_hz: f64,
+    plant_time_constant_s: f64,
+    plant_inertia: f64,
+    delay_periods: u32,
+    quantise_speed: bool,
+}
+
+impl CameraModel {
+    fn of(s: &Scenario) -> Self {
+        Self {
+            loop_rate_hz: s.loop_rate_hz,
+            plant_time_constant_s: s.plant_time_constant_s,
+            plant_inertia: s.plant_inertia,
+            delay_periods: s.delay_periods,
+            quantise_speed: s.quantise_speed,
+        }
+    }
+
+    fn scenario(&self) -> Scenario {
+        Scenario {
+            loop_rate_hz: self.loop_rate_hz,
+            plant_time_constant_s: self.plant_time_constant_s,
+            plant_inertia: self.plant_inertia,
+            delay_periods: self.delay_periods,
+            quantise_speed: self.quantise_speed,
+            ..Scenario::default()
+        }
+    }
+}
+
+/// What the FLL comment line carrying a feed-forward holds (JSON after [`FEEDFORWARD_TAG`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SavedFeedforward {
+    feedforward: Feedforward,
+    camera: CameraModel,
+}
+
+/// The FLL comment that carries a controller's feed-forward: `# geno-fuzzy feedforward: {JSON}`
+/// (FLL readers skip comments; [`FuzzyController::from_fll`] takes it back).
+pub const FEEDFORWARD_TAG: &str = "# geno-fuzzy feedforward:";
+
+/// A feed-forward with its camera model and per-axis memory.
+#[derive(Debug, Clone)]
+struct Predictor {
+    feedforward: Feedforward,
+    camera: CameraModel,
+    /// The models at rest (what [`Controller::reset`] returns to).
+    rest: [Plant; 2],
+    model: [Plant; 2],
+    previous_velocity: [Option<f64>; 2],
+}
+
+impl Predictor {
+    fn new(feedforward: Feedforward, camera: CameraModel) -> Result<Self, Error> {
+        feedforward.validate()?;
+        let s = camera.scenario();
+        s.validate()?;
+        let rest = [Plant::new(&s, Axis::Pan), Plant::new(&s, Axis::Tilt)];
+        Ok(Self {
+            feedforward,
+            camera,
+            model: rest.clone(),
+            rest,
+            previous_velocity: [None; 2],
+        })
+    }
+
+    fn reset(&mut self) {
+        self.model.clone_from(&self.rest);
+        self.previous_velocity = [None; 2];
+    }
+
+    /// The command for `axis` from the fuzzy command `u0` and the velocity estimate `v` (°/s);
+    /// advances the axis's model by the command as the head will apply it.
+    fn command(&mut self, axis: Axis, u0: f64, v: f64) -> f64 {
+        let i = axis.index();
+        let f = self.feedforward;
+        let lead = self.previous_velocity[i].map_or(0.0, |p| f.velocity_lead * (v - p));
+        self.previous_velocity[i] = Some(v);
+        let u1 = u0 + lead;
+        let model = &mut self.model[i];
+        let u = if f.plant_compensation == 0.0 {
+            u1
+        } else {
+            let dt = self.camera.loop_rate_hz.recip();
+            let exact = (u1 * dt - model.coast_deg()) / model.command_gain_deg();
+            (1.0 - f.plant_compensation) * u1 + f.plant_compensation * exact
+        };
+        let u = finite_or_zero(u);
+        model.step(u);
+        u
+    }
+}
+
 /// A BIOFAM (decision table) over the paper's variables: `cells[i][j]` is the index (into
 /// [`OUTPUT_LABELS`]) of the correction concluded when Error is its i-th term (NL … PL) and
 /// Velocity its j-th (ZE SM ME LA).
@@ -418,6 +579,7 @@ pub struct FuzzyController {
     state: State,
     gains: Gains,
     rules: Option<RuleTable>,
+    predictor: Option<Box<Predictor>>,
 }
 
 impl Clone for FuzzyController {
@@ -427,6 +589,7 @@ impl Clone for FuzzyController {
             state: self.engine.state(),
             gains: self.gains,
             rules: self.rules,
+            predictor: self.predictor.clone(),
         }
     }
 }
@@ -455,6 +618,7 @@ impl FuzzyController {
             state,
             gains,
             rules: Some(*rules),
+            predictor: None,
         })
     }
 
@@ -487,27 +651,101 @@ impl FuzzyController {
             state,
             gains,
             rules,
+            predictor: None,
         })
     }
 
     /// Reads a controller saved by [`FuzzyController::to_fll`] (or any two-input FLL
-    /// controller); the gains are those baked into its terms, so they load as unit gains.
+    /// controller); the gains are those baked into its terms, so they load as unit gains. A
+    /// [`FEEDFORWARD_TAG`] comment line, if present, gives back the feed-forward and its camera
+    /// model.
     ///
     /// # Errors
-    /// [`Error::Fuzzy`] for unreadable FLL, [`Error::NotAController`] for another shape.
+    /// [`Error::Fuzzy`] for unreadable FLL, [`Error::NotAController`] for another shape,
+    /// [`Error::InvalidParameter`] for a feed-forward comment that does not parse or is out of
+    /// range.
     pub fn from_fll(text: &str) -> Result<Self, Error> {
-        Self::from_engine(Engine::from_fll(text)?, Gains::UNIT)
+        let mut c = Self::from_engine(Engine::from_fll(text)?, Gains::UNIT)?;
+        let mut saved = None;
+        for line in text.lines() {
+            if let Some(json) = line.trim_start().strip_prefix(FEEDFORWARD_TAG) {
+                if saved.is_some() {
+                    return Err(Error::invalid(
+                        "feedforward",
+                        "more than one feed-forward comment",
+                    ));
+                }
+                let s: SavedFeedforward = serde_json::from_str(json.trim()).map_err(|e| {
+                    Error::invalid(
+                        "feedforward",
+                        format!("unreadable feed-forward comment: {e}"),
+                    )
+                })?;
+                saved = Some(s);
+            }
+        }
+        if let Some(s) = saved {
+            c.predictor = Some(Box::new(Predictor::new(s.feedforward, s.camera)?));
+        }
+        Ok(c)
     }
 
     /// The controller as FLL text a user can read and reuse: the gains are baked into the
     /// variables (an input gain g divides the input's terms and range by g, the output gain
     /// multiplies the correction's), so the file evaluates as this controller with unit gains.
+    /// A feed-forward (not a fuzzy construct) is written as one [`FEEDFORWARD_TAG`] comment line
+    /// of JSON — its two parameters and the camera model (loop rate, T, a, delay, speed
+    /// quantisation) — ahead of the engine; numbers are written to round-trip exactly.
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] for a zero gain (no finite term shape has that effect), or
     /// [`Error::NotAController`] for a term shape that cannot be scaled.
     pub fn to_fll(&self) -> Result<String, Error> {
-        Ok(paper::bake(&self.engine, self.gains)?.to_fll())
+        let fll = paper::bake(&self.engine, self.gains)?.to_fll();
+        let Some(p) = &self.predictor else {
+            return Ok(fll);
+        };
+        let saved = SavedFeedforward {
+            feedforward: p.feedforward,
+            camera: p.camera,
+        };
+        // Plain finite numbers and a bool: serialising cannot fail.
+        let json = serde_json::to_string(&saved).unwrap_or_default();
+        Ok(format!(
+            "# The camera speed is the fuzzy command passed through this feed-forward \
+             (geno_fuzzy::Feedforward):\n{FEEDFORWARD_TAG} {json}\n{fll}"
+        ))
+    }
+
+    /// The same controller with a feed-forward over the camera model of `scenario`
+    /// ([`Feedforward`]); [`Feedforward::NONE`] removes it.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] for a bad feed-forward or scenario.
+    pub fn with_feedforward(
+        &self,
+        scenario: &Scenario,
+        feedforward: Feedforward,
+    ) -> Result<Self, Error> {
+        feedforward.validate()?;
+        scenario.validate()?;
+        let mut c = self.clone();
+        c.predictor = if feedforward == Feedforward::NONE {
+            None
+        } else {
+            Some(Box::new(Predictor::new(
+                feedforward,
+                CameraModel::of(scenario),
+            )?))
+        };
+        Ok(c)
+    }
+
+    /// The feed-forward ([`Feedforward::NONE`] for the Table 3 cases).
+    pub fn feedforward(&self) -> Feedforward {
+        self.predictor
+            .as_ref()
+            .map_or(Feedforward::NONE, |p| p.feedforward)
     }
 
     /// A controller of a paper engine built for `rules` (no checks: the tuners' fast path).
@@ -518,6 +756,7 @@ impl FuzzyController {
             state,
             gains,
             rules: Some(rules),
+            predictor: None,
         }
     }
 
@@ -563,12 +802,20 @@ impl FuzzyController {
 impl Controller for FuzzyController {
     fn reset(&mut self) {
         self.state.reset();
+        if let Some(p) = &mut self.predictor {
+            p.reset();
+        }
     }
-    fn command(&mut self, _axis: Axis, o: &Observation) -> f64 {
+    fn command(&mut self, axis: Axis, o: &Observation) -> f64 {
         let g = self.gains;
         let speed = (o.velocity_px_per_s * o.period_s).abs();
         let correction = self.correction(g.error * o.error_px, g.velocity * speed);
-        finite_or_zero(o.velocity_px_per_s * o.deg_per_px + g.output * correction)
+        let v = finite_or_zero(o.velocity_px_per_s * o.deg_per_px);
+        let u0 = finite_or_zero(o.velocity_px_per_s * o.deg_per_px + g.output * correction);
+        match &mut self.predictor {
+            None => u0,
+            Some(p) => p.command(axis, u0, v),
+        }
     }
 }
 
@@ -697,6 +944,129 @@ mod tests {
         }
         let zero = c.with_gains(Gains { velocity: 0.0, ..g });
         assert!(zero.unwrap().to_fll().is_err());
+    }
+
+    fn runs(c: &mut FuzzyController, s: &Scenario) -> Vec<[f64; 2]> {
+        let mut out = Vec::new();
+        for m in crate::Motion::ALL {
+            out.extend(crate::simulate(c, m, s).unwrap().error_px);
+        }
+        out
+    }
+
+    #[test]
+    fn no_feedforward_is_the_controller_as_designed() {
+        let s = Scenario::default();
+        let mut plain = FuzzyController::paper(&s).unwrap();
+        let mut none = plain.with_feedforward(&s, Feedforward::NONE).unwrap();
+        assert_eq!(none.feedforward(), Feedforward::NONE);
+        assert_eq!(runs(&mut plain, &s), runs(&mut none, &s));
+        assert!(!none.to_fll().unwrap().contains(FEEDFORWARD_TAG));
+        let mut model = plain.with_feedforward(&s, Feedforward::MODEL).unwrap();
+        assert_ne!(runs(&mut plain, &s), runs(&mut model, &s));
+        for bad in [f64::NAN, -0.5, f64::INFINITY] {
+            let f = Feedforward {
+                velocity_lead: bad,
+                ..Feedforward::MODEL
+            };
+            assert!(plain.with_feedforward(&s, f).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn feedforward_lead_is_zero_at_constant_velocity_and_compensation_keeps_steady_speed() {
+        // a = 1: a steady speed maps to itself (t_u + t_w = Δt), and a constant velocity
+        // estimate has no lead, so at zero error and steady state the command is v̂.
+        let s = Scenario::default();
+        let mut c = FuzzyController::paper(&s)
+            .unwrap()
+            .with_feedforward(&s, Feedforward::MODEL)
+            .unwrap();
+        let mut u = 0.0;
+        for _ in 0..40 {
+            u = c.command(Axis::Pan, &obs(0.0, 8.0));
+        }
+        assert!((u - 8.0 * 0.2).abs() < 1e-9, "{u}");
+        // the first command from rest turns the camera by v̂·Δt in one period
+        c.reset();
+        let first = c.command(Axis::Pan, &obs(0.0, 8.0));
+        let mut p = Plant::new(&s, Axis::Pan);
+        p.step(first);
+        assert!((p.angle_deg() - 8.0 * 0.2 * s.period_s()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn feedforward_survives_the_fll_round_trip() {
+        let s = Scenario::default();
+        let g = Gains {
+            error: 1.3,
+            velocity: 0.7,
+            output: 0.9,
+        };
+        let ff = Feedforward {
+            plant_compensation: 0.987_654_321,
+            velocity_lead: 1.234_567_89,
+        };
+        let mut c = FuzzyController::paper(&s)
+            .unwrap()
+            .with_gains(g)
+            .unwrap()
+            .with_feedforward(&s, ff)
+            .unwrap();
+        let text = c.to_fll().unwrap();
+        assert!(text.contains(FEEDFORWARD_TAG), "{text}");
+        let mut back = FuzzyController::from_fll(&text).unwrap();
+        assert_eq!(back.feedforward(), ff);
+        let (a, b) = (runs(&mut c, &s), runs(&mut back, &s));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!(
+                (x[0] - y[0]).abs() < 1e-9 && (x[1] - y[1]).abs() < 1e-9,
+                "{x:?} {y:?}"
+            );
+        }
+        // the camera model travels with the file: another scenario's plant is not the reader's
+        let slow = Scenario {
+            plant_time_constant_s: 0.3,
+            ..s.clone()
+        };
+        let mut other = FuzzyController::paper(&s)
+            .unwrap()
+            .with_feedforward(&slow, ff)
+            .unwrap();
+        let mut other_back = FuzzyController::from_fll(&other.to_fll().unwrap()).unwrap();
+        assert_eq!(runs(&mut other, &s), runs(&mut other_back, &s));
+        assert_ne!(runs(&mut other_back, &s), runs(&mut back, &s));
+    }
+
+    #[test]
+    fn bad_feedforward_comments_are_errors() {
+        let s = Scenario::default();
+        let fll = FuzzyController::paper(&s).unwrap().to_fll().unwrap();
+        let good = FuzzyController::paper(&s)
+            .unwrap()
+            .with_feedforward(&s, Feedforward::MODEL)
+            .unwrap()
+            .to_fll()
+            .unwrap();
+        let line = good
+            .lines()
+            .find(|l| l.starts_with(FEEDFORWARD_TAG))
+            .unwrap()
+            .to_string();
+        for bad in [
+            format!("{FEEDFORWARD_TAG} not json\n{fll}"),
+            format!("{FEEDFORWARD_TAG} {{\"feedforward\": 1}}\n{fll}"),
+            format!("{line}\n{line}\n{fll}"),
+            line.replace("\"velocity_lead\":1.0", "\"velocity_lead\":-1.0") + "\n" + &fll,
+            line.replace("\"loop_rate_hz\":4.0", "\"loop_rate_hz\":0.0") + "\n" + &fll,
+        ] {
+            let e = FuzzyController::from_fll(&bad);
+            assert!(
+                matches!(e, Err(Error::InvalidParameter { .. })),
+                "{bad}: {e:?}"
+            );
+        }
     }
 
     #[test]

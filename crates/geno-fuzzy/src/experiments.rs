@@ -2,10 +2,14 @@
 //! generalisation check. The CLI (`softvision servo table`) and Python (`servo.table3`) only
 //! format what [`table3`] returns.
 
-use crate::controller::{Controller, FuzzyController, Gains, Pid, Proportional, RuleTable};
+use crate::controller::{
+    Controller, Feedforward, FuzzyController, Gains, Pid, Proportional, RuleTable,
+};
 use crate::scenario::{Motion, Scenario};
 use crate::simulate::{metrics, simulate, Metrics, Response};
-use crate::tune::{tune_both, tune_gains, tune_pid, tune_rules, Fitness, TuneConfig, Tuned};
+use crate::tune::{
+    tune_both, tune_gains, tune_pid, tune_predictive, tune_rules, Fitness, TuneConfig, Tuned,
+};
 use crate::Error;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -136,6 +140,9 @@ pub struct Training {
     /// The tuned PID gains (kp, ki, kd, kff).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pid: Option<[f64; 4]>,
+    /// The tuned feed-forward (the predictive row).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub feedforward: Option<Feedforward>,
 }
 
 /// The qualitative claims of Table 3 (and of the beyond-paper row), checked in our numbers.
@@ -157,6 +164,10 @@ pub struct Checks {
     pub ga_both_beats_ga_gains_on_every_metric: bool,
     /// The rules+gains row is nowhere "worse" than Case IV.
     pub ga_both_never_worse_than_ga_gains: bool,
+    /// The predictive row against Case IV, per metric, as `ga_both_vs_ga_gains`.
+    pub ga_predictive_vs_ga_gains: BTreeMap<String, String>,
+    /// The predictive row is "better" than Case IV on all four metrics.
+    pub ga_predictive_beats_ga_gains_on_every_metric: bool,
     /// Case III trained on the step alone is worse on the ramp than Case III trained on both
     /// (the paper: the rule set "degrades its performance when a different type of input
     /// signal is used").
@@ -165,7 +176,7 @@ pub struct Checks {
 
 /// Everything `softvision servo table --json` prints. The Table 3 rows sit under their own keys
 /// (`proportional`, `fuzzy`, `ga_rules`, `ga_gains`, then `ga_both`, `pid`,
-/// `ga_rules_step_only`).
+/// `ga_rules_step_only`, `ga_predictive`).
 #[derive(Debug, Clone, Serialize)]
 pub struct Table3Report {
     /// Case I.
@@ -180,12 +191,15 @@ pub struct Table3Report {
     pub ga_both: Row,
     /// Beyond the paper: a PID with feed-forward, tuned with the same budget.
     pub pid: Row,
+    /// Beyond the paper: Error sets, rules, gains and a camera-model feed-forward tuned together.
+    pub ga_predictive: Row,
     /// Case III tuned on the step alone (the paper's remark on other inputs).
     pub ga_rules_step_only: Row,
     /// The paper's Table 3.
     pub paper: BTreeMap<String, PaperRow>,
-    /// Every controller on every motion (trained or not), and on the training motions
-    /// mirrored (the training inputs all move toward +x, +y).
+    /// Every controller on every motion (trained or not), on the training motions mirrored (the
+    /// training inputs all move toward +x, +y), and on them with a camera twice as slow (T
+    /// doubled: `step_slow_camera`, `ramp_slow_camera`) as the one tuned for.
     pub generalisation: BTreeMap<String, BTreeMap<String, Generalisation>>,
     /// The GA runs.
     pub training: BTreeMap<String, Training>,
@@ -213,7 +227,7 @@ impl Table3Report {
     }
 
     /// The rows in table order: (key, label, row).
-    pub fn rows(&self) -> [(&'static str, &'static str, &Row); 7] {
+    pub fn rows(&self) -> [(&'static str, &'static str, &Row); 8] {
         [
             ("proportional", "Case I: Proportional", &self.proportional),
             ("fuzzy", "Case II: Fuzzy", &self.fuzzy),
@@ -229,6 +243,11 @@ impl Table3Report {
                 "ga_rules_step_only",
                 "Case III trained on step only",
                 &self.ga_rules_step_only,
+            ),
+            (
+                "ga_predictive",
+                "Beyond: predictive, camera-model FF",
+                &self.ga_predictive,
             ),
         ]
     }
@@ -272,6 +291,7 @@ fn training<C>(t: &Tuned<C>, config: &TuneConfig, motions: &[Motion]) -> Trainin
         rules: None,
         gains: None,
         pid: None,
+        feedforward: None,
     }
 }
 
@@ -284,6 +304,8 @@ fn fuzzy_training(t: &Tuned<FuzzyController>, config: &TuneConfig, motions: &[Mo
             .collect()
     });
     tr.gains = Some(t.controller.gains());
+    let ff = t.controller.feedforward();
+    tr.feedforward = (ff != Feedforward::NONE).then_some(ff);
     tr
 }
 
@@ -299,12 +321,46 @@ fn compare(a: f64, b: f64, tol: f64) -> String {
     .to_string()
 }
 
+/// `a` against `b` on Table 3's four columns: "better", "equal" (within 1e-3 px, or settling
+/// within half a period) or "worse", per column key.
+fn versus(a: &Row, b: &Row, period: f64) -> BTreeMap<String, String> {
+    let settle = |x: Option<f64>| x.unwrap_or(f64::INFINITY);
+    let mut vs = BTreeMap::new();
+    vs.insert(
+        "step_max_error_px".into(),
+        compare(a.step_max_error_px, b.step_max_error_px, 1e-3),
+    );
+    vs.insert(
+        "step_settling_time_s".into(),
+        compare(
+            settle(a.step_settling_time_s),
+            settle(b.step_settling_time_s),
+            period / 2.0,
+        ),
+    );
+    vs.insert(
+        "ramp_max_error_px".into(),
+        compare(a.ramp_max_error_px, b.ramp_max_error_px, 1e-3),
+    );
+    vs.insert(
+        "ramp_steady_state_error_px".into(),
+        compare(
+            a.ramp_steady_state_error_px,
+            b.ramp_steady_state_error_px,
+            1e-3,
+        ),
+    );
+    vs
+}
+
 /// Table 3 in `scenario`: Cases I and II as designed, Cases III and IV and the beyond-paper
 /// rows tuned by the GA with `config` (Case III also on the step alone), then every controller
 /// on every motion.
 ///
 /// The rules+gains run starts from the hand-tuned controller and from Case III's and Case IV's
-/// winners (known genomes in generation 0), so it is a refinement of both.
+/// winners (known genomes in generation 0), so it is a refinement of both; the predictive run
+/// ([`tune_predictive`]) starts from the same points, each with and without the camera model's
+/// feed-forward.
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for an invalid scenario or budget.
@@ -327,6 +383,7 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         ..config.clone()
     };
     let both = tune_both(scenario, &both_config, |_| {})?;
+    let predictive = tune_predictive(scenario, &both_config, |_| {})?;
     let pid = tune_pid(scenario, config, |_| {})?;
     let step_only_config = TuneConfig {
         motions: vec![Motion::Step],
@@ -342,6 +399,7 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         ("ga_both", Box::new(both.controller.clone())),
         ("pid", Box::new(pid.controller.clone())),
         ("ga_rules_step_only", Box::new(step_only.controller.clone())),
+        ("ga_predictive", Box::new(predictive.controller.clone())),
     ];
     let mut rows = BTreeMap::new();
     let mut runs = Vec::new();
@@ -363,6 +421,14 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         .collect();
     cases.push(("step_mirrored".into(), &mirrored, Motion::Step));
     cases.push(("ramp_mirrored".into(), &mirrored, Motion::Ramp));
+    // A camera twice as slow as the one every controller was tuned (and the predictive row's
+    // model was built) for: what a wrong plant model costs.
+    let slow = Scenario {
+        plant_time_constant_s: 2.0 * scenario.plant_time_constant_s,
+        ..scenario.clone()
+    };
+    cases.push(("step_slow_camera".into(), &slow, Motion::Step));
+    cases.push(("ramp_slow_camera".into(), &slow, Motion::Ramp));
     let mut generalisation = BTreeMap::new();
     for (key, c) in &mut controllers {
         let mut per = BTreeMap::new();
@@ -403,34 +469,12 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         && f.ramp_max_error_px < p.ramp_max_error_px
         && f.ramp_steady_state_error_px < p.ramp_steady_state_error_px;
     let period = scenario.period_s();
-    let mut vs = BTreeMap::new();
-    vs.insert(
-        "step_max_error_px".into(),
-        compare(b.step_max_error_px, g.step_max_error_px, 1e-3),
-    );
-    vs.insert(
-        "step_settling_time_s".into(),
-        compare(
-            settle(b.step_settling_time_s),
-            settle(g.step_settling_time_s),
-            period / 2.0,
-        ),
-    );
-    vs.insert(
-        "ramp_max_error_px".into(),
-        compare(b.ramp_max_error_px, g.ramp_max_error_px, 1e-3),
-    );
-    vs.insert(
-        "ramp_steady_state_error_px".into(),
-        compare(
-            b.ramp_steady_state_error_px,
-            g.ramp_steady_state_error_px,
-            1e-3,
-        ),
-    );
+    let vs = versus(&b, &g, period);
+    let pv = versus(&row("ga_predictive"), &g, period);
     let step_only_row = row("ga_rules_step_only");
     let ga_both_beats_ga_gains_on_every_metric = vs.values().all(|v| v == "better");
     let ga_both_never_worse_than_ga_gains = vs.values().all(|v| v != "worse");
+    let ga_predictive_beats_ga_gains_on_every_metric = pv.values().all(|v| v == "better");
     let checks = Checks {
         fuzzy_beats_proportional_on_every_metric: fuzzy_beats_p,
         ga_rules_beats_fuzzy_on_step_max_error: r.step_max_error_px < f.step_max_error_px,
@@ -439,6 +483,8 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         ga_both_vs_ga_gains: vs,
         ga_both_beats_ga_gains_on_every_metric,
         ga_both_never_worse_than_ga_gains,
+        ga_predictive_vs_ga_gains: pv,
+        ga_predictive_beats_ga_gains_on_every_metric,
         ga_rules_step_only_degrades_on_ramp: step_only_row.ramp_q > r.ramp_q,
     };
 
@@ -446,6 +492,10 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
     training_map.insert("ga_rules".into(), fuzzy_training(&rules, config, &motions));
     training_map.insert("ga_gains".into(), fuzzy_training(&gains, config, &motions));
     training_map.insert("ga_both".into(), fuzzy_training(&both, config, &motions));
+    training_map.insert(
+        "ga_predictive".into(),
+        fuzzy_training(&predictive, config, &motions),
+    );
     let mut pt = training(&pid, config, &motions);
     let c: &Pid = &pid.controller;
     pt.pid = Some([c.kp, c.ki, c.kd, c.kff]);
@@ -462,6 +512,7 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         ga_gains: g,
         ga_both: b,
         pid: row("pid"),
+        ga_predictive: row("ga_predictive"),
         ga_rules_step_only: step_only_row,
         paper: PAPER_TABLE_3
             .iter()
@@ -478,6 +529,7 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
             ("ga_rules".into(), rules.controller),
             ("ga_gains".into(), gains.controller),
             ("ga_both".into(), both.controller),
+            ("ga_predictive".into(), predictive.controller),
         ],
     })
 }
@@ -532,6 +584,17 @@ fn notes(s: &Scenario) -> Vec<String> {
          proportional law (the Error sets peak every 53 px, beyond a 20-px step), and a proportional law \
          that settles by 1.25 s has a step maximum above 8 px."
             .to_string(),
+        "Beyond the paper, predictive (ga_predictive): the Error sets, the odd rule base and the gains as \
+         in tune_membership, plus a feed-forward the fuzzy rows lack — a camera-model compensation (the \
+         command that turns the camera by the wanted angle under eq. 24's plant, which the controller \
+         simulates from its own commands) and a velocity lead (the velocity estimate extrapolated by one \
+         period) — tuned together from the same starts, each with and without the model's feed-forward. \
+         The model removes the camera's lag (the ramp's first period, the coast after the step's first \
+         push: it is what beats the ramp floor and the step frontier), the lead the estimate's lag (the \
+         ramp's steady state). It needs the plant's T and a: the *_slow_camera rows show it with a camera \
+         twice as slow as its model, and the random walk (white velocity increments, which the lead \
+         amplifies) is where it does worse than Case IV."
+            .to_string(),
     ]
 }
 
@@ -561,7 +624,10 @@ mod tests {
         assert_eq!(v["paper"]["ga_gains"]["step_max_error_px"], 3.31);
         assert!(v["generalisation"]["ga_rules"]["sine"]["trained"] == false);
         assert!(v["generalisation"]["ga_rules"]["step"]["trained"] == true);
-        assert_eq!(t.runs.len(), 7);
+        assert_eq!(t.runs.len(), 8);
+        assert!(v["ga_predictive"]["ramp_max_error_px"].is_number());
+        assert!(v["checks"]["ga_predictive_beats_ga_gains_on_every_metric"].is_boolean());
+        assert!(v["training"]["ga_predictive"]["feedforward"]["velocity_lead"].is_number());
         assert!(t.checks.fuzzy_beats_proportional_on_every_metric);
     }
 }
@@ -645,7 +711,12 @@ mod floor {
             );
         }
         for (key, _, row) in t.rows() {
-            assert!(row.ramp_max_error_px >= floor - 1e-6, "{key}: {row:?}");
+            if key == "ga_predictive" {
+                // the camera-model feed-forward commands more than the target's speed at t = 0
+                assert!(row.ramp_max_error_px < floor - 0.1, "{key}: {row:?}");
+            } else {
+                assert!(row.ramp_max_error_px >= floor - 1e-6, "{key}: {row:?}");
+            }
         }
         let mut m = crate::tune_membership(&s, &config, |_| {})
             .unwrap()
@@ -728,7 +799,7 @@ mod step_frontier {
             deg_per_px: s.deg_per_px(),
             period_s: s.period_s(),
         };
-        for (key, c) in &t.tuned {
+        for (key, c) in t.tuned.iter().filter(|(k, _)| k != "ga_predictive") {
             let mut c = c.clone();
             // the equivalent proportional gain: the fraction of the error turned per period
             let k = c.command(Axis::Pan, &o(1.0)) * s.period_s() / s.deg_per_px();
@@ -754,5 +825,78 @@ mod step_frontier {
             }
         }
         assert!(best > 8.0 && best.is_finite(), "{best}");
+    }
+}
+
+#[cfg(test)]
+mod predictive {
+    //! The predictive row against Case IV: which part of the feed-forward does what, and how
+    //! reliably the tuner beats Case IV.
+    use super::*;
+
+    fn row(c: &mut FuzzyController, s: &Scenario) -> Row {
+        evaluate(c, s).unwrap().0
+    }
+
+    #[test]
+    fn the_plant_compensation_beats_the_ramp_floor_and_the_lead_the_steady_state() {
+        let s = Scenario::default();
+        let gains = tune_gains(&s, &TuneConfig::default(), |_| {}).unwrap();
+        let iv = gains.controller;
+        let base = row(&mut iv.clone(), &s);
+        let with = |kappa: f64, lead: f64| {
+            let ff = Feedforward {
+                plant_compensation: kappa,
+                velocity_lead: lead,
+            };
+            row(&mut iv.with_feedforward(&s, ff).unwrap(), &s)
+        };
+        // the lead alone: nothing on the first period (it is 0 on a run's first sample), a
+        // smaller steady state (it extrapolates the velocity estimate)
+        let lead = with(0.0, 1.0);
+        assert!((lead.ramp_max_error_px - base.ramp_max_error_px).abs() < 1e-9);
+        assert!(lead.ramp_steady_state_error_px < 0.5 * base.ramp_steady_state_error_px);
+        assert_eq!(lead.step_max_error_px, base.step_max_error_px);
+        // the camera model alone: the first period's lag gone, the steady state as good or better
+        let model = with(1.0, 0.0);
+        assert!(
+            model.ramp_max_error_px < 0.1 * base.ramp_max_error_px,
+            "{model:?}"
+        );
+        assert!(model.ramp_steady_state_error_px <= base.ramp_steady_state_error_px);
+        // both: below Case IV on every column, by more than the comparison's tolerance
+        let both = with(1.0, 1.0);
+        let vs = versus(&both, &base, s.period_s());
+        assert!(vs.values().all(|v| v == "better"), "{vs:?} {both:?}");
+    }
+
+    #[test]
+    fn the_predictive_row_beats_case_iv_on_all_four_metrics_on_most_seeds() {
+        // Seed 0 must win (the documented table); of seeds 0..=5 at least 4 (measured: 6).
+        let mut wins = Vec::new();
+        for seed in 0..=5 {
+            let t = table3(seed).unwrap();
+            if seed == 0 {
+                assert!(
+                    t.checks.ga_predictive_beats_ga_gains_on_every_metric,
+                    "{:?} vs {:?}",
+                    t.ga_predictive, t.ga_gains
+                );
+            }
+            if t.checks.ga_predictive_beats_ga_gains_on_every_metric {
+                wins.push(seed);
+            }
+            // the check is the comparison it names
+            let strictly = t.ga_predictive.step_max_error_px < t.ga_gains.step_max_error_px
+                && t.ga_predictive.ramp_max_error_px < t.ga_gains.ramp_max_error_px
+                && t.ga_predictive.ramp_steady_state_error_px
+                    < t.ga_gains.ramp_steady_state_error_px
+                && t.ga_predictive
+                    .step_settling_time_s
+                    .unwrap_or(f64::INFINITY)
+                    < t.ga_gains.step_settling_time_s.unwrap_or(f64::INFINITY);
+            assert!(strictly || !t.checks.ga_predictive_beats_ga_gains_on_every_metric);
+        }
+        assert!(wins.len() >= 4, "wins on seeds {wins:?}");
     }
 }

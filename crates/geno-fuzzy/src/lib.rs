@@ -14,8 +14,8 @@ mod simulate;
 mod tune;
 
 pub use controller::{
-    Controller, FuzzyController, Gains, Observation, Pid, Proportional, RuleTable, ERROR_LABELS,
-    OUTPUT_LABELS, VELOCITY_LABELS,
+    Controller, Feedforward, FuzzyController, Gains, Observation, Pid, Proportional, RuleTable,
+    ERROR_LABELS, FEEDFORWARD_TAG, OUTPUT_LABELS, VELOCITY_LABELS,
 };
 pub use error::Error;
 pub use plant::{plant_response, Plant};
@@ -23,5 +23,5 @@ pub use scenario::{Axis, Motion, Scenario};
 pub use simulate::{metrics, simulate, Metrics, Response};
 pub use tune::{
     gain_from_gene, gene_from_gain, tune, tune_both, tune_gains, tune_membership, tune_pid,
-    tune_rules, Case, Fitness, TuneConfig, Tuned,
+    tune_predictive, tune_rules, Case, Fitness, TuneConfig, Tuned,
 };

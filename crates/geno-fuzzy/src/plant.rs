@@ -82,6 +82,23 @@ impl Plant {
         self.speed
     }
 
+    /// The angle (degrees) the camera turns over the next period if sent a zero command now:
+    /// its coast at the present speed, plus the delayed command that falls due (if any).
+    pub fn coast_deg(&self) -> f64 {
+        let due = if self.pending.is_empty() {
+            0.0
+        } else {
+            self.pending[self.head]
+        };
+        self.t_w * self.speed + self.t_u * due
+    }
+
+    /// The angle (degrees) one period of a held command of 1 °/s adds, from rest: the plant's
+    /// angle-per-command over a period, (Δt − (1 − φ)/α)/a (> 0 for a valid scenario).
+    pub fn command_gain_deg(&self) -> f64 {
+        self.t_u
+    }
+
     /// What the head is actually asked for when `command` (°/s) is sent: clamped to the speed
     /// limit and, when quantising, rounded to the nearest speed code (a NaN command stops).
     pub fn actuate(&self, command: f64) -> f64 {

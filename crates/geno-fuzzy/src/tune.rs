@@ -1,7 +1,7 @@
 //! GA tuning (§4.4, Fig. 14): the Pittsburgh rule base (Case III), the scaling gains (Case IV),
 //! both together and a PID baseline, each maximising −q (eq. 23) over the training motions.
 
-use crate::controller::{Controller, FuzzyController, Gains, Pid, RuleTable};
+use crate::controller::{Controller, Feedforward, FuzzyController, Gains, Pid, RuleTable};
 use crate::paper::Variables;
 use crate::scenario::{Motion, Scenario};
 use crate::simulate::{score, Prepared, Score};
@@ -27,6 +27,10 @@ pub enum Case {
     Both,
     /// Beyond the paper: a PID with velocity feed-forward, four 16-bit gains.
     Pid,
+    /// Beyond the paper: the predictive fuzzy controller ([`tune_predictive`]) — the Error
+    /// sets, an odd-symmetric rule base, the gains and a camera-model feed-forward
+    /// ([`Feedforward`]) in one chromosome, on [`Fitness::QMaxAndSettling`].
+    Predictive,
 }
 
 impl Case {
@@ -37,6 +41,7 @@ impl Case {
             Case::Gains => "gains",
             Case::Both => "both",
             Case::Pid => "pid",
+            Case::Predictive => "predictive",
         }
     }
 }
@@ -49,9 +54,10 @@ impl std::str::FromStr for Case {
             "gains" => Ok(Case::Gains),
             "both" => Ok(Case::Both),
             "pid" => Ok(Case::Pid),
+            "predictive" => Ok(Case::Predictive),
             _ => Err(Error::invalid(
                 "case",
-                format!("unknown case '{s}': expected rules, gains, both or pid"),
+                format!("unknown case '{s}': expected rules, gains, both, pid or predictive"),
             )),
         }
     }
@@ -106,10 +112,12 @@ impl Fitness {
 
 impl Case {
     /// The figure each case minimises unless [`TuneConfig::fitness`] says otherwise: q (eq. 23)
-    /// for the paper's cases and the PID, [`Fitness::QAndMaxError`] for `both`.
+    /// for the paper's cases and the PID, [`Fitness::QAndMaxError`] for `both`,
+    /// [`Fitness::QMaxAndSettling`] for `predictive`.
     pub fn default_fitness(self) -> Fitness {
         match self {
             Case::Both => Fitness::QAndMaxError,
+            Case::Predictive => Fitness::QMaxAndSettling,
             Case::Rules | Case::Gains | Case::Pid => Fitness::Q,
         }
     }
@@ -546,45 +554,120 @@ fn genes_from_peaks(e: f64, peaks: [f64; 3]) -> [u32; 3] {
 pub fn tune_membership(
     scenario: &Scenario,
     config: &TuneConfig,
+    on_generation: impl FnMut(&Generation<'_>),
+) -> Result<Tuned<FuzzyController>, Error> {
+    tune_sets(scenario, config, false, on_generation)
+}
+
+/// Beyond the paper: the predictive fuzzy controller — [`tune_membership`]'s chromosome (12
+/// odd consequents, three gains, three Error peaks) followed by a [`Feedforward`]'s two
+/// parameters (plant compensation κ, velocity lead ℓ) as 16-bit genes on [0, 2)
+/// ([`gain_from_gene`]), on [`Fitness::QMaxAndSettling`] unless `config.fitness` says
+/// otherwise, with the same steady-state cap. Generation 0 holds every start of
+/// [`tune_membership`] twice, in turn without feed-forward and with the camera model's own
+/// [`Feedforward::MODEL`] (κ = 1, ℓ = 1); the first, Table 2 with unit gains and no
+/// feed-forward, is Case II. Uniform crossover; bit-flip mutation at 1/84 per locus (as many flips per genome, on
+/// average, as [`tune_membership`]'s 1/66 over its shorter chromosome).
+///
+/// Why a feed-forward: every fuzzy row's command is v̂ + correction, and at zero error the
+/// correction is zero, so in the ramp's first period the camera lags by the plant's
+/// v·(Δt − t_u) whatever the rules and sets are (the `floor` tests), and on the step the camera
+/// coasts on after its first push (the step's maximum error and settling trade along one
+/// curve). The camera model removes both lags; the lead removes the velocity estimate's lag
+/// behind a target whose angular speed changes, the ramp's steady-state error.
+///
+/// # Errors
+/// [`Error::InvalidParameter`] for an invalid scenario or budget.
+pub fn tune_predictive(
+    scenario: &Scenario,
+    config: &TuneConfig,
+    on_generation: impl FnMut(&Generation<'_>),
+) -> Result<Tuned<FuzzyController>, Error> {
+    tune_sets(scenario, config, true, on_generation)
+}
+
+/// [`tune_membership`] (`feedforward` false) or [`tune_predictive`] (true).
+fn tune_sets(
+    scenario: &Scenario,
+    config: &TuneConfig,
+    feedforward: bool,
     mut on_generation: impl FnMut(&Generation<'_>),
 ) -> Result<Tuned<FuzzyController>, Error> {
     scenario.validate()?;
     let vars = Variables::new(scenario)?;
     let e = vars.error_range_px();
     let odd = RuleTable::ODD_GENES;
-    let decode = |g: &[u32]| -> Result<(RuleTable, Gains, [f64; 3]), Error> {
+    let decode = |g: &[u32]| -> Result<(RuleTable, Gains, [f64; 3], Feedforward), Error> {
+        let ff = if feedforward {
+            Feedforward {
+                plant_compensation: gain_from_gene(g[odd + 6]),
+                velocity_lead: gain_from_gene(g[odd + 7]),
+            }
+        } else {
+            Feedforward::NONE
+        };
         Ok((
             RuleTable::from_odd_genes(&g[..odd])?,
             gains_from_genes(&g[odd..odd + 3]),
             peaks_from_genes(e, &g[odd + 3..odd + 6]),
+            ff,
         ))
     };
     let build = |g: &[u32]| -> Result<FuzzyController, Error> {
-        let (rules, gains, peaks) = decode(g)?;
+        let (rules, gains, peaks, ff) = decode(g)?;
         let engine = vars.engine_with_error_peaks(&rules, peaks)?;
-        Ok(FuzzyController::from_parts(Arc::new(engine), gains, rules))
+        let c = FuzzyController::from_parts(Arc::new(engine), gains, rules);
+        if ff == Feedforward::NONE {
+            Ok(c)
+        } else {
+            c.with_feedforward(scenario, ff)
+        }
     };
     let mut genes = vec![Gene::Integer { count: 7 }; odd];
     genes.extend([Gene::Bits { width: 16 }; 6]);
+    if feedforward {
+        genes.extend([Gene::Bits { width: 16 }; 2]);
+    }
+    let case = if feedforward {
+        Case::Predictive
+    } else {
+        Case::Both
+    };
     let mut problem = ServoProblem::new(
         scenario,
         &TuneConfig {
             fitness: Some(config.fitness.unwrap_or(Fitness::QMaxAndSettling)),
             ..config.clone()
         },
-        Case::Both,
+        case,
         GenomeLayout::new(genes),
         |g: &[u32]| build(g).ok(),
     )?;
     let even = genes_from_peaks(e, [e / 3.0, 2.0 * e / 3.0, e]);
-    let genome = |r: &RuleTable, g: Gains| -> Vec<u32> {
+    let genome = |r: &RuleTable, g: Gains, ff: Option<Feedforward>| -> Vec<u32> {
         let mut v = r.odd_genes().to_vec();
         v.extend(genes_from_gains(g));
         v.extend(even);
+        if let Some(ff) = ff {
+            v.extend([
+                gene_from_gain(ff.plant_compensation),
+                gene_from_gain(ff.velocity_lead),
+            ]);
+        }
         v
     };
-    let mut known = vec![genome(&RuleTable::paper(), Gains::UNIT)];
-    known.extend(config.starts.iter().map(|(r, g)| genome(r, *g)));
+    let mut bases = vec![(RuleTable::paper(), Gains::UNIT)];
+    bases.extend(config.starts.iter().copied());
+    let known: Vec<Vec<u32>> = if feedforward {
+        bases
+            .iter()
+            .flat_map(|(r, g)| {
+                [Feedforward::NONE, Feedforward::MODEL].map(|ff| genome(r, *g, Some(ff)))
+            })
+            .collect()
+    } else {
+        bases.iter().map(|(r, g)| genome(r, *g, None)).collect()
+    };
     // The steady-state cap: the best start's error on each motion (never below 1e-6 px, where
     // every stable row sits on a step), so the search trades nothing of it for settling.
     for (k, m) in problem.motions.iter().enumerate() {
@@ -595,10 +678,11 @@ pub fn tune_membership(
             .fold(f64::INFINITY, f64::min);
         problem.steady_state_cap[k] = best.max(1e-6);
     }
+    let rate = if feedforward { 1.0 / 84.0 } else { 1.0 / 66.0 };
     let ga = GaConfig::default()
         .crossover(Crossover::Uniform)
         .mutation(Mutation::BitFlip)
-        .mutation_rate(1.0 / 66.0);
+        .mutation_rate(rate);
     run_ga(&problem, config, ga, known, &mut on_generation, build)
 }
 
@@ -637,8 +721,8 @@ pub fn tune_pid(
     run_ga(&problem, config, ga, known, &mut on_generation, decode)
 }
 
-/// Tunes `case` (rules, gains or both: the cases whose result is a fuzzy controller that saves
-/// as FLL).
+/// Tunes `case` (rules, gains, both or predictive: the cases whose result is a fuzzy controller
+/// that saves as FLL).
 ///
 /// # Errors
 /// [`Error::InvalidParameter`] for `Case::Pid` (use [`tune_pid`]), an invalid scenario or budget.
@@ -652,6 +736,7 @@ pub fn tune(
         Case::Rules => tune_rules(scenario, config, on_generation),
         Case::Gains => tune_gains(scenario, config, on_generation),
         Case::Both => tune_both(scenario, config, on_generation),
+        Case::Predictive => tune_predictive(scenario, config, on_generation),
         Case::Pid => Err(Error::invalid(
             "case",
             "a PID is not a fuzzy controller: use tune_pid",
@@ -685,7 +770,7 @@ mod tests {
     #[test]
     fn tuning_never_loses_the_starting_point_and_is_thread_count_independent() {
         let s = Scenario::default();
-        for case in [Case::Rules, Case::Gains, Case::Both] {
+        for case in [Case::Rules, Case::Gains, Case::Both, Case::Predictive] {
             let a = tune(case, &s, &small(), |_| {}).unwrap();
             assert_eq!(a.fitness, case.default_fitness());
             assert!(
@@ -780,6 +865,29 @@ mod tests {
     }
 
     #[test]
+    fn predictive_tuning_saves_and_loads_with_identical_responses() {
+        let s = Scenario::default();
+        let t = tune_predictive(&s, &small(), |_| {}).unwrap();
+        assert_eq!(t.fitness, Fitness::QMaxAndSettling);
+        assert!(t.figure <= t.initial_figure);
+        assert!(t.controller.rules().is_some_and(RuleTable::is_odd));
+        let mut c = t.controller.clone();
+        let mut back = FuzzyController::from_fll(&c.to_fll().unwrap()).unwrap();
+        assert_eq!(back.feedforward(), c.feedforward());
+        for m in Motion::ALL {
+            let x = crate::simulate(&mut c, m, &s).unwrap().error_px;
+            let y = crate::simulate(&mut back, m, &s).unwrap().error_px;
+            assert_eq!(x.len(), y.len());
+            for (p, q) in x.iter().zip(&y) {
+                assert!(
+                    (p[0] - q[0]).abs() < 1e-6 && (p[1] - q[1]).abs() < 1e-6,
+                    "{m}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn bad_budgets_are_errors() {
         let s = Scenario::default();
         let c = TuneConfig {
@@ -793,6 +901,16 @@ mod tests {
         };
         assert!(tune_rules(&s, &c, |_| {}).is_err());
         assert!(tune(Case::Pid, &s, &small(), |_| {}).is_err());
+        assert!(tune_predictive(
+            &s,
+            &TuneConfig {
+                generations: 0,
+                ..small()
+            },
+            |_| {}
+        )
+        .is_err());
+        assert_eq!("predictive".parse::<Case>().unwrap(), Case::Predictive);
         assert!("fast".parse::<Case>().is_err());
     }
 }

@@ -186,6 +186,13 @@ impl PyFuzzyController {
         (g.error, g.velocity, g.output)
     }
 
+    /// (plant_compensation, velocity_lead) of the feed-forward ((0, 0): none, as Cases II–IV).
+    #[getter]
+    fn feedforward(&self) -> (f64, f64) {
+        let f = self.inner.feedforward();
+        (f.plant_compensation, f.velocity_lead)
+    }
+
     /// The BIOFAM as 7 rows of 4 labels, or None for an engine without the paper's variables.
     #[getter]
     fn rules(&self) -> Option<Vec<Vec<String>>> {
@@ -202,9 +209,9 @@ impl PyFuzzyController {
         format!("FuzzyController(gains=({e}, {v}, {o}))")
     }
 
-    /// Pickles as its engine's FLL (unscaled, which reads back to the same engine) and its
-    /// gains, so an unpickled controller has the same rules, gains and outputs; its state starts
-    /// fresh, as a copy's does.
+    /// Pickles as its engine's FLL (unscaled, which reads back to the same engine, with the
+    /// feed-forward comment line if it has one) and its gains, so an unpickled controller has the
+    /// same rules, gains, feed-forward and outputs; its state starts fresh, as a copy's does.
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
@@ -212,23 +219,29 @@ impl PyFuzzyController {
         let this = slf.get();
         Ok((
             slf.get_type().getattr("_from_pickle")?,
-            (this.inner.engine().to_fll(), this.gains()),
+            (
+                this.inner
+                    .with_gains(Gains::UNIT)
+                    .and_then(|c| c.to_fll())
+                    .unwrap_or_else(|_| this.inner.engine().to_fll()),
+                this.gains(),
+            ),
         ))
     }
 
     /// The inverse of `__reduce__`.
     #[staticmethod]
     fn _from_pickle(py: Python<'_>, engine_fll: &str, gains: (f64, f64, f64)) -> PyResult<Self> {
-        let engine = fuzzy::Engine::from_fll(engine_fll)
-            .map_err(|e| to_pyerr(py, geno_fuzzy::Error::Fuzzy(e)))?;
         let gains = Gains {
             error: gains.0,
             velocity: gains.1,
             output: gains.2,
         };
-        Ok(Self {
-            inner: FuzzyController::from_engine(engine, gains).map_err(|e| to_pyerr(py, e))?,
-        })
+        // from_fll reads the feed-forward comment (if any) with unit gains; the gains go back on.
+        let inner = FuzzyController::from_fll(engine_fll)
+            .and_then(|c| c.with_gains(gains))
+            .map_err(|e| to_pyerr(py, e))?;
+        Ok(Self { inner })
     }
 }
 
@@ -480,7 +493,7 @@ impl PyTuned {
     }
 }
 
-/// GA-tunes `case` (rules, gains, both) on step + ramp; the GIL is released.
+/// GA-tunes `case` (rules, gains, both, predictive) on step + ramp; the GIL is released.
 #[pyfunction]
 #[pyo3(signature = (case, generations, seed, population, scenario = None))]
 fn _servo_tune(

@@ -145,6 +145,41 @@ def test_table3_reproduces_the_qualitative_result_and_matches_the_cli():
     assert t["checks"]["ga_both_never_worse_than_ga_gains"]
 
 
+def test_table3_has_the_predictive_row_and_it_beats_case_iv_on_all_four():
+    t = servo.table3(seed=0)
+    cols = ["step_max_error_px", "step_settling_time_s", "ramp_max_error_px", "ramp_steady_state_error_px"]
+    for col in cols:
+        assert t["ga_predictive"][col] < t["ga_gains"][col], col
+    assert t["checks"]["ga_predictive_beats_ga_gains_on_every_metric"]
+    assert set(t["checks"]["ga_predictive_vs_ga_gains"].values()) == {"better"}
+    ff = t["training"]["ga_predictive"]["feedforward"]
+    assert ff["plant_compensation"] > 0 and ff["velocity_lead"] >= 0
+    # the camera-model row is evaluated where its model is wrong too
+    assert "step_slow_camera" in t["generalisation"]["ga_predictive"]
+    # the rows without a feed-forward keep their figures and keys
+    assert "feedforward" not in t["training"]["ga_gains"]
+
+
+def test_predictive_tuning_saves_its_feedforward_to_fll_and_pickle():
+    import pickle
+
+    tuned = servo.tune(case="predictive", generations=4, population=12, seed=2)
+    c = tuned.controller
+    assert tuned.fitness == "q_max_and_settling"
+    kappa, lead = c.feedforward
+    assert kappa >= 0 and lead >= 0 and (kappa, lead) != (0.0, 0.0)
+    text = c.to_fll()
+    assert "# geno-fuzzy feedforward:" in text
+    back = servo.FuzzyController.from_fll(text)
+    assert back.feedforward == c.feedforward
+    for motion in ("step", "ramp", "sine", "random"):
+        np.testing.assert_allclose(servo.simulate(back, motion).error, servo.simulate(c, motion).error, atol=1e-6)
+    unpickled = pickle.loads(pickle.dumps(c))
+    assert unpickled.feedforward == c.feedforward
+    _same_run(servo.simulate(unpickled, "ramp"), servo.simulate(c, "ramp"))
+    assert servo.FuzzyController.paper().feedforward == (0.0, 0.0)
+
+
 def _softvision_binary():
     """This checkout's newest built CLI (else one on PATH): the one built from the same source."""
     root = pathlib.Path(__file__).resolve().parents[3]

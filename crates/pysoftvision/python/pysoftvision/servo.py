@@ -120,8 +120,9 @@ def plant_response(commands, scenario=None, axis="pan"):
 
 def tune(case="gains", generations=100, seed=0, population=50, scenario=None):
     """GA-tune the fuzzy controller on step + ramp: ``case`` is ``"rules"`` (Case III),
-    ``"gains"`` (Case IV) or ``"both"`` (an odd-symmetric rule base and the gains, minimising
-    q² + N·max² per motion). Returns a :class:`Tuned` (``controller``, ``q``, ``initial_q``,
+    ``"gains"`` (Case IV), ``"both"`` (an odd-symmetric rule base and the gains, minimising
+    q² + N·max² per motion) or ``"predictive"`` (the Error sets, the odd rule base, the gains and
+    a camera-model feed-forward; ``controller.feedforward`` holds it). Returns a :class:`Tuned` (``controller``, ``q``, ``initial_q``,
     ``fitness``, ``figure``, ``best_q_per_generation``, ``evaluations``). Seeded; the same on any
     number of threads."""
     return _native._servo_tune(
@@ -132,7 +133,7 @@ def tune(case="gains", generations=100, seed=0, population=50, scenario=None):
 def table3(seed=0):
     """Table 3 in the documented scenario (GA seed ``seed``): the dict ``softvision servo table
     --json`` prints — rows ``proportional``, ``fuzzy``, ``ga_rules``, ``ga_gains`` (and
-    ``ga_both``, ``pid``, ``ga_rules_step_only``), each with ``step_max_error_px``,
+    ``ga_both``, ``pid``, ``ga_rules_step_only``, ``ga_predictive``), each with ``step_max_error_px``,
     ``step_settling_time_s``, ``ramp_max_error_px``, ``ramp_steady_state_error_px``; plus
     ``paper``, ``generalisation``, ``training``, ``checks``, ``notes`` and ``scenario``."""
     return json.loads(_native._servo_table3(int(seed)))
