@@ -206,7 +206,12 @@ impl PyFuzzyController {
 
     fn __repr__(&self) -> String {
         let (e, v, o) = self.gains();
-        format!("FuzzyController(gains=({e}, {v}, {o}))")
+        if self.inner.feedforward() == geno_fuzzy::Feedforward::NONE {
+            format!("FuzzyController(gains=({e}, {v}, {o}))")
+        } else {
+            let (k, l) = self.feedforward();
+            format!("FuzzyController(gains=({e}, {v}, {o}), feedforward=({k}, {l}))")
+        }
     }
 
     /// Pickles as its engine's FLL (unscaled, which reads back to the same engine, with the

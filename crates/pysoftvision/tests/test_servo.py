@@ -177,7 +177,9 @@ def test_predictive_tuning_saves_its_feedforward_to_fll_and_pickle():
     unpickled = pickle.loads(pickle.dumps(c))
     assert unpickled.feedforward == c.feedforward
     _same_run(servo.simulate(unpickled, "ramp"), servo.simulate(c, "ramp"))
+    assert repr(unpickled) == repr(c) and "feedforward=" in repr(c)
     assert servo.FuzzyController.paper().feedforward == (0.0, 0.0)
+    assert "feedforward" not in repr(servo.FuzzyController.paper())
 
 
 def _softvision_binary():
