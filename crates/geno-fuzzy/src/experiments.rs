@@ -198,8 +198,10 @@ pub struct Table3Report {
     /// The paper's Table 3.
     pub paper: BTreeMap<String, PaperRow>,
     /// Every controller on every motion (trained or not), on the training motions mirrored (the
-    /// training inputs all move toward +x, +y), and on them with a camera twice as slow (T
-    /// doubled: `step_slow_camera`, `ramp_slow_camera`) as the one tuned for.
+    /// training inputs all move toward +x, +y), on them with a camera twice as slow (T
+    /// doubled: `step_slow_camera`, `ramp_slow_camera`) as the one tuned for, and, when the
+    /// scenario has no measurement noise, on them with 0.5 px of it (`step_noisy`,
+    /// `ramp_noisy`).
     pub generalisation: BTreeMap<String, BTreeMap<String, Generalisation>>,
     /// The GA runs.
     pub training: BTreeMap<String, Training>,
@@ -429,6 +431,16 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
     };
     cases.push(("step_slow_camera".into(), &slow, Motion::Step));
     cases.push(("ramp_slow_camera".into(), &slow, Motion::Ramp));
+    // Measurement noise the training runs did not have (σ = 0.5 px per axis, the scenario's
+    // seeded stream): what a steep, velocity-extrapolating loop pays for it.
+    let noisy = Scenario {
+        noise_px: 0.5,
+        ..scenario.clone()
+    };
+    if scenario.noise_px == 0.0 {
+        cases.push(("step_noisy".into(), &noisy, Motion::Step));
+        cases.push(("ramp_noisy".into(), &noisy, Motion::Ramp));
+    }
     let mut generalisation = BTreeMap::new();
     for (key, c) in &mut controllers {
         let mut per = BTreeMap::new();
@@ -592,8 +604,9 @@ fn notes(s: &Scenario) -> Vec<String> {
          The model removes the camera's lag (the ramp's first period, the coast after the step's first \
          push: it is what beats the ramp floor and the step frontier), the lead the estimate's lag (the \
          ramp's steady state). It needs the plant's T and a: the *_slow_camera rows show it with a camera \
-         twice as slow as its model, and the random walk (white velocity increments, which the lead \
-         amplifies) is where it does worse than Case IV."
+         twice as slow as its model. It is steep and extrapolates the velocity estimate, so it pays for \
+         noise: the random walk (white velocity increments) and the *_noisy rows (0.5 px of measurement \
+         noise, not in training) are where it does worse than Case IV."
             .to_string(),
     ]
 }

@@ -156,6 +156,7 @@ def test_table3_has_the_predictive_row_and_it_beats_case_iv_on_all_four():
     assert ff["plant_compensation"] > 0 and ff["velocity_lead"] >= 0
     # the camera-model row is evaluated where its model is wrong too
     assert "step_slow_camera" in t["generalisation"]["ga_predictive"]
+    assert "ramp_noisy" in t["generalisation"]["ga_gains"]
     # the rows without a feed-forward keep their figures and keys
     assert "feedforward" not in t["training"]["ga_gains"]
 
