@@ -13,16 +13,185 @@
 //! so each candidate centre costs one subtraction per row of the disc. Candidates are the
 //! integer positions within `reach` of the centroid; a unique best is refined to sub-pixel by
 //! a parabola through its neighbours' counts on each axis, tied bests are averaged.
+//!
+//! Where background of the target's colours passes the cut as densely as the target beside
+//! it (a ginger ball on ginger fur), the count of cut pixels does not tell them apart; the
+//! count of *solid* pixels does ([`densest_solid_disc`]): the target is a solid area that
+//! varies smoothly, textured background passes the cut in specks and varies sharply.
 
 use crate::Rect;
 
-/// Buffers [`disc_centre`] reuses from call to call (a tracker keeps one).
+/// Buffers [`disc_centre`] and [`densest_solid_disc`] reuse from call to call (a tracker keeps
+/// one).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct Scratch {
     /// Row prefix sums of the mask over the pixels the candidate discs can touch.
     prefix: Vec<u32>,
     /// Half-width of each row of the disc.
     half: Vec<i64>,
+    /// Which pixels of the window are solid (see [`densest_solid_disc`]).
+    solid: Vec<bool>,
+}
+
+/// The disc of `radius` that holds the most *solid* pixels of the cut in `window`, among
+/// every integer centre of the window: its centre (refined to sub-pixel by a parabola on each
+/// axis) and how many solid pixels it holds. `mask` (a row-major buffer `width` pixels wide,
+/// non-zero on the cut) and `rgb` (the frame, 3 bytes a pixel, same layout) must be valid over
+/// `window`; pixels outside it count as not solid. Of equal counts, the centre nearest `prefer`
+/// wins. `None` when no disc holds a solid pixel or the inputs are not usable (a non-finite or
+/// non-positive radius or position, an empty window, buffers too short for it).
+///
+/// A pixel is solid when it and its four neighbours pass the cut and, with `smooth` given, its
+/// RGB differs from its right and lower neighbours' by at most `smooth` (L1 over the three
+/// channels). A target is a solid area of its colours that varies smoothly (shading, sensor
+/// noise); background of near colours that is textured (fur, foliage, grain) passes the cut in
+/// specks and strands and varies sharply from pixel to pixel. So the densest disc of solid
+/// pixels is the target even where the cut about it is as dense as the target's own.
+///
+/// Candidates are evaluated on a grid of step `radius / 8` (at least 1), then the best is
+/// climbed to the best integer centre by its eight neighbours; the counts come from row prefix
+/// sums of the solid pixels, each candidate costing one subtraction per row of the disc.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn densest_solid_disc(
+    mask: &[u8],
+    rgb: &[u8],
+    smooth: Option<u32>,
+    width: usize,
+    window: Rect,
+    radius: f32,
+    prefer: (f32, f32),
+    scratch: &mut Scratch,
+) -> Option<((f32, f32), u32)> {
+    let sane = |v: f32| v.is_finite() && v.abs() < 1e7;
+    if !(sane(radius) && radius >= 1.0 && sane(prefer.0) && sane(prefer.1)) || window.is_empty() {
+        return None;
+    }
+    let (w, h) = (window.width as usize, window.height as usize);
+    let (wx, wy) = (window.x as usize, window.y as usize);
+    let end = (wy + h).checked_mul(width)?;
+    if window.right() > width as u64 || end > mask.len() || end.checked_mul(3)? > rgb.len() {
+        return None;
+    }
+    let Scratch {
+        prefix,
+        half,
+        solid,
+    } = scratch;
+    // The frame index of window pixel (x, y); in range by the checks above.
+    let at = |x: usize, y: usize| (wy + y) * width + wx + x;
+    let cut = |i: usize| mask[i] != 0;
+    let l1 = |i: usize, j: usize| -> u32 {
+        let (a, b) = (&rgb[3 * i..3 * i + 3], &rgb[3 * j..3 * j + 3]);
+        a.iter()
+            .zip(b)
+            .map(|(&p, &q)| u32::from(p.abs_diff(q)))
+            .sum()
+    };
+    solid.clear();
+    solid.resize(w * h, false);
+    for y in 1..h.saturating_sub(1) {
+        for x in 1..w.saturating_sub(1) {
+            let i = at(x, y);
+            solid[y * w + x] = cut(i)
+                && cut(i - 1)
+                && cut(i + 1)
+                && cut(i - width)
+                && cut(i + width)
+                && smooth.is_none_or(|t| l1(i, i + 1) <= t && l1(i, i + width) <= t);
+        }
+    }
+    let pw = w + 1;
+    prefix.clear();
+    prefix.resize(pw * h, 0);
+    for (y, row) in solid.chunks_exact(w).enumerate() {
+        let p = &mut prefix[y * pw..(y + 1) * pw];
+        let mut run = 0u32;
+        for (slot, &s) in p[1..].iter_mut().zip(row) {
+            run += u32::from(s);
+            *slot = run;
+        }
+    }
+    // A disc wider than the window cannot be placed in it meaningfully; its rows stay bounded.
+    let radius = radius.min(w.max(h) as f32);
+    let rr = radius.floor() as i64;
+    half.clear();
+    half.extend((0..=2 * rr).map(|k| {
+        let dy = (k - rr) as f32;
+        (radius * radius - dy * dy).max(0.0).sqrt().floor() as i64
+    }));
+    let (wi, hi) = (w as i64, h as i64);
+    // The solid pixels of the disc centred on window pixel (x, y), clipped to the window.
+    let count = |x: i64, y: i64| -> u32 {
+        let mut total = 0u32;
+        for (k, &hw) in half.iter().enumerate() {
+            let row = y + k as i64 - rr;
+            if !(0..hi).contains(&row) {
+                continue;
+            }
+            let (a, b) = ((x - hw).clamp(0, wi), (x + hw + 1).clamp(0, wi));
+            let p = &prefix[row as usize * pw..];
+            total += p[b as usize] - p[a as usize];
+        }
+        total
+    };
+    let (px, py) = (prefer.0 - wx as f32, prefer.1 - wy as f32);
+    let dist = |x: i64, y: i64| (x as f32 - px).powi(2) + (y as f32 - py).powi(2);
+    let step = ((radius / 8.0) as usize).max(1);
+    let mut best: Option<(u32, i64, i64)> = None;
+    for y in (0..hi).step_by(step) {
+        for x in (0..wi).step_by(step) {
+            let c = count(x, y);
+            let better =
+                best.is_none_or(|(bc, bx, by)| c > bc || (c == bc && dist(x, y) < dist(bx, by)));
+            if better {
+                best = Some((c, x, y));
+            }
+        }
+    }
+    let (mut bc, mut bx, mut by) = best?;
+    // Climb from the grid's best to the best integer centre (each move gains a pixel, so the
+    // climb ends).
+    loop {
+        let mut moved = false;
+        for (dx, dy) in [
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+            (-1, 0),
+            (1, 0),
+            (-1, 1),
+            (0, 1),
+            (1, 1),
+        ] {
+            let (x, y) = (bx + dx, by + dy);
+            if (0..wi).contains(&x) && (0..hi).contains(&y) {
+                let c = count(x, y);
+                if c > bc {
+                    (bc, bx, by, moved) = (c, x, y, true);
+                }
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+    if bc == 0 {
+        return None;
+    }
+    // A parabola through the best and its two neighbours on an axis (a neighbour outside the
+    // window counts what its disc holds inside).
+    let vertex = |m: u32, p: u32| {
+        let (m, c, p) = (m as f32, bc as f32, p as f32);
+        let curve = m - 2.0 * c + p;
+        if curve < 0.0 {
+            (0.5 * (m - p) / curve).clamp(-0.5, 0.5)
+        } else {
+            0.0
+        }
+    };
+    let dx = vertex(count(bx - 1, by), count(bx + 1, by));
+    let dy = vertex(count(bx, by - 1), count(bx, by + 1));
+    Some(((wx as f32 + bx as f32 + dx, wy as f32 + by as f32 + dy), bc))
 }
 
 /// Largest `reach` (candidate offsets each way) [`disc_centre`] takes; the counts of one call
@@ -51,7 +220,7 @@ pub(crate) fn disc_centre(
     if !(sane(radius) && radius >= 1.0 && sane(near.0) && sane(near.1)) || valid.is_empty() {
         return None;
     }
-    let Scratch { prefix, half } = scratch;
+    let Scratch { prefix, half, .. } = scratch;
     // A disc wider than the window cannot be placed in it meaningfully; its rows stay bounded.
     let radius = radius.min(valid.width.max(valid.height) as f32);
     let reach = reach.clamp(1, MAX_REACH);
@@ -224,6 +393,138 @@ mod tests {
         assert!(
             (x - 50.0).abs() <= 1.0 && (y - 50.0).abs() <= 0.5,
             "{x} {y}"
+        );
+    }
+
+    /// A disc of the cut beside a larger area that passes the cut densely too, but in strands
+    /// (every third column out) or with sharp pixel-to-pixel changes of colour: the densest
+    /// solid disc is the disc.
+    #[test]
+    fn the_densest_solid_disc_is_the_target_not_textured_background_as_dense() {
+        let (w, h) = (120usize, 80usize);
+        let mut m = disc_mask(w, h, (40.0, 40.0), 10.0);
+        let mut rgb = vec![100u8; 3 * w * h];
+        for y in 10..70 {
+            for x in 52..110 {
+                let i = y * w + x;
+                // Strands: two columns in, one out, on the left half; a checkerboard of two
+                // colours 60 levels apart (all passing the cut) on the right half.
+                if x < 80 {
+                    m[i] = if x % 3 == 2 { 0 } else { 255 };
+                } else {
+                    m[i] = 255;
+                    let v = if (x + y) % 2 == 0 { 70 } else { 130 };
+                    rgb[3 * i..3 * i + 3].fill(v);
+                }
+            }
+        }
+        let mut s = Scratch::default();
+        let frame = Rect::frame(w as u32, h as u32);
+        let (c, n) =
+            densest_solid_disc(&m, &rgb, Some(20), w, frame, 9.5, (60.0, 40.0), &mut s).unwrap();
+        assert!(
+            (c.0 - 40.0).abs() <= 0.5 && (c.1 - 40.0).abs() <= 0.5,
+            "{c:?}"
+        );
+        // The solid pixels: the disc's interior (its rim's four-neighbours fall outside).
+        assert!((200..=320).contains(&n), "{n}");
+        // Without the smoothness test the checkerboard is solid, and larger.
+        let (c, _) =
+            densest_solid_disc(&m, &rgb, None, w, frame, 9.5, (60.0, 40.0), &mut s).unwrap();
+        assert!(c.0 > 85.0, "{c:?}");
+    }
+
+    #[test]
+    fn solid_disc_search_refuses_bad_input_without_panicking() {
+        let (w, h) = (40usize, 30usize);
+        let m = disc_mask(w, h, (20.0, 15.0), 8.0);
+        let rgb = vec![0u8; 3 * w * h];
+        let mut s = Scratch::default();
+        let frame = Rect::frame(w as u32, h as u32);
+        let c = densest_solid_disc(&m, &rgb, Some(3), w, frame, 7.5, (0.0, 0.0), &mut s);
+        assert!(c.is_some_and(|((x, y), _)| (x - 20.0).abs() < 1e-3 && (y - 15.0).abs() < 1e-3));
+        let none = |r: Option<((f32, f32), u32)>| assert_eq!(r, None);
+        none(densest_solid_disc(
+            &[0; 1200],
+            &rgb,
+            None,
+            w,
+            frame,
+            7.5,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        none(densest_solid_disc(
+            &m,
+            &rgb,
+            None,
+            w,
+            frame,
+            f32::NAN,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        none(densest_solid_disc(
+            &m,
+            &rgb,
+            None,
+            w,
+            frame,
+            0.5,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        none(densest_solid_disc(
+            &m,
+            &rgb[..10],
+            None,
+            w,
+            frame,
+            7.5,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        none(densest_solid_disc(
+            &m[..100],
+            &rgb,
+            None,
+            w,
+            frame,
+            7.5,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        none(densest_solid_disc(
+            &m,
+            &rgb,
+            None,
+            w,
+            Rect::new(0, 0, 41, 30),
+            7.5,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        none(densest_solid_disc(
+            &m,
+            &rgb,
+            None,
+            w,
+            Rect::new(5, 5, 0, 3),
+            7.5,
+            (0.0, 0.0),
+            &mut s,
+        ));
+        // A huge radius and far-off preference: bounded, no panic.
+        let _ = densest_solid_disc(&m, &rgb, None, w, frame, 1e6, (-1e6, 1e6), &mut s);
+        let _ = densest_solid_disc(
+            &m,
+            &rgb,
+            None,
+            w,
+            Rect::new(3, 3, 2, 2),
+            5.0,
+            (4.0, 4.0),
+            &mut s,
         );
     }
 

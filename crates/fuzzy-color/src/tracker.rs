@@ -36,10 +36,23 @@
 //! - sizes the search window from the typical spread, not from the last blob's, so a
 //!   contaminated frame cannot widen the next one;
 //! - when the region is much larger or more spread out than the target (more than
-//!   [`TrackerConfig::max_growth`] times its pixels or 1.3× its spread), measures it again in a
-//!   window the target's own size around the prediction, and then around that blob (a
-//!   mean-shift step with a box kernel): the cut pixels of the target, not of its
-//!   surroundings;
+//!   [`TrackerConfig::max_growth`] times its pixels or 1.3× its spread), background of its
+//!   colours passes the cut about it, and the target is looked for as the disc of its radius
+//!   in the window that holds the most *solid* cut pixels: pixels whose four neighbours pass
+//!   the cut too and whose colour differs from their neighbours' by no more than 2.5× the
+//!   target's own texture (the crate's `disc` module). A target is a solid, smoothly shaded
+//!   area of its colours; textured background of near colours (fur, foliage, grain) passes
+//!   the cut in specks and strands and varies sharply, so it can be as dense in the cut as the
+//!   target beside it, and a mean over the window (the region's centroid, or a mean-shift step
+//!   with a box kernel, as before) is pulled onto it. The region is then the cut pixels within
+//!   1.1 radii of that disc's centre (what the found test, the adaptation and the typical size
+//!   see), and the disc's centre is where the target is. If the best disc is less than 45 %
+//!   solid, no target-sized solid area of its colours is in the window: the target is not
+//!   there (`found = false`, and the whole frame is searched). Before the target's size is
+//!   known, the region is measured again in a window of the start region's size (a mean-shift
+//!   step with a box kernel);
+//! - measures the target's texture (the mean RGB difference between adjacent cut pixels in its
+//!   disc) on the first frame it finds it with its size known, for the test above;
 //! - reports the target as found only when the region looks like it: at least
 //!   [`TrackerConfig::min_presence`] of its typical pixels and no more than 1.5× its typical
 //!   spread, and a confidence (mean region membership) of at least
@@ -55,8 +68,10 @@
 //!   window's edge (the target moved faster than predicted) has the frame measured again in a
 //!   window about it;
 //! - accepts a region found by a whole-frame search only if it passes the cut nearly as firmly
-//!   as the target does, and measures the next densest blocks when the densest is not the
-//!   target (background of its colours elsewhere in the frame);
+//!   as the target does and, once the target's size is known, its densest solid disc (in a
+//!   window of 1.5 radii about the grid block) is at least 45 % solid, as above; and measures
+//!   the next densest blocks when the densest is not the target (background of its colours
+//!   elsewhere in the frame);
 //! - adapts only from such regions, and within 1.5× the typical count.
 //!
 //! # Adaptation: the convergent form of eqs. 9–11
@@ -265,6 +280,10 @@ struct State {
     /// measured the target's size around it.
     #[serde(default)]
     start: Option<Rect>,
+    /// The target's texture (see `ColorTracker::texture`), measured on the first frame where it
+    /// was found with its size known.
+    #[serde(default)]
+    typical_texture: Option<f32>,
 }
 
 /// A fuzzy colour tracker: a [`FuzzyColorModel`] that follows a target from frame to frame and
@@ -345,6 +364,28 @@ const UNSURE_MARGIN: f32 = 1.1;
 /// shaded targets keep up to 0.8 px of mean error; at 0.05, 40 % and 0.6 px; at 0.03, half the
 /// frames, so the typical cycle would pay for it.)
 const UNSURE_OFFSET: f32 = 0.05;
+
+/// Least share of the target's disc its solid pixels must fill for a region measured by the
+/// densest solid disc to be the target (see `ColorTracker::solid_disc_region`). Measured on 32
+/// real-scene sequences (the four of the set at 40–120 frames, several noise seeds): any value
+/// from 0.3 to 0.6 meets issue 12's goals on all of them; at 0.2 the ginger fur the ball
+/// leaves for is kept as the target, at 0.7 the ball behind the pole or back in a changed light
+/// is lost.
+const MIN_FILL: f32 = 0.45;
+
+/// How much more than the target's own texture a solid pixel may differ from its right and
+/// lower neighbours (see `disc::densest_solid_disc`). On the 32 sequences 2 to 3 meet the
+/// goals; at 1.5 the ball's shaded side drops out and a disc beside it wins on one.
+const SMOOTH_TEXTURE: f32 = 2.5;
+
+/// The least smoothness threshold, in RGB levels summed over the channels (a target of one
+/// flat colour has a texture of 0, and a level of noise must not break it up).
+const MIN_SMOOTH: u32 = 3;
+
+/// Radius of the region measured about the densest solid disc (see
+/// `ColorTracker::solid_disc_region`), in units of the target's disc radius: a little beyond
+/// it, so a target a pixel or two larger than its typical size keeps its rim.
+const REGION_RADIUS: f32 = 1.1;
 
 /// The largest frame a saved tracker may name (2³² pixels, a 12-GB RGB frame).
 const MAX_FRAME_PIXELS: u64 = 1 << 32;
@@ -584,6 +625,10 @@ impl ColorTracker {
                     }
                 }
                 let center = self.robust_centre(data, width, height, &b, last_window, &last_p);
+                if self.state.typical_texture.is_none() {
+                    self.state.typical_texture =
+                        self.texture_about(data, width, height, center, &last_p);
+                }
                 self.state.velocity = match (reacquired, self.state.last) {
                     (false, Some(l)) => (center.0 - l.center.0, center.1 - l.center.1),
                     _ => (0.0, 0.0),
@@ -915,8 +960,10 @@ impl ColorTracker {
         m
     }
 
-    /// The region in `window`; a region swollen with background is measured again in a window
-    /// of the target's size about `around` (see [`Self::recentre`]).
+    /// The region in `window`; a region swollen with background is the target's densest solid
+    /// disc in the window (see [`Self::solid_disc_region`]; empty when there is none), or,
+    /// until the target's size is known, the region in a window of the target's size about
+    /// `around` (see [`Self::recentre`]).
     fn measure(
         &mut self,
         data: &[u8],
@@ -927,11 +974,150 @@ impl ColorTracker {
         p: &Prepared,
     ) -> Moments {
         let m = self.scan(data, width, window, p, false);
-        if self.swollen(&m) {
-            self.recentre(data, width, height, around, p)
-        } else {
+        if !self.swollen(&m) {
             m
+        } else if self.disc_radius().is_some() {
+            self.solid_disc_region(data, width, height, window, around, p)
+                .unwrap_or_default()
+        } else {
+            self.recentre(data, width, height, around, p)
         }
+    }
+
+    /// The target in `window` where background of its colours passes the cut about it
+    /// (beyond the paper): the disc of the target's radius holding the most solid pixels (see
+    /// `disc::densest_solid_disc`; ties go to the one nearest `around`), and as the region
+    /// the cut pixels within [`REGION_RADIUS`] of that radius about its centre. The disc's
+    /// centre is this frame's robust centre of the region. `None` until the target's size is
+    /// known, or when the best disc is less than [`MIN_FILL`] solid: no target-sized solid
+    /// area of its colours is there.
+    ///
+    /// Until the target's texture is known, every solid pixel counts whatever its texture.
+    fn solid_disc_region(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        window: Rect,
+        around: (f32, f32),
+        p: &Prepared,
+    ) -> Option<Moments> {
+        let r = self.disc_radius()?;
+        self.scan_with(data, width, window, p, false, true);
+        let smooth = self
+            .state
+            .typical_texture
+            .map(|t| ((SMOOTH_TEXTURE * t).round() as u32).max(MIN_SMOOTH));
+        let (c, solid) = disc::densest_solid_disc(
+            &self.mask,
+            data,
+            smooth,
+            width as usize,
+            window,
+            r,
+            around,
+            &mut self.disc,
+        )?;
+        let fill = solid as f32 / (std::f32::consts::PI * r * r);
+        if (solid as usize) < self.config.min_pixels || fill < MIN_FILL {
+            return None;
+        }
+        let m = self.disc_moments(data, width, height, c, REGION_RADIUS * r, p);
+        let b = m.blob()?;
+        self.disc_memo = Some(((b.center_x, b.center_y), c));
+        Some(m)
+    }
+
+    /// The target's texture about `c` (see [`Self::texture`]) over its disc, once its size is
+    /// known.
+    fn texture_about(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        c: (f32, f32),
+        p: &Prepared,
+    ) -> Option<f32> {
+        let r = self.disc_radius()?;
+        let w = Rect::around(c.0, c.1, r + 1.0, r + 1.0, width, height);
+        self.scan_with(data, width, w, p, false, true);
+        self.texture(data, width, w, c, r)
+    }
+
+    /// The texture of the cut about `c`: the mean L1 distance in RGB between horizontally
+    /// adjacent pixels that both pass the cut, within `radius` of `c` and inside `window` (over
+    /// which `self.mask` holds this frame's cut). `None` with fewer than `min_pixels` pairs.
+    fn texture(
+        &self,
+        data: &[u8],
+        width: u32,
+        window: Rect,
+        c: (f32, f32),
+        radius: f32,
+    ) -> Option<f32> {
+        let w = width as usize;
+        let (x0, x1) = (i64::from(window.x), window.right() as i64);
+        let (y0, y1) = (i64::from(window.y), window.bottom() as i64);
+        let r = radius.max(0.0);
+        let ya = ((c.1 - r).ceil() as i64).max(y0);
+        let yb = ((c.1 + r).floor() as i64).min(y1 - 1);
+        let cut = |i: usize| self.mask.get(i).is_some_and(|&v| v != 0);
+        let (mut pairs, mut sum) = (0u32, 0u64);
+        for y in ya..=yb {
+            let dy = y as f32 - c.1;
+            let hw = (r * r - dy * dy).max(0.0).sqrt();
+            let xa = ((c.0 - hw).ceil() as i64).max(x0);
+            let xb = ((c.0 + hw).floor() as i64).min(x1 - 1);
+            let row = y as usize * w;
+            for x in xa..xb {
+                let i = row + x as usize;
+                if !(cut(i) && cut(i + 1)) {
+                    continue;
+                }
+                if let (Some(a), Some(b)) =
+                    (data.get(3 * i..3 * i + 3), data.get(3 * i + 3..3 * i + 6))
+                {
+                    pairs += 1;
+                    sum += a
+                        .iter()
+                        .zip(b)
+                        .map(|(&p, &q)| u64::from(p.abs_diff(q)))
+                        .sum::<u64>();
+                }
+            }
+        }
+        (pairs as usize >= self.config.min_pixels).then(|| sum as f32 / pairs as f32)
+    }
+
+    /// The moments of the cut pixels within `radius` of `c` (one scan per row of the disc).
+    fn disc_moments(
+        &mut self,
+        data: &[u8],
+        width: u32,
+        height: u32,
+        c: (f32, f32),
+        radius: f32,
+        p: &Prepared,
+    ) -> Moments {
+        let mut m = Moments::default();
+        // Bounded by the frame, so a hostile radius cannot make the loop long.
+        let r = radius.max(0.0).min((width + height) as f32);
+        let y0 = (c.1 - r).ceil().max(0.0);
+        let y1 = (c.1 + r).floor().min(height as f32 - 1.0);
+        if !(y0.is_finite() && y1.is_finite()) || y0 > y1 {
+            return m;
+        }
+        for y in y0 as u32..=y1 as u32 {
+            let dy = y as f32 - c.1;
+            let hw = (r * r - dy * dy).max(0.0).sqrt();
+            let x0 = (c.0 - hw).ceil().max(0.0);
+            let x1 = (c.0 + hw).floor().min(width as f32 - 1.0);
+            if x0 <= x1 {
+                let row = Rect::new(x0 as u32, y, x1 as u32 - x0 as u32 + 1, 1);
+                fused::scan(data, width, row, p, &self.cells, &mut m, None, None);
+            }
+        }
+        m
     }
 
     /// The target's disc (see [`Self::robust_centre`]), if it reaches past an edge of `window`
@@ -1062,7 +1248,17 @@ impl ColorTracker {
             // target) leaves the next densest blocks to try (beyond the paper).
             let mut centre = (cx, cy);
             for round in 1..=ACQUIRE_CANDIDATES {
-                let m = self.recentre(data, width, height, centre, p);
+                let m = match self.disc_radius() {
+                    // The target's solid disc near the block (its window reaches a radius and
+                    // a half about the block's centre, which lies within the target's disc).
+                    Some(r) => {
+                        let half = 1.5 * r + 2.0;
+                        let w = Rect::around(centre.0, centre.1, half, half, width, height);
+                        self.solid_disc_region(data, width, height, w, centre, p)
+                            .unwrap_or_default()
+                    }
+                    None => self.recentre(data, width, height, centre, p),
+                };
                 if m.count as usize >= self.config.min_pixels
                     && self.looks_like_target(&m)
                     && self.firm_for_reacquisition(&m)
@@ -1457,5 +1653,115 @@ mod tests {
         t.update(&frame).unwrap();
         assert_eq!(t.model().colors(), model.colors());
         assert!(t.state.start.is_none());
+    }
+
+    /// A frame of the "fur" scene: a shaded ginger ball of radius 12 centred on `ball` (none if
+    /// `None`) over a textured background of the ball's colours in specks and strands, with
+    /// seeded noise. The fur passes the cut about the ball as densely as the ball does.
+    fn fur_frame(ball: Option<(f32, f32)>, seed: u64) -> RgbImage {
+        let (w, h) = (200u32, 150u32);
+        let mut state = seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let albedo = [215.0f32, 120.0, 50.0];
+        // The background is fixed (the same photograph every frame); only the noise is seeded.
+        let fur = |x: u32, y: u32| -> [f32; 3] {
+            let k = u64::from(x).wrapping_mul(0x2545_f491_4f6c_dd1d)
+                ^ u64::from(y / 3).wrapping_mul(0x9e37_79b9);
+            let k = (k ^ (k >> 29)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            // Strands three rows tall: ginger in light and shade, or dark.
+            match (k >> 40) % 4 {
+                0 => [60.0, 40.0, 25.0],
+                1 => [0.55 * albedo[0], 0.55 * albedo[1], 0.55 * albedo[2]],
+                _ => [0.85 * albedo[0], 0.85 * albedo[1], 0.85 * albedo[2]],
+            }
+        };
+        RgbImage::from_fn(w, h, |x, y| {
+            let mut c = fur(x, y);
+            if let Some((bx, by)) = ball {
+                let (dx, dy) = (x as f32 - bx, y as f32 - by);
+                let d = dx.hypot(dy);
+                let r = 12.0f32;
+                let cover = (r + 0.5 - d).clamp(0.0, 1.0);
+                if cover > 0.0 {
+                    let (nx, ny) = (dx / r, dy / r);
+                    let nz = (1.0 - nx * nx - ny * ny).max(0.0).sqrt();
+                    let lambert = (-0.5 * nx - 0.5 * ny + 0.7 * nz).max(0.0) / 0.99;
+                    let shade = 0.35 + 0.65 * lambert;
+                    for k in 0..3 {
+                        c[k] = c[k] * (1.0 - cover) + albedo[k] * shade * cover;
+                    }
+                }
+            }
+            let noise = |v: f32, n: u64| v + ((n % 5) as f32 - 2.0);
+            let n = next();
+            Rgb([
+                noise(c[0], n).clamp(0.0, 255.0) as u8,
+                noise(c[1], n >> 8).clamp(0.0, 255.0) as u8,
+                noise(c[2], n >> 16).clamp(0.0, 255.0) as u8,
+            ])
+        })
+    }
+
+    /// Re-acquisition on a background of the target's colours: the ball is tracked over fur,
+    /// leaves the frame, is reported lost within 2 frames while the fur stays, comes back
+    /// elsewhere and is found again within 3 frames, at its centre.
+    #[test]
+    fn a_target_that_leaves_over_fur_is_lost_and_found_again_where_it_returns() {
+        // Frames 0–9: the ball crosses the fur to the right edge; 10–11: half out; 12–16: gone;
+        // 17–24: back, entering at the left side and moving right.
+        let path = |i: u32| -> Option<(f32, f32)> {
+            match i {
+                0..=11 => Some((60.0 + 12.0 * i as f32, 70.0 + 2.0 * i as f32)),
+                12..=16 => None,
+                _ => Some((30.0 + 6.0 * (i - 17) as f32, 50.0)),
+            }
+        };
+        let f0 = fur_frame(path(0), 0);
+        let roi = Rect::new(52, 62, 17, 17);
+        let mut t = ColorTracker::from_selection(
+            &f0,
+            Selection::Roi(roi),
+            &ModelOptions::default(),
+            TrackerConfig::default(),
+        )
+        .unwrap();
+        let mut lost_at = None;
+        let mut found_again = None;
+        for i in 0..25u32 {
+            let truth = path(i);
+            let r = t.update(&fur_frame(truth, u64::from(i))).unwrap();
+            let whole = truth.is_some_and(|(x, y)| (12.0..=187.0).contains(&x) && y >= 12.0);
+            match truth {
+                Some((x, y)) if whole && (i < 10 || found_again.is_some()) => {
+                    let e = (r.center_x - x).hypot(r.center_y - y);
+                    assert!(
+                        r.found && e <= 4.0,
+                        "frame {i}: {r:?}, truth ({x}, {y}), {e} px"
+                    );
+                }
+                Some(_) if i >= 17 && r.found && found_again.is_none() => {
+                    found_again = Some(i);
+                    let (x, y) = truth.unwrap();
+                    let e = (r.center_x - x).hypot(r.center_y - y);
+                    assert!(
+                        e <= 4.0,
+                        "frame {i}: re-found {r:?}, truth ({x}, {y}), {e} px"
+                    );
+                }
+                None if !r.found && lost_at.is_none() => lost_at = Some(i),
+                None if lost_at.is_some() => assert!(!r.found, "frame {i}: gone, {r:?}"),
+                _ => {}
+            }
+        }
+        assert!(lost_at.is_some_and(|i| i <= 12 + 2), "lost at {lost_at:?}");
+        assert!(
+            found_again.is_some_and(|i| i <= 17 + 3),
+            "found again at {found_again:?}"
+        );
     }
 }

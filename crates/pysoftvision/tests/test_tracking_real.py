@@ -23,16 +23,9 @@ FRAMES = 60  # the short version: the full sequence's motion, light and events, 
 # benches/compare_tracking.py; BENCHMARKS.md has the figures). Each is a strict xfail: the day a
 # goal is met the test reports XPASS as a failure, and its entry here must go.
 GAPS = {
-    "accuracy": {
-        "orange-chelsea": "the ginger fur passes the cut beside the ball and, once the ball has left, "
-                          "a blob of fur of the ball's size is taken for it (11 of 53 frames within 4 px)",
-    },
-    "leave_return": {
-        "orange-chelsea": "the fur keeps found=True while the ball is out",
-    },
-    "peers": {
-        "orange-chelsea": "CSRT keeps more frames within 4 px (31 against 11 of 53)",
-    },
+    "accuracy": {},
+    "leave_return": {},
+    "peers": {},
 }
 
 
