@@ -48,9 +48,12 @@ pub(crate) struct Scratch {
 /// specks and strands and varies sharply from pixel to pixel. So the densest disc of solid
 /// pixels is the target even where the cut about it is as dense as the target's own.
 ///
-/// Candidates are evaluated on a grid of step `radius / 8` (at least 1), then the best is
+/// Candidates are evaluated on a grid of step `radius / 4` (at least 1), then the best is
 /// climbed to the best integer centre by its eight neighbours; the counts come from row prefix
-/// sums of the solid pixels, each candidate costing one subtraction per row of the disc.
+/// sums of the solid pixels, each candidate costing one subtraction per row of the disc. (The
+/// counts change slowly on the scale of the radius. Measured on the 32 real-scene sequences of
+/// BENCHMARKS.md: a step of `radius / 8` gave the same goals and means within 0.02 px at 1.8×
+/// the time of a contaminated frame.)
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn densest_solid_disc(
     mask: &[u8],
@@ -136,7 +139,7 @@ pub(crate) fn densest_solid_disc(
     };
     let (px, py) = (prefer.0 - wx as f32, prefer.1 - wy as f32);
     let dist = |x: i64, y: i64| (x as f32 - px).powi(2) + (y as f32 - py).powi(2);
-    let step = ((radius / 8.0) as usize).max(1);
+    let step = ((radius / 4.0) as usize).max(1);
     let mut best: Option<(u32, i64, i64)> = None;
     for y in (0..hi).step_by(step) {
         for x in (0..wi).step_by(step) {
