@@ -200,6 +200,10 @@ fn saved_trackers_with_absurd_numbers_are_refused_or_run() {
             serde_json::json!({"center": [1e38, 5.0], "sigma": 1e38}),
         ),
         (&["state", "sigma"], huge.clone()),
+        (&["state", "typical_texture"], huge.clone()),
+        (&["state", "typical_texture"], serde_json::json!(-5.0)),
+        // A typical size so small that every region is swollen: the solid-disc path runs.
+        (&["state", "typical_pixels"], serde_json::json!(1.0)),
         (&["state", "known"], serde_json::json!([-1e38, 1e38])),
         (
             &["state", "start"],
