@@ -527,12 +527,23 @@ pub fn detect_in_edges(
     let mut found = Vec::new();
     let mut ridge = options.thin_edges.then(|| edges.ridge(gradients));
     let min_distance = options.min_distance.unwrap_or(r_min);
-    // Dropped duplicates use up rounds too, but at most as many again as `max_circles`.
-    for round in 0..2 * options.max_circles {
+    // Dropped duplicates use up rounds too, but at most as many again as `max_circles`. A
+    // round's retries (see `RESTARTS`) do not.
+    let (mut round, mut restarts) = (0, 0);
+    while round < 2 * options.max_circles {
         if edges.len() < 3 || found.len() == options.max_circles {
             break;
         }
-        let problem = CircleProblem::new(edges, r_min, r_max, options, ORIENTATION_TOLERANCE)?;
+        // A retry draws its triples from the strongest edges only, and still scores on all.
+        let strong = (restarts > 0).then(|| strongest(edges, gradients));
+        let problem = CircleProblem::new(
+            strong.as_ref().unwrap_or(edges),
+            r_min,
+            r_max,
+            options,
+            ORIENTATION_TOLERANCE,
+        )?
+        .scoring(edges);
         let judge = CircleProblem::new(
             ridge.as_ref().unwrap_or(edges),
             r_min,
@@ -557,14 +568,15 @@ pub fn detect_in_edges(
             .seed(
                 options
                     .seed
-                    .wrapping_add((round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)),
+                    .wrapping_add((round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+                    .wrapping_add((restarts as u64).wrapping_mul(0xD1B5_4A32_D192_ED03)),
             );
         // The confirmation rule, beside the engine's stall rule: the run's best fitness and the
         // generations since it last rose by more than the stall tolerance (as the engine counts).
         let (mut reference, mut unimproved) = (f64::NEG_INFINITY, 0usize);
         let confirm = f64::from(options.confirm_fitness);
         let tolerance = f64::from(options.stall_tolerance);
-        let outcome = genetic::evolve_observed(&problem, &config, |g| {
+        genetic::evolve_observed(&problem, &config, |g| {
             if g.run_best_fitness > reference + tolerance {
                 (reference, unimproved) = (g.run_best_fitness, 0);
             } else {
@@ -576,9 +588,6 @@ pub fn detect_in_edges(
                 ControlFlow::Continue(())
             }
         })?;
-        if problem.circle(&outcome.best_genome).is_none() {
-            break;
-        }
         // The GA's three-point circles are a pixel or so off, which on a thin edge map costs
         // them much of their score; so the best few distinct circles it saw are refined and
         // rescored, and the best refined one wins (a partly hidden circle's three-point fit can
@@ -611,12 +620,18 @@ pub fn detect_in_edges(
                 best = Some((circle, score));
             }
         }
-        let Some((circle, score)) = best else {
+        // A run that found nothing scoring `min_score` ends the search (when every genome was
+        // infeasible, no candidate was recorded and `best` is `None`), unless the edge map is
+        // dense: then the round is retried.
+        let Some((circle, score)) = best.filter(|&(_, s)| s >= options.min_score) else {
+            let dense = edges.len() as f64
+                >= DENSE_EDGES * f64::from(edges.width()) * f64::from(edges.height());
+            if dense && restarts < RESTARTS {
+                restarts += 1;
+                continue;
+            }
             break;
         };
-        if score < options.min_score {
-            break;
-        }
         let duplicate = found
             .iter()
             .any(|c: &Circle| (c.center_x - circle.0).hypot(c.center_y - circle.1) < min_distance);
@@ -633,6 +648,7 @@ pub fn detect_in_edges(
         if let Some(ridge) = &mut ridge {
             ridge.remove(explained_by(circle));
         }
+        (round, restarts) = (round + 1, 0);
     }
     found.sort_by(|a, b| b.score.total_cmp(&a.score));
     Ok(found)
@@ -658,6 +674,32 @@ fn explained_by((cx, cy, cr): (f32, f32, f32)) -> impl Fn(f32, f32) -> bool {
     }
 }
 
+/// An edge map with at least this fraction of the image's pixels on edges is *dense* — a
+/// textured background (brick, gravel, grass, print) thresholded at the contrast cap, where the
+/// edges of the circles are a few percent of V, three random points rarely lie on one circle, and
+/// a run of `population_size` can settle on texture below `min_score` while circles remain. The
+/// benchmark subsets' edge maps (clutter included) stay below it.
+const DENSE_EDGES: f64 = 0.1;
+
+/// Times a round whose run found no circle scoring `min_score` is retried on a dense edge map,
+/// each with its own stream of the seed; only a failing round is retried, so an image whose
+/// circles are found pays nothing.
+const RESTARTS: usize = 2;
+
+/// A retry draws its three points from the edge points whose Sobel magnitude is in this top
+/// fraction of the image's pixels (as a hysteresis' high threshold): a circle that stands out
+/// from the texture keeps much of its rim there while most of the texture's edges drop out, and
+/// its fitness still counts every edge point of V.
+const STRONG_FRACTION: f64 = 0.05;
+
+/// The points of `edges` whose magnitude is in the top [`STRONG_FRACTION`] of `gradients`.
+fn strongest(edges: &EdgeMap, gradients: &Gradients) -> EdgeMap {
+    let t = gradients.magnitude_quantile(1.0 - STRONG_FRACTION);
+    let mut strong = edges.clone();
+    strong.remove(|x, y| gradients.magnitude(x as i32, y as i32) < t);
+    strong
+}
+
 /// Largest angle, rad, between an edge point's gradient and the radius of the circle through it
 /// and two other points for the triple to be feasible (when `oriented_edges` is on).
 const TRIPLE_TOLERANCE: f32 = 0.35;
@@ -680,7 +722,11 @@ const REFINE_MOVE: f32 = REFINE_BAND + 1.0;
 
 /// Individuals are three indices into V (eq. 16).
 struct CircleProblem<'a> {
+    /// The edge points the triples are drawn from.
     edges: &'a EdgeMap,
+    /// The edge map circles are scored on: `edges`, or a superset of it of the same size
+    /// ([`CircleProblem::scoring`]).
+    scoring: &'a EdgeMap,
     layout: GenomeLayout,
     r_min: f32,
     r_max: f32,
@@ -717,6 +763,7 @@ impl<'a> CircleProblem<'a> {
         let m = o.center_margin;
         Ok(Self {
             edges,
+            scoring: edges,
             layout: GenomeLayout::bounded_integers(3, n)?,
             r_min,
             r_max,
@@ -728,6 +775,12 @@ impl<'a> CircleProblem<'a> {
             tolerance,
             candidates: Mutex::new(Vec::with_capacity(KEPT + 1)),
         })
+    }
+
+    /// Score circles on `scoring` instead of the map the triples are drawn from.
+    fn scoring(mut self, scoring: &'a EdgeMap) -> Self {
+        self.scoring = scoring;
+        self
     }
 
     /// T(i, j, k) of eq. 16, or `None` for an infeasible triple.
@@ -850,7 +903,7 @@ impl<'a> CircleProblem<'a> {
             0
         };
         let (f, completeness) = circumference_fitness_within(
-            self.edges,
+            self.scoring,
             x,
             y,
             r,
