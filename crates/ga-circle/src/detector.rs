@@ -536,6 +536,9 @@ pub fn detect_in_edges(
         }
         // A retry draws its triples from the strongest edges only, and still scores on all.
         let strong = (restarts > 0).then(|| strongest(edges, gradients));
+        if strong.as_ref().is_some_and(|s| s.len() < 3) {
+            break;
+        }
         let problem = CircleProblem::new(
             strong.as_ref().unwrap_or(edges),
             r_min,
