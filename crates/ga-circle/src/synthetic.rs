@@ -509,11 +509,128 @@ pub enum Benchmark {
     Contrast(u8),
     /// This many non-overlapping discs of radii in [8, 40], plus σ = 10 noise.
     Multi(usize),
+    /// Three non-overlapping discs of radii in [10, 45], each dark (30) or bright (225), on a
+    /// seeded procedural [`Texture`], plus σ = 5 noise.
+    Texture(Texture),
+}
+
+/// A seeded procedural background of [`Benchmark::Texture`]: a scene whose edges are mostly
+/// not circles, dense enough that the automatic threshold keeps a third or more of the pixels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Texture {
+    /// A running-bond brick wall at a seeded angle: bricks 9 × 30 px of random grey levels in
+    /// [80, 150] (with σ = 8 grain) between 2 px mortar lines of level 175.
+    Brick,
+    /// Gravel: a mosaic of stones about 8 px across (a jittered-grid Voronoi tessellation) of
+    /// random levels in [80, 190], each up to 20 % darker towards its rim, with 1 px dark gaps
+    /// (level 60).
+    Gravel,
+}
+
+impl Texture {
+    /// `brick` or `gravel`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Texture::Brick => "brick",
+            Texture::Gravel => "gravel",
+        }
+    }
+
+    /// The `width × height` texture, grey levels row-major (same seed, same values).
+    pub fn render(self, width: u32, height: u32, seed: u64) -> Vec<f32> {
+        let (w, h) = (width as usize, height as usize);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let key = rng.random::<u64>();
+        // A uniform draw in [0, 1) for an integer cell of the pattern.
+        let cell = |a: i64, b: i64, salt: u64| {
+            let mut z = key
+                ^ (a as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                ^ (b as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F)
+                ^ salt.wrapping_mul(0x1656_67B1_9E37_79F9);
+            // splitmix64's finaliser.
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f32 / (1u64 << 53) as f32
+        };
+        let mut out = vec![0f32; w * h];
+        match self {
+            Texture::Brick => {
+                let angle = rng.random_range(0.0f32..std::f32::consts::PI);
+                let (c, s) = (angle.cos(), angle.sin());
+                let (course, length, mortar) = (11.0f32, 32.0f32, 2.0f32);
+                // 2 × 2 sub-samples per pixel.
+                let level = |x: f32, y: f32| {
+                    let (u, v) = (x * c + y * s, -x * s + y * c);
+                    let row = (v / course).floor();
+                    let shift = if (row as i64).rem_euclid(2) == 1 {
+                        0.5 * length
+                    } else {
+                        0.0
+                    };
+                    let col = ((u + shift) / length).floor();
+                    let (du, dv) = (u + shift - col * length, v - row * course);
+                    if du < mortar || dv < mortar {
+                        175.0
+                    } else {
+                        80.0 + 70.0 * cell(row as i64, col as i64, 1)
+                    }
+                };
+                for y in 0..h {
+                    for x in 0..w {
+                        let (fx, fy) = (x as f32, y as f32);
+                        let mut v = 0.0;
+                        for (ox, oy) in [(-0.25, -0.25), (0.25, -0.25), (-0.25, 0.25), (0.25, 0.25)]
+                        {
+                            v += 0.25 * level(fx + ox, fy + oy);
+                        }
+                        out[y * w + x] = v + 8.0 * gaussian(&mut rng);
+                    }
+                }
+            }
+            Texture::Gravel => {
+                let size = 8.0f32;
+                let site = |i: i64, j: i64| {
+                    (
+                        (i as f32 + 0.15 + 0.7 * cell(i, j, 2)) * size,
+                        (j as f32 + 0.15 + 0.7 * cell(i, j, 3)) * size,
+                    )
+                };
+                for y in 0..h {
+                    for x in 0..w {
+                        let (fx, fy) = (x as f32, y as f32);
+                        let (ci, cj) = ((fx / size).floor() as i64, (fy / size).floor() as i64);
+                        // The nearest and second-nearest sites among the 5 × 5 cells around.
+                        let (mut d1, mut d2, mut best) = (f32::INFINITY, f32::INFINITY, (0, 0));
+                        for j in cj - 2..=cj + 2 {
+                            for i in ci - 2..=ci + 2 {
+                                let (sx, sy) = site(i, j);
+                                let d = (fx - sx).hypot(fy - sy);
+                                if d < d1 {
+                                    (d2, d1, best) = (d1, d, (i, j));
+                                } else if d < d2 {
+                                    d2 = d;
+                                }
+                            }
+                        }
+                        // The bisector between two stones is (d2 − d1) / 2 away: gaps about 1 px wide.
+                        out[y * w + x] = if d2 - d1 < 1.0 {
+                            60.0
+                        } else {
+                            let base = 80.0 + 110.0 * cell(best.0, best.1, 4);
+                            base * (1.0 - 0.2 * (d1 / size).min(1.0))
+                        };
+                    }
+                }
+            }
+        }
+        out
+    }
 }
 
 impl Benchmark {
     /// Every subset of BENCHMARKS.md, in its order.
-    pub const ALL: [Benchmark; 11] = [
+    pub const ALL: [Benchmark; 13] = [
         Benchmark::Clean,
         Benchmark::Noise(10.0),
         Benchmark::Noise(20.0),
@@ -525,9 +642,12 @@ impl Benchmark {
         Benchmark::Contrast(80),
         Benchmark::Contrast(40),
         Benchmark::Multi(4),
+        Benchmark::Texture(Texture::Brick),
+        Benchmark::Texture(Texture::Gravel),
     ];
 
-    /// A short name: `clean`, `noise20`, `occlusion40`, `clutter20`, `contrast40`, `multi4`.
+    /// A short name: `clean`, `noise20`, `occlusion40`, `clutter20`, `contrast40`, `multi4`,
+    /// `brick`, `gravel`.
     pub fn name(self) -> String {
         match self {
             Benchmark::Clean => "clean".into(),
@@ -536,6 +656,7 @@ impl Benchmark {
             Benchmark::Clutter(n) => format!("clutter{n}"),
             Benchmark::Contrast(c) => format!("contrast{c}"),
             Benchmark::Multi(n) => format!("multi{n}"),
+            Benchmark::Texture(t) => t.name().into(),
         }
     }
 
@@ -548,6 +669,7 @@ impl Benchmark {
     pub fn radius_range(self) -> (f32, f32) {
         match self {
             Benchmark::Multi(_) => (6.0, 44.0),
+            Benchmark::Texture(_) => (8.0, 50.0),
             _ => (6.0, 64.0),
         }
     }
@@ -556,6 +678,7 @@ impl Benchmark {
     pub fn circles_per_image(self) -> usize {
         match self {
             Benchmark::Multi(n) => n,
+            Benchmark::Texture(_) => 3,
             _ => 1,
         }
     }
@@ -563,6 +686,9 @@ impl Benchmark {
     /// Case `index` (deterministic).
     pub fn case(self, index: usize) -> Case {
         let s = EXPERIMENT_SIZE;
+        if let Benchmark::Texture(texture) = self {
+            return textured_case(texture, index);
+        }
         let seed = 7000 + index as u64;
         let one = || random_circles(s, s, 1, 8.0, 60.0, 5000 + index as u64);
         let mut scene = Scene::new(s, s).levels(48, 208).seed(seed);
@@ -583,10 +709,38 @@ impl Benchmark {
                 scene.levels(lo, lo.saturating_add(c)).noise(5.0)
             }
             Benchmark::Multi(_) => scene.noise(10.0),
+            // Drawn by `textured_case` (above).
+            Benchmark::Texture(_) => scene,
         };
         Case {
             image: scene.render(),
             truth,
         }
+    }
+}
+
+/// Case `index` of [`Benchmark::Texture`]: the texture, then each disc blended over it by its
+/// anti-aliased coverage (a [`Scene`] of levels 0 → 255), then σ = 5 noise.
+fn textured_case(texture: Texture, index: usize) -> Case {
+    let s = EXPERIMENT_SIZE;
+    let seed = 8000 + index as u64;
+    let truth = random_circles(s, s, 3, 10.0, 45.0, 9000 + index as u64);
+    let mut canvas = texture.render(s, s, seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED);
+    for &(x, y, r) in &truth {
+        let level = if rng.random::<bool>() { 30.0 } else { 225.0 };
+        let coverage = Scene::new(s, s).levels(0, 255).disk(x, y, r).render();
+        for (p, &c) in canvas.iter_mut().zip(coverage.as_raw()) {
+            let c = f32::from(c) / 255.0;
+            *p += c * (level - *p);
+        }
+    }
+    let data = canvas
+        .iter()
+        .map(|&v| (v + 5.0 * gaussian(&mut rng)).round().clamp(0.0, 255.0) as u8)
+        .collect();
+    Case {
+        image: GrayImage::from_raw(s, s, data).unwrap_or_default(),
+        truth,
     }
 }

@@ -3,8 +3,8 @@
 use ga_circle::experiments::{
     benchmark, benchmark_options, experiment_options as options, fig9, table1,
 };
-use ga_circle::synthetic::{experiment_case, Benchmark, ExperimentSet, Scene, TABLE1};
-use ga_circle::{detect, detect_circles, sobel_edges, CircleOptions, Error};
+use ga_circle::synthetic::{experiment_case, Benchmark, ExperimentSet, Scene, Texture, TABLE1};
+use ga_circle::{detect, detect_circles, edge_gradients, sobel_edges, CircleOptions, Error};
 use image::GrayImage;
 
 /// Mean and max of |e_x|, |e_y|, |e_r| over `cases` (each its own seed), and the number detected
@@ -369,6 +369,30 @@ fn defaults_handle_clutter_low_contrast_and_several_discs() {
     ] {
         let (found, mean, false_circles) = short(set, n);
         assert_eq!((found, false_circles), (1.0, 0), "{set:?}: {mean:?}");
+    }
+}
+
+#[test]
+fn defaults_find_discs_on_textured_backgrounds() {
+    for (texture, least) in [(Texture::Brick, 0.95), (Texture::Gravel, 0.85)] {
+        let set = Benchmark::Texture(texture);
+        // The subset is what it claims: the automatic threshold keeps a dense edge map.
+        let case = set.case(0);
+        let opts = benchmark_options(set);
+        let (gradients, choice) = edge_gradients(&case.image, &opts).unwrap();
+        let edges = gradients.threshold(choice.edge_threshold).len();
+        assert!(edges * 5 >= 256 * 256, "{set:?}: {edges} edge points");
+        let (found, mean, false_circles) = short(set, 10);
+        assert!(
+            found >= least && false_circles <= 1,
+            "{set:?}: {found} found, {false_circles} false, {mean:?}"
+        );
+        assert!(mean.iter().all(|&m| m <= 0.2), "{set:?}: {mean:?}");
+        // A retried round is as deterministic as any: the same circles on the rayon pool.
+        assert_eq!(
+            detect_circles(&case.image, &opts).unwrap(),
+            detect_circles(&case.image, &opts.clone().parallel(true)).unwrap()
+        );
     }
 }
 
