@@ -625,8 +625,14 @@ pub fn detect_in_edges(
         }
         // A run that found nothing scoring `min_score` ends the search (when every genome was
         // infeasible, no candidate was recorded and `best` is `None`), unless the edge map is
-        // dense: then the round is retried.
-        let Some((circle, score)) = best.filter(|&(_, s)| s >= options.min_score) else {
+        // dense: then the round is retried, and a retry's circle must also score
+        // `RETRY_MIN_SCORE`.
+        let bar = if restarts > 0 {
+            options.min_score.max(RETRY_MIN_SCORE)
+        } else {
+            options.min_score
+        };
+        let Some((circle, score)) = best.filter(|&(_, s)| s >= bar) else {
             let dense = edges.len() as f64
                 >= DENSE_EDGES * f64::from(edges.width()) * f64::from(edges.height());
             if dense && restarts < RESTARTS {
@@ -688,6 +694,12 @@ const DENSE_EDGES: f64 = 0.1;
 /// each with its own stream of the seed; only a failing round is retried, so an image whose
 /// circles are found pays nothing.
 const RESTARTS: usize = 2;
+
+/// Least score of a circle found by a retry (or `min_score`, if higher). A retry searches a
+/// texture where the first run found nothing; the texture's own roundish blobs (a head, a stone,
+/// a letter's bowl) score 0.3–0.45 on the thinned edges, a disc that stands out from it mostly
+/// 0.5 or more.
+const RETRY_MIN_SCORE: f32 = 0.4;
 
 /// A retry draws its three points from the edge points whose Sobel magnitude is in this top
 /// fraction of the image's pixels (as a hysteresis' high threshold): a circle that stands out
