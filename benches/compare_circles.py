@@ -53,7 +53,7 @@ cv2.setNumThreads(1)
 # The benchmark subsets of BENCHMARKS.md (ga_circle::synthetic::Benchmark; 256x256, real-valued
 # truth): each case is (image, truth, (r_min, r_max), circles per image).
 SUBSETS = ["clean", "noise10", "noise20", "noise40", "occlusion20", "occlusion40", "occlusion60",
-           "clutter20", "contrast80", "contrast40", "multi4"]
+           "clutter20", "contrast80", "contrast40", "multi4", "brick", "gravel"]
 
 # The OpenCV sweep, per subset and mode, scored on the subset's own images (so OpenCV gets the
 # parameters that suit each subset best, which a user would not know in advance): a 5x5

@@ -402,7 +402,7 @@ type BenchmarkCase<'py> = (
 
 /// Case `index` of the benchmark subset `name` (`clean`, `noise10`, `noise20`, `noise40`,
 /// `occlusion20`, `occlusion40`, `occlusion60`, `clutter20`, `contrast80`, `contrast40`,
-/// `multi4`): `(image, truth, (min_radius, max_radius), max_circles)`.
+/// `multi4`, `brick`, `gravel`): `(image, truth, (min_radius, max_radius), max_circles)`.
 #[pyfunction(name = "_circle_benchmark_case")]
 fn circle_benchmark_case_py<'py>(
     py: Python<'py>,

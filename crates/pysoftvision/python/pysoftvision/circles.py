@@ -21,7 +21,7 @@ from . import _native
 #: The benchmark subsets ``benchmark`` accepts, in BENCHMARKS.md's order.
 SUBSETS = (
     "clean", "noise10", "noise20", "noise40", "occlusion20", "occlusion40", "occlusion60",
-    "clutter20", "contrast80", "contrast40", "multi4",
+    "clutter20", "contrast80", "contrast40", "multi4", "brick", "gravel",
 )
 
 
