@@ -587,6 +587,12 @@ pub fn detect_in_edges(
         let mut subpixel = SubpixelCache::default();
         let mut scored: Vec<(f32, f32, f32)> = Vec::with_capacity(CANDIDATES);
         for ga_circle in problem.candidates() {
+            // A refined circle on the ridge over `SURE_SCORE` of its circumference is a rim of
+            // the image, and a later candidate could at best be the same rim refined from
+            // another start: the remaining candidates are not refined.
+            if best.is_some_and(|(_, s)| s >= SURE_SCORE) {
+                break;
+            }
             let mut circle = ga_circle;
             if options.refine {
                 if let Some(refined) =
@@ -669,6 +675,12 @@ const TRIPLE_TOLERANCE: f32 = 0.35;
 /// edges; the straight-edge support the looser tolerance lets in is removed by
 /// [`curved_fitness`] instead.
 const RESCORE_TOLERANCE: u8 = 12;
+
+/// A refined candidate scoring at least this on the ridge ends the refinement of the round's
+/// candidates (see [`detect_in_edges`]): 95 % of its circumference lies on one-pixel edges
+/// whose gradients run along its radii and turn with it, which only a rim of the image does; a
+/// partly hidden rim scores below it, so every candidate is refined there.
+const SURE_SCORE: f32 = 0.95;
 
 /// The least-squares refinement looks at edge points within this many px of the GA's circle.
 const REFINE_BAND: f32 = 3.0;
