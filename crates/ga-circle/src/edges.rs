@@ -132,7 +132,9 @@ impl Gradients {
             mask[i] = 1 + orientation_bin(gx, gy);
             xs.push((i % w) as f32);
             ys.push((i / w) as f32);
-            let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
+            // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root is
+            // `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
+            let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
             normals.push((gx / norm, gy / norm));
         };
         let runs = self.gx.len() / RUN;
@@ -663,4 +665,21 @@ const MAGNITUDE_BINS: usize = 1444;
 fn magnitude_bin(a: i16, b: i16) -> usize {
     let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
     (m as usize).min(MAGNITUDE_BINS - 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every gradient a 3×3 Sobel of a u8 image can give: the square-root norm of
+    /// `threshold_with` is `hypot`'s.
+    #[test]
+    fn norm_matches_hypot_on_every_sobel_gradient() {
+        for gx in -1020i16..=1020 {
+            for gy in -1020i16..=1020 {
+                let (x, y) = (f32::from(gx), f32::from(gy));
+                assert_eq!((x * x + y * y).sqrt(), x.hypot(y), "gradient ({gx}, {gy})");
+            }
+        }
+    }
 }
