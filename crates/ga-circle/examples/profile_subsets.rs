@@ -62,25 +62,32 @@ fn main() -> Result<(), ga_circle::Error> {
     Ok(())
 }
 
-/// `STAGES=1`: the median time of each step of the edge stage alone.
+/// `STAGES=1`: the median time of each step of the edge stage alone, as the automatic mode
+/// takes them (the blur only when the noise estimate asks for it: its time is 0 otherwise; the
+/// threshold at `edge_gradients`' choice).
 fn stages(name: &str, cases: &[ga_circle::synthetic::Case], reps: usize) {
     let mut t = [const { Vec::new() }; 6];
     let mut keep = 0f32;
+    let options = ga_circle::CircleOptions::default();
     for _ in 0..reps {
         for case in cases {
             let im = &case.image;
+            let Ok((_, choice)) = edge_gradients(im, &options) else {
+                return;
+            };
             let t0 = cpu_ns();
-            keep += estimate_noise(im);
+            let noise = estimate_noise(im);
+            keep += noise;
             let t1 = cpu_ns();
-            let blurred = binomial_blur(im);
+            let blurred = choice.presmooth.then(|| binomial_blur(im));
             let t2 = cpu_ns();
-            let Ok(g) = sobel_edges(&blurred) else {
+            let Ok(g) = sobel_edges(blurred.as_ref().unwrap_or(im)) else {
                 return;
             };
             let t3 = cpu_ns();
-            let q = g.magnitude_quantile(0.999);
+            keep += g.magnitude_quantile(0.999);
             let t4 = cpu_ns();
-            let e = g.threshold(0.35 * q.min(183.0));
+            let e = g.threshold(choice.edge_threshold);
             let t5 = cpu_ns();
             let r = e.ridge(&g);
             let t6 = cpu_ns();

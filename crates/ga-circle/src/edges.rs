@@ -535,13 +535,15 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
     let bins = 16 * 255 + 1;
     let mut histograms = vec![0u32; 4 * bins];
     let mut count = 0u32;
-    let second = |row: &[u8], out: &mut [i32]| {
+    // Second differences along a row lie in [−510, 510], the operator's output in
+    // [−2040, 2040]: i16 lanes hold both.
+    let second = |row: &[u8], out: &mut [i16]| {
         for (x, o) in out.iter_mut().enumerate() {
-            *o = i32::from(row[x]) - 2 * i32::from(row[x + 1]) + i32::from(row[x + 2]);
+            *o = i16::from(row[x]) - 2 * i16::from(row[x + 1]) + i16::from(row[x + 2]);
         }
     };
-    let mut row_diff = vec![0u32; w - 2];
-    let (mut d0, mut d1, mut d2) = (vec![0i32; w - 2], vec![0i32; w - 2], vec![0i32; w - 2]);
+    let mut row_diff = vec![0u16; w - 2];
+    let (mut d0, mut d1, mut d2) = (vec![0i16; w - 2], vec![0i16; w - 2], vec![0i16; w - 2]);
     // Rows y − 1, y, y + 1 for y = 1, 3, 5, …: row y + 1 is the next step's row y − 1, so its
     // second differences carry over.
     let mut have_d0 = false;
@@ -557,6 +559,13 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
         for (x, o) in row_diff.iter_mut().enumerate() {
             *o = (d0[x] - 2 * d1[x] + d2[x]).unsigned_abs();
         }
+        count += row_diff.len() as u32;
+        // A flat row answers 0 throughout (found by a test that vectorises): counted in bin 0
+        // at once.
+        if row_diff.iter().fold(0, |a, &v| a | v) == 0 {
+            histograms[0] += row_diff.len() as u32;
+            continue;
+        }
         let mut quads = row_diff.chunks_exact(4);
         for q in &mut quads {
             histograms[q[0] as usize] += 1;
@@ -567,7 +576,6 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
         for &v in quads.remainder() {
             histograms[v as usize] += 1;
         }
-        count += row_diff.len() as u32;
     }
     let (h01, h23) = histograms.split_at_mut(2 * bins);
     let (h0, h1) = h01.split_at_mut(bins);
