@@ -195,6 +195,11 @@ impl Input {
 /// non-maximum suppression, counting only samples whose gradient points along the radius with
 /// one polarity, so straight occluding edges neither pull the fit nor score as arcs.
 ///
+/// Each circle's GA stops when its best fitness has not improved for `stall_generations`
+/// generations, or sooner, after `confirm_generations` (≥ 1, default 3) generations without
+/// improvement, once that best scores at least `confirm_fitness` (in [0, 1], default 0.8; 1
+/// waits for the full stall rule unless a circle is perfect).
+///
 /// Raises `InvalidParameterError` (a `ValueError`) for options out of range, e.g. `min_radius >
 /// max_radius` or a `min_radius` no circle in the image can have, and `InvalidImageError` for an
 /// empty image or floats outside [0, 1]. The GIL is released while detecting.
@@ -204,7 +209,7 @@ impl Input {
     edge_threshold = None, presmooth = None, refine = true, oriented_edges = true,
     min_score = 0.3, min_distance = None, thin_edges = true, center_margin = 0.0, completeness_weight = 0.0, preferred_radius = None,
     size_weight = 1.0, population_size = 64, max_generations = 60, stall_generations = 8,
-    parallel = false,
+    parallel = false, confirm_fitness = 0.8, confirm_generations = 3,
 ))]
 #[allow(clippy::too_many_arguments)] // the Python keyword interface
 fn detect_circles_py<'py>(
@@ -228,8 +233,24 @@ fn detect_circles_py<'py>(
     max_generations: usize,
     stall_generations: usize,
     parallel: bool,
+    confirm_fitness: f32,
+    confirm_generations: i64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = image.py();
+    // A negative count is out of range like 0 (not an overflow of the unsigned option).
+    let confirm_generations = usize::try_from(confirm_generations)
+        .ok()
+        .filter(|&g| g >= 1)
+        .ok_or_else(|| {
+            raise(
+                py,
+                Kind::InvalidParameter,
+                format!(
+                    "invalid parameter `confirm_generations`: must be >= 1, got \
+                     {confirm_generations}"
+                ),
+            )
+        })?;
     let input = Input::extract(&as_uint8(image)?)?;
     let options = CircleOptions {
         min_radius,
@@ -249,6 +270,8 @@ fn detect_circles_py<'py>(
         population_size,
         max_generations,
         stall_generations,
+        confirm_fitness,
+        confirm_generations,
         parallel,
         seed,
         ..CircleOptions::default()

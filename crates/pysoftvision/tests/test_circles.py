@@ -196,3 +196,25 @@ def test_benchmark_subset_sixty_percent_occluded():
         circles.benchmark("occlusion70", 1)
     with pytest.raises(ValueError, match="positive"):
         circles.table1(runs=0)
+
+
+def test_confirm_options_reach_the_ga_and_are_validated():
+    # With the raw GA circle returned (no refinement, no rescoring on the ridge), when a run
+    # stops shows in the circles: the defaults given explicitly change nothing, an immediate
+    # confirmation (any fitness, one generation) changes some of ten noisy images.
+    changed = 0
+    for i in range(10):
+        img, _, (lo, hi), k = sv._native._circle_benchmark_case("noise20", i)
+        o = dict(max_circles=k, min_radius=lo, max_radius=hi, seed=i, refine=False,
+                 thin_edges=False)
+        default = sv.detect_circles(img, **o)
+        assert sv.detect_circles(img, confirm_fitness=0.8, confirm_generations=3, **o) == default
+        changed += sv.detect_circles(img, confirm_fitness=0.0, confirm_generations=1, **o) != default
+    assert changed > 0
+    img = np.zeros((16, 16), np.uint8)
+    for bad in (-0.1, 1.5, float("nan")):
+        with pytest.raises(sv.InvalidParameterError, match=r"confirm_fitness.*\[0, 1\]"):
+            sv.detect_circles(img, confirm_fitness=bad)
+    for bad in (0, -2):
+        with pytest.raises(ValueError, match=rf"confirm_generations.*>= 1, got {bad}"):
+            sv.detect_circles(img, confirm_generations=bad)
