@@ -931,7 +931,8 @@ impl Problem for CircleProblem<'_> {
                         if d2 > outer2 || d2 < inner2 {
                             false
                         } else {
-                            let d = dx.hypot(dy);
+                            // √ in f64 of an exact f64 sum of squares, rounded once to f32.
+                            let d = (f64::from(dx).powi(2) + f64::from(dy).powi(2)).sqrt() as f32;
                             let (mx, my) = self.edges.normal(j as usize);
                             // Same polarity as i: i's gradient points along −sign · (i − c).
                             (d - rho).abs() <= band
