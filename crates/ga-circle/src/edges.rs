@@ -21,6 +21,9 @@ pub struct Gradients {
     /// Over every other row (0, 2, 4, …): the pixels whose magnitude is below each of
     /// [`LEVELS`], counted while the rows are made (see [`Gradients::magnitude_quantile`]).
     below: [u32; LEVELS.len()],
+    /// Per row, the largest `|gx| + |gy|` (≥ the magnitude): rows below a threshold need no
+    /// visit.
+    row_l1: Vec<i16>,
 }
 
 /// The magnitude levels [`Gradients::magnitude_quantile`] counts below.
@@ -137,18 +140,27 @@ impl Gradients {
             let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
             normals.push((gx / norm, gy / norm));
         };
-        let runs = self.gx.len() / RUN;
-        for c in 0..runs {
-            let (gx, gy) = (&self.gx[c * RUN..][..RUN], &self.gy[c * RUN..][..RUN]);
-            let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
-                t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
-            });
-            if i32::from(top) <= l1_limit {
+        // Row by row, in index order: a row whose largest |gx| + |gy| is at most the limit
+        // has nothing to visit; the others go by runs (and the row's last few pixels).
+        for y in 0..self.height as usize {
+            if i32::from(self.row_l1[y]) <= l1_limit {
                 continue;
             }
-            (c * RUN..(c + 1) * RUN).for_each(&mut visit);
+            let start = y * w;
+            let runs = w / RUN;
+            for c in 0..runs {
+                let at = start + c * RUN;
+                let (gx, gy) = (&self.gx[at..][..RUN], &self.gy[at..][..RUN]);
+                let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
+                    t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
+                });
+                if i32::from(top) <= l1_limit {
+                    continue;
+                }
+                (at..at + RUN).for_each(&mut visit);
+            }
+            (start + runs * RUN..start + w).for_each(&mut visit);
         }
-        (runs * RUN..self.gx.len()).for_each(visit);
         EdgeMap {
             width: self.width,
             height: self.height,
@@ -444,6 +456,7 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
     let mut gx = vec![0i16; w * h];
     let mut gy = vec![0i16; w * h];
     let mut below = [0u32; LEVELS.len()];
+    let mut row_l1 = vec![0i16; h];
     for y in 0..h {
         let r0 = &pad[y * pw..(y + 1) * pw];
         let r1 = &pad[(y + 1) * pw..(y + 2) * pw];
@@ -460,6 +473,11 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
                 *t += p;
             }
         }
+        // |gx| + |gy| ≤ 2040 fits i16.
+        row_l1[y] = ox
+            .iter()
+            .zip(&*oy)
+            .fold(0i16, |t, (&a, &b)| t.max(a.abs() + b.abs()));
     }
     Ok(Gradients {
         width: w as u32,
@@ -467,6 +485,7 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
         gx,
         gy,
         below,
+        row_l1,
     })
 }
 
@@ -638,6 +657,11 @@ impl Gradients {
                 let l2 = LEVELS[k] * LEVELS[k];
                 histogram[0] = below[k];
                 for y in rows() {
+                    // A row whose largest |gx| + |gy| is below the level has no magnitude at
+                    // or above it.
+                    if i32::from(self.row_l1[y]) < LEVELS[k] {
+                        continue;
+                    }
                     let (gx, gy) = row(y);
                     for (gx, gy) in gx.chunks(8).zip(gy.chunks(8)) {
                         let top = gx.iter().zip(gy).fold(0, |t, (&a, &b)| m2(a, b).max(t));
