@@ -179,7 +179,31 @@ fn oriented_fitness_inside(
         let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
         (y + 0.5) as i32 as usize * width + (x + 0.5) as i32 as usize
     };
+    // For images below 2^22 px a side and 2^31 pixels, the same indices on i32 lanes with the
+    // truncations done by `floor_small` (the samples' `x + 0.5` lie in (0, 2^22), see
+    // `inside`), a loop without float-to-integer range checks that vectorises.
+    let small = edges.width() < 1 << 22
+        && edges.height() < 1 << 22
+        && width * edges.height() as usize <= i32::MAX as usize;
+    let width32 = edges.width() as i32;
+    let pixel32 = |c: f64, s: f64| {
+        let (x, y) = ((x64 + r64 * c) as f32, (y64 + r64 * s) as f32);
+        floor_small(y + 0.5) * width32 + floor_small(x + 0.5)
+    };
     match rotation_table(n) {
+        Some(table) if small => {
+            const BLOCK: usize = 64;
+            let mut index = [0i32; BLOCK];
+            let blocks = table.cos.chunks(BLOCK).zip(table.sin.chunks(BLOCK));
+            for ((cs, ss), bs) in blocks.zip(table.bin.chunks(BLOCK)) {
+                for ((o, &c), &s) in index.iter_mut().zip(cs).zip(ss) {
+                    *o = pixel32(c, s);
+                }
+                for (&i, &bin) in index.iter().zip(bs) {
+                    count(mask.get(i as usize).copied().unwrap_or(0), bin);
+                }
+            }
+        }
         Some(table) => {
             // Pixel indices of a block of samples first (a loop without lookups), then their
             // mask bytes.
@@ -209,6 +233,17 @@ fn oriented_fitness_inside(
         }
     }
     Some(out.max(inward) as f32 / n as f32)
+}
+
+/// ⌊v⌋ for v in [0, 2^22] (what `v as i32` gives there), by float additions and bit
+/// operations only: adding 2^23 rounds v to the nearest integer n, which the sum's low
+/// mantissa bits hold; n − 1 when that rounded up.
+#[inline(always)]
+fn floor_small(v: f32) -> i32 {
+    const MAGIC: f32 = 8_388_608.0;
+    let r = v + MAGIC;
+    let n = r.to_bits() as i32 - MAGIC.to_bits() as i32;
+    n - i32::from(r - MAGIC > v)
 }
 
 /// Largest sample count (a radius of about 80 px) whose unit-circle tables are kept.
@@ -607,6 +642,24 @@ mod tests {
         let (a, b, rr) = circle_through(p(0.3), p(2.0), p(4.4)).unwrap();
         assert!((a - x0).abs() < 1e-3 && (b - y0).abs() < 1e-3 && (rr - r).abs() < 1e-3);
         assert!(circle_through((1.0, 1.0), (1.0, 1.0), (5.0, 2.0)).is_none());
+    }
+
+    #[test]
+    fn floor_small_is_truncation_on_its_range() {
+        // Every integer k up to 2^22 with its neighbouring floats, and a fine grid below 4096.
+        let check = |v: f32| assert_eq!(floor_small(v), v as i32, "{v}");
+        for k in 0..=(1u32 << 22) {
+            let v = k as f32;
+            check(v);
+            check(f32::from_bits(v.to_bits() + 1));
+            if k > 0 {
+                check(f32::from_bits(v.to_bits() - 1));
+                check(v - 0.5);
+            }
+        }
+        for i in 0..(4096 * 1024) {
+            check(i as f32 / 1024.0);
+        }
     }
 
     #[test]
