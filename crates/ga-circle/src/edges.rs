@@ -440,34 +440,36 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
     }
     let (w, h) = (w as usize, h as usize);
     let src = image.as_raw();
-    // Pad by one replicated pixel on each side so the inner loop has no branches.
-    let pw = w + 2;
-    let mut pad = vec![0i16; pw * (h + 2)];
-    for py in 0..h + 2 {
-        let sy = py.saturating_sub(1).min(h - 1);
-        let row = &src[sy * w..(sy + 1) * w];
-        let out = &mut pad[py * pw..(py + 1) * pw];
-        out[0] = i16::from(row[0]);
-        out[pw - 1] = i16::from(row[w - 1]);
-        for (o, &v) in out[1..pw - 1].iter_mut().zip(row) {
-            *o = i16::from(v);
-        }
-    }
     let mut gx = vec![0i16; w * h];
     let mut gy = vec![0i16; w * h];
     let mut below = [0u32; LEVELS.len()];
     let mut row_l1 = vec![0i16; h];
     for y in 0..h {
-        let r0 = &pad[y * pw..(y + 1) * pw];
-        let r1 = &pad[(y + 1) * pw..(y + 2) * pw];
-        let r2 = &pad[(y + 2) * pw..(y + 3) * pw];
+        // Rows y − 1, y, y + 1, replicated at the top and bottom.
+        let row = |r: usize| &src[r * w..(r + 1) * w];
+        let (r0, r1, r2) = (row(y.saturating_sub(1)), row(y), row((y + 1).min(h - 1)));
         let ox = &mut gx[y * w..(y + 1) * w];
         let oy = &mut gy[y * w..(y + 1) * w];
-        for x in 0..w {
-            // |values| ≤ 4 · 255 = 1020: no i16 overflow.
-            ox[x] = (r0[x + 2] - r0[x]) + 2 * (r1[x + 2] - r1[x]) + (r2[x + 2] - r2[x]);
-            oy[x] = (r2[x] + 2 * r2[x + 1] + r2[x + 2]) - (r0[x] + 2 * r0[x + 1] + r0[x + 2]);
+        let v = |r: &[u8], x: usize| i16::from(r[x]);
+        // |values| ≤ 4 · 255 = 1020: no i16 overflow. Columns x − 1, x, x + 1 as (a, b, c).
+        let at = |a: usize, b: usize, c: usize| {
+            (
+                (v(r0, c) - v(r0, a)) + 2 * (v(r1, c) - v(r1, a)) + (v(r2, c) - v(r2, a)),
+                (v(r2, a) + 2 * v(r2, b) + v(r2, c)) - (v(r0, a) + 2 * v(r0, b) + v(r0, c)),
+            )
+        };
+        // The interior without bounds logic (the loop vectorises), then the two border
+        // columns with the replicated neighbour.
+        if w >= 3 {
+            let (i0, i1, i2) = (&r0[..w], &r1[..w], &r2[..w]);
+            for (x, (o, p)) in ox[1..w - 1].iter_mut().zip(&mut oy[1..w - 1]).enumerate() {
+                let t = |r: &[u8], k: usize| i16::from(r[x + k]);
+                *o = (t(i0, 2) - t(i0, 0)) + 2 * (t(i1, 2) - t(i1, 0)) + (t(i2, 2) - t(i2, 0));
+                *p = (t(i2, 0) + 2 * t(i2, 1) + t(i2, 2)) - (t(i0, 0) + 2 * t(i0, 1) + t(i0, 2));
+            }
         }
+        (ox[0], oy[0]) = at(0, 0, 1.min(w - 1));
+        (ox[w - 1], oy[w - 1]) = at(w.saturating_sub(2), w - 1, w - 1);
         if y % 2 == 0 {
             for (t, p) in below.iter_mut().zip(count_below_levels(ox, oy)) {
                 *t += p;
