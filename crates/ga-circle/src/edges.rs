@@ -705,6 +705,40 @@ fn magnitude_bin(a: i16, b: i16) -> usize {
 mod tests {
     use super::*;
 
+    /// The Sobel of every small size (borders included) against the kernels applied with
+    /// clamped coordinates.
+    #[test]
+    fn sobel_matches_the_clamped_kernels_on_small_images() {
+        for (w, h) in [
+            (1, 1),
+            (1, 4),
+            (4, 1),
+            (2, 2),
+            (3, 2),
+            (2, 3),
+            (5, 4),
+            (17, 9),
+        ] {
+            let img = GrayImage::from_fn(w, h, |x, y| Luma([((x * 37 + y * 91) * 53 % 256) as u8]));
+            let g = sobel_edges(&img).unwrap();
+            let p = |x: i32, y: i32| {
+                let (x, y) = (x.clamp(0, w as i32 - 1), y.clamp(0, h as i32 - 1));
+                i16::from(img.get_pixel(x as u32, y as u32)[0])
+            };
+            for y in 0..h as i32 {
+                for x in 0..w as i32 {
+                    let gx = (p(x + 1, y - 1) - p(x - 1, y - 1))
+                        + 2 * (p(x + 1, y) - p(x - 1, y))
+                        + (p(x + 1, y + 1) - p(x - 1, y + 1));
+                    let gy = (p(x - 1, y + 1) + 2 * p(x, y + 1) + p(x + 1, y + 1))
+                        - (p(x - 1, y - 1) + 2 * p(x, y - 1) + p(x + 1, y - 1));
+                    let i = (y * w as i32 + x) as usize;
+                    assert_eq!((g.gx()[i], g.gy()[i]), (gx, gy), "{w}x{h} at ({x}, {y})");
+                }
+            }
+        }
+    }
+
     /// Every gradient a 3×3 Sobel of a u8 image can give: the square-root norm of
     /// `threshold_with` is `hypot`'s.
     #[test]
