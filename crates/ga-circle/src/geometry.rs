@@ -192,16 +192,28 @@ fn oriented_fitness_inside(
     };
     match rotation_table(n) {
         Some(table) if small => {
+            // Per block of samples: the pixel indices, their mask bytes, then the counts (the
+            // first and last loops vectorise).
             const BLOCK: usize = 64;
             let mut index = [0i32; BLOCK];
+            let mut bytes = [0u8; BLOCK];
             let blocks = table.cos.chunks(BLOCK).zip(table.sin.chunks(BLOCK));
             for ((cs, ss), bs) in blocks.zip(table.bin.chunks(BLOCK)) {
                 for ((o, &c), &s) in index.iter_mut().zip(cs).zip(ss) {
                     *o = pixel32(c, s);
                 }
-                for (&i, &bin) in index.iter().zip(bs) {
-                    count(mask.get(i as usize).copied().unwrap_or(0), bin);
+                for (b, &i) in bytes.iter_mut().zip(&index) {
+                    *b = mask.get(i as usize).copied().unwrap_or(0);
                 }
+                let (mut o, mut n) = (0u8, 0u8);
+                for (&m, &bin) in bytes.iter().zip(bs) {
+                    let d = m.wrapping_sub(1).wrapping_sub(bin) & (bins - 1);
+                    let edge = m != 0;
+                    o += u8::from(edge & ((d <= tolerance) | (d >= bins - tolerance)));
+                    n += u8::from(edge & (d.abs_diff(bins / 2) <= tolerance));
+                }
+                out += u32::from(o);
+                inward += u32::from(n);
             }
         }
         Some(table) => {
