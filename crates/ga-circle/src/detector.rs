@@ -68,8 +68,9 @@ pub struct CircleOptions {
     /// suppression along the gradient, as Canny): the GA searches the thick thresholded band
     /// (which forgives its three-point circles a pixel), then its best few distinct circles are
     /// refined and rescored on the ridge, where a circle must lie on the edges' crest to score,
-    /// so tangents to straight edges and arcs grazing a thick band score half as much. The
-    /// reported `score` is then the ridge score. The default is `true`.
+    /// so tangents to straight edges and arcs grazing a thick band score half as much (the
+    /// candidates are taken best first, and one that rescores at least 0.95 ends the list).
+    /// The reported `score` is then the ridge score. The default is `true`.
     pub thin_edges: bool,
     /// Refine each circle by least squares on the sub-pixel edge points near it — beyond the
     /// paper, which takes the three-point circle as is. The default is `true`.
@@ -589,7 +590,7 @@ pub fn detect_in_edges(
         for ga_circle in problem.candidates() {
             // A refined circle on the ridge over `SURE_SCORE` of its circumference is a rim of
             // the image, and a later candidate could at best be the same rim refined from
-            // another start: the remaining candidates are not refined.
+            // another start: the remaining candidates are neither refined nor rescored.
             if best.is_some_and(|(_, s)| s >= SURE_SCORE) {
                 break;
             }
