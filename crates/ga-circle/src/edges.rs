@@ -132,7 +132,7 @@ impl Gradients {
                 return;
             }
             let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
-            mask[i] = 1 + orientation_bin(gx, gy);
+            mask[i] = 1 + sobel_bin(gx, gy);
             xs.push((i % w) as f32);
             ys.push((i / w) as f32);
             // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root is
@@ -228,6 +228,42 @@ pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
     let t = a / std::f32::consts::TAU;
     ((t * ORIENTATION_BINS as f32) as u32 % ORIENTATION_BINS) as u8
 }
+
+/// [`orientation_bin`] of a Sobel gradient (integer components in [−1020, 1020]), mostly
+/// without `atan2`: the angle from the octant and a polynomial for atan on [0, 1]
+/// (Abramowitz & Stegun 4.4.49, error ≤ 1e-5 rad), and `atan2` only when that angle lies
+/// within [`BIN_MARGIN`] bins of a bin boundary, where the two could round apart. The tests
+/// check that it equals [`orientation_bin`] on every gradient of that range.
+#[inline]
+fn sobel_bin(x: f32, y: f32) -> u8 {
+    use std::f32::consts::{FRAC_PI_2, PI, TAU};
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    // hi = 0 gives NaN here, which fails the margin test below.
+    let z = lo / hi;
+    let z2 = z * z;
+    let t = z
+        * (0.999_866
+            + z2 * (-0.330_299_5 + z2 * (0.180_141 + z2 * (-0.085_133 + z2 * 0.020_835_1))));
+    // The angle of (|x|, |y|) in [0, π/2], then of (x, y) in [0, 2π).
+    let q = if ay > ax { FRAC_PI_2 - t } else { t };
+    let a = if x < 0.0 { PI - q } else { q };
+    let a = if y < 0.0 { TAU - a } else { a };
+    let u = a * (ORIENTATION_BINS as f32 / TAU);
+    // Truncation is the floor for u ≥ 0 (a slightly negative u, from the polynomial's error
+    // near 0, has a fraction below the margin).
+    let k = u as i32;
+    let frac = u - k as f32;
+    if frac >= BIN_MARGIN && frac <= 1.0 - BIN_MARGIN {
+        (k as u32 % ORIENTATION_BINS) as u8
+    } else {
+        orientation_bin(x, y)
+    }
+}
+
+/// How near a bin boundary, in bins, [`sobel_bin`]'s polynomial angle must lie for it to ask
+/// `atan2` instead: 0.01 bins is 4.9e-4 rad, fifty times the polynomial's error.
+const BIN_MARGIN: f32 = 0.01;
 
 /// ⌊√v⌋ for v ≥ 0; −1 for negative v.
 fn integer_sqrt(v: i32) -> i32 {
@@ -739,14 +775,19 @@ mod tests {
         }
     }
 
-    /// Every gradient a 3×3 Sobel of a u8 image can give: the square-root norm of
-    /// `threshold_with` is `hypot`'s.
+    /// Every gradient a 3×3 Sobel of a u8 image can give: the square-root norm and the
+    /// direction bin of `threshold_with` are `hypot`'s and `orientation_bin`'s.
     #[test]
-    fn norm_matches_hypot_on_every_sobel_gradient() {
+    fn norm_and_bin_match_hypot_and_atan2_on_every_sobel_gradient() {
         for gx in -1020i16..=1020 {
             for gy in -1020i16..=1020 {
                 let (x, y) = (f32::from(gx), f32::from(gy));
                 assert_eq!((x * x + y * y).sqrt(), x.hypot(y), "gradient ({gx}, {gy})");
+                assert_eq!(
+                    sobel_bin(x, y),
+                    orientation_bin(x, y),
+                    "gradient ({gx}, {gy})"
+                );
             }
         }
     }
