@@ -254,7 +254,7 @@ fn sobel_bin(x: f32, y: f32) -> u8 {
     // near 0, has a fraction below the margin).
     let k = u as i32;
     let frac = u - k as f32;
-    if frac >= BIN_MARGIN && frac <= 1.0 - BIN_MARGIN {
+    if (BIN_MARGIN..=1.0 - BIN_MARGIN).contains(&frac) {
         (k as u32 % ORIENTATION_BINS) as u8
     } else {
         orientation_bin(x, y)
