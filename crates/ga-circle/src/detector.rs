@@ -68,8 +68,9 @@ pub struct CircleOptions {
     /// suppression along the gradient, as Canny): the GA searches the thick thresholded band
     /// (which forgives its three-point circles a pixel), then its best few distinct circles are
     /// refined and rescored on the ridge, where a circle must lie on the edges' crest to score,
-    /// so tangents to straight edges and arcs grazing a thick band score half as much. The
-    /// reported `score` is then the ridge score. The default is `true`.
+    /// so tangents to straight edges and arcs grazing a thick band score half as much (the
+    /// candidates are taken best first, and one that rescores at least 0.95 ends the list).
+    /// The reported `score` is then the ridge score. The default is `true`.
     pub thin_edges: bool,
     /// Refine each circle by least squares on the sub-pixel edge points near it — beyond the
     /// paper, which takes the three-point circle as is. The default is `true`.
@@ -599,6 +600,12 @@ pub fn detect_in_edges(
         let mut subpixel = SubpixelCache::default();
         let mut scored: Vec<(f32, f32, f32)> = Vec::with_capacity(CANDIDATES);
         for ga_circle in problem.candidates() {
+            // A refined circle on the ridge over `SURE_SCORE` of its circumference is a rim of
+            // the image, and a later candidate could at best be the same rim refined from
+            // another start: the remaining candidates are neither refined nor rescored.
+            if best.is_some_and(|(_, s)| s >= SURE_SCORE) {
+                break;
+            }
             let mut circle = ga_circle;
             if options.refine {
                 if let Some(refined) =
@@ -726,6 +733,12 @@ const TRIPLE_TOLERANCE: f32 = 0.35;
 /// edges; the straight-edge support the looser tolerance lets in is removed by
 /// [`curved_fitness`] instead.
 const RESCORE_TOLERANCE: u8 = 12;
+
+/// A refined candidate scoring at least this on the ridge ends the refinement of the round's
+/// candidates (see [`detect_in_edges`]): 95 % of its circumference lies on one-pixel edges
+/// whose gradients run along its radii and turn with it, which only a rim of the image does; a
+/// partly hidden rim scores below it, so every candidate is refined there.
+const SURE_SCORE: f32 = 0.95;
 
 /// The least-squares refinement looks at edge points within this many px of the GA's circle.
 const REFINE_BAND: f32 = 3.0;
@@ -987,7 +1000,8 @@ impl Problem for CircleProblem<'_> {
                         if d2 > outer2 || d2 < inner2 {
                             false
                         } else {
-                            let d = dx.hypot(dy);
+                            // √ in f64 of an exact f64 sum of squares, rounded once to f32.
+                            let d = (f64::from(dx).powi(2) + f64::from(dy).powi(2)).sqrt() as f32;
                             let (mx, my) = self.edges.normal(j as usize);
                             // Same polarity as i: i's gradient points along −sign · (i − c).
                             (d - rho).abs() <= band

@@ -21,6 +21,9 @@ pub struct Gradients {
     /// Over every other row (0, 2, 4, …): the pixels whose magnitude is below each of
     /// [`LEVELS`], counted while the rows are made (see [`Gradients::magnitude_quantile`]).
     below: [u32; LEVELS.len()],
+    /// Per row, the largest `|gx| + |gy|` (≥ the magnitude): rows below a threshold need no
+    /// visit.
+    row_l1: Vec<i16>,
 }
 
 /// The magnitude levels [`Gradients::magnitude_quantile`] counts below.
@@ -129,24 +132,35 @@ impl Gradients {
                 return;
             }
             let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
-            mask[i] = 1 + orientation_bin(gx, gy);
+            mask[i] = 1 + sobel_bin(gx, gy);
             xs.push((i % w) as f32);
             ys.push((i / w) as f32);
-            let norm = gx.hypot(gy).max(f32::MIN_POSITIVE);
+            // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root is
+            // `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
+            let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
             normals.push((gx / norm, gy / norm));
         };
-        let runs = self.gx.len() / RUN;
-        for c in 0..runs {
-            let (gx, gy) = (&self.gx[c * RUN..][..RUN], &self.gy[c * RUN..][..RUN]);
-            let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
-                t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
-            });
-            if i32::from(top) <= l1_limit {
+        // Row by row, in index order: a row whose largest |gx| + |gy| is at most the limit
+        // has nothing to visit; the others go by runs (and the row's last few pixels).
+        for y in 0..self.height as usize {
+            if i32::from(self.row_l1[y]) <= l1_limit {
                 continue;
             }
-            (c * RUN..(c + 1) * RUN).for_each(&mut visit);
+            let start = y * w;
+            let runs = w / RUN;
+            for c in 0..runs {
+                let at = start + c * RUN;
+                let (gx, gy) = (&self.gx[at..][..RUN], &self.gy[at..][..RUN]);
+                let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
+                    t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
+                });
+                if i32::from(top) <= l1_limit {
+                    continue;
+                }
+                (at..at + RUN).for_each(&mut visit);
+            }
+            (start + runs * RUN..start + w).for_each(&mut visit);
         }
-        (runs * RUN..self.gx.len()).for_each(visit);
         EdgeMap {
             width: self.width,
             height: self.height,
@@ -214,6 +228,42 @@ pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
     let t = a / std::f32::consts::TAU;
     ((t * ORIENTATION_BINS as f32) as u32 % ORIENTATION_BINS) as u8
 }
+
+/// [`orientation_bin`] of a Sobel gradient (integer components in [−1020, 1020]), mostly
+/// without `atan2`: the angle from the octant and a polynomial for atan on [0, 1]
+/// (Abramowitz & Stegun 4.4.49, error ≤ 1e-5 rad), and `atan2` only when that angle lies
+/// within [`BIN_MARGIN`] bins of a bin boundary, where the two could round apart. The tests
+/// check that it equals [`orientation_bin`] on every gradient of that range.
+#[inline]
+fn sobel_bin(x: f32, y: f32) -> u8 {
+    use std::f32::consts::{FRAC_PI_2, PI, TAU};
+    let (ax, ay) = (x.abs(), y.abs());
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    // hi = 0 gives NaN here, which fails the margin test below.
+    let z = lo / hi;
+    let z2 = z * z;
+    let t = z
+        * (0.999_866
+            + z2 * (-0.330_299_5 + z2 * (0.180_141 + z2 * (-0.085_133 + z2 * 0.020_835_1))));
+    // The angle of (|x|, |y|) in [0, π/2], then of (x, y) in [0, 2π).
+    let q = if ay > ax { FRAC_PI_2 - t } else { t };
+    let a = if x < 0.0 { PI - q } else { q };
+    let a = if y < 0.0 { TAU - a } else { a };
+    let u = a * (ORIENTATION_BINS as f32 / TAU);
+    // Truncation is the floor for u ≥ 0 (a slightly negative u, from the polynomial's error
+    // near 0, has a fraction below the margin).
+    let k = u as i32;
+    let frac = u - k as f32;
+    if (BIN_MARGIN..=1.0 - BIN_MARGIN).contains(&frac) {
+        (k as u32 % ORIENTATION_BINS) as u8
+    } else {
+        orientation_bin(x, y)
+    }
+}
+
+/// How near a bin boundary, in bins, [`sobel_bin`]'s polynomial angle must lie for it to ask
+/// `atan2` instead: 0.01 bins is 4.9e-4 rad, fifty times the polynomial's error.
+const BIN_MARGIN: f32 = 0.01;
 
 /// ⌊√v⌋ for v ≥ 0; −1 for negative v.
 fn integer_sqrt(v: i32) -> i32 {
@@ -426,38 +476,46 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
     }
     let (w, h) = (w as usize, h as usize);
     let src = image.as_raw();
-    // Pad by one replicated pixel on each side so the inner loop has no branches.
-    let pw = w + 2;
-    let mut pad = vec![0i16; pw * (h + 2)];
-    for py in 0..h + 2 {
-        let sy = py.saturating_sub(1).min(h - 1);
-        let row = &src[sy * w..(sy + 1) * w];
-        let out = &mut pad[py * pw..(py + 1) * pw];
-        out[0] = i16::from(row[0]);
-        out[pw - 1] = i16::from(row[w - 1]);
-        for (o, &v) in out[1..pw - 1].iter_mut().zip(row) {
-            *o = i16::from(v);
-        }
-    }
     let mut gx = vec![0i16; w * h];
     let mut gy = vec![0i16; w * h];
     let mut below = [0u32; LEVELS.len()];
+    let mut row_l1 = vec![0i16; h];
     for y in 0..h {
-        let r0 = &pad[y * pw..(y + 1) * pw];
-        let r1 = &pad[(y + 1) * pw..(y + 2) * pw];
-        let r2 = &pad[(y + 2) * pw..(y + 3) * pw];
+        // Rows y − 1, y, y + 1, replicated at the top and bottom.
+        let row = |r: usize| &src[r * w..(r + 1) * w];
+        let (r0, r1, r2) = (row(y.saturating_sub(1)), row(y), row((y + 1).min(h - 1)));
         let ox = &mut gx[y * w..(y + 1) * w];
         let oy = &mut gy[y * w..(y + 1) * w];
-        for x in 0..w {
-            // |values| ≤ 4 · 255 = 1020: no i16 overflow.
-            ox[x] = (r0[x + 2] - r0[x]) + 2 * (r1[x + 2] - r1[x]) + (r2[x + 2] - r2[x]);
-            oy[x] = (r2[x] + 2 * r2[x + 1] + r2[x + 2]) - (r0[x] + 2 * r0[x + 1] + r0[x + 2]);
+        let v = |r: &[u8], x: usize| i16::from(r[x]);
+        // |values| ≤ 4 · 255 = 1020: no i16 overflow. Columns x − 1, x, x + 1 as (a, b, c).
+        let at = |a: usize, b: usize, c: usize| {
+            (
+                (v(r0, c) - v(r0, a)) + 2 * (v(r1, c) - v(r1, a)) + (v(r2, c) - v(r2, a)),
+                (v(r2, a) + 2 * v(r2, b) + v(r2, c)) - (v(r0, a) + 2 * v(r0, b) + v(r0, c)),
+            )
+        };
+        // The interior without bounds logic (the loop vectorises), then the two border
+        // columns with the replicated neighbour.
+        if w >= 3 {
+            let (i0, i1, i2) = (&r0[..w], &r1[..w], &r2[..w]);
+            for (x, (o, p)) in ox[1..w - 1].iter_mut().zip(&mut oy[1..w - 1]).enumerate() {
+                let t = |r: &[u8], k: usize| i16::from(r[x + k]);
+                *o = (t(i0, 2) - t(i0, 0)) + 2 * (t(i1, 2) - t(i1, 0)) + (t(i2, 2) - t(i2, 0));
+                *p = (t(i2, 0) + 2 * t(i2, 1) + t(i2, 2)) - (t(i0, 0) + 2 * t(i0, 1) + t(i0, 2));
+            }
         }
+        (ox[0], oy[0]) = at(0, 0, 1.min(w - 1));
+        (ox[w - 1], oy[w - 1]) = at(w.saturating_sub(2), w - 1, w - 1);
         if y % 2 == 0 {
             for (t, p) in below.iter_mut().zip(count_below_levels(ox, oy)) {
                 *t += p;
             }
         }
+        // |gx| + |gy| ≤ 2040 fits i16.
+        row_l1[y] = ox
+            .iter()
+            .zip(&*oy)
+            .fold(0i16, |t, (&a, &b)| t.max(a.abs() + b.abs()));
     }
     Ok(Gradients {
         width: w as u32,
@@ -465,6 +523,7 @@ pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
         gx,
         gy,
         below,
+        row_l1,
     })
 }
 
@@ -533,13 +592,15 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
     let bins = 16 * 255 + 1;
     let mut histograms = vec![0u32; 4 * bins];
     let mut count = 0u32;
-    let second = |row: &[u8], out: &mut [i32]| {
+    // Second differences along a row lie in [−510, 510], the operator's output in
+    // [−2040, 2040]: i16 lanes hold both.
+    let second = |row: &[u8], out: &mut [i16]| {
         for (x, o) in out.iter_mut().enumerate() {
-            *o = i32::from(row[x]) - 2 * i32::from(row[x + 1]) + i32::from(row[x + 2]);
+            *o = i16::from(row[x]) - 2 * i16::from(row[x + 1]) + i16::from(row[x + 2]);
         }
     };
-    let mut row_diff = vec![0u32; w - 2];
-    let (mut d0, mut d1, mut d2) = (vec![0i32; w - 2], vec![0i32; w - 2], vec![0i32; w - 2]);
+    let mut row_diff = vec![0u16; w - 2];
+    let (mut d0, mut d1, mut d2) = (vec![0i16; w - 2], vec![0i16; w - 2], vec![0i16; w - 2]);
     // Rows y − 1, y, y + 1 for y = 1, 3, 5, …: row y + 1 is the next step's row y − 1, so its
     // second differences carry over.
     let mut have_d0 = false;
@@ -555,6 +616,13 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
         for (x, o) in row_diff.iter_mut().enumerate() {
             *o = (d0[x] - 2 * d1[x] + d2[x]).unsigned_abs();
         }
+        count += row_diff.len() as u32;
+        // A flat row answers 0 throughout (found by a test that vectorises): counted in bin 0
+        // at once.
+        if row_diff.iter().fold(0, |a, &v| a | v) == 0 {
+            histograms[0] += row_diff.len() as u32;
+            continue;
+        }
         let mut quads = row_diff.chunks_exact(4);
         for q in &mut quads {
             histograms[q[0] as usize] += 1;
@@ -565,7 +633,6 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
         for &v in quads.remainder() {
             histograms[v as usize] += 1;
         }
-        count += row_diff.len() as u32;
     }
     let (h01, h23) = histograms.split_at_mut(2 * bins);
     let (h0, h1) = h01.split_at_mut(bins);
@@ -628,6 +695,11 @@ impl Gradients {
                 let l2 = LEVELS[k] * LEVELS[k];
                 histogram[0] = below[k];
                 for y in rows() {
+                    // A row whose largest |gx| + |gy| is below the level has no magnitude at
+                    // or above it.
+                    if i32::from(self.row_l1[y]) < LEVELS[k] {
+                        continue;
+                    }
                     let (gx, gy) = row(y);
                     for (gx, gy) in gx.chunks(8).zip(gy.chunks(8)) {
                         let top = gx.iter().zip(gy).fold(0, |t, (&a, &b)| m2(a, b).max(t));
@@ -663,4 +735,60 @@ const MAGNITUDE_BINS: usize = 1444;
 fn magnitude_bin(a: i16, b: i16) -> usize {
     let m = (f32::from(a) * f32::from(a) + f32::from(b) * f32::from(b)).sqrt();
     (m as usize).min(MAGNITUDE_BINS - 1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Sobel of every small size (borders included) against the kernels applied with
+    /// clamped coordinates.
+    #[test]
+    fn sobel_matches_the_clamped_kernels_on_small_images() {
+        for (w, h) in [
+            (1, 1),
+            (1, 4),
+            (4, 1),
+            (2, 2),
+            (3, 2),
+            (2, 3),
+            (5, 4),
+            (17, 9),
+        ] {
+            let img = GrayImage::from_fn(w, h, |x, y| Luma([((x * 37 + y * 91) * 53 % 256) as u8]));
+            let g = sobel_edges(&img).unwrap();
+            let p = |x: i32, y: i32| {
+                let (x, y) = (x.clamp(0, w as i32 - 1), y.clamp(0, h as i32 - 1));
+                i16::from(img.get_pixel(x as u32, y as u32)[0])
+            };
+            for y in 0..h as i32 {
+                for x in 0..w as i32 {
+                    let gx = (p(x + 1, y - 1) - p(x - 1, y - 1))
+                        + 2 * (p(x + 1, y) - p(x - 1, y))
+                        + (p(x + 1, y + 1) - p(x - 1, y + 1));
+                    let gy = (p(x - 1, y + 1) + 2 * p(x, y + 1) + p(x + 1, y + 1))
+                        - (p(x - 1, y - 1) + 2 * p(x, y - 1) + p(x + 1, y - 1));
+                    let i = (y * w as i32 + x) as usize;
+                    assert_eq!((g.gx()[i], g.gy()[i]), (gx, gy), "{w}x{h} at ({x}, {y})");
+                }
+            }
+        }
+    }
+
+    /// Every gradient a 3×3 Sobel of a u8 image can give: the square-root norm and the
+    /// direction bin of `threshold_with` are `hypot`'s and `orientation_bin`'s.
+    #[test]
+    fn norm_and_bin_match_hypot_and_atan2_on_every_sobel_gradient() {
+        for gx in -1020i16..=1020 {
+            for gy in -1020i16..=1020 {
+                let (x, y) = (f32::from(gx), f32::from(gy));
+                assert_eq!((x * x + y * y).sqrt(), x.hypot(y), "gradient ({gx}, {gy})");
+                assert_eq!(
+                    sobel_bin(x, y),
+                    orientation_bin(x, y),
+                    "gradient ({gx}, {gy})"
+                );
+            }
+        }
+    }
 }
