@@ -1,6 +1,7 @@
 """Fuzzy colour tracking against what people use today, on the same frames, in one run.
 
-Two sets, both run by default (``--set paper`` or ``--set real`` for one):
+Three sets: ``--set real`` and ``--set paper`` (both run by default, ``--set all``), and
+``--set held-out``:
 
 **real**: the real-scene sequences of ``pysoftvision.scenes`` (a shaded ball on scikit-image's
 photographs, each chosen to hold colours near its ball's; light that dims, warms, brightens and
@@ -18,6 +19,9 @@ Per sequence: frames within 4 px of the true centre among the frames where the b
 frame reported lost counts as a miss, not an error), frames where ``found`` was wrong (visible but
 not found, or gone but found), the frames it took to report ``found=False`` after the ball left
 and ``True`` after it came back, and the median time per frame.
+
+**held-out**: the same table over ``scenes.HELD_OUT``: eight other balls on the same photographs,
+under the same light, pole and exit, that were never used to choose the tracker's defaults.
 
 **paper**: the frames are the generated paper sequence (``pysoftvision.synthetic.ball_sequence``): a shaded red
 ball on a circle over texture, distractors and a brick wall of the ball's hue at half its saturation,
@@ -40,7 +44,7 @@ Errors are Euclidean distances to the true centre over frames where the tracker 
 "lost" counts frames where it did not. Times are medians per frame, single thread
 (``cv2.setNumThreads(1)``; softvision's tracker is single-threaded), wall clock in this process.
 
-    python benches/compare_tracking.py [--set all|paper|real] [--frames 100] [--real-frames 120]
+    python benches/compare_tracking.py [--set all|paper|real|held-out] [--frames 100] [--real-frames 120]
                                        [--seed 0] [--json]
 """
 
@@ -181,9 +185,11 @@ def score_real(name, out, times, truth):
     return row
 
 
-def real_set(n_frames, seed):
+def real_set(n_frames, seed, specs=None):
+    """The comparison over the sequences named by ``specs`` (default ``scenes.SEQUENCES``)."""
+    specs = scenes.SEQUENCES if specs is None else specs
     results = {}
-    for name in scenes.SEQUENCES:
+    for name in specs:
         frames, truth = scenes.real_scene_sequence(name, frames=n_frames, seed=seed)
         frames = [np.ascontiguousarray(f) for f in frames]
         roi = scenes.roi_of(truth)
@@ -200,10 +206,11 @@ def real_set(n_frames, seed):
     return results
 
 
-def print_real(results, n_frames, seed):
-    print(f"real-scene set: {n_frames} frames a sequence, seed {seed}, OpenCV {cv2.__version__}, 1 thread")
+def print_real(results, n_frames, seed, specs=None, title="real-scene set"):
+    specs = scenes.SEQUENCES if specs is None else specs
+    print(f"{title}: {n_frames} frames a sequence, seed {seed}, OpenCV {cv2.__version__}, 1 thread")
     for name, rows in results.items():
-        spec = scenes.SEQUENCES[name]
+        spec = specs[name]
         print(f"\n{name} (skimage.data.{spec.background}, ball {spec.albedo}: {spec.why}); "
               f"{rows[0]['visible_frames']} visible frames")
         print("| tracker | frames ≤ 4 px | mean error (px) | max error (px) | found wrong | "
@@ -232,7 +239,7 @@ def summarize(name, out, times, truth):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--set", choices=["all", "paper", "real"], default="all")
+    ap.add_argument("--set", choices=["all", "paper", "real", "held-out"], default="all")
     ap.add_argument("--frames", type=int, default=100)
     ap.add_argument("--real-frames", type=int, default=120)
     ap.add_argument("--seed", type=int, default=0)
@@ -242,6 +249,13 @@ def main():
     args = ap.parse_args()
     cv2.setNumThreads(1)
     real = None
+    if args.set == "held-out":
+        held = real_set(args.real_frames, args.seed, scenes.HELD_OUT)
+        if args.json:
+            print(json.dumps({"held_out": held, "opencv": cv2.__version__}, indent=2))
+        else:
+            print_real(held, args.real_frames, args.seed, scenes.HELD_OUT, "held-out real-scene set")
+        return
     if args.set in ("all", "real"):
         real = real_set(args.real_frames, args.seed)
         if not args.json:

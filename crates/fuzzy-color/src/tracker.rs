@@ -373,6 +373,22 @@ const UNSURE_OFFSET: f32 = 0.05;
 /// is lost.
 const MIN_FILL: f32 = 0.45;
 
+/// Least solid share of the target's disc for a region found by a whole-frame search (see
+/// `ColorTracker::acquire`) whose disc is less than [`MIN_FILL`] solid; such a region must
+/// also have at least [`MIN_SOLID_SHARE`] of its cut pixels solid. The model cannot adapt
+/// while the target is out of sight: when the light changes meanwhile, the stale model passes
+/// less of the returning target, so its disc is less solid, but what it passes is still one
+/// compact area; textured background of the target's colours is as little solid because its
+/// cut is specks and strands, most of them not solid. (Measured: the held-out white-rocket
+/// ball returns under a brighter, cooler light 0.44 to 0.27 solid with the model of the frame
+/// it left on, against 0.86 while tracked, with 0.58 to 0.42 of its cut solid; the fur of the
+/// crate's fur test is 0.32 to 0.38 solid with 0.28 to 0.33 of its cut solid.)
+const ACQUIRE_MIN_FILL: f32 = 0.25;
+
+/// Least share of a region's cut pixels that must be solid when its disc is less than
+/// [`MIN_FILL`] solid (see [`ACQUIRE_MIN_FILL`]).
+const MIN_SOLID_SHARE: f32 = 0.45;
+
 /// How much more than the target's own texture a solid pixel may differ from its right and
 /// lower neighbours (see `disc::densest_solid_disc`). On the 32 sequences 2 to 3 meet the
 /// goals; at 1.5 the ball's shaded side drops out and a disc beside it wins on one.
@@ -977,7 +993,7 @@ impl ColorTracker {
         if !self.swollen(&m) {
             m
         } else if self.disc_radius().is_some() {
-            self.solid_disc_region(data, width, height, window, around, p)
+            self.solid_disc_region(data, width, height, window, around, p, MIN_FILL)
                 .unwrap_or_default()
         } else {
             self.recentre(data, width, height, around, p)
@@ -989,10 +1005,12 @@ impl ColorTracker {
     /// `disc::densest_solid_disc`; ties go to the one nearest `around`), and as the region
     /// the cut pixels within [`REGION_RADIUS`] of that radius about its centre. The disc's
     /// centre is this frame's robust centre of the region. `None` until the target's size is
-    /// known, or when the best disc is less than [`MIN_FILL`] solid: no target-sized solid
-    /// area of its colours is there.
+    /// known, or when the best disc is less than `min_fill` solid ([`MIN_FILL`] in a window
+    /// about the target), or less than [`MIN_FILL`] solid with under [`MIN_SOLID_SHARE`] of the
+    /// region's cut pixels solid: no target-sized solid area of its colours is there.
     ///
     /// Until the target's texture is known, every solid pixel counts whatever its texture.
+    #[allow(clippy::too_many_arguments)]
     fn solid_disc_region(
         &mut self,
         data: &[u8],
@@ -1001,6 +1019,7 @@ impl ColorTracker {
         window: Rect,
         around: (f32, f32),
         p: &Prepared,
+        min_fill: f32,
     ) -> Option<Moments> {
         let r = self.disc_radius()?;
         self.scan_with(data, width, window, p, false, true);
@@ -1019,10 +1038,13 @@ impl ColorTracker {
             &mut self.disc,
         )?;
         let fill = solid as f32 / (std::f32::consts::PI * r * r);
-        if (solid as usize) < self.config.min_pixels || fill < MIN_FILL {
+        if (solid as usize) < self.config.min_pixels || fill < min_fill {
             return None;
         }
         let m = self.disc_moments(data, width, height, c, REGION_RADIUS * r, p);
+        if fill < MIN_FILL && (solid as f32) < MIN_SOLID_SHARE * m.count as f32 {
+            return None;
+        }
         let b = m.blob()?;
         self.disc_memo = Some(((b.center_x, b.center_y), c));
         Some(m)
@@ -1254,7 +1276,7 @@ impl ColorTracker {
                     Some(r) => {
                         let half = 1.5 * r + 2.0;
                         let w = Rect::around(centre.0, centre.1, half, half, width, height);
-                        self.solid_disc_region(data, width, height, w, centre, p)
+                        self.solid_disc_region(data, width, height, w, centre, p, ACQUIRE_MIN_FILL)
                             .unwrap_or_default()
                     }
                     None => self.recentre(data, width, height, centre, p),

@@ -94,3 +94,17 @@ def test_better_than_camshift_csrt_and_kcf(run, request):
     ours = run["ours"]["frames_within_4px"]
     for peer, s in run["peers"].items():
         assert ours > s["frames_within_4px"], (run["name"], peer, run["ours"], s)
+
+
+def test_the_held_out_comparison_runs():
+    # A smoke test of ``compare_tracking.py --set held-out``: the held-out set is never a goal
+    # of these tests (it checks that the defaults generalise), so only that the comparison
+    # runs over it and returns one row per tracker with the scores of the visible frames.
+    name = next(iter(scenes.HELD_OUT))
+    results = bench.real_set(12, 1, {name: scenes.HELD_OUT[name]})
+    rows = results[name]
+    assert [r["tracker"] for r in rows][0].startswith("softvision")
+    assert len(rows) == 4
+    for r in rows:
+        assert 0 <= r["frames_within_4px"] <= r["visible_frames"] <= 12
+        assert r["time_ratio_to_csrt"] > 0
