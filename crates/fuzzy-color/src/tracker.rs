@@ -69,9 +69,12 @@
 //!   window about it;
 //! - accepts a region found by a whole-frame search only if it passes the cut nearly as firmly
 //!   as the target does and, once the target's size is known, its densest solid disc (in a
-//!   window of 1.5 radii about the grid block) is at least 45 % solid, as above; and measures
-//!   the next densest blocks when the densest is not the target (background of its colours
-//!   elsewhere in the frame);
+//!   window of 1.5 radii about the grid block) is at least 45 % solid, as above, or at least
+//!   25 % solid with at least 45 % of the cut pixels about it solid (the model cannot adapt
+//!   while the target is away, so when the light changes meanwhile its cut on the returning
+//!   target thins, but stays one compact area, unlike textured background's specks); and
+//!   measures the next densest blocks when the densest is not the target (background of its
+//!   colours elsewhere in the frame);
 //! - adapts only from such regions, and within 1.5× the typical count.
 //!
 //! # Adaptation: the convergent form of eqs. 9–11
