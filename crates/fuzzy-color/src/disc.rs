@@ -446,89 +446,27 @@ mod tests {
         let frame = Rect::frame(w as u32, h as u32);
         let c = densest_solid_disc(&m, &rgb, Some(3), w, frame, 7.5, (0.0, 0.0), &mut s);
         assert!(c.is_some_and(|((x, y), _)| (x - 20.0).abs() < 1e-3 && (y - 15.0).abs() < 1e-3));
-        let none = |r: Option<((f32, f32), u32)>| assert_eq!(r, None);
-        none(densest_solid_disc(
-            &[0; 1200],
-            &rgb,
-            None,
-            w,
-            frame,
-            7.5,
-            (0.0, 0.0),
-            &mut s,
-        ));
-        none(densest_solid_disc(
-            &m,
-            &rgb,
-            None,
-            w,
-            frame,
-            f32::NAN,
-            (0.0, 0.0),
-            &mut s,
-        ));
-        none(densest_solid_disc(
-            &m,
-            &rgb,
-            None,
-            w,
-            frame,
-            0.5,
-            (0.0, 0.0),
-            &mut s,
-        ));
-        none(densest_solid_disc(
-            &m,
-            &rgb[..10],
-            None,
-            w,
-            frame,
-            7.5,
-            (0.0, 0.0),
-            &mut s,
-        ));
-        none(densest_solid_disc(
-            &m[..100],
-            &rgb,
-            None,
-            w,
-            frame,
-            7.5,
-            (0.0, 0.0),
-            &mut s,
-        ));
-        none(densest_solid_disc(
-            &m,
-            &rgb,
-            None,
-            w,
-            Rect::new(0, 0, 41, 30),
-            7.5,
-            (0.0, 0.0),
-            &mut s,
-        ));
-        none(densest_solid_disc(
-            &m,
-            &rgb,
-            None,
-            w,
-            Rect::new(5, 5, 0, 3),
-            7.5,
-            (0.0, 0.0),
-            &mut s,
-        ));
+        // Each bad input alone: a mask or pixels of the wrong length, a NaN or sub-pixel radius,
+        // a window past the frame or empty.
+        let empty_mask = [0u8; 1200];
+        let bad: [(&[u8], &[u8], Rect, f32); 7] = [
+            (&empty_mask, &rgb, frame, 7.5),
+            (&m, &rgb, frame, f32::NAN),
+            (&m, &rgb, frame, 0.5),
+            (&m, &rgb[..10], frame, 7.5),
+            (&m[..100], &rgb, frame, 7.5),
+            (&m, &rgb, Rect::new(0, 0, 41, 30), 7.5),
+            (&m, &rgb, Rect::new(5, 5, 0, 3), 7.5),
+        ];
+        for (k, (mask, pixels, window, radius)) in bad.into_iter().enumerate() {
+            let found =
+                densest_solid_disc(mask, pixels, None, w, window, radius, (0.0, 0.0), &mut s);
+            assert_eq!(found, None, "case {k}");
+        }
         // A huge radius and far-off preference: bounded, no panic.
         let _ = densest_solid_disc(&m, &rgb, None, w, frame, 1e6, (-1e6, 1e6), &mut s);
-        let _ = densest_solid_disc(
-            &m,
-            &rgb,
-            None,
-            w,
-            Rect::new(3, 3, 2, 2),
-            5.0,
-            (4.0, 4.0),
-            &mut s,
-        );
+        let small = Rect::new(3, 3, 2, 2);
+        let _ = densest_solid_disc(&m, &rgb, None, w, small, 5.0, (4.0, 4.0), &mut s);
     }
 
     #[test]
