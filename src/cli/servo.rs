@@ -223,6 +223,10 @@ fn table(args: TableArgs) -> anyhow::Result<()> {
             "predictive (sets + rules + gains + camera-model FF) beats Case IV on all four metrics",
             c.ga_predictive_beats_ga_gains_on_every_metric,
         ),
+        (
+            "predictive is no worse than Case IV on the noisy step, noisy ramp and random walk (q)",
+            c.ga_predictive_no_worse_than_ga_gains_under_noise,
+        ),
     ] {
         outln!("  [{}] {claim}", if ok { "yes" } else { "NO" })?;
     }

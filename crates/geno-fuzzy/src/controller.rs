@@ -221,10 +221,29 @@ impl Gains {
 /// fuzzy correction, the fuzzy controller's command u₀ = v̂ + C becomes
 ///
 /// ```text
-/// u₁ = u₀ + velocity_lead · (v̂ − v̂_prev)          (0 on the first sample of a run)
-/// u  = (1 − κ) · u₁ + κ · (u₁ Δt − coast) / t_u     κ = plant_compensation
+/// v̄  = σ · v̄_prev + (1 − σ) · v̂                   (v̄ = v̂ on the first sample of a run)
+/// u₀' = u₀ − v̂ + v̄                                σ = velocity_smoothing
+/// u₁ = u₀' + velocity_lead · (v̄ − v̄_prev)         (0 on the first sample of a run)
+/// u₂ = u₁ + ι · Σ clamp(e, ±1 px) · δ / Δt          ι = error_integral, δ = °/px
+/// u  = (1 − κ) · u₂ + κ · (u₂ Δt − coast) / t_u     κ = plant_compensation
 /// ```
 ///
+/// * The **error integral** ι ∈ [0, 1) adds integral action on small errors: the sum runs over
+///   the run's samples so far (this one included), each measured error clamped to ±1 px
+///   ([`Feedforward::INTEGRAL_LIMIT_PX`]), in units where ι = 1 would turn the camera by the
+///   whole sum in one period. A smoothed velocity estimate lags a target whose angular speed
+///   changes (a ramp in pixels is not one in degrees); the integral reduces that offset where a
+///   lead would amplify noise. The clamp keeps a step's first errors (tens of pixels) from
+///   winding it up: the fuzzy law handles large errors, the integral the last fraction of a
+///   pixel.
+/// * The **velocity smoothing** σ ∈ [0, 1) replaces the raw velocity estimate in the command
+///   (and in the lead) by its first-order low-pass v̄. The estimate is a difference of two
+///   measured positions over one period, so measurement noise of σₙ px enters it as
+///   √2·σₙ/Δt px/s: the raw feed-forward turns the camera by that noise every period, and the
+///   lead (a second difference) amplifies it further. v̄ follows a target at constant angular
+///   speed exactly (it starts at v̂); a ramp in pixels is not one in degrees, and there v̄ lags
+///   (a larger steady-state error, which a lead or the integral takes back). σ = 0 is the raw
+///   estimate.
 /// * The **velocity lead** extrapolates the estimate: v̂ is the target's mean speed over the
 ///   last period, the camera needs it over the next one; lead 1 is the linear extrapolation by
 ///   one period. It is zero for a target at constant angular speed (and on the step, where v̂ is
@@ -241,14 +260,23 @@ impl Gains {
 ///   own law. It is exact for a transport delay of 0 (the documented scenario); with a delay it
 ///   still accounts for the coast and the command falling due, not for the later ones.
 ///
-/// Both are ≥ 0 and finite; the zero feed-forward ([`Feedforward::NONE`]) leaves the controller
-/// as designed.
+/// κ and ℓ are ≥ 0 and finite, σ in [0, 1); the zero feed-forward ([`Feedforward::NONE`])
+/// leaves the controller as designed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Feedforward {
     /// κ: the weight of the camera-model command, ≥ 0 (0: none, 1: the model's law).
     pub plant_compensation: f64,
     /// ℓ: the command added per °/s of change of the velocity estimate since the last sample, ≥ 0.
     pub velocity_lead: f64,
+    /// σ: the weight of the previous smoothed velocity in the low-pass of the velocity
+    /// estimate, in [0, 1) (0: the raw estimate). Absent from files saved before it existed,
+    /// which read as 0.
+    #[serde(default)]
+    pub velocity_smoothing: f64,
+    /// ι: the integral action on the clamped error, in [0, 1) (0: none). Absent from files
+    /// saved before it existed, which read as 0.
+    #[serde(default)]
+    pub error_integral: f64,
 }
 
 impl Feedforward {
@@ -256,6 +284,8 @@ impl Feedforward {
     pub const NONE: Feedforward = Feedforward {
         plant_compensation: 0.0,
         velocity_lead: 0.0,
+        velocity_smoothing: 0.0,
+        error_integral: 0.0,
     };
 
     /// The camera model's own law with a one-period linear extrapolation of the velocity
@@ -263,15 +293,29 @@ impl Feedforward {
     pub const MODEL: Feedforward = Feedforward {
         plant_compensation: 1.0,
         velocity_lead: 1.0,
+        velocity_smoothing: 0.0,
+        error_integral: 0.0,
     };
 
-    /// Checks both parameters are finite and ≥ 0.
+    /// The error the integral sums is clamped to ±this, pixels.
+    pub const INTEGRAL_LIMIT_PX: f64 = 1.0;
+
+    /// Checks κ and ℓ are finite and ≥ 0, σ and ι in [0, 1).
     ///
     /// # Errors
     /// [`Error::InvalidParameter`] naming the first bad one.
     pub fn validate(&self) -> Result<(), Error> {
         check_gain("feedforward.plant_compensation", self.plant_compensation)?;
-        check_gain("feedforward.velocity_lead", self.velocity_lead)
+        check_gain("feedforward.velocity_lead", self.velocity_lead)?;
+        for (name, x) in [
+            ("feedforward.velocity_smoothing", self.velocity_smoothing),
+            ("feedforward.error_integral", self.error_integral),
+        ] {
+            if !(0.0..1.0).contains(&x) {
+                return Err(Error::invalid(name, format!("must be in [0, 1), got {x}")));
+            }
+        }
+        Ok(())
     }
 }
 
@@ -329,7 +373,10 @@ struct Predictor {
     /// The models at rest (what [`Controller::reset`] returns to).
     rest: [Plant; 2],
     model: [Plant; 2],
+    /// The smoothed velocity v̄ of the axis's last sample (`None` before a run's first).
     previous_velocity: [Option<f64>; 2],
+    /// Σ clamp(e, ±limit) · δ over the run's samples so far, degrees.
+    integral_deg: [f64; 2],
 }
 
 impl Predictor {
@@ -344,22 +391,40 @@ impl Predictor {
             model: rest.clone(),
             rest,
             previous_velocity: [None; 2],
+            integral_deg: [0.0; 2],
         })
     }
 
     fn reset(&mut self) {
         self.model.clone_from(&self.rest);
         self.previous_velocity = [None; 2];
+        self.integral_deg = [0.0; 2];
     }
 
-    /// The command for `axis` from the fuzzy command `u0` and the velocity estimate `v` (°/s);
-    /// advances the axis's model by the command as the head will apply it.
-    fn command(&mut self, axis: Axis, u0: f64, v: f64) -> f64 {
+    /// The command for `axis` from the fuzzy command `u0`, the velocity estimate `v` (°/s) and
+    /// the measured error `error_deg` (degrees); advances the axis's model by the command as the
+    /// head will apply it.
+    fn command(&mut self, axis: Axis, u0: f64, v: f64, error_deg: [f64; 2]) -> f64 {
         let i = axis.index();
         let f = self.feedforward;
-        let lead = self.previous_velocity[i].map_or(0.0, |p| f.velocity_lead * (v - p));
-        self.previous_velocity[i] = Some(v);
-        let u1 = u0 + lead;
+        let previous = self.previous_velocity[i];
+        let smoothed = previous.map_or(v, |p| {
+            f.velocity_smoothing * p + (1.0 - f.velocity_smoothing) * v
+        });
+        let lead = previous.map_or(0.0, |p| f.velocity_lead * (smoothed - p));
+        self.previous_velocity[i] = Some(smoothed);
+        // σ = 0 leaves u₀ as it is (not u₀ − v̂ + v̂, which can round differently)
+        let u0 = if f.velocity_smoothing == 0.0 {
+            u0
+        } else {
+            u0 - v + smoothed
+        };
+        let mut u1 = u0 + lead;
+        if f.error_integral > 0.0 {
+            let [e, limit] = error_deg;
+            self.integral_deg[i] = finite_or_zero(self.integral_deg[i] + e.clamp(-limit, limit));
+            u1 += f.error_integral * self.integral_deg[i] * self.camera.loop_rate_hz;
+        }
         let model = &mut self.model[i];
         let u = if f.plant_compensation == 0.0 {
             u1
@@ -814,7 +879,11 @@ impl Controller for FuzzyController {
         let u0 = finite_or_zero(o.velocity_px_per_s * o.deg_per_px + g.output * correction);
         match &mut self.predictor {
             None => u0,
-            Some(p) => p.command(axis, u0, v),
+            Some(p) => {
+                let limit = Feedforward::INTEGRAL_LIMIT_PX * o.deg_per_px;
+                let e = finite_or_zero(o.error_px * o.deg_per_px);
+                p.command(axis, u0, v, [e, limit])
+            }
         }
     }
 }
@@ -1006,6 +1075,8 @@ mod tests {
         let ff = Feedforward {
             plant_compensation: 0.987_654_321,
             velocity_lead: 1.234_567_89,
+            velocity_smoothing: 0.456_789,
+            error_integral: 0.123_456,
         };
         let mut c = FuzzyController::paper(&s)
             .unwrap()

@@ -168,6 +168,10 @@ pub struct Checks {
     pub ga_predictive_vs_ga_gains: BTreeMap<String, String>,
     /// The predictive row is "better" than Case IV on all four metrics.
     pub ga_predictive_beats_ga_gains_on_every_metric: bool,
+    /// The predictive row's q is at most Case IV's on the generalisation check's noisy step,
+    /// noisy ramp and random walk (`step_noisy`, `ramp_noisy`, `random`; the noisy rows exist
+    /// when the scenario itself is noise-free, otherwise only `random` is compared).
+    pub ga_predictive_no_worse_than_ga_gains_under_noise: bool,
     /// Case III trained on the step alone is worse on the ramp than Case III trained on both
     /// (the paper: the rule set "degrades its performance when a different type of input
     /// signal is used").
@@ -487,6 +491,14 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
     let ga_both_beats_ga_gains_on_every_metric = vs.values().all(|v| v == "better");
     let ga_both_never_worse_than_ga_gains = vs.values().all(|v| v != "worse");
     let ga_predictive_beats_ga_gains_on_every_metric = pv.values().all(|v| v == "better");
+    let noisy_q = |k: &str, m: &str| generalisation[k].get(m).map(|g: &Generalisation| g.q);
+    let ga_predictive_no_worse_than_ga_gains_under_noise =
+        ["step_noisy", "ramp_noisy", "random"].iter().all(|m| {
+            match (noisy_q("ga_predictive", m), noisy_q("ga_gains", m)) {
+                (Some(a), Some(b)) => a <= b,
+                _ => true,
+            }
+        });
     let checks = Checks {
         fuzzy_beats_proportional_on_every_metric: fuzzy_beats_p,
         ga_rules_beats_fuzzy_on_step_max_error: r.step_max_error_px < f.step_max_error_px,
@@ -497,6 +509,7 @@ pub fn table3_with(scenario: &Scenario, config: &TuneConfig) -> Result<Table3Rep
         ga_both_never_worse_than_ga_gains,
         ga_predictive_vs_ga_gains: pv,
         ga_predictive_beats_ga_gains_on_every_metric,
+        ga_predictive_no_worse_than_ga_gains_under_noise,
         ga_rules_step_only_degrades_on_ramp: step_only_row.ramp_q > r.ramp_q,
     };
 
@@ -604,9 +617,15 @@ fn notes(s: &Scenario) -> Vec<String> {
          The model removes the camera's lag (the ramp's first period, the coast after the step's first \
          push: it is what beats the ramp floor and the step frontier), the lead the estimate's lag (the \
          ramp's steady state). It needs the plant's T and a: the *_slow_camera rows show it with a camera \
-         twice as slow as its model. It is steep and extrapolates the velocity estimate, so it pays for \
-         noise: the random walk (white velocity increments) and the *_noisy rows (0.5 px of measurement \
-         noise, not in training) are where it does worse than Case IV."
+         twice as slow as its model. Tuned noise-free, it is steep and extrapolates a noisy velocity \
+         estimate (the lead is a second difference of measured positions): under 0.5 px of measurement \
+         noise (*_noisy, not in training) and on the random walk it is far worse than Case IV \
+         (checks.ga_predictive_no_worse_than_ga_gains_under_noise). tune_predictive has a second, \
+         noise-robust stage (TuneConfig::training_noise_px > 0: the feed-forward re-tuned with a \
+         low-pass of the velocity estimate and a clamped error integral, on noisy step, ramp and random \
+         walk runs of other seeds): at GA seed 0 it keeps the four-metric win and beats Case IV on the noisy step \
+         and the random walk, but not on the noisy ramp, and it tracks the sine worse. Since it does not \
+         reach both goals the row is the noise-free winner; the crate README gives the trade-off table."
             .to_string(),
     ]
 }
@@ -861,6 +880,8 @@ mod predictive {
             let ff = Feedforward {
                 plant_compensation: kappa,
                 velocity_lead: lead,
+                velocity_smoothing: 0.0,
+                error_integral: 0.0,
             };
             row(&mut iv.with_feedforward(&s, ff).unwrap(), &s)
         };

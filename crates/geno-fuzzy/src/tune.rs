@@ -121,6 +121,17 @@ impl Case {
             Case::Rules | Case::Gains | Case::Pid => Fitness::Q,
         }
     }
+
+    /// The measurement noise of the robustness term unless [`TuneConfig::training_noise_px`]
+    /// says otherwise: 0 (no term) for every case. `predictive` reads a positive value as its
+    /// second, noise-robust stage ([`tune_predictive`]); it is not the default because that
+    /// stage does not reach Case IV's q on every noisy check while keeping the noise-free win
+    /// (the crate README's trade-off table), so the default row stays the noise-free winner.
+    pub fn default_training_noise_px(self) -> f64 {
+        match self {
+            Case::Predictive | Case::Rules | Case::Gains | Case::Both | Case::Pid => 0.0,
+        }
+    }
 }
 
 /// The GA budget and training set.
@@ -144,6 +155,15 @@ pub struct TuneConfig {
     /// part by `gains`, both by `both` (the rule part made odd-symmetric: its rows NL NM NS
     /// mirrored); ignored by `pid`.
     pub starts: Vec<(RuleTable, Gains)>,
+    /// Measurement noise (σ per axis, pixels) of the robustness term: each training motion,
+    /// and a random walk, is run again with this much noise on three fixed seeds (the
+    /// scenario's seed + 1, + 2, + 3: other noise streams and other walks than the scenario's
+    /// own, which the generalisation check runs), each run's q weighed against a reference
+    /// (the case's starts without feed-forward; see `tune_predictive`). The walk is there
+    /// because the step and the ramp are slow: without it nothing tells the GA what a lead
+    /// does to a target whose velocity is white. `None`: the case's
+    /// [`Case::default_training_noise_px`]; 0: no term.
+    pub training_noise_px: Option<f64>,
 }
 
 impl Default for TuneConfig {
@@ -156,6 +176,7 @@ impl Default for TuneConfig {
             parallel: true,
             fitness: None,
             starts: Vec::new(),
+            training_noise_px: None,
         }
     }
 }
@@ -231,6 +252,11 @@ struct ServoProblem<'a, B> {
     /// Per training motion, the steady-state error a run may have and still count as settled
     /// (∞: no cap). Read by [`Fitness::QMaxAndSettling`] only.
     steady_state_cap: Vec<f64>,
+    /// The robustness runs: the training motions and a random walk, with measurement noise,
+    /// on [`ROBUSTNESS_SEEDS`] seeds (empty: no robustness term).
+    noisy: Vec<Prepared>,
+    /// Per robustness run, the q it is measured against (set before the GA runs).
+    noisy_reference: Vec<f64>,
     build: B,
 }
 
@@ -264,16 +290,57 @@ where
             .collect()
     }
 
+    /// The minimised figure of `c`: the fitness figure over the training motions, with the
+    /// robustness term added under its square root: per robustness run of q against its
+    /// reference q₀, N·b²·((q/q₀)² + W·max(0, q/q₀ − 1)²) (N the run's periods, b the settling
+    /// band, W = [`EXCESS_WEIGHT`]) — a run at its reference weighs as one band-wide error
+    /// every period, and an excess over it W times as much per unit of ratio. Relative to the
+    /// reference, so the random walk's large q does not outweigh the noisy step's small one.
+    fn figure(&self, c: &mut C, scores: Vec<Score>) -> f64 {
+        let f = self.fitness.figure(scores);
+        if self.noisy.is_empty() {
+            return f;
+        }
+        let band = self.scenario.settling_band_px;
+        let term: f64 = self
+            .noisy
+            .iter()
+            .zip(&self.noisy_reference)
+            .map(|(m, &q0)| {
+                let s = score(c, m, self.scenario);
+                let q = s.q_squared.sqrt();
+                let n = s.periods as f64;
+                let ratio = q / q0.max(1e-9);
+                let excess = (ratio - 1.0).max(0.0);
+                n * band * band * (ratio * ratio + EXCESS_WEIGHT * excess * excess)
+            })
+            .sum();
+        (f * f + term).sqrt()
+    }
+
+    /// Sets each robustness run's reference to the smallest q any of `controllers` reaches on
+    /// it.
+    fn set_noisy_reference(&mut self, mut controllers: Vec<C>) {
+        self.noisy_reference = self
+            .noisy
+            .iter()
+            .map(|m| {
+                controllers
+                    .iter_mut()
+                    .map(|c| score(c, m, self.scenario).q_squared.sqrt())
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+    }
+
     /// (q, figure) of `genome`; infinite for a genome that decodes to no controller.
     fn figures(&self, genome: &[u32]) -> (f64, f64) {
         let Some(mut c) = (self.build)(genome) else {
             return (f64::INFINITY, f64::INFINITY);
         };
         let scores: Vec<Score> = self.scores(&mut c);
-        (
-            Fitness::Q.figure(scores.iter().copied()),
-            self.fitness.figure(scores),
-        )
+        let q = Fitness::Q.figure(scores.iter().copied());
+        (q, self.figure(&mut c, scores))
     }
 }
 
@@ -289,7 +356,8 @@ where
         let Some(mut c) = (self.build)(genome) else {
             return f64::NEG_INFINITY;
         };
-        -self.fitness.figure(self.scores(&mut c))
+        let scores = self.scores(&mut c);
+        -self.figure(&mut c, scores)
     }
 }
 
@@ -310,6 +378,14 @@ fn check(scenario: &Scenario, config: &TuneConfig) -> Result<Vec<Prepared>, Erro
     for (_, g) in &config.starts {
         g.validate()?;
     }
+    if let Some(n) = config.training_noise_px {
+        if !(n.is_finite() && n >= 0.0) {
+            return Err(Error::invalid(
+                "training_noise_px",
+                format!("must be finite and >= 0, got {n}"),
+            ));
+        }
+    }
     Ok(config
         .motions
         .iter()
@@ -327,8 +403,37 @@ impl<'a, B> ServoProblem<'a, B> {
         build: B,
     ) -> Result<Self, Error> {
         let motions = check(scenario, config)?;
+        let noise = config
+            .training_noise_px
+            .unwrap_or(case.default_training_noise_px());
+        let noisy = if noise > 0.0 {
+            // The same seeds every evaluation (a deterministic fitness), other than the
+            // scenario's own, so a check run on the scenario's noise stream is not a training
+            // run; several, so the GA does not fit one noise realisation.
+            let mut motions = config.motions.clone();
+            if !motions.contains(&Motion::RandomWalk) {
+                motions.push(Motion::RandomWalk);
+            }
+            (1..=ROBUSTNESS_SEEDS)
+                .flat_map(|k| {
+                    let s = Scenario {
+                        noise_px: noise,
+                        seed: scenario.seed.wrapping_add(k),
+                        ..scenario.clone()
+                    };
+                    motions
+                        .iter()
+                        .map(|&m| Prepared::new(&s, m))
+                        .collect::<Vec<_>>()
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Ok(Self {
             steady_state_cap: vec![f64::INFINITY; motions.len()],
+            noisy_reference: vec![f64::INFINITY; noisy.len()],
+            noisy,
             motions,
             layout: layout?,
             scenario,
@@ -341,7 +446,7 @@ impl<'a, B> ServoProblem<'a, B> {
 /// Runs the GA on `problem` from the `known` genomes (the first is the reference start) and
 /// decodes the winner with `decode`.
 fn run_ga<B, C, T>(
-    problem: &ServoProblem<'_, B>,
+    problem: ServoProblem<'_, B>,
     config: &TuneConfig,
     ga: GaConfig,
     known: Vec<Vec<u32>>,
@@ -354,6 +459,17 @@ where
 {
     let mut known = known;
     known.truncate(config.population);
+    let mut problem = problem;
+    if problem.noisy_reference.iter().any(|q| q.is_infinite()) {
+        // no reference set by the case: the reference start's
+        let first = known
+            .iter()
+            .take(1)
+            .filter_map(|g| (problem.build)(g))
+            .collect();
+        problem.set_noisy_reference(first);
+    }
+    let problem = &problem;
     let (initial_q, initial_figure) = problem.figures(&known[0]);
     let ga = ga
         .population_size(config.population)
@@ -415,7 +531,7 @@ pub fn tune_rules(
         .crossover(Crossover::Uniform)
         .mutation(Mutation::RandomReset)
         .mutation_rate(1.0 / 28.0);
-    run_ga(&problem, config, ga, known, &mut on_generation, |g| {
+    run_ga(problem, config, ga, known, &mut on_generation, |g| {
         FuzzyController::with_rules(scenario, &RuleTable::from_genes(g)?, Gains::UNIT)
     })
 }
@@ -451,7 +567,7 @@ pub fn tune_gains(
         .crossover(Crossover::TwoPoint)
         .mutation(Mutation::BitFlip)
         .mutation_rate(1.0 / 48.0);
-    run_ga(&problem, config, ga, known, &mut on_generation, |g| {
+    run_ga(problem, config, ga, known, &mut on_generation, |g| {
         base.with_gains(gains_from_genes(g))
     })
 }
@@ -507,11 +623,42 @@ pub fn tune_both(
         .crossover(Crossover::Uniform)
         .mutation(Mutation::BitFlip)
         .mutation_rate(1.0 / 60.0);
-    run_ga(&problem, config, ga, known, &mut on_generation, |g| {
+    run_ga(problem, config, ga, known, &mut on_generation, |g| {
         let (rules, gains) = decode(g)?;
         FuzzyController::with_rules(scenario, &rules, gains)
     })
 }
+
+/// The weight of a robustness run's excess over its reference ([`TuneConfig::training_noise_px`]):
+/// 10 % above the reference costs as much as the run at its reference.
+const EXCESS_WEIGHT: f64 = 100.0;
+
+/// How many noise realisations (scenario seeds + 1 … + this) each robustness run is made on.
+const ROBUSTNESS_SEEDS: u64 = 3;
+
+/// The velocity smoothing σ (or error integral ι) a 16-bit gene encodes: gene / 65536, in
+/// [0, 1) (step 2⁻¹⁶).
+fn smoothing_from_gene(gene: u32) -> f64 {
+    f64::from(gene.min(65535)) / 65536.0
+}
+
+/// The gene of the level nearest `s` (clamped to [0, 1 − 2⁻¹⁶]).
+fn gene_from_smoothing(s: f64) -> u32 {
+    if s.is_nan() {
+        return 0;
+    }
+    (s * 65536.0).round().clamp(0.0, 65535.0) as u32
+}
+
+/// A start of the predictive search that trades the lead for noise robustness: the camera
+/// model (κ = 1), no lead, the velocity estimate low-passed (σ = 1/2) and a quarter-rate
+/// integral on the clamped error (ι = 1/4) to take back the steady state the lead bought.
+const SMOOTHED_MODEL: Feedforward = Feedforward {
+    plant_compensation: 1.0,
+    velocity_lead: 0.0,
+    velocity_smoothing: 0.5,
+    error_integral: 0.25,
+};
 
 /// The Error peaks (p₁, p₂, p₃) of three 16-bit genes, nested so that any genome is ordered:
 /// p₃ = E·(g₃ + 1)/65536 (E reachable), p₂ = p₃·(g₂ + 1)/65537, p₁ = p₂·(g₁ + 1)/65537, so
@@ -576,6 +723,15 @@ pub fn tune_membership(
 /// curve). The camera model removes both lags; the lead removes the velocity estimate's lag
 /// behind a target whose angular speed changes, the ramp's steady-state error.
 ///
+/// That is the first of two stages, and noise-free. A second stage (when the training noise,
+/// [`TuneConfig::training_noise_px`], is above 0; by default it is 0) keeps the fuzzy part and
+/// tunes the whole [`Feedforward`] again, the velocity smoothing σ and the error integral ι
+/// included, on the noise-free figure plus the robustness term (noisy step, ramp and random
+/// walk on other seeds than the scenario's; see `tune_robust` in the source): the lead that
+/// wins noise-free is a second difference of measured positions and amplifies measurement
+/// noise, and the GA trades it for the low-pass and the integral. Training noise 0 (the
+/// default) gives the first stage's controller.
+///
 /// # Errors
 /// [`Error::InvalidParameter`] for an invalid scenario or budget.
 pub fn tune_predictive(
@@ -583,7 +739,116 @@ pub fn tune_predictive(
     config: &TuneConfig,
     on_generation: impl FnMut(&Generation<'_>),
 ) -> Result<Tuned<FuzzyController>, Error> {
-    tune_sets(scenario, config, true, on_generation)
+    check(scenario, config)?;
+    let noise = config
+        .training_noise_px
+        .unwrap_or(Case::Predictive.default_training_noise_px());
+    let first = tune_sets(
+        scenario,
+        &TuneConfig {
+            training_noise_px: Some(0.0),
+            ..config.clone()
+        },
+        true,
+        on_generation,
+    )?;
+    if noise == 0.0 {
+        return Ok(first);
+    }
+    tune_robust(scenario, config, first)
+}
+
+/// The predictive search's second stage: the fuzzy part of `first` kept, the whole
+/// [`Feedforward`] (κ, ℓ as [`gain_from_gene`], σ and ι as [`smoothing_from_gene`], 16-bit
+/// genes) tuned again on the noise-free figure plus the robustness term
+/// ([`TuneConfig::training_noise_px`]), for half the generations (rounded up). Generation 0
+/// holds `first`'s feed-forward, [`SMOOTHED_MODEL`] and `first`'s κ, ℓ with SMOOTHED_MODEL's
+/// σ, ι. The robustness references and the steady-state cap come from the starts without
+/// feed-forward (Table 2 with unit gains and `config.starts`, evenly spaced sets): the
+/// reference is the lowest q any of them reaches on each robustness run, the cap 0.4 of the
+/// lowest steady-state error — below Case IV's 0.0017 px by more than Table 3's comparison
+/// tolerance (1e-3 px) when Case IV is a start. Two-point crossover, bit-flip mutation at 1/64.
+/// The result's history, per-generation bests and evaluations are both stages'; its initial q
+/// and figure are the first stage's (Case II's).
+fn tune_robust(
+    scenario: &Scenario,
+    config: &TuneConfig,
+    first: Tuned<FuzzyController>,
+) -> Result<Tuned<FuzzyController>, Error> {
+    let ff_of = |g: &[u32]| Feedforward {
+        plant_compensation: gain_from_gene(g[0]),
+        velocity_lead: gain_from_gene(g[1]),
+        velocity_smoothing: smoothing_from_gene(g[2]),
+        error_integral: smoothing_from_gene(g[3]),
+    };
+    let base = &first.controller;
+    let build = |g: &[u32]| base.with_feedforward(scenario, ff_of(g));
+    let stage = TuneConfig {
+        generations: config.generations.div_ceil(2),
+        fitness: Some(config.fitness.unwrap_or(Fitness::QMaxAndSettling)),
+        ..config.clone()
+    };
+    let mut problem = ServoProblem::new(
+        scenario,
+        &stage,
+        Case::Predictive,
+        GenomeLayout::binary_fields(4, 16),
+        |g: &[u32]| build(g).ok(),
+    )?;
+    let references: Vec<FuzzyController> = std::iter::once((RuleTable::paper(), Gains::UNIT))
+        .chain(config.starts.iter().copied())
+        .filter_map(|(r, g)| FuzzyController::with_rules(scenario, &r, g).ok())
+        .collect();
+    for (k, m) in problem.motions.iter().enumerate() {
+        let best = references
+            .iter()
+            .map(|c| score(&mut c.clone(), m, scenario).steady_state_px)
+            .fold(f64::INFINITY, f64::min);
+        problem.steady_state_cap[k] = (0.4 * best).max(1e-6);
+    }
+    problem.set_noisy_reference(references);
+    let genome = |f: Feedforward| {
+        vec![
+            gene_from_gain(f.plant_compensation),
+            gene_from_gain(f.velocity_lead),
+            gene_from_smoothing(f.velocity_smoothing),
+            gene_from_smoothing(f.error_integral),
+        ]
+    };
+    let tuned = base.feedforward();
+    let known = vec![
+        genome(tuned),
+        genome(SMOOTHED_MODEL),
+        genome(Feedforward {
+            velocity_smoothing: SMOOTHED_MODEL.velocity_smoothing,
+            error_integral: SMOOTHED_MODEL.error_integral,
+            ..tuned
+        }),
+    ];
+    let ga = GaConfig::default()
+        .crossover(Crossover::TwoPoint)
+        .mutation(Mutation::BitFlip)
+        .mutation_rate(1.0 / 64.0);
+    let second = run_ga(problem, &stage, ga, known, &mut |_| {}, |g| build(g))?;
+    let odd = RuleTable::ODD_GENES;
+    let mut genome = first.genome[..odd + 6].to_vec();
+    genome.extend(&second.genome);
+    let mut history = first.history;
+    history.extend(second.history);
+    let mut best = first.best_q_per_generation;
+    best.extend(second.best_q_per_generation);
+    Ok(Tuned {
+        controller: second.controller,
+        genome,
+        q: second.q,
+        initial_q: first.initial_q,
+        fitness: second.fitness,
+        figure: second.figure,
+        initial_figure: first.initial_figure,
+        best_q_per_generation: best,
+        history,
+        evaluations: first.evaluations + second.evaluations,
+    })
 }
 
 /// [`tune_membership`] (`feedforward` false) or [`tune_predictive`] (true).
@@ -602,6 +867,7 @@ fn tune_sets(
             Feedforward {
                 plant_compensation: gain_from_gene(g[odd + 6]),
                 velocity_lead: gain_from_gene(g[odd + 7]),
+                ..Feedforward::NONE
             }
         } else {
             Feedforward::NONE
@@ -683,7 +949,7 @@ fn tune_sets(
         .crossover(Crossover::Uniform)
         .mutation(Mutation::BitFlip)
         .mutation_rate(rate);
-    run_ga(&problem, config, ga, known, &mut on_generation, build)
+    run_ga(problem, config, ga, known, &mut on_generation, build)
 }
 
 /// Beyond the paper: the PID baseline (kp, ki, kd, kff as 16-bit genes on [0, 2], as Case IV's
@@ -718,7 +984,7 @@ pub fn tune_pid(
         .crossover(Crossover::TwoPoint)
         .mutation(Mutation::BitFlip)
         .mutation_rate(1.0 / 64.0);
-    run_ga(&problem, config, ga, known, &mut on_generation, decode)
+    run_ga(problem, config, ga, known, &mut on_generation, decode)
 }
 
 /// Tunes `case` (rules, gains, both or predictive: the cases whose result is a fuzzy controller
@@ -885,6 +1151,66 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_robust_stage_is_quieter_under_noise_and_thread_count_independent() {
+        let s = Scenario::default();
+        let plain = tune_predictive(&s, &small(), |_| {}).unwrap();
+        let robust_config = TuneConfig {
+            training_noise_px: Some(0.5),
+            ..small()
+        };
+        let robust = tune_predictive(&s, &robust_config, |_| {}).unwrap();
+        let serial = tune_predictive(
+            &s,
+            &TuneConfig {
+                parallel: false,
+                ..robust_config.clone()
+            },
+            |_| {},
+        )
+        .unwrap();
+        assert_eq!(robust.genome, serial.genome);
+        assert_eq!(robust.figure, serial.figure);
+        // the fuzzy part is the first stage's; only the feed-forward moved
+        let odd = RuleTable::ODD_GENES;
+        assert_eq!(robust.genome[..odd + 6], plain.genome[..odd + 6]);
+        assert_eq!(robust.genome.len(), odd + 10);
+        assert_eq!(
+            robust.history.len(),
+            plain.history.len() + small().generations.div_ceil(2)
+        );
+        // on the scenario's own noise stream (not a training realisation)
+        let noisy = Scenario {
+            noise_px: 0.5,
+            ..s.clone()
+        };
+        let q = |c: &FuzzyController, m: Motion| {
+            crate::metrics(&crate::simulate(&mut c.clone(), m, &noisy).unwrap(), &noisy).q
+        };
+        for m in [Motion::Step, Motion::Ramp] {
+            assert!(
+                q(&robust.controller, m) < q(&plain.controller, m),
+                "{m}: {} vs {}",
+                q(&robust.controller, m),
+                q(&plain.controller, m)
+            );
+        }
+        let f = robust.controller.feedforward();
+        assert!(
+            f.velocity_smoothing > 0.0 || f.error_integral > 0.0,
+            "{f:?}"
+        );
+        assert!(tune_predictive(
+            &s,
+            &TuneConfig {
+                training_noise_px: Some(f64::NAN),
+                ..small()
+            },
+            |_| {}
+        )
+        .is_err());
     }
 
     #[test]
