@@ -196,6 +196,51 @@ fn tune_writes_an_fll_controller_that_servo_reads() {
 }
 
 #[test]
+fn tune_predictive_writes_an_fll_with_its_feedforward_that_servo_reads_back() {
+    let dir = temp_dir("tune_predictive");
+    let fll = dir.join("predictive.fll");
+    let out = succeeds(
+        softvision()
+            .args([
+                "tune",
+                "--case",
+                "predictive",
+                "--generations",
+                "4",
+                "--seed",
+                "1",
+                "-o",
+            ])
+            .arg(&fll)
+            .output()
+            .unwrap(),
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("tuned predictive"), "{text}");
+    let saved = std::fs::read_to_string(&fll).unwrap();
+    assert!(saved.contains("# geno-fuzzy feedforward:"), "{saved}");
+    // the file's controller is the tuned one: its q over the training motions (step + ramp)
+    // is the q the tuner printed
+    let q = |motion: &str| {
+        let run = succeeds(
+            softvision()
+                .args(["servo", "--json", "--motion", motion, "--controller"])
+                .arg(&fll)
+                .output()
+                .unwrap(),
+        );
+        let v = json(&run);
+        (v["metrics"]["q"].as_f64().unwrap(), v["response"].clone())
+    };
+    let (step, step_response) = q("step");
+    let (ramp, _) = q("ramp");
+    let printed = format!("-> {:.3} px", step.hypot(ramp));
+    assert!(text.contains(&printed), "{printed} not in {text}");
+    // and it loads the same way twice
+    assert_eq!(q("step").1, step_response);
+}
+
+#[test]
 fn bad_input_is_a_clear_error_with_exit_code_2() {
     bad_input(
         softvision()

@@ -379,8 +379,30 @@ fn servo(out: &Path, _quick: bool) -> anyhow::Result<Vec<Section>> {
             c.ga_rules_step_only_degrades_on_ramp,
         ),
     ];
+    let beyond = [
+        (
+            "the predictive row beats Case IV on all four metrics",
+            c.ga_predictive_beats_ga_gains_on_every_metric,
+        ),
+        (
+            "the predictive row is no worse than Case IV on the noisy step, noisy ramp and \
+             random walk (q)",
+            c.ga_predictive_no_worse_than_ga_gains_under_noise,
+        ),
+    ];
     body.push_str("\n**The paper's qualitative result, checked in our simulation:**\n\n");
     for (claim, ok) in claims {
+        body.push_str(&format!(
+            "- {} {claim}\n",
+            if ok {
+                "✔ holds:"
+            } else {
+                "✘ does not hold:"
+            }
+        ));
+    }
+    body.push_str("\n**Beyond the paper, checked the same way:**\n\n");
+    for (claim, ok) in beyond {
         body.push_str(&format!(
             "- {} {claim}\n",
             if ok {
