@@ -77,6 +77,10 @@ pub(crate) struct TuneArgs {
     /// A scenario JSON file; default: the documented one.
     #[arg(long)]
     scenario: Option<PathBuf>,
+    /// With `--case predictive`: also re-tune the feed-forward on noisy step, ramp and random
+    /// walk runs of this measurement noise (px), for a controller that holds up under noise.
+    #[arg(long, value_name = "PX")]
+    training_noise: Option<f64>,
     /// Where to write the tuned controller (FLL).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
@@ -406,6 +410,7 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
         population: args.population,
         generations: args.generations,
         seed: args.seed,
+        training_noise_px: args.training_noise,
         ..TuneConfig::default()
     };
     let bar =
@@ -445,9 +450,12 @@ pub(crate) fn run_tune(args: TuneArgs) -> anyhow::Result<()> {
     let ff = tuned.controller.feedforward();
     if ff != geno_fuzzy::Feedforward::NONE {
         outln!(
-            "feed-forward: plant compensation {:.5}, velocity lead {:.5} (saved as a comment line)",
+            "feed-forward: plant compensation {:.5}, velocity lead {:.5}, velocity smoothing {:.5}, \
+             error integral {:.5} (saved as a comment line)",
             ff.plant_compensation,
-            ff.velocity_lead
+            ff.velocity_lead,
+            ff.velocity_smoothing,
+            ff.error_integral
         )?;
     }
     if let Some(r) = tuned.controller.rules() {

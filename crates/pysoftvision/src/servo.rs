@@ -186,11 +186,17 @@ impl PyFuzzyController {
         (g.error, g.velocity, g.output)
     }
 
-    /// (plant_compensation, velocity_lead) of the feed-forward ((0, 0): none, as Cases II–IV).
+    /// (plant_compensation, velocity_lead, velocity_smoothing, error_integral) of the
+    /// feed-forward (all 0: none, as Cases II–IV; see `geno_fuzzy::Feedforward`).
     #[getter]
-    fn feedforward(&self) -> (f64, f64) {
+    fn feedforward(&self) -> (f64, f64, f64, f64) {
         let f = self.inner.feedforward();
-        (f.plant_compensation, f.velocity_lead)
+        (
+            f.plant_compensation,
+            f.velocity_lead,
+            f.velocity_smoothing,
+            f.error_integral,
+        )
     }
 
     /// The BIOFAM as 7 rows of 4 labels, or None for an engine without the paper's variables.
@@ -209,8 +215,8 @@ impl PyFuzzyController {
         if self.inner.feedforward() == geno_fuzzy::Feedforward::NONE {
             format!("FuzzyController(gains=({e}, {v}, {o}))")
         } else {
-            let (k, l) = self.feedforward();
-            format!("FuzzyController(gains=({e}, {v}, {o}), feedforward=({k}, {l}))")
+            let (k, l, sm, i) = self.feedforward();
+            format!("FuzzyController(gains=({e}, {v}, {o}), feedforward=({k}, {l}, {sm}, {i}))")
         }
     }
 
@@ -500,7 +506,7 @@ impl PyTuned {
 
 /// GA-tunes `case` (rules, gains, both, predictive) on step + ramp; the GIL is released.
 #[pyfunction]
-#[pyo3(signature = (case, generations, seed, population, scenario = None))]
+#[pyo3(signature = (case, generations, seed, population, scenario = None, training_noise_px = None))]
 fn _servo_tune(
     py: Python<'_>,
     case: &str,
@@ -508,6 +514,7 @@ fn _servo_tune(
     seed: u64,
     population: usize,
     scenario: Option<&str>,
+    training_noise_px: Option<f64>,
 ) -> PyResult<PyTuned> {
     let case: geno_fuzzy::Case = case.parse().map_err(|e| to_pyerr(py, e))?;
     let s = self::scenario(py, scenario)?;
@@ -515,6 +522,7 @@ fn _servo_tune(
         population,
         generations,
         seed,
+        training_noise_px,
         ..TuneConfig::default()
     };
     let t = py

@@ -167,8 +167,9 @@ def test_predictive_tuning_saves_its_feedforward_to_fll_and_pickle():
     tuned = servo.tune(case="predictive", generations=4, population=12, seed=2)
     c = tuned.controller
     assert tuned.fitness == "q_max_and_settling"
-    kappa, lead = c.feedforward
+    kappa, lead, smoothing, integral = c.feedforward
     assert kappa >= 0 and lead >= 0 and (kappa, lead) != (0.0, 0.0)
+    assert (smoothing, integral) == (0.0, 0.0)  # only the noise stage tunes those
     text = c.to_fll()
     assert "# geno-fuzzy feedforward:" in text
     back = servo.FuzzyController.from_fll(text)
@@ -179,7 +180,7 @@ def test_predictive_tuning_saves_its_feedforward_to_fll_and_pickle():
     assert unpickled.feedforward == c.feedforward
     _same_run(servo.simulate(unpickled, "ramp"), servo.simulate(c, "ramp"))
     assert repr(unpickled) == repr(c) and "feedforward=" in repr(c)
-    assert servo.FuzzyController.paper().feedforward == (0.0, 0.0)
+    assert servo.FuzzyController.paper().feedforward == (0.0, 0.0, 0.0, 0.0)
     assert "feedforward" not in repr(servo.FuzzyController.paper())
 
 
@@ -255,3 +256,14 @@ def test_a_corrupt_pickle_is_a_clear_error():
         servo.FuzzyController._from_pickle(servo.FuzzyController().to_fll(), (float("nan"), 1.0, 1.0))
     with pytest.raises(ValueError, match="pickled Response"):
         servo.Response._from_pickle("{", "{}")
+
+
+def test_predictive_tuning_under_training_noise_smooths_and_round_trips():
+    plain = servo.tune(case="predictive", generations=3, population=10, seed=1)
+    robust = servo.tune(case="predictive", generations=3, population=10, seed=1,
+                        training_noise_px=0.5)
+    assert robust.controller.feedforward != plain.controller.feedforward
+    back = servo.FuzzyController.from_fll(robust.controller.to_fll())
+    assert back.feedforward == robust.controller.feedforward
+    with pytest.raises(ValueError, match="training_noise_px"):
+        servo.tune(case="predictive", generations=2, population=6, training_noise_px=-1.0)

@@ -118,15 +118,23 @@ def plant_response(commands, scenario=None, axis="pan"):
     )
 
 
-def tune(case="gains", generations=100, seed=0, population=50, scenario=None):
+def tune(case="gains", generations=100, seed=0, population=50, scenario=None,
+         training_noise_px=None):
     """GA-tune the fuzzy controller on step + ramp: ``case`` is ``"rules"`` (Case III),
     ``"gains"`` (Case IV), ``"both"`` (an odd-symmetric rule base and the gains, minimising
     q² + N·max² per motion) or ``"predictive"`` (the Error sets, the odd rule base, the gains and
-    a camera-model feed-forward; ``controller.feedforward`` holds it). Returns a :class:`Tuned` (``controller``, ``q``, ``initial_q``,
-    ``fitness``, ``figure``, ``best_q_per_generation``, ``evaluations``). Seeded; the same on any
-    number of threads."""
+    a camera-model feed-forward; ``controller.feedforward`` holds its ``(plant_compensation,
+    velocity_lead, velocity_smoothing, error_integral)``). Returns a :class:`Tuned`
+    (``controller``, ``q``, ``initial_q``, ``fitness``, ``figure``, ``best_q_per_generation``,
+    ``evaluations``). Seeded; the same on any number of threads.
+
+    ``training_noise_px`` (``"predictive"`` only; ``None``: the case's default, 0) above 0 adds a
+    second stage that re-tunes the feed-forward on noisy step, ramp and random-walk runs of that
+    measurement noise beside the noise-free figure: a controller that holds up under noise, at a
+    cost on the noise-free metrics (BENCHMARKS.md has the trade-off)."""
     return _native._servo_tune(
-        str(case), int(generations), int(seed), int(population), _scenario_json(scenario)
+        str(case), int(generations), int(seed), int(population), _scenario_json(scenario),
+        None if training_noise_px is None else float(training_noise_px),
     )
 
 
