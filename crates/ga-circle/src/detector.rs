@@ -449,8 +449,15 @@ pub fn detect(image: &GrayImage, options: &CircleOptions) -> Result<Detection, E
     }
     let radii = options.radius_range(w, h)?;
     let (gradients, choice) = edge_gradients(image, options)?;
-    let mut edges = gradients.threshold(choice.edge_threshold);
-    let circles = detect_in_edges(&mut edges, &gradients, radii, options)?;
+    // The ridge is made in the threshold's pass, and the edge map is dropped after the search,
+    // so the last round's circle need not be removed from it.
+    let circles = if options.thin_edges {
+        let (mut edges, ridge) = gradients.threshold_and_ridge(choice.edge_threshold);
+        search(&mut edges, Some(ridge), &gradients, radii, options, false)?
+    } else {
+        let mut edges = gradients.threshold(choice.edge_threshold);
+        search(&mut edges, None, &gradients, radii, options, false)?
+    };
     Ok(Detection {
         circles,
         edges: choice,
@@ -518,6 +525,22 @@ pub fn detect_in_edges(
     (r_min, r_max): (f32, f32),
     options: &CircleOptions,
 ) -> Result<Vec<Circle>, Error> {
+    let ridge = options.thin_edges.then(|| edges.ridge(gradients));
+    search(edges, ridge, gradients, (r_min, r_max), options, true)
+}
+
+/// [`detect_in_edges`] with the ridge of `edges` given (`Some` exactly when
+/// `options.thin_edges`). With `remove_last`, the last round's circle is removed from `edges`
+/// too (the contract of [`detect_in_edges`]); without it, `edges` is left as the last round
+/// found it (the circles are the same either way: no round follows).
+fn search(
+    edges: &mut EdgeMap,
+    mut ridge: Option<EdgeMap>,
+    gradients: &Gradients,
+    (r_min, r_max): (f32, f32),
+    options: &CircleOptions,
+    remove_last: bool,
+) -> Result<Vec<Circle>, Error> {
     options.validate()?;
     if !(r_min.is_finite() && r_max.is_finite() && r_min > 0.0 && r_min <= r_max) {
         return Err(Error::invalid(
@@ -526,7 +549,6 @@ pub fn detect_in_edges(
         ));
     }
     let mut found = Vec::new();
-    let mut ridge = options.thin_edges.then(|| edges.ridge(gradients));
     let min_distance = options.min_distance.unwrap_or(r_min);
     // Dropped duplicates use up rounds too, but at most as many again as `max_circles`. A
     // round's retries (see `RESTARTS`) do not.
@@ -660,9 +682,15 @@ pub fn detect_in_edges(
             });
         }
         // Remove the edge points this circle explains (the thresholded Sobel band is ~3 px wide).
-        edges.remove(explained_by(circle));
-        if let Some(ridge) = &mut ridge {
-            ridge.remove(explained_by(circle));
+        // After the last round the maps are not searched again.
+        let last = found.len() == options.max_circles || round + 1 >= 2 * options.max_circles;
+        if remove_last || !last {
+            edges.remove(explained_by(circle));
+        }
+        if !last {
+            if let Some(ridge) = &mut ridge {
+                ridge.remove(explained_by(circle));
+            }
         }
         (round, restarts) = (round + 1, 0);
     }

@@ -102,6 +102,25 @@ impl Gradients {
     }
 
     fn threshold_with(&self, threshold: f32, thin: bool) -> EdgeMap {
+        self.threshold_maps(threshold, thin, false).0
+    }
+
+    /// [`Gradients::threshold`] and, in the same pass, its [`EdgeMap::ridge`] (equal to
+    /// `threshold(t).ridge(self)`: the same points, in the same order).
+    pub(crate) fn threshold_and_ridge(&self, threshold: f32) -> (EdgeMap, EdgeMap) {
+        let (thick, ridge) = self.threshold_maps(threshold, false, true);
+        let ridge = ridge.unwrap_or_else(|| thick.ridge(self));
+        (thick, ridge)
+    }
+
+    /// The thresholded map (thinned with `thin`) and, with `ridge`, also the ridge points of
+    /// that map as a second, thin map.
+    fn threshold_maps(
+        &self,
+        threshold: f32,
+        thin: bool,
+        ridge: bool,
+    ) -> (EdgeMap, Option<EdgeMap>) {
         // Squared magnitudes are exact in i32 (≤ 2 · 1020²); compare them with ⌊t²⌋ so the
         // branch-free first pass vectorises, then collect V from the (few) flagged pixels.
         let t2 = if threshold <= 0.0 {
@@ -114,6 +133,16 @@ impl Gradients {
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         let mut normals = Vec::new();
+        let mut thin_map = ridge.then(|| EdgeMap {
+            width: self.width,
+            height: self.height,
+            mask: vec![0u8; self.gx.len()],
+            xs: Vec::new(),
+            ys: Vec::new(),
+            normals: Vec::new(),
+            thin: true,
+            threshold,
+        });
         // Edge pixels are a small minority: a branch-free pass over each run of eight pixels
         // finds its largest squared magnitude, and only runs that reach the threshold are
         // visited pixel by pixel. With `thin`, a flagged pixel is kept only on the ridge, which
@@ -138,7 +167,16 @@ impl Gradients {
             // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root is
             // `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
             let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
-            normals.push((gx / norm, gy / norm));
+            let normal = (gx / norm, gy / norm);
+            normals.push(normal);
+            if let Some(t) = &mut thin_map {
+                if self.is_ridge(i % w, i / w) {
+                    t.mask[i] = mask[i];
+                    t.xs.push((i % w) as f32);
+                    t.ys.push((i / w) as f32);
+                    t.normals.push(normal);
+                }
+            }
         };
         // Row by row, in index order: a row whose largest |gx| + |gy| is at most the limit
         // has nothing to visit; the others go by runs (and the row's last few pixels).
@@ -161,7 +199,7 @@ impl Gradients {
             }
             (start + runs * RUN..start + w).for_each(&mut visit);
         }
-        EdgeMap {
+        let map = EdgeMap {
             width: self.width,
             height: self.height,
             mask,
@@ -170,7 +208,8 @@ impl Gradients {
             normals,
             thin,
             threshold,
-        }
+        };
+        (map, thin_map)
     }
 }
 
@@ -771,6 +810,25 @@ mod tests {
                     let i = (y * w as i32 + x) as usize;
                     assert_eq!((g.gx()[i], g.gy()[i]), (gx, gy), "{w}x{h} at ({x}, {y})");
                 }
+            }
+        }
+    }
+
+    /// The ridge made in the threshold's pass is the thick map's ridge, point for point, on
+    /// images with edges, texture and borders, at thresholds from none to every pixel.
+    #[test]
+    fn threshold_and_ridge_equals_the_thick_maps_ridge() {
+        for (w, h) in [(1, 1), (3, 2), (17, 9), (40, 33)] {
+            let img = GrayImage::from_fn(w, h, |x, y| {
+                let disc = (x as f32 - 15.0).hypot(y as f32 - 12.0) < 9.0;
+                Luma([u8::from(disc) * 120 + ((x * 37 + y * 91) * 53 % 23) as u8])
+            });
+            let g = sobel_edges(&img).unwrap();
+            for t in [0.0, 10.0, 60.0, 200.0, 2000.0] {
+                let (thick, ridge) = g.threshold_and_ridge(t);
+                assert_eq!(thick, g.threshold(t), "{w}x{h} at {t}");
+                assert_eq!(ridge, g.threshold(t).ridge(&g), "{w}x{h} at {t}");
+                assert_eq!(ridge, g.threshold_thin(t), "{w}x{h} at {t}");
             }
         }
     }
