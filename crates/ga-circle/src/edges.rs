@@ -156,26 +156,19 @@ impl Gradients {
         // then no squared magnitude in it exceeds t2. The test runs on i16 lanes
         // (|gx| + |gy| ≤ 2040).
         let l1_limit = integer_sqrt(t2);
+        // The scan only picks the pixels (and, with `ridge`, whether each is on the ridge);
+        // their bins and normals are computed afterwards, block by block, in loops that
+        // vectorise.
+        let mut picked: Vec<u32> = Vec::new();
+        let mut on_ridge: Vec<bool> = Vec::new();
         let mut visit = |i: usize| {
             if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
                 return;
             }
-            let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
-            mask[i] = 1 + sobel_bin(gx, gy);
-            xs.push((i % w) as f32);
-            ys.push((i / w) as f32);
-            // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root is
-            // `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
-            let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
-            let normal = (gx / norm, gy / norm);
-            normals.push(normal);
-            if let Some(t) = &mut thin_map {
-                if self.is_ridge(i % w, i / w) {
-                    t.mask[i] = mask[i];
-                    t.xs.push((i % w) as f32);
-                    t.ys.push((i / w) as f32);
-                    t.normals.push(normal);
-                }
+            // i < width · height, which `sobel_edges` keeps below 2^32.
+            picked.push(i as u32);
+            if ridge {
+                on_ridge.push(self.is_ridge(i % w, i / w));
             }
         };
         // Row by row, in index order: a row whose largest |gx| + |gy| is at most the limit
@@ -198,6 +191,52 @@ impl Gradients {
                 (at..at + RUN).for_each(&mut visit);
             }
             (start + runs * RUN..start + w).for_each(&mut visit);
+        }
+        const BLOCK: usize = 64;
+        xs.reserve(picked.len());
+        ys.reserve(picked.len());
+        normals.reserve(picked.len());
+        let (mut gxs, mut gys) = ([0f32; BLOCK], [0f32; BLOCK]);
+        let mut bins = [0u8; BLOCK];
+        let (mut nxs, mut nys) = ([0f32; BLOCK], [0f32; BLOCK]);
+        for (b, block) in picked.chunks(BLOCK).enumerate() {
+            let m = block.len();
+            for ((gx, gy), &i) in gxs.iter_mut().zip(gys.iter_mut()).zip(block) {
+                (*gx, *gy) = (
+                    f32::from(self.gx[i as usize]),
+                    f32::from(self.gy[i as usize]),
+                );
+            }
+            for ((bin, &gx), &gy) in bins.iter_mut().zip(&gxs).zip(&gys).take(m) {
+                *bin = sobel_bin_or_miss(gx, gy);
+            }
+            for (((nx, ny), &gx), &gy) in nxs.iter_mut().zip(nys.iter_mut()).zip(&gxs).zip(&gys) {
+                // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root
+                // is `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
+                let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
+                (*nx, *ny) = (gx / norm, gy / norm);
+            }
+            for (k, &i) in block.iter().enumerate() {
+                let i = i as usize;
+                let bin = match bins[k] {
+                    MISS => orientation_bin(gxs[k], gys[k]),
+                    bin => bin,
+                };
+                mask[i] = 1 + bin;
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                xs.push(x);
+                ys.push(y);
+                let normal = (nxs[k], nys[k]);
+                normals.push(normal);
+                if let Some(t) = &mut thin_map {
+                    if on_ridge[b * BLOCK + k] {
+                        t.mask[i] = 1 + bin;
+                        t.xs.push(x);
+                        t.ys.push(y);
+                        t.normals.push(normal);
+                    }
+                }
+            }
         }
         let map = EdgeMap {
             width: self.width,
@@ -273,8 +312,21 @@ pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
 /// (Abramowitz & Stegun 4.4.49, error ≤ 1e-5 rad), and `atan2` only when that angle lies
 /// within [`BIN_MARGIN`] bins of a bin boundary, where the two could round apart. The tests
 /// check that it equals [`orientation_bin`] on every gradient of that range.
-#[inline]
+#[cfg(test)]
 fn sobel_bin(x: f32, y: f32) -> u8 {
+    match sobel_bin_or_miss(x, y) {
+        MISS => orientation_bin(x, y),
+        bin => bin,
+    }
+}
+
+/// What [`sobel_bin_or_miss`] returns when `atan2` must decide the bin.
+const MISS: u8 = u8::MAX;
+
+/// [`sobel_bin`]'s polynomial bin, or [`MISS`] where it asks `atan2`: without branches or
+/// calls, so a loop of it vectorises.
+#[inline(always)]
+fn sobel_bin_or_miss(x: f32, y: f32) -> u8 {
     use std::f32::consts::{FRAC_PI_2, PI, TAU};
     let (ax, ay) = (x.abs(), y.abs());
     let (lo, hi) = (ax.min(ay), ax.max(ay));
@@ -296,7 +348,7 @@ fn sobel_bin(x: f32, y: f32) -> u8 {
     if (BIN_MARGIN..=1.0 - BIN_MARGIN).contains(&frac) {
         (k as u32 % ORIENTATION_BINS) as u8
     } else {
-        orientation_bin(x, y)
+        MISS
     }
 }
 
