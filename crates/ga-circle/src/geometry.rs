@@ -540,6 +540,10 @@ pub(crate) fn refine_with(
 ) -> Option<(f32, f32, f32)> {
     let mut circle = (f64::from(x0), f64::from(y0), f64::from(r));
     let mut points: Vec<(f64, f64)> = Vec::new();
+    // The first pass's points of V within its reach of its circle that have a sub-pixel
+    // point, in V's order (see `covered` below).
+    let mut near: Vec<u32> = Vec::new();
+    let mut previous: Option<((f64, f64, f64), f64)> = None;
     for pass_band in [f64::from(band), 1.0] {
         points.clear();
         let (cx, cy, cr) = circle;
@@ -553,7 +557,23 @@ pub(crate) fn refine_with(
             outer * outer,
             if inner > 0.0 { inner * inner } else { -1.0 },
         );
-        for (p, (&x, &y)) in edges.xs().iter().zip(edges.ys()).enumerate() {
+        // A point within `reach` of this circle lies within `reach` + |Δcentre| + |Δr| of the
+        // previous pass's circle; when that is inside the previous pass's reach (with a margin
+        // for rounding), this pass's points are among the previous pass's `near` ones, which
+        // are visited instead of V (in the same order, with the same tests).
+        let covered = previous.is_some_and(|((px, py, pr), previous_reach)| {
+            let moved = (cx - px).hypot(cy - py) + (cr - pr).abs();
+            reach + moved <= previous_reach - 1e-6 * (1.0 + cr.abs() + cx.abs() + cy.abs())
+        });
+        let scan: Vec<u32> = if covered {
+            std::mem::take(&mut near)
+        } else {
+            (0..edges.len() as u32).collect()
+        };
+        let record = previous.is_none();
+        for p in scan {
+            let p = p as usize;
+            let (x, y) = edges.point(p);
             let d2 = (f64::from(x) - cx).powi(2) + (f64::from(y) - cy).powi(2);
             if d2 > outer2 || d2 < inner2 {
                 continue;
@@ -563,6 +583,9 @@ pub(crate) fn refine_with(
                 continue;
             }
             if let Some((sx, sy)) = cache.get(gradients, p, x, y) {
+                if record {
+                    near.push(p as u32);
+                }
                 let (sx, sy) = (f64::from(sx), f64::from(sy));
                 // Only edges running along the circle: gradient within ~26° of the radius
                 // (this sheds the straight sides of occluders and clutter touching the circle).
@@ -582,6 +605,7 @@ pub(crate) fn refine_with(
         if points.len() < 8 {
             return None;
         }
+        previous = Some((circle, reach));
         circle = fit_circle(&points, circle)?;
     }
     let (a, b, rr) = circle;
