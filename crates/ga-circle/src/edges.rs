@@ -714,14 +714,22 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
             histograms[0] += row_diff.len() as u32;
             continue;
         }
-        let mut quads = row_diff.chunks_exact(4);
-        for q in &mut quads {
-            histograms[q[0] as usize] += 1;
-            histograms[bins + q[1] as usize] += 1;
-            histograms[2 * bins + q[2] as usize] += 1;
-            histograms[3 * bins + q[3] as usize] += 1;
+        // Likewise each flat run of 16 (the inside and outside of a clean shape); only the
+        // total per bin matters.
+        let mut runs = row_diff.chunks_exact(16);
+        for run in &mut runs {
+            if run.iter().fold(0, |a, &v| a | v) == 0 {
+                histograms[0] += 16;
+                continue;
+            }
+            for q in run.chunks_exact(4) {
+                histograms[q[0] as usize] += 1;
+                histograms[bins + q[1] as usize] += 1;
+                histograms[2 * bins + q[2] as usize] += 1;
+                histograms[3 * bins + q[3] as usize] += 1;
+            }
         }
-        for &v in quads.remainder() {
+        for &v in runs.remainder() {
             histograms[v as usize] += 1;
         }
     }
