@@ -102,6 +102,25 @@ impl Gradients {
     }
 
     fn threshold_with(&self, threshold: f32, thin: bool) -> EdgeMap {
+        self.threshold_maps(threshold, thin, false).0
+    }
+
+    /// [`Gradients::threshold`] and, in the same pass, its [`EdgeMap::ridge`] (equal to
+    /// `threshold(t).ridge(self)`: the same points, in the same order).
+    pub(crate) fn threshold_and_ridge(&self, threshold: f32) -> (EdgeMap, EdgeMap) {
+        let (thick, ridge) = self.threshold_maps(threshold, false, true);
+        let ridge = ridge.unwrap_or_else(|| thick.ridge(self));
+        (thick, ridge)
+    }
+
+    /// The thresholded map (thinned with `thin`) and, with `ridge`, also the ridge points of
+    /// that map as a second, thin map.
+    fn threshold_maps(
+        &self,
+        threshold: f32,
+        thin: bool,
+        ridge: bool,
+    ) -> (EdgeMap, Option<EdgeMap>) {
         // Squared magnitudes are exact in i32 (≤ 2 · 1020²); compare them with ⌊t²⌋ so the
         // branch-free first pass vectorises, then collect V from the (few) flagged pixels.
         let t2 = if threshold <= 0.0 {
@@ -114,6 +133,16 @@ impl Gradients {
         let mut xs = Vec::new();
         let mut ys = Vec::new();
         let mut normals = Vec::new();
+        let mut thin_map = ridge.then(|| EdgeMap {
+            width: self.width,
+            height: self.height,
+            mask: vec![0u8; self.gx.len()],
+            xs: Vec::new(),
+            ys: Vec::new(),
+            normals: Vec::new(),
+            thin: true,
+            threshold,
+        });
         // Edge pixels are a small minority: a branch-free pass over each run of eight pixels
         // finds its largest squared magnitude, and only runs that reach the threshold are
         // visited pixel by pixel. With `thin`, a flagged pixel is kept only on the ridge, which
@@ -127,18 +156,20 @@ impl Gradients {
         // then no squared magnitude in it exceeds t2. The test runs on i16 lanes
         // (|gx| + |gy| ≤ 2040).
         let l1_limit = integer_sqrt(t2);
+        // The scan only picks the pixels (and, with `ridge`, whether each is on the ridge);
+        // their bins and normals are computed afterwards, block by block, in loops that
+        // vectorise.
+        let mut picked: Vec<u32> = Vec::new();
+        let mut on_ridge: Vec<bool> = Vec::new();
         let mut visit = |i: usize| {
             if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
                 return;
             }
-            let (gx, gy) = (f32::from(self.gx[i]), f32::from(self.gy[i]));
-            mask[i] = 1 + sobel_bin(gx, gy);
-            xs.push((i % w) as f32);
-            ys.push((i / w) as f32);
-            // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root is
-            // `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
-            let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
-            normals.push((gx / norm, gy / norm));
+            // i < width · height, which `sobel_edges` keeps below 2^32.
+            picked.push(i as u32);
+            if ridge {
+                on_ridge.push(self.is_ridge(i % w, i / w));
+            }
         };
         // Row by row, in index order: a row whose largest |gx| + |gy| is at most the limit
         // has nothing to visit; the others go by runs (and the row's last few pixels).
@@ -161,7 +192,53 @@ impl Gradients {
             }
             (start + runs * RUN..start + w).for_each(&mut visit);
         }
-        EdgeMap {
+        const BLOCK: usize = 64;
+        xs.reserve(picked.len());
+        ys.reserve(picked.len());
+        normals.reserve(picked.len());
+        let (mut gxs, mut gys) = ([0f32; BLOCK], [0f32; BLOCK]);
+        let mut bins = [0u8; BLOCK];
+        let (mut nxs, mut nys) = ([0f32; BLOCK], [0f32; BLOCK]);
+        for (b, block) in picked.chunks(BLOCK).enumerate() {
+            let m = block.len();
+            for ((gx, gy), &i) in gxs.iter_mut().zip(gys.iter_mut()).zip(block) {
+                (*gx, *gy) = (
+                    f32::from(self.gx[i as usize]),
+                    f32::from(self.gy[i as usize]),
+                );
+            }
+            for ((bin, &gx), &gy) in bins.iter_mut().zip(&gxs).zip(&gys).take(m) {
+                *bin = sobel_bin_or_miss(gx, gy);
+            }
+            for (((nx, ny), &gx), &gy) in nxs.iter_mut().zip(nys.iter_mut()).zip(&gxs).zip(&gys) {
+                // gx² + gy² ≤ 2 · 1020² is exact in f32, so its correctly rounded square root
+                // is `gx.hypot(gy)` (the tests compare the two over every Sobel gradient).
+                let norm = (gx * gx + gy * gy).sqrt().max(f32::MIN_POSITIVE);
+                (*nx, *ny) = (gx / norm, gy / norm);
+            }
+            for (k, &i) in block.iter().enumerate() {
+                let i = i as usize;
+                let bin = match bins[k] {
+                    MISS => orientation_bin(gxs[k], gys[k]),
+                    bin => bin,
+                };
+                mask[i] = 1 + bin;
+                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                xs.push(x);
+                ys.push(y);
+                let normal = (nxs[k], nys[k]);
+                normals.push(normal);
+                if let Some(t) = &mut thin_map {
+                    if on_ridge[b * BLOCK + k] {
+                        t.mask[i] = 1 + bin;
+                        t.xs.push(x);
+                        t.ys.push(y);
+                        t.normals.push(normal);
+                    }
+                }
+            }
+        }
+        let map = EdgeMap {
             width: self.width,
             height: self.height,
             mask,
@@ -170,7 +247,8 @@ impl Gradients {
             normals,
             thin,
             threshold,
-        }
+        };
+        (map, thin_map)
     }
 }
 
@@ -234,8 +312,21 @@ pub fn orientation_bin(gx: f32, gy: f32) -> u8 {
 /// (Abramowitz & Stegun 4.4.49, error ≤ 1e-5 rad), and `atan2` only when that angle lies
 /// within [`BIN_MARGIN`] bins of a bin boundary, where the two could round apart. The tests
 /// check that it equals [`orientation_bin`] on every gradient of that range.
-#[inline]
+#[cfg(test)]
 fn sobel_bin(x: f32, y: f32) -> u8 {
+    match sobel_bin_or_miss(x, y) {
+        MISS => orientation_bin(x, y),
+        bin => bin,
+    }
+}
+
+/// What [`sobel_bin_or_miss`] returns when `atan2` must decide the bin.
+const MISS: u8 = u8::MAX;
+
+/// [`sobel_bin`]'s polynomial bin, or [`MISS`] where it asks `atan2`: without branches or
+/// calls, so a loop of it vectorises.
+#[inline(always)]
+fn sobel_bin_or_miss(x: f32, y: f32) -> u8 {
     use std::f32::consts::{FRAC_PI_2, PI, TAU};
     let (ax, ay) = (x.abs(), y.abs());
     let (lo, hi) = (ax.min(ay), ax.max(ay));
@@ -257,7 +348,7 @@ fn sobel_bin(x: f32, y: f32) -> u8 {
     if (BIN_MARGIN..=1.0 - BIN_MARGIN).contains(&frac) {
         (k as u32 % ORIENTATION_BINS) as u8
     } else {
-        orientation_bin(x, y)
+        MISS
     }
 }
 
@@ -623,14 +714,22 @@ pub fn estimate_noise(image: &GrayImage) -> f32 {
             histograms[0] += row_diff.len() as u32;
             continue;
         }
-        let mut quads = row_diff.chunks_exact(4);
-        for q in &mut quads {
-            histograms[q[0] as usize] += 1;
-            histograms[bins + q[1] as usize] += 1;
-            histograms[2 * bins + q[2] as usize] += 1;
-            histograms[3 * bins + q[3] as usize] += 1;
+        // Likewise each flat run of 16 (the inside and outside of a clean shape); only the
+        // total per bin matters.
+        let mut runs = row_diff.chunks_exact(16);
+        for run in &mut runs {
+            if run.iter().fold(0, |a, &v| a | v) == 0 {
+                histograms[0] += 16;
+                continue;
+            }
+            for q in run.chunks_exact(4) {
+                histograms[q[0] as usize] += 1;
+                histograms[bins + q[1] as usize] += 1;
+                histograms[2 * bins + q[2] as usize] += 1;
+                histograms[3 * bins + q[3] as usize] += 1;
+            }
         }
-        for &v in quads.remainder() {
+        for &v in runs.remainder() {
             histograms[v as usize] += 1;
         }
     }
@@ -771,6 +870,25 @@ mod tests {
                     let i = (y * w as i32 + x) as usize;
                     assert_eq!((g.gx()[i], g.gy()[i]), (gx, gy), "{w}x{h} at ({x}, {y})");
                 }
+            }
+        }
+    }
+
+    /// The ridge made in the threshold's pass is the thick map's ridge, point for point, on
+    /// images with edges, texture and borders, at thresholds from none to every pixel.
+    #[test]
+    fn threshold_and_ridge_equals_the_thick_maps_ridge() {
+        for (w, h) in [(1, 1), (3, 2), (17, 9), (40, 33)] {
+            let img = GrayImage::from_fn(w, h, |x, y| {
+                let disc = (x as f32 - 15.0).hypot(y as f32 - 12.0) < 9.0;
+                Luma([u8::from(disc) * 120 + ((x * 37 + y * 91) * 53 % 23) as u8])
+            });
+            let g = sobel_edges(&img).unwrap();
+            for t in [0.0, 10.0, 60.0, 200.0, 2000.0] {
+                let (thick, ridge) = g.threshold_and_ridge(t);
+                assert_eq!(thick, g.threshold(t), "{w}x{h} at {t}");
+                assert_eq!(ridge, g.threshold(t).ridge(&g), "{w}x{h} at {t}");
+                assert_eq!(ridge, g.threshold_thin(t), "{w}x{h} at {t}");
             }
         }
     }
