@@ -6,6 +6,7 @@
 
 use crate::Error;
 use image::{GrayImage, ImageBuffer, Luma};
+use multiversion::multiversion;
 
 /// Horizontal and vertical Sobel derivatives of a grey image.
 ///
@@ -557,6 +558,8 @@ impl EdgeMap {
 /// assert_eq!(g.magnitude(1, 1), 0.0);
 /// # Ok::<(), ga_circle::Error>(())
 /// ```
+// The i16 lanes are twice as many with AVX2; integer arithmetic, so both copies agree.
+#[multiversion(targets("x86_64+avx2"))]
 pub fn sobel_edges(image: &GrayImage) -> Result<Gradients, Error> {
     let (w, h) = image.dimensions();
     if w == 0 || h == 0 {
