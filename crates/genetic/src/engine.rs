@@ -7,7 +7,7 @@ use crate::Error;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use std::ops::ControlFlow;
+use std::ops::{ControlFlow, Range};
 use std::time::Instant;
 
 /// What the GA optimises: a genome layout and a fitness to **maximise**.
@@ -94,7 +94,11 @@ pub struct GaConfig {
     /// Per-locus mutation probability (per bit for [`Mutation::BitFlip`] on binary fields, per
     /// gene otherwise), in [0, 1]. The default is 0.05.
     pub mutation_rate: f64,
-    /// Stop as soon as the best fitness is ≥ this. The default is `None`.
+    /// Stop as soon as an individual's fitness is ≥ this. With a target, each generation is
+    /// made and evaluated in waves of [`TARGET_WAVE`] individuals, in index order, and the run
+    /// stops after the wave that reaches it: the individuals after that wave are never
+    /// evaluated (nor, in generation 0, drawn), and the last generation's record covers the
+    /// evaluated ones. The waves are the same on one thread or many. The default is `None`.
     pub target_fitness: Option<f64>,
     /// Stop when the best fitness has not improved (by more than `stall_tolerance`) for this many
     /// generations. The default is `None`.
@@ -388,13 +392,22 @@ where
         spare: vec![0u32; len],
     };
 
-    let mut rng = generation_rng(config.seed, 0);
-    for (i, genome) in current.genes.chunks_exact_mut(len).enumerate() {
-        match config.initial_genomes.get(i) {
-            Some(known) => genome.copy_from_slice(known),
-            None => problem.initialize(&mut rng, genome),
+    // Generation 0 is drawn wave by wave, as it is evaluated: a wave draws the same genomes
+    // whether or not the waves after it are drawn, so the population is that of one pass.
+    let mut init_rng = generation_rng(config.seed, 0);
+    let mut initialize = |genes: &mut [u32], from: usize| {
+        for (k, genome) in genes.chunks_exact_mut(len).enumerate() {
+            match config.initial_genomes.get(from + k) {
+                Some(known) => genome.copy_from_slice(known),
+                None => problem.initialize(&mut init_rng, genome),
+            }
         }
-    }
+    };
+    let wave = if config.target_fitness.is_some() {
+        TARGET_WAVE
+    } else {
+        pop
+    };
 
     let mut evaluations = 0u64;
     let mut history = Vec::new();
@@ -405,11 +418,26 @@ where
     let mut stall_reference = f64::NEG_INFINITY;
     let mut generation = 0usize;
     let stop_reason = loop {
-        // 1. Evaluate the individuals that are not cached.
-        evaluations += evaluate(problem, &mut current, len, config.parallel);
+        // 1. Evaluate the individuals that are not cached, wave by wave (one wave of the
+        // whole population without a target); `made` individuals were evaluated.
+        let mut made = 0;
+        while made < pop {
+            let end = (made + wave).min(pop);
+            if generation == 0 {
+                initialize(&mut current.genes[made * len..end * len], made);
+            }
+            evaluations += evaluate(problem, &mut current, len, made..end, config.parallel);
+            made = end;
+            let reached = config
+                .target_fitness
+                .is_some_and(|t| current.fitness[..end].iter().any(|&f| f >= t));
+            if reached {
+                break;
+            }
+        }
 
         // 2. Record.
-        let (record, best_i) = statistics(generation, &current, len, evaluations);
+        let (record, best_i) = statistics(generation, &current, len, made, evaluations);
         let gen_best = record.best;
         if generation == 0 || gen_best > best_fitness {
             if gen_best > stall_reference + config.stall_tolerance || generation == 0 {
@@ -651,6 +679,7 @@ fn evaluate<P: Problem>(
     problem: &P,
     population: &mut Population,
     len: usize,
+    range: Range<usize>,
     parallel: bool,
 ) -> u64 {
     let Population {
@@ -659,7 +688,11 @@ fn evaluate<P: Problem>(
         evaluated,
         pending,
     } = population;
-    let (genes, fitness, evaluated) = (&genes[..], &mut fitness[..], &mut evaluated[..]);
+    let (genes, fitness, evaluated) = (
+        &genes[range.start * len..range.end * len],
+        &mut fitness[range.clone()],
+        &mut evaluated[range],
+    );
     let eval = |(genome, (f, done)): (&[u32], (&mut f64, &mut bool))| {
         if !*done {
             let v = problem.fitness(genome);
@@ -722,6 +755,10 @@ fn evaluate<P: Problem>(
         .sum::<u64>()
 }
 
+/// Individuals per wave of a run with a target fitness (see [`GaConfig::target_fitness`]): a
+/// constant, so that which individuals are evaluated does not depend on the threads.
+pub const TARGET_WAVE: usize = 8;
+
 /// Below this estimated sequential evaluation time of a generation, evaluate sequentially.
 const PARALLEL_MIN_NANOS: f64 = 50_000.0;
 /// Fewest individuals per rayon task.
@@ -758,9 +795,10 @@ fn statistics(
     generation: usize,
     population: &Population,
     len: usize,
+    made: usize,
     evaluations: u64,
 ) -> (GenerationRecord, usize) {
-    let (genes, fitness) = (&population.genes[..], &population.fitness[..]);
+    let (genes, fitness) = (&population.genes[..made * len], &population.fitness[..made]);
     // One pass for the best, the count and the sum; the variance needs the mean, so a second.
     let (mut best_i, mut best, mut n, mut sum) = (0usize, f64::NEG_INFINITY, 0usize, 0.0);
     for (i, &f) in fitness.iter().enumerate() {

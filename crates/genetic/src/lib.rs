@@ -11,7 +11,7 @@ mod operators;
 
 pub use engine::{
     evolve, evolve_observed, evolve_with, FnProblem, GaConfig, Generation, GenerationRecord,
-    Outcome, Problem, StopReason,
+    Outcome, Problem, StopReason, TARGET_WAVE,
 };
 pub use error::Error;
 pub use genome::{decode_quantised, encode_quantised, Gene, GenomeLayout};

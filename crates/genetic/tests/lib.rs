@@ -406,3 +406,75 @@ fn the_callback_sees_each_generations_best_genome() {
         evolve(&problem, &GaConfig::default().max_generations(20).seed(9)).unwrap()
     );
 }
+
+/// With a target, a generation is evaluated in waves of `TARGET_WAVE` and the run ends with the
+/// wave that reaches it: the individuals after it are never drawn nor evaluated, the last record
+/// covers the evaluated ones, and the same individuals are evaluated on one thread or many.
+#[test]
+fn a_target_ends_the_generation_after_the_wave_that_reaches_it() {
+    use std::sync::Mutex;
+    let wave = genetic::TARGET_WAVE;
+    // Fitness = the gene, logged in evaluation order (sequential runs).
+    let seen = Mutex::new(Vec::new());
+    let problem = FnProblem::new(
+        GenomeLayout::bounded_integers(1, 1000).unwrap(),
+        |g: &[u32]| {
+            seen.lock().unwrap().push(g[0]);
+            f64::from(g[0])
+        },
+    );
+    let take = || std::mem::take(&mut *seen.lock().unwrap());
+    let cfg = GaConfig::default()
+        .population_size(64)
+        .seed(11)
+        .parallel(false);
+    // Generation 0 in full, without a target.
+    evolve(&problem, &cfg.clone().max_generations(1)).unwrap();
+    let population = take();
+    assert_eq!(population.len(), 64);
+    // A target about one individual in ten reaches, first reached in an early wave (seed 11).
+    let target = 900;
+    let first = population.iter().position(|&v| v >= target).unwrap();
+    let stop = (first / wave + 1) * wave;
+    assert!(
+        stop < 64,
+        "the first individual reaching the target is {first}"
+    );
+
+    let out = evolve(&problem, &cfg.clone().target_fitness(f64::from(target))).unwrap();
+    assert_eq!(out.stop_reason, StopReason::TargetFitness);
+    assert_eq!(out.evaluations, stop as u64);
+    assert_eq!(take(), population[..stop]);
+    let best = *population[..stop].iter().max().unwrap();
+    let mean = population[..stop]
+        .iter()
+        .map(|&v| f64::from(v))
+        .sum::<f64>()
+        / stop as f64;
+    let [record] = &out.history[..] else {
+        panic!("one generation, got {}", out.history.len());
+    };
+    assert_eq!(
+        (out.best_fitness, record.best),
+        (f64::from(best), f64::from(best))
+    );
+    assert!((record.mean - mean).abs() < 1e-9);
+
+    // The same individuals, and the same outcome, with the thread pool.
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| evolve(&problem, &cfg.clone().parallel(true).target_fitness(900.0)))
+            .unwrap()
+    };
+    for threads in [1, 4] {
+        assert_eq!(run(threads), out);
+        let mut evaluated = take();
+        evaluated.sort_unstable();
+        let mut expected = population[..stop].to_vec();
+        expected.sort_unstable();
+        assert_eq!(evaluated, expected);
+    }
+}
