@@ -2,6 +2,7 @@
 //! least-squares refinement.
 
 use crate::edges::{EdgeMap, Gradients, ORIENTATION_BINS};
+use multiversion::multiversion;
 use std::sync::OnceLock;
 
 /// The circle through three points (eqs. 12–15), or `None` when they are (nearly) collinear.
@@ -144,7 +145,7 @@ pub fn circumference_fitness_within(
 /// The oriented fitness of [`circumference_fitness_within`] without sectors, for a circle
 /// whose samples all fall inside the image (`None` otherwise, or for a tolerance of half a turn
 /// or more): the same samples, pixels and counts, without the per-sample bounds tests.
-#[inline]
+#[multiversion(targets("x86_64+avx2"))]
 fn oriented_fitness_inside(
     edges: &EdgeMap,
     x0: f32,
