@@ -144,63 +144,78 @@ impl Gradients {
             thin: true,
             threshold,
         });
-        // Edge pixels are a small minority: a branch-free pass over each run of eight pixels
-        // finds its largest squared magnitude, and only runs that reach the threshold are
-        // visited pixel by pixel. With `thin`, a flagged pixel is kept only on the ridge, which
-        // is decided from the magnitudes alone (never from the mask).
+        // Edge pixels are a small minority. Row by row, in index order: a row whose largest
+        // |gx| + |gy| (≥ the magnitude) is at most ⌊√t2⌋ has no squared magnitude above t2 and
+        // is skipped; in the others every pixel's squared magnitude is compared with t2 in a
+        // branch-free loop on i32 lanes, and only the pixels above it are visited, found eight
+        // flags at a time. With `thin`, a visited pixel is kept only on the ridge, which is
+        // decided from the magnitudes alone (never from the mask).
         const RUN: usize = 8;
-        let m2 = |i: usize| {
-            let (a, b) = (i32::from(self.gx[i]), i32::from(self.gy[i]));
-            a * a + b * b
-        };
-        // A run is skipped when its largest |gx| + |gy| (≥ the magnitude) is at most ⌊√t2⌋:
-        // then no squared magnitude in it exceeds t2. The test runs on i16 lanes
-        // (|gx| + |gy| ≤ 2040).
         let l1_limit = integer_sqrt(t2);
         // The scan only picks the pixels (and, with `ridge`, whether each is on the ridge);
         // their bins and normals are computed afterwards, block by block, in loops that
-        // vectorise.
+        // vectorise. Pixel (x, y) comes with its index y · w + x (no division per pixel).
         let mut picked: Vec<u32> = Vec::new();
+        let mut picked_xy: Vec<(u32, u32)> = Vec::new();
         let mut on_ridge: Vec<bool> = Vec::new();
-        let mut visit = |i: usize| {
-            if m2(i) <= t2 || (thin && !self.is_ridge(i % w, i / w)) {
+        let mut visit = |i: usize, x: usize, y: usize| {
+            if thin && !self.is_ridge(x, y) {
                 return;
             }
             // i < width · height, which `sobel_edges` keeps below 2^32.
             picked.push(i as u32);
+            picked_xy.push((x as u32, y as u32));
             if ridge {
-                on_ridge.push(self.is_ridge(i % w, i / w));
+                on_ridge.push(self.is_ridge(x, y));
             }
         };
-        // Row by row, in index order: a row whose largest |gx| + |gy| is at most the limit
-        // has nothing to visit; the others go by runs (and the row's last few pixels).
+        let mut flags = vec![0u8; w];
         for y in 0..self.height as usize {
             if i32::from(self.row_l1[y]) <= l1_limit {
                 continue;
             }
             let start = y * w;
-            let runs = w / RUN;
-            for c in 0..runs {
-                let at = start + c * RUN;
-                let (gx, gy) = (&self.gx[at..][..RUN], &self.gy[at..][..RUN]);
-                let top = gx.iter().zip(gy).fold(0i16, |t, (&a, &b)| {
-                    t.max(a.saturating_abs().saturating_add(b.saturating_abs()))
-                });
-                if i32::from(top) <= l1_limit {
-                    continue;
+            magnitude_flags(
+                &self.gx[start..start + w],
+                &self.gy[start..start + w],
+                t2,
+                &mut flags,
+            );
+            let mut words = flags.chunks_exact(RUN);
+            for (c, chunk) in (&mut words).enumerate() {
+                let mut bits = u64::from_le_bytes(chunk.try_into().unwrap_or([0; RUN]));
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize / 8;
+                    let x = c * RUN + k;
+                    visit(start + x, x, y);
+                    bits &= !(0xFFu64 << (8 * k));
                 }
-                (at..at + RUN).for_each(&mut visit);
             }
-            (start + runs * RUN..start + w).for_each(&mut visit);
+            let tail = w - words.remainder().len();
+            for (k, &f) in words.remainder().iter().enumerate() {
+                if f != 0 {
+                    visit(start + tail + k, tail + k, y);
+                }
+            }
         }
         const BLOCK: usize = 64;
         xs.reserve(picked.len());
         ys.reserve(picked.len());
         normals.reserve(picked.len());
+        if let Some(t) = &mut thin_map {
+            let n = on_ridge.iter().filter(|&&r| r).count();
+            t.xs.reserve(n);
+            t.ys.reserve(n);
+            t.normals.reserve(n);
+        }
         let (mut gxs, mut gys) = ([0f32; BLOCK], [0f32; BLOCK]);
         let mut bins = [0u8; BLOCK];
         let (mut nxs, mut nys) = ([0f32; BLOCK], [0f32; BLOCK]);
-        for (b, block) in picked.chunks(BLOCK).enumerate() {
+        for (b, (block, block_xy)) in picked
+            .chunks(BLOCK)
+            .zip(picked_xy.chunks(BLOCK))
+            .enumerate()
+        {
             let m = block.len();
             for ((gx, gy), &i) in gxs.iter_mut().zip(gys.iter_mut()).zip(block) {
                 (*gx, *gy) = (
@@ -224,7 +239,7 @@ impl Gradients {
                     bin => bin,
                 };
                 mask[i] = 1 + bin;
-                let (x, y) = ((i % w) as f32, (i / w) as f32);
+                let (x, y) = (block_xy[k].0 as f32, block_xy[k].1 as f32);
                 xs.push(x);
                 ys.push(y);
                 let normal = (nxs[k], nys[k]);
@@ -356,6 +371,16 @@ fn sobel_bin_or_miss(x: f32, y: f32) -> u8 {
 /// How near a bin boundary, in bins, [`sobel_bin`]'s polynomial angle must lie for it to ask
 /// `atan2` instead: 0.01 bins is 4.9e-4 rad, fifty times the polynomial's error.
 const BIN_MARGIN: f32 = 0.01;
+
+/// `flags[x]` = whether `gx[x]² + gy[x]²` exceeds `t2`, for one row (exact in i32: Sobel
+/// values are at most 1020 in size).
+#[multiversion(targets("x86_64+avx2"))]
+fn magnitude_flags(gx: &[i16], gy: &[i16], t2: i32, flags: &mut [u8]) {
+    for ((f, &a), &b) in flags.iter_mut().zip(gx).zip(gy) {
+        let (a, b) = (i32::from(a), i32::from(b));
+        *f = u8::from(a * a + b * b > t2);
+    }
+}
 
 /// ⌊√v⌋ for v ≥ 0; −1 for negative v.
 fn integer_sqrt(v: i32) -> i32 {
