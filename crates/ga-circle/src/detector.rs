@@ -73,7 +73,9 @@ pub struct CircleOptions {
     /// The reported `score` is then the ridge score. The default is `true`.
     pub thin_edges: bool,
     /// Refine each circle by least squares on the sub-pixel edge points near it — beyond the
-    /// paper, which takes the three-point circle as is. The default is `true`.
+    /// paper, which takes the three-point circle as is. The default is `true`. Without it the
+    /// GA's circle is returned as it is, so set `target_fitness` to 1.0 as well to let the GA
+    /// polish it (the default target stops at the first circle good enough to refine).
     pub refine: bool,
     /// Weight in [0, 1] of the completeness factor: fitness × (1 − w + w · C), C the fraction of
     /// 16 arcs at least half covered by edges. The default is 0 (the paper's plain eq. 19).
@@ -93,13 +95,18 @@ pub struct CircleOptions {
     /// Improvements of the best fitness by at most this much do not reset the stall count, in
     /// [0, 1]. The default is 0.01 (about one circumference sample of a 15 px circle).
     pub stall_tolerance: f32,
-    /// Stop a circle's GA as soon as a circle scores at least this (1 = every sample on an edge).
-    /// The default is 1.0.
+    /// Stop a circle's GA as soon as a circle scores at least this (1 = every sample on an edge),
+    /// after the wave of eight individuals that holds it (see `genetic::TARGET_WAVE`). The
+    /// default is 0.95: a circle with 95 % of its circumference on radial edges of the thick
+    /// band lies on a rim of the image, and the refinement and ridge rescoring that follow
+    /// settle its last pixel (on the benchmark's clean, noisy, occluded and multi-disc subsets
+    /// the returned circles are the same bit for bit as with 1.0, which took about three times
+    /// as many evaluations on a clean disc); a partly hidden rim scores below it.
     pub target_fitness: f32,
     /// A best fitness of at least this, unimproved (beyond `stall_tolerance`) for
     /// `confirm_generations` generations, is confirmed: the GA stops then instead of waiting
-    /// `stall_generations` for it. In [0, 1]; 1 or more confirms only a perfect circle, which
-    /// `target_fitness` already stops at. The default is 0.8: a rim that covers 80 % of a
+    /// `stall_generations` for it. In [0, 1]; at or above `target_fitness` it confirms nothing
+    /// the target does not already stop at. The default is 0.8: a rim that covers 80 % of a
     /// candidate's circumference with radial edges is found, and the refinement and rescoring
     /// that follow settle the last pixel, so the wait only costs time; partly hidden circles
     /// (40 % of the rim showing, or less) score below it and keep the full stall rule.
@@ -135,7 +142,7 @@ impl Default for CircleOptions {
             max_generations: 60,
             stall_generations: 8,
             stall_tolerance: 0.01,
-            target_fitness: 1.0,
+            target_fitness: 0.95,
             confirm_fitness: 0.8,
             confirm_generations: 3,
             parallel: false,

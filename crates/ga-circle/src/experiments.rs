@@ -403,8 +403,8 @@ pub struct Table1Report {
     pub runs: Vec<Table1Run>,
     /// All runs together (detected = within [`TABLE1_TOLERANCE`]).
     pub all: ErrorSummary,
-    /// The same images and seeds with `refine: false` — the paper's plain three-point circles
-    /// (detected = within 1 px).
+    /// The same images and seeds with `refine: false` and `target_fitness: 1.0` — the paper's
+    /// plain three-point circles (detected = within 1 px).
     pub without_refinement: ErrorSummary,
     /// The paper's error bound, px.
     pub paper_max_error_px: f64,
@@ -465,7 +465,9 @@ pub fn table1(runs: u64) -> Result<Table1Report, Error> {
                 truth,
                 i,
                 seed,
-                &opts.refine(false),
+                // The paper's GA, whose three-point circle is the answer: it runs on to a
+                // perfect circle (or stalls) rather than stopping at one good enough to refine.
+                &opts.clone().refine(false).target_fitness(1.0),
                 1.0,
             )?);
         }
