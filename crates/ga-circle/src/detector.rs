@@ -2,8 +2,8 @@
 
 use crate::edges::{binomial_blur, estimate_noise, sobel_edges, EdgeMap, Gradients};
 use crate::geometry::{
-    circle_through, circumference_fitness_within, curved_fitness, refine_with, SubpixelCache,
-    ORIENTATION_TOLERANCE,
+    circle_through, circumference_fitness_within, curved_fitness, prepare_tables, refine_with,
+    SubpixelCache, ORIENTATION_TOLERANCE,
 };
 use crate::Error;
 use genetic::rand::Rng;
@@ -555,6 +555,8 @@ fn search(
             format!("needs finite 0 < r_min <= r_max, got [{r_min}, {r_max}]"),
         ));
     }
+    // Refined circles may grow by up to REFINE_MOVE beyond the GA's range.
+    prepare_tables(r_max + REFINE_MOVE);
     let mut found = Vec::new();
     let min_distance = options.min_distance.unwrap_or(r_min);
     // Dropped duplicates use up rounds too, but at most as many again as `max_circles`. A

@@ -3,6 +3,7 @@
 
 use crate::edges::{EdgeMap, Gradients, ORIENTATION_BINS};
 use multiversion::multiversion;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 
 /// The circle through three points (eqs. 12–15), or `None` when they are (nearly) collinear.
@@ -265,7 +266,8 @@ const TABLE_MAX: usize = 512;
 /// Per sample count n ≤ [`TABLE_MAX`], the (cos, sin) sequence of
 /// [`circumference_fitness_within`]'s rotation recurrence and each sample's direction bin,
 /// computed once per process: the values depend on n alone, so a table gives the recurrence's
-/// samples without its chain of dependent multiplications (at most ~4 MB over every n).
+/// samples without its chain of dependent multiplications (at most ~2 MB over every n).
+/// [`curved_fitness`] takes its samples from the same tables.
 static ROTATIONS: [OnceLock<Rotation>; TABLE_MAX + 1] = [const { OnceLock::new() }; TABLE_MAX + 1];
 
 /// The samples of one sample count: unit-circle cosines and sines, and direction bins.
@@ -275,12 +277,28 @@ struct Rotation {
     bin: Box<[u8]>,
 }
 
-/// `(cos t, sin t)` of one sample count's samples.
-type UnitCircle = Box<[(f64, f64)]>;
+/// Every sample count ≤ this has its table in [`ROTATIONS`] (see [`prepare_tables`]).
+static PREPARED: AtomicUsize = AtomicUsize::new(0);
 
-/// Per sample count n ≤ [`TABLE_MAX`], `(cos t, sin t)` at t = (2π / n) · i, as
-/// [`curved_fitness`] computes them.
-static DIRECT: [OnceLock<UnitCircle>; TABLE_MAX + 1] = [const { OnceLock::new() }; TABLE_MAX + 1];
+/// Build the tables of every sample count of a circle of radius at most `r_max` now, in one
+/// go (about 1 ms for radii up to 68 px, once per process), rather than one by one as a search
+/// first meets each radius: a detection then costs the same from the second call of a process
+/// on, instead of paying for new radii over its first few dozen images. Later calls with no
+/// larger radius cost one atomic load.
+pub(crate) fn prepare_tables(r_max: f32) {
+    let n_max = if r_max.is_finite() {
+        sample_count(r_max.max(0.0)).min(TABLE_MAX)
+    } else {
+        TABLE_MAX
+    };
+    if PREPARED.load(Ordering::Acquire) >= n_max {
+        return;
+    }
+    for n in 16..=n_max {
+        rotation_table(n);
+    }
+    PREPARED.fetch_max(n_max, Ordering::AcqRel);
+}
 
 fn rotation_table(n: usize) -> Option<&'static Rotation> {
     let cell = ROTATIONS.get(n)?;
@@ -303,19 +321,6 @@ fn rotation_table(n: usize) -> Option<&'static Rotation> {
             sin: sin.into(),
             bin,
         }
-    }))
-}
-
-fn direct_table(n: usize) -> Option<&'static [(f64, f64)]> {
-    let cell = DIRECT.get(n)?;
-    Some(cell.get_or_init(|| {
-        let step = std::f64::consts::TAU / n as f64;
-        (0..n)
-            .map(|i| {
-                let t = step * i as f64;
-                (t.cos(), t.sin())
-            })
-            .collect()
     }))
 }
 
@@ -352,10 +357,10 @@ pub fn curved_fitness(
     // Per sample: the hit pixel (if any) for each polarity.
     let mut hit: Vec<[Option<usize>; 2]> = Vec::with_capacity(n);
     let mut count = [0usize; 2];
-    let table = direct_table(n);
+    let table = rotation_table(n);
     for i in 0..n {
         let (cos, sin) = match table {
-            Some(t) => t[i],
+            Some(t) => (t.cos[i], t.sin[i]),
             None => {
                 let t = step * i as f64;
                 (t.cos(), t.sin())
