@@ -201,10 +201,12 @@ def test_benchmark_subset_sixty_percent_occluded():
 def test_confirm_options_reach_the_ga_and_are_validated():
     # With the raw GA circle returned (no refinement, no rescoring on the ridge), when a run
     # stops shows in the circles: the defaults given explicitly change nothing, an immediate
-    # confirmation (any fitness, one generation) changes some of ten noisy images.
+    # confirmation (any fitness, one generation) changes some of ten images of a disc 40 %
+    # hidden (whose rim never scores the target fitness that ends a run before any
+    # confirmation).
     changed = 0
     for i in range(10):
-        img, _, (lo, hi), k = sv._native._circle_benchmark_case("noise20", i)
+        img, _, (lo, hi), k = sv._native._circle_benchmark_case("occlusion40", i)
         o = dict(max_circles=k, min_radius=lo, max_radius=hi, seed=i, refine=False,
                  thin_edges=False)
         default = sv.detect_circles(img, **o)
