@@ -156,16 +156,7 @@ pub(crate) fn densest_solid_disc(
     // climb ends).
     loop {
         let mut moved = false;
-        for (dx, dy) in [
-            (-1, -1),
-            (0, -1),
-            (1, -1),
-            (-1, 0),
-            (1, 0),
-            (-1, 1),
-            (0, 1),
-            (1, 1),
-        ] {
+        for (dx, dy) in NEIGHBOURS {
             let (x, y) = (bx + dx, by + dy);
             if (0..wi).contains(&x) && (0..hi).contains(&y) {
                 let c = count(x, y);
@@ -200,6 +191,19 @@ pub(crate) fn densest_solid_disc(
 /// Largest `reach` (candidate offsets each way) [`disc_centre`] takes; the counts of one call
 /// live in a stack array of this side.
 pub(crate) const MAX_REACH: i64 = 12;
+
+/// The eight neighbours of a pixel, as (dx, dy), in row order.
+const NEIGHBOURS: [(i64, i64); 8] = [
+    (-1, -1),
+    (0, -1),
+    (1, -1),
+    (-1, 0),
+    (1, 0),
+    (-1, 1),
+    (0, 1),
+    (1, 1),
+];
+
 const SIDE: usize = 2 * MAX_REACH as usize + 1;
 
 /// The centre of the disc of `radius` that holds the most set pixels of `mask` (a row-major
@@ -294,16 +298,7 @@ pub(crate) fn disc_centre(
     let mut step = (reach / 2).max(1);
     loop {
         let mut next = None;
-        for (dx, dy) in [
-            (-1, -1),
-            (0, -1),
-            (1, -1),
-            (-1, 0),
-            (1, 0),
-            (-1, 1),
-            (0, 1),
-            (1, 1),
-        ] {
+        for (dx, dy) in NEIGHBOURS {
             let cand = (at.0 + dx * step, at.1 + dy * step);
             if let Some(c) = eval(cand.0, cand.1) {
                 if c > here && next.is_none_or(|(_, b)| c > b) {
