@@ -195,10 +195,12 @@ impl Input {
 /// non-maximum suppression, counting only samples whose gradient points along the radius with
 /// one polarity, so straight occluding edges neither pull the fit nor score as arcs.
 ///
-/// Each circle's GA stops when its best fitness has not improved for `stall_generations`
-/// generations, or sooner, after `confirm_generations` (≥ 1, default 3) generations without
-/// improvement, once that best scores at least `confirm_fitness` (in [0, 1], default 0.8; 1
-/// waits for the full stall rule unless a circle is perfect).
+/// Each circle's GA stops as soon as a circle scores `target_fitness` (not NaN; default 0.95,
+/// a rim of the image, which the refinement then settles — with `refine=False` the GA's own
+/// circle is returned, so pass 1.0 to let it polish that one); when its best fitness has not
+/// improved for `stall_generations` generations; or sooner, after `confirm_generations` (≥ 1,
+/// default 3) generations without improvement, once that best scores at least
+/// `confirm_fitness` (in [0, 1], default 0.8; 1 waits for the full stall rule).
 ///
 /// Raises `InvalidParameterError` (a `ValueError`) for options out of range, e.g. `min_radius >
 /// max_radius` or a `min_radius` no circle in the image can have, and `InvalidImageError` for an
@@ -209,7 +211,7 @@ impl Input {
     edge_threshold = None, presmooth = None, refine = true, oriented_edges = true,
     min_score = 0.3, min_distance = None, thin_edges = true, center_margin = 0.0, completeness_weight = 0.0, preferred_radius = None,
     size_weight = 1.0, population_size = 64, max_generations = 60, stall_generations = 8,
-    parallel = false, confirm_fitness = 0.8, confirm_generations = 3,
+    parallel = false, confirm_fitness = 0.8, confirm_generations = 3, target_fitness = 0.95,
 ))]
 #[allow(clippy::too_many_arguments)] // the Python keyword interface
 fn detect_circles_py<'py>(
@@ -235,6 +237,7 @@ fn detect_circles_py<'py>(
     parallel: bool,
     confirm_fitness: f32,
     confirm_generations: i64,
+    target_fitness: f32,
 ) -> PyResult<Bound<'py, PyAny>> {
     let py = image.py();
     // A negative count is out of range like 0 (not an overflow of the unsigned option).
@@ -272,6 +275,7 @@ fn detect_circles_py<'py>(
         stall_generations,
         confirm_fitness,
         confirm_generations,
+        target_fitness,
         parallel,
         seed,
         ..CircleOptions::default()

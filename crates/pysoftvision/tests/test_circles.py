@@ -220,3 +220,24 @@ def test_confirm_options_reach_the_ga_and_are_validated():
     for bad in (0, -2):
         with pytest.raises(ValueError, match=rf"confirm_generations.*>= 1, got {bad}"):
             sv.detect_circles(img, confirm_generations=bad)
+
+
+def test_target_fitness_reaches_the_ga_and_is_validated():
+    # Without refinement the GA's own circle is returned: waiting for a perfect score (1.0)
+    # instead of the default 0.95 changes some of ten clean images' circles, and gives them
+    # no larger an error.
+    changed, errors = 0, {0.95: [], 1.0: []}
+    for i in range(10):
+        img, truth, (lo, hi), k = sv._native._circle_benchmark_case("clean", i)
+        o = dict(max_circles=k, min_radius=lo, max_radius=hi, seed=i, refine=False)
+        default = sv.detect_circles(img, **o)
+        assert sv.detect_circles(img, target_fitness=0.95, **o) == default
+        perfect = sv.detect_circles(img, target_fitness=1.0, **o)
+        changed += perfect != default
+        for target, found in ((0.95, default), (1.0, perfect)):
+            (x, y, r), c = truth[0], found[0]
+            errors[target].append(max(abs(c.center_x - x), abs(c.center_y - y), abs(c.radius - r)))
+    assert changed > 0
+    assert np.mean(errors[1.0]) <= np.mean(errors[0.95])
+    with pytest.raises(sv.InvalidParameterError, match="target_fitness"):
+        sv.detect_circles(np.zeros((16, 16), np.uint8), target_fitness=float("nan"))

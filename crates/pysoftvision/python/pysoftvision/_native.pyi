@@ -430,12 +430,15 @@ def detect_circles(
     parallel: bool = False,
     confirm_fitness: float = 0.8,
     confirm_generations: int = 3,
+    target_fitness: float = 0.95,
 ) -> CircleList:
     """Detect up to ``max_circles`` circles in an ``(H, W)`` or ``(H, W, 3)`` uint8 image (or
     floats in [0, 1]), best score first. ``presmooth=None`` / ``edge_threshold=None`` (defaults):
     chosen from the image's noise and contrast; the choice is on the result's attributes.
-    A circle's GA stops after ``stall_generations`` without improvement, or after
-    ``confirm_generations`` (>= 1) once its best scores at least ``confirm_fitness`` (in [0, 1]).
+    A circle's GA stops when a circle scores ``target_fitness`` (default 0.95; with
+    ``refine=False`` pass 1.0 to let the GA polish the circle it returns), after
+    ``stall_generations`` without improvement, or after ``confirm_generations`` (>= 1) once its
+    best scores at least ``confirm_fitness`` (in [0, 1]).
     Raises ``InvalidParameterError`` (ValueError) for options out of range,
     ``InvalidImageError`` for an empty image or floats outside [0, 1], ``TypeError`` for other
     dtypes. Releases the GIL."""
