@@ -902,6 +902,47 @@ mod tests {
         }
     }
 
+    /// The threshold's points are exactly the pixels whose magnitude exceeds it, in index
+    /// order, with their bin and unit normal — on widths around the scan's words of eight
+    /// (and the 16- and 32-lane vectors), at thresholds from none to above every pixel.
+    #[test]
+    fn threshold_keeps_exactly_the_pixels_above_it_in_index_order() {
+        for (w, h) in [
+            (1, 1),
+            (2, 5),
+            (7, 3),
+            (8, 4),
+            (9, 4),
+            (15, 2),
+            (16, 3),
+            (17, 6),
+            (33, 5),
+        ] {
+            let img = GrayImage::from_fn(w, h, |x, y| Luma([((x * 37 + y * 91) * 53 % 256) as u8]));
+            let g = sobel_edges(&img).unwrap();
+            for t in [-1.0, 0.0, 0.5, 40.0, 200.0, 555.5, 900.0, 2000.0] {
+                let e = g.threshold(t);
+                let mut n = 0;
+                for y in 0..h as i32 {
+                    for x in 0..w as i32 {
+                        let i = (y * w as i32 + x) as usize;
+                        let (a, b) = (f32::from(g.gx()[i]), f32::from(g.gy()[i]));
+                        let above = t <= 0.0 || a * a + b * b > t * t;
+                        assert_eq!(e.mask[i] != 0, above, "{w}x{h}, t {t}, ({x}, {y})");
+                        if above {
+                            assert_eq!(e.point(n), (x as f32, y as f32), "{w}x{h}, t {t}");
+                            assert_eq!(e.mask[i], 1 + sobel_bin(a, b));
+                            let norm = a.hypot(b).max(f32::MIN_POSITIVE);
+                            assert_eq!(e.normal(n), (a / norm, b / norm));
+                            n += 1;
+                        }
+                    }
+                }
+                assert_eq!(e.len(), n, "{w}x{h}, t {t}");
+            }
+        }
+    }
+
     /// The ridge made in the threshold's pass is the thick map's ridge, point for point, on
     /// images with edges, texture and borders, at thresholds from none to every pixel.
     #[test]
