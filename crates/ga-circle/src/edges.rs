@@ -398,6 +398,10 @@ fn integer_sqrt(v: i32) -> i32 {
 }
 
 /// A thresholded edge image: the mask E of eq. 19 and the list V of edge points (eq. 16).
+///
+/// Invariant: V is in row-major order (by row, then column), as the threshold's scan finds the
+/// points; thinning and removing keep the order, and no other way makes a map. The
+/// refinement relies on it to look only at the rows near a circle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EdgeMap {
     width: u32,
@@ -939,6 +943,13 @@ mod tests {
                     }
                 }
                 assert_eq!(e.len(), n, "{w}x{h}, t {t}");
+                // Thinning and removing keep V's row-major order (the refinement's invariant).
+                let mut thinned = e.ridge(&g);
+                thinned.remove(|x, y| (x + y) % 3.0 == 0.0);
+                let order: Vec<(f32, f32)> = (0..thinned.len()).map(|k| thinned.point(k)).collect();
+                assert!(order
+                    .windows(2)
+                    .all(|p| (p[0].1, p[0].0) < (p[1].1, p[1].0)));
             }
         }
     }

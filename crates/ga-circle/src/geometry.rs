@@ -574,7 +574,14 @@ pub(crate) fn refine_with(
         let scan: Vec<u32> = if covered {
             std::mem::take(&mut near)
         } else {
-            (0..edges.len() as u32).collect()
+            // V is in row-major order (see `EdgeMap`), so the points within `reach` of this
+            // circle lie in one run of V's rows; a pixel more each way keeps every point the
+            // tests below can accept, whatever the rounding.
+            let ys = edges.ys();
+            let (top, bottom) = (cy - cr - reach - 1.0, cy + cr + reach + 1.0);
+            let lo = ys.partition_point(|&y| f64::from(y) < top);
+            let hi = ys.partition_point(|&y| f64::from(y) <= bottom).max(lo);
+            (lo as u32..hi as u32).collect()
         };
         let record = previous.is_none();
         for p in scan {
