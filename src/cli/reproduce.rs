@@ -390,27 +390,22 @@ fn servo(out: &Path, _quick: bool) -> anyhow::Result<Vec<Section>> {
             c.ga_predictive_no_worse_than_ga_gains_under_noise,
         ),
     ];
-    body.push_str("\n**The paper's qualitative result, checked in our simulation:**\n\n");
-    for (claim, ok) in claims {
-        body.push_str(&format!(
-            "- {} {claim}\n",
-            if ok {
+    for (title, list) in [
+        (
+            "The paper's qualitative result, checked in our simulation",
+            &claims[..],
+        ),
+        ("Beyond the paper, checked the same way", &beyond[..]),
+    ] {
+        body.push_str(&format!("\n**{title}:**\n\n"));
+        for &(claim, ok) in list {
+            let verdict = if ok {
                 "✔ holds:"
             } else {
                 "✘ does not hold:"
-            }
-        ));
-    }
-    body.push_str("\n**Beyond the paper, checked the same way:**\n\n");
-    for (claim, ok) in beyond {
-        body.push_str(&format!(
-            "- {} {claim}\n",
-            if ok {
-                "✔ holds:"
-            } else {
-                "✘ does not hold:"
-            }
-        ));
+            };
+            body.push_str(&format!("- {verdict} {claim}\n"));
+        }
     }
     let held = claims.iter().filter(|(_, ok)| *ok).count();
     Ok(vec![Section {
